@@ -1,0 +1,3 @@
+from rigc.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,48 @@
+"""Rigid binding: one joint per vertex, weight 1.0, by the contract's seam rule.
+
+A vertex whose triangles all come from parts of one bone takes that bone; a seam vertex takes
+the candidate bone nearest the root (fewest ancestors), ties broken by skeleton (spec) order.
+Done as a per-vertex minimum of a bone rank over incident triangle corners: O(corners).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def bone_rank(depth: np.ndarray, spec_index: np.ndarray) -> np.ndarray:
+    """Rank of each joint under the seam rule (lower wins): depth first, then spec order."""
+    order = np.lexsort((spec_index, depth))
+    rank = np.empty(len(depth), dtype=np.int64)
+    rank[order] = np.arange(len(depth))
+    return rank
+
+
+def bind_vertices(faces: np.ndarray, face_bone: np.ndarray, rank: np.ndarray, n_vertices: int) -> np.ndarray:
+    """Joint index per vertex (int32). Every vertex must belong to some face."""
+    corner_rank = np.repeat(rank[face_bone], 3)
+    best = np.full(n_vertices, np.iinfo(np.int64).max, dtype=np.int64)
+    np.minimum.at(best, faces.reshape(-1), corner_rank)
+    if np.any(best == np.iinfo(np.int64).max):
+        raise RuntimeError("the union has vertices that belong to no triangle")
+    joint_of_rank = np.argsort(rank)
+    return joint_of_rank[best].astype(np.int32)
+
+
+def part_contacts(faces: np.ndarray, face_part: np.ndarray, n_parts: int, n_vertices: int) -> tuple[np.ndarray, np.ndarray]:
+    """(present, touching) boolean masks over parts.
+
+    present: the part kept triangles in the union (else it lies wholly inside others).
+    touching: some vertex of the part is shared with another part's triangles (a seam).
+    """
+    corners = faces.reshape(-1)
+    corner_part = np.repeat(face_part, 3)
+    lo = np.full(n_vertices, n_parts, dtype=np.int64)
+    hi = np.full(n_vertices, -1, dtype=np.int64)
+    np.minimum.at(lo, corners, corner_part)
+    np.maximum.at(hi, corners, corner_part)
+    seam = lo != hi
+    present = np.bincount(face_part, minlength=n_parts) > 0
+    touching = np.zeros(n_parts, dtype=bool)
+    touching[np.unique(face_part[seam[faces].any(axis=1)])] = True
+    return present, touching

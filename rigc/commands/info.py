@@ -1,0 +1,80 @@
+"""`rigc info SPEC [--json]`: the joint tree (lengths, limits), parts and poses of a spec."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("spec", metavar="SPEC")
+    parser.add_argument("--root", metavar="DIR", help="asset root for mesh files (default: the spec's folder)")
+    parser.add_argument("--json", action="store_true", help="print the same content as JSON")
+
+
+def describe(rig: Any) -> dict[str, Any]:
+    """The info content as plain data (the --json output)."""
+    from rigc.skeleton import compute_skeleton
+
+    skel = compute_skeleton(rig)
+    joints = []
+    for i, j in enumerate(rig.joints):
+        joints.append(
+            {
+                "name": j.name,
+                "parent": rig.joints[j.parent].name if j.parent >= 0 else None,
+                "depth": int(skel.depth[i]),
+                "head": [round(float(v), 6) for v in skel.heads[i]],
+                "tail": [round(float(v), 6) for v in skel.tails[i]],
+                "length": round(float(skel.lengths[i]), 6),
+                "roll": j.roll,
+                "dof": None if not j.dof_given else {a: list(lim) for a, lim in zip("xyz", j.limits, strict=True) if lim is not None},
+                "line": j.line,
+            }
+        )
+    parts = []
+    for p in rig.parts:
+        shape: dict[str, Any] = {"type": p.shape}
+        for key in ("radius", "length", "size", "file_label", "space"):
+            value = getattr(p, key)
+            if value is not None and not (key == "space" and p.shape != "mesh"):
+                shape["file" if key == "file_label" else key] = list(value) if isinstance(value, tuple) else value
+        parts.append({"name": p.name, "bone": rig.joints[p.bone].name, "shape": shape, "color": [round(c, 4) for c in p.color], "segments": p.segments, "line": p.line})
+    poses = []
+    for k, pose in enumerate(rig.poses, start=1):
+        changed = {rig.joints[i].name: list(r) for i, r in enumerate(pose.rotations) if any(r)}
+        poses.append({"name": pose.name, "time_code": k, "rotations": changed, "translate": list(pose.translate)})
+    return {"name": rig.name, "up_axis": rig.up_axis, "meters_per_unit": rig.meters_per_unit, "joints": joints, "parts": parts, "poses": poses}
+
+
+def _fmt_limits(j: dict) -> str:
+    if j["dof"] is None:
+        return "free"
+    if not j["dof"]:
+        return "locked"
+    return " ".join(f"{a}[{lo:g},{hi:g}]" for a, (lo, hi) in j["dof"].items())
+
+
+def run(args: argparse.Namespace) -> int:
+    from rigc.frontend import load_rig
+
+    info = describe(load_rig(args.spec, root=args.root))
+    if args.json:
+        print(json.dumps(info, indent=2, sort_keys=False))
+        return 0
+    print(f"{info['name']}: up {info['up_axis']}, {info['meters_per_unit']:g} m/unit, {len(info['joints'])} joints, {len(info['parts'])} parts, {len(info['poses'])} poses")
+    print("joints:")
+    for j in info["joints"]:
+        print(f"  {'  ' * j['depth']}{j['name']}  length {j['length']:.4g}  {_fmt_limits(j)}")
+    print("parts:")
+    for p in info["parts"]:
+        shape = p["shape"]
+        params = ", ".join(f"{k} {v}" for k, v in shape.items() if k != "type")
+        print(f"  {p['name']}  on {p['bone']}: {shape['type']} ({params})")
+    print("poses:")
+    print("  rest (time 0)")
+    for pose in info["poses"]:
+        moved = ", ".join(pose["rotations"]) or "nothing"
+        print(f"  {pose['name']} (time {pose['time_code']}): moves {moved}")
+    return 0

@@ -1,0 +1,56 @@
+"""Diagnostics: compiler-style messages with a file, line and column.
+
+Every front-end check reports here instead of raising at the first problem, so a user sees all
+errors of a spec in one run, each pointing at the key or value that is wrong.
+"""
+
+from __future__ import annotations
+
+import difflib
+import json
+from collections.abc import Iterable
+from dataclasses import asdict, dataclass
+
+
+@dataclass(frozen=True, order=True)
+class Diagnostic:
+    """One message about an input file. Lines and columns are 1-based; 0 means unknown."""
+
+    path: str
+    line: int
+    column: int
+    severity: str  # "error" or "warning"
+    code: str  # stable machine-readable identifier, e.g. "unknown-key"
+    message: str
+
+    def format_text(self) -> str:
+        return f"{self.path}:{self.line}:{self.column}: {self.severity}: {self.message}"
+
+    def format_json(self) -> str:
+        return json.dumps(asdict(self), sort_keys=True)
+
+
+class SpecError(Exception):
+    """Raised when an input is invalid; carries every diagnostic found (exit code 2)."""
+
+    def __init__(self, diagnostics: Iterable[Diagnostic]):
+        self.diagnostics = sorted(diagnostics, key=lambda d: (d.path, d.line, d.column))
+        super().__init__("\n".join(d.format_text() for d in self.diagnostics))
+
+
+def did_you_mean(word: str, candidates: Iterable[str]) -> str:
+    """A ' did you mean ...?' suffix for a misspelt key or name, or '' if nothing is close."""
+    if not isinstance(word, str):
+        return ""
+    matches = difflib.get_close_matches(word, sorted(set(candidates)), n=1, cutoff=0.6)
+    return f"; did you mean '{matches[0]}'?" if matches else ""
+
+
+def format_diagnostics(diagnostics: Iterable[Diagnostic], fmt: str = "text") -> str:
+    """All diagnostics, one per line, as text or JSON lines."""
+    render = Diagnostic.format_json if fmt == "json" else Diagnostic.format_text
+    return "\n".join(render(d) for d in diagnostics)
+
+
+class UsageError(Exception):
+    """Bad command-line usage or an unusable output path: one message, exit code 2."""

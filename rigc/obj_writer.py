@@ -1,0 +1,57 @@
+"""OBJ back end: the one welded mesh, a `g`/`usemtl` block per part, and a .mtl beside it.
+
+Text is formatted in bulk (one %-format over the flattened array), not line by line in Python.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from rigc import __version__
+from rigc.compiler import CompiledRig
+
+
+def _block(fmt: str, rows: np.ndarray) -> str:
+    if len(rows) == 0:
+        return ""
+    return (fmt * len(rows)) % tuple(rows.ravel().tolist())
+
+
+def obj_text(compiled: CompiledRig, mtl_name: str, pose: str | None = None) -> str:
+    """The OBJ file's text, rest pose unless `pose` names one."""
+    rig = compiled.rig
+    points = compiled.points if pose in (None, "rest") else compiled.posed_points(pose)
+    out = [
+        f"# rigc {__version__}: {rig.name}, pose {pose or 'rest'}, {len(points)} vertices, {len(compiled.faces)} triangles\n",
+        f"mtllib {mtl_name}\n",
+        f"o {rig.name}\n",
+        _block("v %.6f %.6f %.6f\n", np.asarray(points, dtype=np.float64)),
+    ]
+    order = np.argsort(compiled.face_part, kind="stable")
+    bounds = np.searchsorted(compiled.face_part[order], np.arange(len(rig.parts) + 1))
+    faces = compiled.faces.astype(np.int64) + 1
+    for k, part in enumerate(rig.parts):
+        sel = order[bounds[k] : bounds[k + 1]]
+        if len(sel) == 0:
+            continue
+        out.append(f"g {part.name}\nusemtl {part.name}\n")
+        out.append(_block("f %d %d %d\n", faces[sel]))
+    return "".join(out)
+
+
+def mtl_text(compiled: CompiledRig) -> str:
+    lines = [f"# rigc {__version__}: materials of {compiled.rig.name}\n"]
+    for part in compiled.rig.parts:
+        r, g, b = part.color
+        lines.append(f"newmtl {part.name}\nKd {r:.6f} {g:.6f} {b:.6f}\nKa 0 0 0\nKs 0 0 0\nd 1\nillum 1\n\n")
+    return "".join(lines)
+
+
+def write_obj(compiled: CompiledRig, path: Path, mtl_target: Path, pose: str | None = None) -> None:
+    """Write the OBJ to `path` (a staged temp) and its .mtl atomically next to the final target."""
+    from rigc.atomic import write_atomic
+
+    Path(path).write_text(obj_text(compiled, mtl_target.name, pose), encoding="utf-8")
+    write_atomic(mtl_target, lambda tmp: Path(tmp).write_text(mtl_text(compiled), encoding="utf-8"))

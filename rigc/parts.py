@@ -1,0 +1,163 @@
+"""Part meshes in model space at rest, as manifold3d solids.
+
+Each part is built centred at the origin along +Y, then placed by one affine matrix
+W_bone * T(at) * R(rotate) * S(scale), so the whole placement is a single exact transform.
+OBJ parts are read without trimesh's processing, duplicate vertices are merged deliberately,
+and closedness/manifoldness is checked by us (manifold3d may silently drop bad faces).
+"""
+
+from __future__ import annotations
+
+import io
+from dataclasses import dataclass
+
+import numpy as np
+
+from rigc.diagnostics import Diagnostic, SpecError
+from rigc.model import Part, Rig
+from rigc.skeleton import Skeleton, rotation_xyz
+
+
+@dataclass(frozen=True)
+class ClosedMesh:
+    """A closed, manifold, outward-wound triangle mesh (vertices float64, faces int64)."""
+
+    vertices: np.ndarray
+    faces: np.ndarray
+
+
+def part_matrix(part: Part, skel: Skeleton) -> np.ndarray:
+    """The 4x4 transform taking a part's canonical shape to model space at rest."""
+    if part.shape == "mesh" and part.space == "model":
+        return np.eye(4)
+    length = float(skel.lengths[part.bone])
+    if part.at is not None:
+        at = np.array(part.at)
+    elif part.shape in ("capsule", "cylinder", "box"):
+        at = np.array([0.0, length / 2.0, 0.0])
+    else:
+        at = np.zeros(3)
+    local = np.eye(4)
+    local[:3, :3] = rotation_xyz(np.array(part.rotate)) @ np.diag(part.scale)
+    local[:3, 3] = at
+    return skel.rest_world[part.bone] @ local
+
+
+def _round_segments(part: Part) -> int:
+    return max(3, int(part.segments))
+
+
+def canonical_solid(part: Part, skel: Skeleton, mesh: ClosedMesh | None):  # -> Manifold
+    """The part's shape centred at the origin along +Y (before placement)."""
+    from manifold3d import Manifold, Mesh
+
+    length = float(skel.lengths[part.bone])
+    segs = _round_segments(part)
+    if part.shape == "sphere":
+        return Manifold.sphere(part.radius, segs)
+    if part.shape == "box":
+        return Manifold.cube(part.size, center=True)
+    if part.shape in ("capsule", "cylinder"):
+        span = part.length if part.length is not None else length
+        if part.shape == "cylinder":
+            return Manifold.cylinder(span, part.radius, part.radius, segs, center=True).rotate((-90.0, 0.0, 0.0))
+        ball = Manifold.sphere(part.radius, segs)
+        return Manifold.batch_hull([ball.translate((0.0, -span / 2, 0.0)), ball.translate((0.0, span / 2, 0.0))])
+    if part.shape == "mesh":
+        assert mesh is not None
+        return Manifold(Mesh(vert_properties=np.ascontiguousarray(mesh.vertices, dtype=np.float32), tri_verts=np.ascontiguousarray(mesh.faces, dtype=np.uint32)))
+    raise ValueError(f"unknown shape {part.shape}")
+
+
+def read_obj(part: Part, rig: Rig, warnings: list[Diagnostic]) -> ClosedMesh:
+    """Read an OBJ part's geometry only (materials and textures are ignored, never loaded).
+
+    Duplicate positions are merged, then every edge must be shared by exactly two faces in
+    opposite directions; anything else is a SpecError naming the file and the defect.
+    """
+    import trimesh
+
+    label = part.file_label or str(part.file)
+
+    def fail(message: str) -> SpecError:
+        return SpecError([Diagnostic(str(_display(rig)), part.line, part.column, "error", "mesh-invalid", f"part '{part.name}': mesh file '{label}' {message}")])
+
+    try:
+        raw = part.file.read_bytes()  # type: ignore[union-attr]
+    except OSError as exc:
+        raise fail(f"cannot be read: {exc.strerror or exc}") from None
+    try:
+        loaded = trimesh.exchange.obj.load_obj(io.BytesIO(raw), resolver=None, skip_materials=True, maintain_order=True, group_material=False)
+    except Exception as exc:  # trimesh raises many types for malformed text
+        raise fail(f"is not a readable OBJ file ({type(exc).__name__}: {exc})") from None
+    geometry = loaded.get("geometry", loaded) if isinstance(loaded, dict) else {}
+    if "vertices" in geometry:
+        geometry = {"mesh": geometry}
+    verts_list, faces_list, offset = [], [], 0
+    for _, g in sorted(geometry.items()):
+        v = np.asarray(g.get("vertices", np.zeros((0, 3))), dtype=np.float64).reshape(-1, 3)
+        f = np.asarray(g.get("faces", np.zeros((0, 3))), dtype=np.int64).reshape(-1, 3)
+        verts_list.append(v)
+        faces_list.append(f + offset)
+        offset += len(v)
+    vertices = np.vstack(verts_list) if verts_list else np.zeros((0, 3))
+    faces = np.vstack(faces_list) if faces_list else np.zeros((0, 3), dtype=np.int64)
+    if len(faces) == 0:
+        raise fail("has no faces")
+    if not np.isfinite(vertices).all():
+        raise fail("has non-finite vertex coordinates")
+    unique, inverse = np.unique(vertices, axis=0, return_inverse=True)
+    faces = inverse.reshape(-1)[faces]
+    degenerate = (faces[:, 0] == faces[:, 1]) | (faces[:, 1] == faces[:, 2]) | (faces[:, 0] == faces[:, 2])
+    if degenerate.any():
+        raise fail(f"has {int(degenerate.sum())} degenerate faces (a repeated vertex); remove them")
+    check_closed_manifold(faces, len(unique), fail)
+    volume = signed_volume(unique, faces)
+    if abs(volume) <= 1e-15:
+        raise fail("encloses no volume")
+    if volume < 0:
+        faces = faces[:, ::-1].copy()
+        warnings.append(Diagnostic(str(_display(rig)), part.line, part.column, "warning", "mesh-inverted", f"part '{part.name}': mesh file '{label}' is wound inside out; rigc flipped it"))
+    return ClosedMesh(unique, faces)
+
+
+def _display(rig: Rig) -> str:
+    return rig.display_path or str(rig.spec_path)
+
+
+def check_closed_manifold(faces: np.ndarray, n_vertices: int, fail) -> None:
+    """Every undirected edge in exactly two faces, once in each direction; else fail(msg)."""
+    directed = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+    lo, hi = directed.min(1), directed.max(1)
+    undirected = lo * n_vertices + hi
+    keys, counts = np.unique(undirected, return_counts=True)
+    boundary = int((counts == 1).sum())
+    nonmanifold = int((counts > 2).sum())
+    if boundary or nonmanifold:
+        problems = []
+        if boundary:
+            problems.append(f"{boundary} boundary edges (it has holes)")
+        if nonmanifold:
+            problems.append(f"{nonmanifold} non-manifold edges (shared by more than two faces)")
+        raise fail(f"is not closed and manifold: {' and '.join(problems)}; close it or fix it in your modelling tool")
+    codes = directed[:, 0] * n_vertices + directed[:, 1]
+    _, dcounts = np.unique(codes, return_counts=True)
+    flipped = int((dcounts > 1).sum())
+    if flipped:
+        raise fail(f"is not consistently wound: {flipped} edges run the same way in both faces; make the face normals consistent")
+
+
+def signed_volume(vertices: np.ndarray, faces: np.ndarray) -> float:
+    a, b, c = vertices[faces[:, 0]], vertices[faces[:, 1]], vertices[faces[:, 2]]
+    return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
+
+
+def build_part_solids(rig: Rig, skel: Skeleton, warnings: list[Diagnostic]) -> list:
+    """One manifold3d solid per part, in model space at rest, in spec order."""
+    solids = []
+    for part in rig.parts:
+        mesh = read_obj(part, rig, warnings) if part.shape == "mesh" else None
+        solid = canonical_solid(part, skel, mesh)
+        m = part_matrix(part, skel)
+        solids.append(solid.transform(np.ascontiguousarray(m[:3, :4], dtype=np.float64)))
+    return solids
