@@ -48,11 +48,15 @@ def shortest_arc(a: np.ndarray, b: np.ndarray, half_turn_axis: np.ndarray) -> np
     """
     v = np.cross(a, b)
     c = float(np.dot(a, b))
-    if c < -1.0 + 1e-12:
+    s2 = float(np.dot(v, v))  # sin^2 of the angle
+    if s2 < 1e-24:
+        if c > 0:
+            return np.eye(3)
         k = half_turn_axis / np.linalg.norm(half_turn_axis)
         return 2.0 * np.outer(k, k) - np.eye(3)
     vx = np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
-    return np.eye(3) + vx + vx @ vx / (1.0 + c)
+    # 1 / (1 + c) written as (1 - c) / sin^2: no cancellation near opposite directions.
+    return np.eye(3) + vx + vx @ vx * ((1.0 - c) / s2)
 
 
 def rotation_xyz(degrees: np.ndarray) -> np.ndarray:
