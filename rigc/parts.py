@@ -96,7 +96,8 @@ def read_obj(part: Part, rig: Rig, warnings: list[Diagnostic]) -> ClosedMesh:
     verts_list, faces_list, offset = [], [], 0
     for _, g in sorted(geometry.items()):
         v = np.asarray(g.get("vertices", np.zeros((0, 3))), dtype=np.float64).reshape(-1, 3)
-        f = np.asarray(g.get("faces", np.zeros((0, 3))), dtype=np.int64).reshape(-1, 3)
+        f = np.asarray(g.get("faces", np.zeros((0, 3))), dtype=np.int64)
+        f = fan_triangulate(f.reshape(len(f), -1) if f.size else np.zeros((0, 3), np.int64))
         verts_list.append(v)
         faces_list.append(f + offset)
         offset += len(v)
@@ -119,6 +120,15 @@ def read_obj(part: Part, rig: Rig, warnings: list[Diagnostic]) -> ClosedMesh:
         faces = faces[:, ::-1].copy()
         warnings.append(Diagnostic(str(_display(rig)), part.line, part.column, "warning", "mesh-inverted", f"part '{part.name}': mesh file '{label}' is wound inside out; rigc flipped it"))
     return ClosedMesh(unique, faces)
+
+
+def fan_triangulate(polygons: np.ndarray) -> np.ndarray:
+    """(n, k) polygons of equal size -> (n * (k - 2), 3) triangles, fanned from corner 0."""
+    k = polygons.shape[1]
+    if k == 3:
+        return polygons
+    fans = [polygons[:, [0, i, i + 1]] for i in range(1, k - 1)]
+    return np.stack(fans, axis=1).reshape(-1, 3)
 
 
 def _display(rig: Rig) -> str:

@@ -28,6 +28,11 @@ def union_with_provenance(solids: list) -> UnionMesh:
     if result.status() != Error.NoError:
         raise RuntimeError(f"manifold3d union failed: {result.status()}")
     mesh = result.to_mesh()
+    if _has_degenerate(mesh):
+        # The float32 mesh can hold zero-area slivers where parts meet flush (tangent faces).
+        # Rebuilding from it (runs included, so provenance survives) lets manifold3d collapse
+        # them, so the output is one that manifold3d itself accepts unchanged.
+        mesh = Manifold(mesh).to_mesh()
     faces = np.asarray(mesh.tri_verts, dtype=np.int32).reshape(-1, 3)
     points = np.asarray(mesh.vert_properties, dtype=np.float32)[:, :3]
     run_index = np.asarray(mesh.run_index, dtype=np.int64)
@@ -40,4 +45,18 @@ def union_with_provenance(solids: list) -> UnionMesh:
     face_part = np.repeat(run_part, np.diff(run_index) // 3).astype(np.int32)
     if len(face_part) != len(faces):
         raise RuntimeError("triangle runs do not cover the union's triangles")
-    return UnionMesh(np.ascontiguousarray(points), faces, face_part)
+    return UnionMesh(np.array(points, dtype=np.float32, order="C"), faces, face_part)
+
+
+def _has_degenerate(mesh) -> bool:
+    """True if some triangle is (nearly) zero-area relative to the mesh's size."""
+    pts = np.asarray(mesh.vert_properties, dtype=np.float64)[:, :3]
+    tri = np.asarray(mesh.tri_verts, dtype=np.int64)
+    if len(tri) == 0:
+        return False
+    a, b, c = pts[tri[:, 0]], pts[tri[:, 1]], pts[tri[:, 2]]
+    doubled_area = np.linalg.norm(np.cross(b - a, c - a), axis=1)
+    longest = np.sqrt(np.max([((b - a) ** 2).sum(1), ((c - b) ** 2).sum(1), ((a - c) ** 2).sum(1)], axis=0))
+    scale = float(np.linalg.norm(pts.max(0) - pts.min(0)))
+    # height of each triangle over its longest edge, against manifold's float32 precision
+    return bool(np.any(doubled_area <= 1e-6 * scale * np.maximum(longest, 1e-30)))

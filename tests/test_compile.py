@@ -1,0 +1,291 @@
+"""The compiled mesh and its USD/OBJ outputs, for every example and for random rigs."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from rigc.compiler import compile_rig, write_outputs
+from rigc.frontend import load_rig
+from rigc.parts import build_part_solids
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
+
+
+@pytest.fixture(scope="module", params=EXAMPLES, ids=lambda p: p.stem)
+def compiled(request):
+    return compile_rig(load_rig(request.param))
+
+
+def model_size(c) -> float:
+    return float(np.linalg.norm(c.points.max(0) - c.points.min(0)))
+
+
+def assert_closed_manifold(points: np.ndarray, faces: np.ndarray) -> None:
+    from manifold3d import Error, Manifold, Mesh
+
+    mesh = trimesh.Trimesh(points, faces, process=False)
+    assert mesh.is_watertight, "mesh has boundary or non-manifold edges"
+    assert mesh.is_winding_consistent, "mesh winding is inconsistent"
+    assert mesh.volume > 0, "mesh is wound inside out"
+    solid = Manifold(Mesh(vert_properties=np.array(points, np.float32), tri_verts=np.array(faces, np.uint32)))
+    assert solid.status() == Error.NoError
+    assert solid.num_tri() == len(faces), "manifold3d dropped triangles: not a clean manifold"
+
+
+def expected_binding(c) -> np.ndarray:
+    """The seam rule, written out per vertex (a slow, independent reference)."""
+    joints = c.rig.joints
+    depth = c.skeleton.depth
+    bone_of_face = np.array([c.rig.parts[p].bone for p in c.face_part])
+    candidates: list[set[int]] = [set() for _ in range(len(c.points))]
+    for f, tri in enumerate(c.faces):
+        for v in tri:
+            candidates[v].add(int(bone_of_face[f]))
+    return np.array([min(cands, key=lambda j: (depth[j], joints[j].spec_index)) for cands in candidates])
+
+
+def test_examples_exist():
+    names = {p.stem for p in EXAMPLES}
+    assert {"snake", "biped", "quadruped", "robot_arm", "obj_parts"} <= names
+
+
+def test_mesh_is_closed_manifold(compiled):
+    assert_closed_manifold(compiled.points, compiled.faces)
+
+
+def test_every_vertex_bound_once_by_seam_rule(compiled):
+    assert compiled.joint_of_vertex.shape == (len(compiled.points),)
+    assert compiled.joint_of_vertex.min() >= 0 and compiled.joint_of_vertex.max() < len(compiled.rig.joints)
+    np.testing.assert_array_equal(compiled.joint_of_vertex, expected_binding(compiled))
+
+
+def test_every_triangle_has_a_part(compiled):
+    assert compiled.face_part.shape == (len(compiled.faces),)
+    assert set(np.unique(compiled.face_part)) <= set(range(len(compiled.rig.parts)))
+
+
+def test_usd_validators_and_skinning(compiled, tmp_path):
+    from pxr import Usd, UsdGeom, UsdSkel, UsdValidation
+
+    path = tmp_path / "asset.usda"
+    write_outputs(compiled, [path])
+    stage = Usd.Stage.Open(str(path))
+    ctx = UsdValidation.ValidationContext(["UsdCoreValidators", "UsdGeomValidators", "UsdSkelValidators", "UsdShadeValidators"], False)
+    errors = [e.GetErrorAsString() for e in ctx.Validate(stage)]
+    assert errors == []
+
+    rig = compiled.rig
+    assert stage.GetDefaultPrim().GetName() == rig.name
+    assert UsdGeom.GetStageUpAxis(stage) == rig.up_axis
+    assert stage.GetEndTimeCode() == len(rig.poses)
+    assert dict(stage.GetRootLayer().customLayerData["rigc:poses"]) == {p.name: k for k, p in enumerate(rig.all_poses())}
+    skel = UsdSkel.Skeleton(stage.GetPrimAtPath(f"/{rig.name}/Skeleton"))
+    assert list(skel.GetJointsAttr().Get()) == rig.joint_paths()
+    assert UsdSkel.Topology(skel.GetJointsAttr().Get()).Validate()[0]
+    body = stage.GetPrimAtPath(f"/{rig.name}/Body")
+    binding = UsdSkel.BindingAPI(body)
+    indices = binding.GetJointIndicesPrimvar()
+    weights = binding.GetJointWeightsPrimvar()
+    assert indices.GetInterpolation() == "vertex" and indices.GetElementSize() == 1
+    np.testing.assert_array_equal(np.array(indices.Get()), compiled.joint_of_vertex)
+    np.testing.assert_array_equal(np.array(weights.Get()), np.ones(len(compiled.points)))
+    subsets = UsdGeom.Subset.GetAllGeomSubsets(UsdGeom.Imageable(body))
+    assert {s.GetPrim().GetName() for s in subsets} == {rig.parts[k].name for k in np.unique(compiled.face_part)}
+
+    cache = UsdSkel.Cache()
+    root = UsdSkel.Root(stage.GetDefaultPrim())
+    cache.Populate(root, Usd.TraverseInstanceProxies())
+    (skel_binding,) = cache.ComputeSkelBindings(root, Usd.TraverseInstanceProxies())
+    query = cache.GetSkelQuery(skel_binding.GetSkeleton())
+    (target,) = skel_binding.GetSkinningTargets()
+    rest = body.GetAttribute("points").Get()
+    tol = 1e-5 * model_size(compiled)
+    for k, pose in enumerate(rig.all_poses()):
+        xforms = query.ComputeSkinningTransforms(k)
+        pts = type(rest)(rest)
+        assert target.ComputeSkinnedPoints(xforms, pts, k)
+        np.testing.assert_allclose(np.array(pts), compiled.posed_points(pose), atol=tol, err_msg=f"pose {pose.name}")
+
+
+def test_obj_output_groups_and_pose(compiled, tmp_path):
+    obj = tmp_path / "asset.obj"
+    pose = compiled.rig.poses[0].name
+    write_outputs(compiled, [obj], pose=pose)
+    text = obj.read_text()
+    verts = np.array([line.split()[1:] for line in text.splitlines() if line.startswith("v ")], float)
+    np.testing.assert_allclose(verts, compiled.posed_points(pose), atol=2e-6 * model_size(compiled) + 1e-6)
+    groups = [line.split()[1] for line in text.splitlines() if line.startswith("g ")]
+    assert groups == [p.name for k, p in enumerate(compiled.rig.parts) if (compiled.face_part == k).any()]
+    assert sum(line.startswith("f ") for line in text.splitlines()) == len(compiled.faces)
+    mtl = (tmp_path / "asset.mtl").read_text()
+    assert all(f"newmtl {p.name}" in mtl for p in compiled.rig.parts)
+
+
+@pytest.mark.parametrize("spec", [p for p in EXAMPLES if p.stem in ("biped", "obj_parts")], ids=lambda p: p.stem)
+def test_byte_identical_across_processes(spec, tmp_path):
+    outs = {}
+    for run in ("a", "b"):
+        d = tmp_path / run
+        d.mkdir()
+        files = [d / f"x{ext}" for ext in (".usda", ".usdc", ".obj")]
+        cmd = [sys.executable, "-m", "rigc", "compile", str(spec), "-q"] + [a for f in files for a in ("-o", str(f))]
+        subprocess.run(cmd, check=True)
+        outs[run] = {f.name: f.read_bytes() for f in [*files, d / "x.mtl"]}
+    for name, data in outs["a"].items():
+        assert data == outs["b"][name], f"{name} differs between two compiles"
+
+
+def test_compile_cli_summary_and_default_output(tmp_path):
+    spec = ROOT / "examples" / "snake.yaml"
+    res = subprocess.run([sys.executable, "-m", "rigc", "compile", str(spec)], cwd=tmp_path, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    assert (tmp_path / "snake.usda").is_file()
+    assert "joints" in res.stderr and "triangles" in res.stderr and "snake.usda" in res.stderr
+    quiet = subprocess.run([sys.executable, "-m", "rigc", "compile", str(spec), "-q"], cwd=tmp_path, capture_output=True, text=True)
+    assert quiet.returncode == 0 and quiet.stderr == ""
+
+
+def test_failed_compile_leaves_no_output(tmp_path):
+    good = tmp_path / "out.usda"
+    good.write_text("stale")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("rigc: 1\nname: x\nskeleton:\n  - name: a\nparts:\n  - bone: b\n    sphere: {radius: 1}\n")
+    res = subprocess.run([sys.executable, "-m", "rigc", "compile", str(bad), "-o", str(good)], capture_output=True, text=True)
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    assert not good.exists()
+    assert list(tmp_path.iterdir()) == [bad]
+
+
+def test_bad_output_extension_is_usage_error(tmp_path):
+    res = subprocess.run([sys.executable, "-m", "rigc", "compile", str(ROOT / "examples" / "snake.yaml"), "-o", str(tmp_path / "x.fbx")], capture_output=True, text=True)
+    assert res.returncode == 2 and "unknown extension" in res.stderr and "Traceback" not in res.stderr
+
+
+def test_unknown_pose_is_usage_error(tmp_path):
+    res = subprocess.run([sys.executable, "-m", "rigc", "compile", str(ROOT / "examples" / "snake.yaml"), "--pose", "nope", "-o", str(tmp_path / "x.obj")], capture_output=True, text=True)
+    assert res.returncode == 2 and "no pose 'nope'" in res.stderr
+
+
+def write_spec(tmp_path: Path, spec: dict, name: str = "spec.yaml") -> Path:
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(spec, sort_keys=False))
+    return path
+
+
+FLOATING = """\
+rigc: 1
+name: w
+skeleton:
+  - {name: a, tail: [0, 1, 0]}
+  - {name: b, parent: a, at: [0, 1, 0]}
+parts:
+  - {bone: a, name: body, capsule: {radius: 0.3}}
+  - {bone: b, name: cap, sphere: {radius: 0.3}}
+  - {bone: a, name: core, sphere: {radius: 0.1}, at: [0, 0.5, 0]}
+  - {bone: b, name: moon, sphere: {radius: 0.1}, at: [3, 0, 0]}
+"""
+
+
+def test_floating_and_hidden_parts_warn(tmp_path):
+    path = tmp_path / "spec.yaml"
+    path.write_text(FLOATING)
+    res = subprocess.run([sys.executable, "-m", "rigc", "compile", str(path), "-o", str(tmp_path / "w.usda")], capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    lines = [line for line in res.stderr.splitlines() if ": warning: " in line]
+    assert len(lines) == 2, lines
+    assert lines[0].startswith(f"{path}:9:5: warning: part 'core' lies wholly inside"), lines
+    assert lines[1].startswith(f"{path}:10:5: warning: part 'moon' touches no other part"), lines
+
+
+def test_obj_part_open_mesh_is_clear_error(tmp_path):
+    (tmp_path / "open.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\n")
+    spec = {"rigc": 1, "name": "o", "skeleton": [{"name": "a"}], "parts": [{"bone": "a", "mesh": {"file": "open.obj"}}]}
+    path = write_spec(tmp_path, spec)
+    res = subprocess.run([sys.executable, "-m", "rigc", "compile", str(path), "-o", str(tmp_path / "o.usda")], capture_output=True, text=True)
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    assert "open.obj" in res.stderr and "3 boundary edges" in res.stderr
+    assert not (tmp_path / "o.usda").exists()
+
+
+def test_obj_part_textured_and_quads(tmp_path):
+    """A textured OBJ (mtllib naming an image) must load geometry only, never need Pillow."""
+    (tmp_path / "cube.mtl").write_text("newmtl skin\nmap_Kd skin.png\n")
+    cube = "mtllib cube.mtl\nusemtl skin\n"
+    cube += "".join(f"v {x} {y} {z}\n" for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5))
+    cube += "vt 0 0\n"
+    quads = [(1, 2, 4, 3), (5, 7, 8, 6), (1, 5, 6, 2), (3, 4, 8, 7), (1, 3, 7, 5), (2, 6, 8, 4)]
+    cube += "".join("f " + " ".join(f"{i}/1" for i in q) + "\n" for q in quads)
+    (tmp_path / "cube.obj").write_text(cube)
+    spec = {"rigc": 1, "name": "c", "skeleton": [{"name": "a"}], "parts": [{"bone": "a", "mesh": {"file": "cube.obj"}}]}
+    c = compile_rig(load_rig(write_spec(tmp_path, spec)))
+    assert len(c.faces) == 12
+    assert_closed_manifold(c.points, c.faces)
+    assert abs(trimesh.Trimesh(c.points, c.faces, process=False).volume - 1.0) < 1e-6
+
+
+# --- property test: random rigs ------------------------------------------------------------
+
+shapes = st.sampled_from(["capsule", "cylinder", "box", "sphere"])
+coord = st.floats(-0.6, 0.6, allow_nan=False).map(lambda v: round(v, 3))
+
+
+@st.composite
+def random_rigs(draw):
+    n = draw(st.integers(1, 7))
+    joints = [{"name": "j0", "at": [0, 0, 0], "tail": [0, 1, 0]}]
+    for i in range(1, n):
+        parent = draw(st.integers(0, i - 1))
+        offset = [draw(coord), draw(st.floats(0.3, 1.0).map(lambda v: round(v, 3))), draw(coord)]
+        joints.append({"name": f"j{i}", "parent": f"j{parent}", "at": offset})
+    parts = []
+    for i in range(n):
+        for _ in range(draw(st.integers(1, 2))):
+            shape = draw(shapes)
+            size = draw(st.floats(0.08, 0.5).map(lambda v: round(v, 3)))
+            body = {"box": {"size": [size * 2, size * 3, size]}} if shape == "box" else {shape: {"radius": size}}
+            part = {"bone": f"j{i}", **body, "segments": draw(st.sampled_from([8, 12, 16]))}
+            if draw(st.booleans()):
+                part["rotate"] = [draw(st.integers(-90, 90)) for _ in range(3)]
+            parts.append(part)
+    return {"rigc": 1, "name": "random", "skeleton": joints, "parts": parts}
+
+
+class _Timeout(Exception):
+    pass
+
+
+def _alarm(signum, frame):
+    raise _Timeout
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(spec=random_rigs())
+def test_random_rigs_union_is_closed_and_bound(spec, tmp_path_factory):
+    path = write_spec(tmp_path_factory.mktemp("rig"), spec)
+    rig = load_rig(path)
+    old = signal.signal(signal.SIGALRM, _alarm)
+    signal.alarm(60)  # "nothing hangs": one random rig must compile well within a minute
+    try:
+        c = compile_rig(rig)
+        from rigc.skeleton import compute_skeleton
+
+        volumes = [s.volume() for s in build_part_solids(rig, compute_skeleton(rig), [])]
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, old)
+    assert_closed_manifold(c.points, c.faces)
+    np.testing.assert_array_equal(c.joint_of_vertex, expected_binding(c))
+    volume = trimesh.Trimesh(c.points, c.faces, process=False).volume
+    eps = 1e-4 * max(volumes)
+    assert max(volumes) - eps <= volume <= sum(volumes) + eps
