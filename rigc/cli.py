@@ -34,7 +34,7 @@ def build_parser() -> argparse.ArgumentParser:
     for name, help_text in COMMANDS.items():
         module = importlib.import_module(f"rigc.commands.{name}")
         cmd = sub.add_parser(name, help=help_text, description=help_text)
-        cmd.add_argument("--format", choices=("text", "json"), default="text", help="diagnostics format on stderr (json: one object per line)")
+        cmd.add_argument("--format", default="text", metavar="FMT", help="diagnostics on stderr: text or json (one object per line)" + ("; also output formats of a batch compile, e.g. --format usda,obj,json" if name == "compile" else ""))
         cmd.add_argument("-q", "--quiet", action="store_true", help="no summary or progress lines")
         module.add_arguments(cmd)
         cmd.set_defaults(module=module)
@@ -50,6 +50,11 @@ def report(diagnostics: list, fmt: str) -> None:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    tokens = [t.strip().lower() for t in args.format.split(",") if t.strip()]
+    args.format = "json" if "json" in tokens else "text"
+    args.output_formats = [t for t in tokens if t not in ("text", "json")]
+    if args.output_formats and args.command != "compile":
+        parser.error(f"--format: '{args.output_formats[0]}' is not a diagnostics format; use text or json")
     try:
         return int(args.module.run(args))
     except SpecError as exc:

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rigc.batch import JobResult
 from rigc.diagnostics import Diagnostic, SpecError, UsageError
 from rigc.model import Pose, Rig
 from rigc.skeleton import Skeleton, apply_skinning, compute_skeleton, pose_skinning
@@ -111,32 +112,114 @@ def write_outputs(compiled: CompiledRig, paths: list[Path], pose: str | None = N
     return times
 
 
-def compile_command(args: argparse.Namespace) -> int:
-    from rigc.cli import report
+@dataclass(frozen=True)
+class CompileJob:
+    spec: str
+    outputs: tuple[str, ...] | None  # None: the default ./<name>.usda
+    pose: str | None
+    root: str | None
+    fmt: str
+    quiet: bool
+
+
+def compile_job(job: CompileJob) -> JobResult:
+    """Compile one spec: validate, build, write. Bad input becomes exit 2 with diagnostics."""
+    from rigc.diagnostics import format_diagnostics
     from rigc.frontend import load_rig
 
     start = time.perf_counter()
-    outputs = args.output
+    lines: list[str] = []
     try:
-        rig = load_rig(args.spec, root=args.root)
-        paths = output_paths(rig, outputs)
-        if args.pose is not None and args.pose != "rest" and args.pose not in {p.name for p in rig.poses}:
+        rig = load_rig(job.spec, root=job.root)
+        paths = output_paths(rig, list(job.outputs) if job.outputs else None)
+        if job.pose is not None and job.pose != "rest" and job.pose not in {p.name for p in rig.poses}:
             names = ", ".join(["rest", *(p.name for p in rig.poses)])
-            raise UsageError(f"rigc compile: no pose '{args.pose}' in {args.spec}; poses: {names}")
+            raise UsageError(f"rigc compile: no pose '{job.pose}' in {job.spec}; poses: {names}")
         compiled = compile_rig(rig)
-    except (SpecError, UsageError):
-        _remove_stale(outputs)
-        raise
-    report(list(compiled.warnings), args.format)
-    write_outputs(compiled, paths, pose=args.pose)
-    if not args.quiet:
+    except SpecError as exc:
+        _remove_stale(job.outputs)
+        return JobResult(2, format_diagnostics(exc.diagnostics, job.fmt) + "\n")
+    except UsageError as exc:
+        _remove_stale(job.outputs)
+        return JobResult(2, f"error: {exc}\n")
+    if compiled.warnings:
+        lines.append(format_diagnostics(compiled.warnings, job.fmt))
+    write_outputs(compiled, paths, pose=job.pose)
+    if not job.quiet:
         elapsed = time.perf_counter() - start
         names = ", ".join(str(p) for p in paths)
-        print(f"rigc: {rig.name}: {len(rig.joints)} joints, {len(rig.parts)} parts, {len(compiled.faces)} triangles -> {names} ({elapsed:.2f} s)", file=sys.stderr)
-    return 0
+        lines.append(f"rigc: {rig.name}: {len(rig.joints)} joints, {len(rig.parts)} parts, {len(compiled.faces)} triangles -> {names} ({elapsed:.2f} s)")
+    targets = [*paths, *(p.with_suffix(".mtl") for p in paths if p.suffix.lower() == ".obj")]
+    deps = [Path(job.spec), *sorted({p.file for p in rig.parts if p.file is not None})]
+    text = "\n".join(lines) + ("\n" if lines else "")
+    return JobResult(0, text, {"targets": [str(t) for t in targets], "deps": [str(d) for d in deps]})
 
 
-def _remove_stale(outputs: list[str] | None) -> None:
+def depfile_text(rules: list[dict]) -> str:
+    """Make/Ninja depfile: `targets: deps` per spec, plus an empty rule per dependency so a
+    deleted mesh file makes make rebuild instead of failing (like gcc -MP)."""
+
+    def esc(path: str) -> str:
+        shown = _display_path(path)
+        return shown.replace("\\", "\\\\").replace(" ", "\\ ").replace("#", "\\#").replace("$", "$$")
+
+    out = []
+    deps_seen: list[str] = []
+    for rule in rules:
+        out.append(" ".join(esc(t) for t in rule["targets"]) + ": " + " ".join(esc(d) for d in rule["deps"]) + "\n")
+        deps_seen.extend(d for d in rule["deps"][1:] if d not in deps_seen)  # the spec itself needs none
+    out.extend(f"{esc(d)}:\n" for d in deps_seen)
+    return "".join(out)
+
+
+def _display_path(path: str) -> str:
+    """Relative to the working folder when inside it (as build files name them), else absolute."""
+    p = Path(path).absolute()
+    try:
+        return str(p.relative_to(Path.cwd()))
+    except ValueError:
+        return str(p)
+
+
+def compile_command(args: argparse.Namespace) -> int:
+    from rigc.atomic import write_atomic
+    from rigc.batch import default_jobs, run_jobs
+
+    specs: list[str] = args.specs
+    requested = (args.out_format.split(",") if args.out_format else []) + list(getattr(args, "output_formats", []))
+    formats = [f.strip().lower().lstrip(".") for f in requested if f.strip()] or None
+    if len(specs) > 1 and args.output:
+        raise UsageError("rigc compile: -o names one output of one spec; with several specs use --out-dir DIR [--out-format usda,obj]")
+    if formats:
+        bad = [f for f in formats if f".{f}" not in EXTENSIONS]
+        if bad:
+            raise UsageError(f"rigc compile: unknown output format '{bad[0]}'; use some of {','.join(e[1:] for e in EXTENSIONS)}")
+    if args.out_dir is not None and not Path(args.out_dir).is_dir():
+        raise UsageError(f"rigc compile: --out-dir '{args.out_dir}' is not a folder; create it first")
+    jobs = []
+    for spec in specs:
+        outputs: tuple[str, ...] | None = tuple(args.output) if args.output else None
+        if outputs is None and (args.out_dir is not None or formats):
+            # Batch outputs are named after the spec file, which build systems know up front.
+            out_dir = Path(args.out_dir or ".")
+            outputs = tuple(str(out_dir / f"{Path(spec).stem}.{f}") for f in (formats or ["usda"]))
+        jobs.append(CompileJob(spec, outputs, args.pose, args.root, args.format, args.quiet))
+    workers = args.jobs if args.jobs is not None else default_jobs()
+    results = run_jobs(compile_job, jobs, [Path(s).name for s in specs], workers, args.quiet)
+    for r in results:
+        if r.stderr:
+            sys.stderr.write(r.stderr)
+    worst = max(r.code for r in results)
+    if args.depfile:
+        depfile = Path(args.depfile)
+        if worst == 0:
+            write_atomic(depfile, lambda tmp: Path(tmp).write_text(depfile_text([r.data for r in results])))
+        else:
+            depfile.unlink(missing_ok=True)
+    return worst
+
+
+def _remove_stale(outputs: tuple[str, ...] | list[str] | None) -> None:
     """A failed compile leaves no stale output behind (like a C compiler)."""
     for out in outputs or []:
         path = Path(out)
