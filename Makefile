@@ -4,7 +4,9 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install demo test lint format bench test-dcc clean
+VALIDATOR := tests/gltf_validator/node_modules/gltf-validator/package.json
+
+.PHONY: install demo test lint format bench test-dcc clean gltf-validator
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -20,7 +22,14 @@ demo: $(STAMP)
 	$(BIN)/rigc compile examples/biped.yaml -o build/biped.usda -o build/biped.obj
 	$(BIN)/rigc info examples/biped.yaml
 
-test: $(STAMP)
+# The Khronos glTF-Validator, run offline under Node by tests/test_gltf.py.
+$(VALIDATOR): tests/gltf_validator/package.json tests/gltf_validator/package-lock.json
+	cd tests/gltf_validator && npm install --no-audit --no-fund
+	touch $@
+
+gltf-validator: $(VALIDATOR)
+
+test: $(STAMP) $(VALIDATOR)
 	$(BIN)/pytest -q
 
 lint: $(STAMP)
@@ -35,4 +44,4 @@ bench: $(STAMP)
 	$(BIN)/python bench/run.py
 
 clean:
-	rm -rf build .pytest_cache
+	rm -rf build .pytest_cache tests/gltf_validator/node_modules
