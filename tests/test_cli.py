@@ -1,0 +1,81 @@
+"""The CLI surface: help, version, validate and info."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
+RIGC = [sys.executable, "-m", "rigc"]
+
+
+def run(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess:
+    return subprocess.run([*RIGC, *args], capture_output=True, text=True, cwd=cwd)
+
+
+def test_help_lists_commands_and_exit_codes():
+    res = run("--help")
+    assert res.returncode == 0
+    for command in ("validate", "compile", "render", "check", "info"):
+        assert command in res.stdout
+    assert "Exit codes" in res.stdout
+
+
+def test_help_imports_no_heavy_modules():
+    code = "import sys; from rigc.cli import build_parser; build_parser(); print(sorted(m for m in ('pxr', 'manifold3d', 'OpenImageIO', 'trimesh', 'numpy', 'jsonschema') if m in sys.modules))"
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert res.stdout.strip() == "[]"
+
+
+def test_usage_error_exits_2():
+    res = run("compile")
+    assert res.returncode == 2 and "usage:" in res.stderr
+
+
+def test_validate_all_examples():
+    res = run("validate", *map(str, EXAMPLES))
+    assert res.returncode == 0, res.stderr
+    assert res.stderr.count(": ok (") == len(EXAMPLES)
+
+
+def test_validate_missing_file_exits_2(tmp_path):
+    res = run("validate", str(tmp_path / "nope.yaml"))
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    assert "nope.yaml" in res.stderr and "cannot read" in res.stderr
+
+
+@pytest.mark.parametrize("spec", EXAMPLES, ids=lambda p: p.stem)
+def test_info_json_matches_spec(spec):
+    import yaml
+
+    data = yaml.safe_load(spec.read_text())
+    res = run("info", str(spec), "--json")
+    assert res.returncode == 0, res.stderr
+    info = json.loads(res.stdout)
+    assert info["name"] == data["name"]
+    assert sorted(j["name"] for j in info["joints"]) == sorted(j["name"] for j in data["skeleton"])
+    assert len(info["parts"]) == len(data["parts"])
+    assert [p["name"] for p in info["poses"]] == list(data.get("poses", {}))
+    by_name = {j["name"]: j for j in info["joints"]}
+    for joint in data["skeleton"]:
+        assert by_name[joint["name"]]["parent"] == joint.get("parent")
+        assert by_name[joint["name"]]["length"] > 0
+        if "dof" in joint:
+            assert by_name[joint["name"]]["dof"] == {a: [float(v) for v in lim] for a, lim in joint["dof"].items()}
+    parents_first = [j["name"] for j in info["joints"]]
+    for j in info["joints"]:
+        if j["parent"]:
+            assert parents_first.index(j["parent"]) < parents_first.index(j["name"])
+
+
+def test_info_text_shows_tree_lengths_limits():
+    res = run("info", str(ROOT / "examples" / "robot_arm.yaml"))
+    assert res.returncode == 0, res.stderr
+    assert "joints:" in res.stdout and "parts:" in res.stdout and "poses:" in res.stdout
+    assert "length" in res.stdout and "rest (time 0)" in res.stdout
+    assert "locked" in res.stdout or "[" in res.stdout
