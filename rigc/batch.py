@@ -58,7 +58,13 @@ class Progress:
             sys.stderr.flush()
 
 
-def run_jobs(fn: Callable[[Any], JobResult], jobs: Sequence[Any], labels: Sequence[str], workers: int, quiet: bool = False) -> list[JobResult]:
+def run_jobs(
+    fn: Callable[[Any], JobResult],
+    jobs: Sequence[Any],
+    labels: Sequence[str],
+    workers: int,
+    quiet: bool = False,
+) -> list[JobResult]:
     """Run fn(job) for every job; in-process when one worker (or one job) suffices."""
     progress = Progress(len(jobs), quiet)
     results: list[JobResult | None] = [None] * len(jobs)

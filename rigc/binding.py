@@ -29,7 +29,9 @@ def bind_vertices(faces: np.ndarray, face_bone: np.ndarray, rank: np.ndarray, n_
     return joint_of_rank[best].astype(np.int32)
 
 
-def part_contacts(faces: np.ndarray, face_part: np.ndarray, n_parts: int, n_vertices: int) -> tuple[np.ndarray, np.ndarray]:
+def part_contacts(
+    faces: np.ndarray, face_part: np.ndarray, n_parts: int, n_vertices: int
+) -> tuple[np.ndarray, np.ndarray]:
     """(present, touching) boolean masks over parts.
 
     present: the part kept triangles in the union (else it lies wholly inside others).

@@ -34,7 +34,17 @@ def build_parser() -> argparse.ArgumentParser:
     for name, help_text in COMMANDS.items():
         module = importlib.import_module(f"rigc.commands.{name}")
         cmd = sub.add_parser(name, help=help_text, description=help_text)
-        cmd.add_argument("--format", default="text", metavar="FMT", help="diagnostics on stderr: text or json (one object per line)" + ("; also output formats of a batch compile, e.g. --format usda,obj,json" if name == "compile" else ""))
+        cmd.add_argument(
+            "--format",
+            default="text",
+            metavar="FMT",
+            help="diagnostics on stderr: text or json (one object per line)"
+            + (
+                "; also output formats of a batch compile, e.g. --format usda,obj,json"
+                if name == "compile"
+                else ""
+            ),
+        )
         cmd.add_argument("-q", "--quiet", action="store_true", help="no summary or progress lines")
         module.add_arguments(cmd)
         cmd.set_defaults(module=module)

@@ -66,14 +66,36 @@ def compile_rig(rig: Rig) -> CompiledRig:
     t3 = time.perf_counter()
     timings.update(parts=t1 - t0, union=t2 - t1, binding=t3 - t2)
     if len(union.faces) == 0:
-        raise SpecError([Diagnostic(rig.display_path, 1, 1, "error", "empty-mesh", "the union of all parts is empty")])
+        raise SpecError(
+            [Diagnostic(rig.display_path, 1, 1, "error", "empty-mesh", "the union of all parts is empty")]
+        )
     shown = rig.display_path or str(rig.spec_path)
     for k, part in enumerate(rig.parts):
         if not present[k]:
-            warnings.append(Diagnostic(shown, part.line, part.column, "warning", "part-hidden", f"part '{part.name}' lies wholly inside other parts and adds nothing to the mesh"))
+            warnings.append(
+                Diagnostic(
+                    shown,
+                    part.line,
+                    part.column,
+                    "warning",
+                    "part-hidden",
+                    f"part '{part.name}' lies wholly inside other parts and adds nothing to the mesh",
+                )
+            )
         elif len(rig.parts) > 1 and not touching[k]:
-            warnings.append(Diagnostic(shown, part.line, part.column, "warning", "part-floating", f"part '{part.name}' touches no other part; it stays a separate shell of the mesh"))
-    return CompiledRig(rig, skel, union.points, union.faces, union.face_part, joint_of_vertex, tuple(warnings), timings)
+            warnings.append(
+                Diagnostic(
+                    shown,
+                    part.line,
+                    part.column,
+                    "warning",
+                    "part-floating",
+                    f"part '{part.name}' touches no other part; it stays a separate shell of the mesh",
+                )
+            )
+    return CompiledRig(
+        rig, skel, union.points, union.faces, union.face_part, joint_of_vertex, tuple(warnings), timings
+    )
 
 
 def output_paths(rig: Rig, outputs: list[str] | None) -> list[Path]:
@@ -81,7 +103,9 @@ def output_paths(rig: Rig, outputs: list[str] | None) -> list[Path]:
     paths = [Path(o) for o in outputs] if outputs else [Path(f"{rig.name}.usda")]
     for path in paths:
         if path.suffix.lower() not in EXTENSIONS:
-            raise UsageError(f"rigc compile: output '{path}' has an unknown extension; use one of {' '.join(EXTENSIONS)}")
+            raise UsageError(
+                f"rigc compile: output '{path}' has an unknown extension; use one of {' '.join(EXTENSIONS)}"
+            )
         if not path.parent.exists():
             raise UsageError(f"rigc compile: output folder '{path.parent}' does not exist; create it first")
     return paths
@@ -148,7 +172,9 @@ def compile_job(job: CompileJob) -> JobResult:
     if not job.quiet:
         elapsed = time.perf_counter() - start
         names = ", ".join(str(p) for p in paths)
-        lines.append(f"rigc: {rig.name}: {len(rig.joints)} joints, {len(rig.parts)} parts, {len(compiled.faces)} triangles -> {names} ({elapsed:.2f} s)")
+        lines.append(
+            f"rigc: {rig.name}: {len(rig.joints)} joints, {len(rig.parts)} parts, {len(compiled.faces)} triangles -> {names} ({elapsed:.2f} s)"
+        )
     targets = [*paths, *(p.with_suffix(".mtl") for p in paths if p.suffix.lower() == ".obj")]
     deps = [Path(job.spec), *sorted({p.file for p in rig.parts if p.file is not None})]
     text = "\n".join(lines) + ("\n" if lines else "")
@@ -166,7 +192,9 @@ def depfile_text(rules: list[dict]) -> str:
     out = []
     deps_seen: list[str] = []
     for rule in rules:
-        out.append(" ".join(esc(t) for t in rule["targets"]) + ": " + " ".join(esc(d) for d in rule["deps"]) + "\n")
+        out.append(
+            " ".join(esc(t) for t in rule["targets"]) + ": " + " ".join(esc(d) for d in rule["deps"]) + "\n"
+        )
         deps_seen.extend(d for d in rule["deps"][1:] if d not in deps_seen)  # the spec itself needs none
     out.extend(f"{esc(d)}:\n" for d in deps_seen)
     return "".join(out)
@@ -186,14 +214,20 @@ def compile_command(args: argparse.Namespace) -> int:
     from rigc.batch import default_jobs, run_jobs
 
     specs: list[str] = args.specs
-    requested = (args.out_format.split(",") if args.out_format else []) + list(getattr(args, "output_formats", []))
+    requested = (args.out_format.split(",") if args.out_format else []) + list(
+        getattr(args, "output_formats", [])
+    )
     formats = [f.strip().lower().lstrip(".") for f in requested if f.strip()] or None
     if len(specs) > 1 and args.output:
-        raise UsageError("rigc compile: -o names one output of one spec; with several specs use --out-dir DIR [--out-format usda,obj]")
+        raise UsageError(
+            "rigc compile: -o names one output of one spec; with several specs use --out-dir DIR [--out-format usda,obj]"
+        )
     if formats:
         bad = [f for f in formats if f".{f}" not in EXTENSIONS]
         if bad:
-            raise UsageError(f"rigc compile: unknown output format '{bad[0]}'; use some of {','.join(e[1:] for e in EXTENSIONS)}")
+            raise UsageError(
+                f"rigc compile: unknown output format '{bad[0]}'; use some of {','.join(e[1:] for e in EXTENSIONS)}"
+            )
     if args.out_dir is not None and not Path(args.out_dir).is_dir():
         raise UsageError(f"rigc compile: --out-dir '{args.out_dir}' is not a folder; create it first")
     jobs = []

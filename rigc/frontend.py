@@ -6,6 +6,7 @@ checks are written defensively: after schema errors they still run on whatever i
 
 from __future__ import annotations
 
+import difflib
 import json
 import math
 import os
@@ -66,6 +67,13 @@ def _type_name(value: Any) -> str:
     return type(value).__name__
 
 
+def _got(value: Any) -> str:
+    """The value as a message shows it: 'a string "x"', 'a number 5', 'null', 'a list'."""
+    if value is None or isinstance(value, (list, dict)):
+        return _type_name(value)
+    return f"{_type_name(value)} {_show(value)}"
+
+
 def _show(value: Any) -> str:
     text = json.dumps(value) if isinstance(value, (str, int, float, bool)) or value is None else _type_name(value)
     return text if len(text) <= 40 else text[:37] + "..."
@@ -106,7 +114,16 @@ class _Checker:
             self.error((), "not-mapping", f"the top level must be a mapping (rigc: 1, name, skeleton, parts), got {_type_name(self.data)}")
             return
         errors = sorted(_validator().iter_errors(self.data), key=lambda e: list(map(str, e.absolute_path)))
+        misspelt = set()
         for err in errors:
+            if err.validator == "additionalProperties":
+                allowed = list(err.schema.get("properties", {}))
+                for key in set(err.instance) - set(allowed):
+                    close = difflib.get_close_matches(key, allowed, n=1, cutoff=0.6)
+                    misspelt.update((tuple(err.absolute_path), c) for c in close)
+        for err in errors:
+            if err.validator == "required" and (tuple(err.absolute_path), _required_key(err)) in misspelt:
+                continue
             self.schema_error(err)
 
     def schema_error(self, err: Any) -> None:
@@ -114,6 +131,8 @@ class _Checker:
         kind = err.validator
         inst = err.instance
         what = self.where(path)
+        if kind in ("exclusiveMinimum", "minimum", "maximum") and isinstance(inst, float) and not math.isfinite(inst):
+            return  # check_finite reports it, once
         if kind in ("anyOf", "oneOf") and err.context:
             # Pick the branch whose type matches the value, so the message is specific.
             matching = [e for e in err.context if e.validator != "type" or e.relative_path]
@@ -121,7 +140,7 @@ class _Checker:
                 best = min(matching, key=lambda e: (-len(e.absolute_path), str(e.message)))
                 self.schema_error(best)
             else:
-                self.error(path, "type", f"{what}: unexpected {_type_name(inst)} {_show(inst)}; {self.expected_of(path)}")
+                self.error(path, "type", f"{what}: expected {self.expected_of(path)}, got {_got(inst)}")
             return
         if kind == "additionalProperties":
             allowed = list(err.schema.get("properties", {}))
@@ -129,15 +148,18 @@ class _Checker:
                 hint = did_you_mean(key, allowed) or (f"; allowed keys: {', '.join(allowed)}" if allowed else "")
                 self.error((*path, key), "unknown-key", f"unknown key '{key}' in {what}{hint}", at_key=True)
         elif kind == "required":
-            missing = err.message.split("'")[1] if "'" in err.message else err.message
+            missing = _required_key(err)
             self.error(path, "missing-key", f"{what}: missing required key '{missing}'")
         elif kind == "type":
-            self.error(path, "type", f"{what}: expected {self.expected_of(path, err.validator_value)}, got {_type_name(inst)} {_show(inst)}")
+            self.error(path, "type", f"{what}: expected {self.expected_of(path, err.validator_value)}, got {_got(inst)}")
         elif kind == "const":
             self.error(path, "version", f"unsupported format version {_show(inst)}; this rigc reads 'rigc: 1'")
         elif kind == "enum":
             opts = ", ".join(map(str, err.validator_value))
             self.error(path, "enum", f"{what}: {_show(inst)} is not one of {opts}{did_you_mean(inst, map(str, err.validator_value))}")
+        elif kind == "minItems" and path in (("skeleton",), ("parts",)):
+            what_item = "joint" if path == ("skeleton",) else "part"
+            self.error(path, "empty", f"{path[0]} is empty; it needs at least one {what_item}")
         elif kind in ("minItems", "maxItems"):
             n = 2 if path and path[-1] in AXES and len(path) >= 4 else 3
             self.error(path, "length", f"{what}: expected {n} numbers, got {len(inst)}")
@@ -181,6 +203,8 @@ class _Checker:
     def check_finite(self, value: Any, path: Path_) -> None:
         if isinstance(value, float) and not math.isfinite(value):
             self.error(path, "not-finite", f"{self.where(path)}: {value} is not a finite number")
+        elif isinstance(value, int) and not isinstance(value, bool) and abs(value) > 1e300:
+            self.error(path, "not-finite", f"{self.where(path)}: {_show(value)} is too large; use a finite number")
         elif isinstance(value, dict):
             for k, v in value.items():
                 self.check_finite(v, (*path, k))
@@ -193,6 +217,14 @@ class _Checker:
         if not isinstance(seq, list):
             return []
         return [(i, item) for i, item in enumerate(seq) if isinstance(item, dict)]
+
+    def joint_names_complete(self) -> bool:
+        """True if every joint has a readable name, so a name not among them is really unknown.
+
+        (With a missing or malformed skeleton, "bone 'x' is not a joint" would be a false alarm.)
+        """
+        seq = self.data.get("skeleton") if isinstance(self.data, dict) else None
+        return isinstance(seq, list) and bool(seq) and all(isinstance(item, dict) and isinstance(item.get("name"), str) for item in seq)
 
     def check_semantics(self) -> Rig | None:
         if not isinstance(self.data, dict):
@@ -238,18 +270,22 @@ class _Checker:
             first = entries[[k for k, _ in entries].index(roots[0])][1].get("name")
             self.error(("skeleton", i, "name"), "several-roots", f"joint '{entries[[k for k, _ in entries].index(i)][1].get('name')}' has no parent, but '{first}' is already the root; give it a 'parent'")
         ok = True
+        reported: set[str] = set()  # joints already named in a cycle error
         for i, item in entries:
             parent = item.get("parent")
             if parent is None or not isinstance(parent, str):
                 continue
             if parent not in by_name:
+                ok = False
+                if not self.joint_names_complete():
+                    continue
                 self.error(("skeleton", i, "parent"), "unknown-joint", f"joint '{item.get('name')}': parent '{parent}' is not a joint{did_you_mean(parent, by_name)}")
                 ok = False
             elif parent == item.get("name"):
-                self.error(("skeleton", i, "parent"), "cycle", f"joint '{parent}' is its own parent")
+                self.error(("skeleton", i, "parent"), "cycle", f"joint '{parent}' is its own parent; give it another joint as parent, or remove 'parent' to make it the root")
+                reported.add(parent)
                 ok = False
         # Cycles: every joint must reach the root by following parents.
-        reported: set[str] = set()
         for i, item in entries:
             name = item.get("name")
             if not isinstance(name, str) or name in reported or "parent" not in item:
@@ -261,7 +297,8 @@ class _Checker:
                 if nxt in chain:
                     loop = chain[chain.index(nxt):] + [nxt]
                     if not reported.intersection(loop):
-                        self.error(("skeleton", i, "parent"), "cycle", f"joints form a cycle: {' -> '.join(loop)}; one of them must hang from the root")
+                        # point at a joint of the loop itself, not at a joint hanging from it
+                        self.error(("skeleton", by_name[nxt][0], "parent"), "cycle", f"joints form a cycle: {' -> '.join(loop)}; one of them must hang from the root")
                     reported.update(loop)
                     ok = False
                     break
@@ -273,6 +310,8 @@ class _Checker:
             return None
         if any(not isinstance(item.get("name"), str) for _, item in entries):
             return None
+        if self.diags:
+            return None  # schema errors: values may have the wrong type; do not build joints
         # Parents-first order that keeps spec order wherever the spec allows (Kahn with a heap).
         import heapq
 
@@ -323,27 +362,32 @@ class _Checker:
                 self.error(("skeleton", i, "dof", axis), "limit-order", f"joint '{item.get('name')}': {axis} limit [{lim[0]}, {lim[1]}] has min > max; write [min, max]")
 
     def check_lengths(self, rig: Rig) -> None:
-        from rigc.skeleton import derive_tails
-
         import numpy as np
+
+        from rigc.skeleton import derive_tails
 
         _, heads, tails = derive_tails(rig)
         lengths = np.linalg.norm(tails - heads, axis=1)
+        parents = {j.parent for j in rig.joints}
         for k in np.flatnonzero(lengths <= 1e-9):
             joint = rig.joints[k]
+            if joint.tail is None and k not in parents and joint.parent >= 0 and lengths[joint.parent] <= 1e-9:
+                continue  # a leaf continuing a zero-length parent: report only the parent
             path: Path_ = ("skeleton", joint.spec_index, "tail" if joint.tail is not None else "name")
             self.error(path, "zero-length", f"joint '{joint.name}' has zero length (its tail is at its head); give it a 'tail' or move its child")
 
     def check_parts(self, joints: tuple[tuple[Joint, ...], dict[str, int]] | None) -> list[Part]:
         joint_names = {item.get("name") for _, item in self.items("skeleton") if isinstance(item.get("name"), str)}
+        names_complete = self.joint_names_complete()
         index_of = joints[1] if joints else {}
         parts: list[Part] = []
         used: dict[str, int] = {}
+        explicit: set[str] = set()  # names written in the spec, not defaults
         per_bone: dict[str, int] = {}
         for i, item in self.items("parts"):
             base = ("parts", i)
             bone = item.get("bone")
-            if isinstance(bone, str) and bone not in joint_names:
+            if isinstance(bone, str) and names_complete and bone not in joint_names:
                 self.error((*base, "bone"), "unknown-joint", f"part #{i + 1}: bone '{bone}' is not a joint{did_you_mean(bone, joint_names)}")
             n = per_bone.get(bone, 0) if isinstance(bone, str) else 0
             if isinstance(bone, str):
@@ -352,9 +396,18 @@ class _Checker:
             if isinstance(name, str):
                 if name in used:
                     first_line = self.pos.value(("parts", used[name]))[0]
-                    self.error((*base, "name") if "name" in item else base, "duplicate-name", f"part name '{name}' is already used by the part on line {first_line}; part names must be unique")
+                    first_named = name in explicit
+                    if "name" not in item:
+                        msg = f"part #{i + 1} gets the default name '{name}', which the part on line {first_line} already uses; give one of them another 'name'"
+                    elif not first_named:
+                        msg = f"part name '{name}' is already the default name of the part on line {first_line} (<bone>_<n>); choose another name"
+                    else:
+                        msg = f"part name '{name}' is already used by the part on line {first_line}; part names must be unique"
+                    self.error((*base, "name") if "name" in item else base, "duplicate-name", msg)
                 else:
                     used[name] = i
+                    if "name" in item:
+                        explicit.add(name)
             shapes = [k for k in SHAPES if k in item]
             if not shapes:
                 self.error(base, "no-shape", f"part '{name}' has no shape; add exactly one of {', '.join(SHAPES)}")
@@ -447,6 +500,8 @@ class _Checker:
             for joint_name, value in body.items():
                 jpath = (*base, joint_name)
                 if joint_name not in by_name:
+                    if not self.joint_names_complete():
+                        continue
                     self.error(jpath, "unknown-joint", f"pose '{pose_name}': '{joint_name}' is not a joint{did_you_mean(joint_name, by_name)}", at_key=True)
                     continue
                 _, joint_item = by_name[joint_name]
@@ -491,6 +546,10 @@ class _Checker:
                 lo, hi = -180, 180
             if not lo <= angle <= hi:
                 self.error(path, "outside-limit", f"pose '{pose}': joint '{joint}' {axis} = {_num(angle)} is outside its limit [{_num(lo)}, {_num(hi)}]")
+
+
+def _required_key(err: Any) -> str:
+    return err.message.split("'")[1] if "'" in err.message else err.message
 
 
 def _is_num(v: Any) -> bool:

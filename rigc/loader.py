@@ -65,6 +65,7 @@ class _Converter:
         self.positions = Positions()
         self.errors: list[Diagnostic] = []
         self.count = 0
+        self.top: yaml.Node | None = None
         self.constructor = yaml.SafeLoader("")  # only its scalar constructors are used
 
     def error(self, node: yaml.Node, code: str, message: str) -> None:
@@ -75,8 +76,12 @@ class _Converter:
 
     def convert(self, node: yaml.Node, path: Path_, depth: int) -> Any:
         self.count += 1
-        if self.count > MAX_NODES or depth > MAX_DEPTH:
-            raise _Budget(node)
+        if depth == 1:
+            self.top = node  # the top-level value being expanded: where an alias bomb is reported
+        if self.count > MAX_NODES:
+            raise _Budget(self.top or node, f"the document expands to more than {MAX_NODES} values (an alias bomb?); write the values out instead of nesting aliases")
+        if depth > MAX_DEPTH:
+            raise _Budget(node, f"the document nests deeper than {MAX_DEPTH} levels; flatten it")
         self.positions.values[path] = (node.start_mark.line + 1, node.start_mark.column + 1)
         if isinstance(node, yaml.ScalarNode):
             if node.tag not in _SCALAR_TAGS:
@@ -113,6 +118,38 @@ class _Converter:
         raise TypeError(f"unexpected YAML node {node!r}")
 
 
+def _too_large(root: yaml.Node) -> yaml.Node | None:
+    """The top-level value whose alias expansion passes MAX_NODES, found without expanding it.
+
+    Aliases make the node graph a DAG; sizes are memoized per node, so an alias bomb costs one
+    visit per distinct node (milliseconds), not one per expanded value.
+    """
+    sizes: dict[int, int] = {}
+
+    def size(node: yaml.Node, depth: int) -> int:
+        if id(node) in sizes:
+            return sizes[id(node)]
+        total = 1
+        if depth <= MAX_DEPTH and isinstance(node, (yaml.SequenceNode, yaml.MappingNode)):
+            children = node.value if isinstance(node, yaml.SequenceNode) else [n for kv in node.value for n in kv]
+            for child in children:
+                total += size(child, depth + 1)
+                if total > MAX_NODES:
+                    break
+        sizes[id(node)] = total
+        return total
+
+    if size(root, 0) <= MAX_NODES:
+        return None
+    if isinstance(root, yaml.MappingNode):  # report the top-level value that passes the limit
+        total = 1
+        for key, value in root.value:
+            total += size(key, 1) + size(value, 1)
+            if total > MAX_NODES:
+                return value
+    return root
+
+
 def load_yaml(path: str | Path, display_path: str | None = None) -> tuple[Any, Positions]:
     """Load one YAML document, returning plain data and where each part of it came from.
 
@@ -136,30 +173,46 @@ def load_yaml(path: str | Path, display_path: str | None = None) -> tuple[Any, P
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
-        raise fail(1, 1, "encoding", f"file is not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+        line = raw.count(b"\n", 0, exc.start) + 1
+        col = exc.start - (raw.rfind(b"\n", 0, exc.start) + 1) + 1
+        raise fail(line, col, "encoding", f"file is not UTF-8 text ({exc.reason} at byte {exc.start}); save it as UTF-8") from None
     try:
         root = yaml.compose(text, Loader=_Loader)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line, col = (mark.line + 1, mark.column + 1) if mark else (1, 1)
         problem = exc.problem or exc.context or "malformed YAML"
-        raise fail(line, col, "yaml-syntax", f"malformed YAML: {problem}") from None
+        if "another document" in problem:
+            message = "the file holds several YAML documents ('---'); a spec is one document"
+        elif "tab character" in problem:
+            message = "malformed YAML: a tab character is used for indentation; indent with spaces"
+        else:
+            message = f"malformed YAML: {problem}"
+            ctx = exc.context_mark
+            if exc.context and exc.context.startswith("while parsing") and exc.problem and ctx and (ctx.line, ctx.column) != (mark.line, mark.column):
+                # e.g. an unclosed bracket: say where the construct began, not only where it broke
+                message += f" ({exc.context} started at line {ctx.line + 1}, column {ctx.column + 1})"
+        raise fail(line, col, "yaml-syntax", message) from None
     except yaml.YAMLError as exc:  # e.g. several documents in one file
         raise fail(1, 1, "yaml-syntax", f"malformed YAML: {exc}") from None
     if root is None:
         raise fail(1, 1, "empty", "the spec is empty; start it with 'rigc: 1'")
-    conv = _Converter(shown)
-    try:
-        data = conv.convert(root, (), 0)
-    except _Budget as budget:
-        mark = budget.args[0].start_mark
+    big = _too_large(root)
+    if big is not None:
+        mark = big.start_mark
         raise fail(
             mark.line + 1,
             mark.column + 1,
             "yaml-too-large",
-            f"document expands to more than {MAX_NODES} values or nests deeper than {MAX_DEPTH} "
-            "(alias bomb?); write the values out or simplify the file",
-        ) from None
+            f"the document expands to more than {MAX_NODES} values (an alias bomb?); write the values out instead of nesting aliases",
+        )
+    conv = _Converter(shown)
+    try:
+        data = conv.convert(root, (), 0)
+    except _Budget as budget:
+        node, message = budget.args
+        mark = node.start_mark
+        raise fail(mark.line + 1, mark.column + 1, "yaml-too-large", message) from None
     if conv.errors:
         raise SpecError(conv.errors)
     return data, conv.positions

@@ -60,12 +60,21 @@ def canonical_solid(part: Part, skel: Skeleton, mesh: ClosedMesh | None):  # -> 
     if part.shape in ("capsule", "cylinder"):
         span = part.length if part.length is not None else length
         if part.shape == "cylinder":
-            return Manifold.cylinder(span, part.radius, part.radius, segs, center=True).rotate((-90.0, 0.0, 0.0))
+            return Manifold.cylinder(span, part.radius, part.radius, segs, center=True).rotate(
+                (-90.0, 0.0, 0.0)
+            )
         ball = Manifold.sphere(part.radius, segs)
-        return Manifold.batch_hull([ball.translate((0.0, -span / 2, 0.0)), ball.translate((0.0, span / 2, 0.0))])
+        return Manifold.batch_hull(
+            [ball.translate((0.0, -span / 2, 0.0)), ball.translate((0.0, span / 2, 0.0))]
+        )
     if part.shape == "mesh":
         assert mesh is not None
-        return Manifold(Mesh(vert_properties=np.ascontiguousarray(mesh.vertices, dtype=np.float32), tri_verts=np.ascontiguousarray(mesh.faces, dtype=np.uint32)))
+        return Manifold(
+            Mesh(
+                vert_properties=np.ascontiguousarray(mesh.vertices, dtype=np.float32),
+                tri_verts=np.ascontiguousarray(mesh.faces, dtype=np.uint32),
+            )
+        )
     raise ValueError(f"unknown shape {part.shape}")
 
 
@@ -80,14 +89,27 @@ def read_obj(part: Part, rig: Rig, warnings: list[Diagnostic]) -> ClosedMesh:
     label = part.file_label or str(part.file)
 
     def fail(message: str) -> SpecError:
-        return SpecError([Diagnostic(str(_display(rig)), part.line, part.column, "error", "mesh-invalid", f"part '{part.name}': mesh file '{label}' {message}")])
+        return SpecError(
+            [
+                Diagnostic(
+                    str(_display(rig)),
+                    part.line,
+                    part.column,
+                    "error",
+                    "mesh-invalid",
+                    f"part '{part.name}': mesh file '{label}' {message}",
+                )
+            ]
+        )
 
     try:
         raw = part.file.read_bytes()  # type: ignore[union-attr]
     except OSError as exc:
         raise fail(f"cannot be read: {exc.strerror or exc}") from None
     try:
-        loaded = trimesh.exchange.obj.load_obj(io.BytesIO(raw), resolver=None, skip_materials=True, maintain_order=True, group_material=False)
+        loaded = trimesh.exchange.obj.load_obj(
+            io.BytesIO(raw), resolver=None, skip_materials=True, maintain_order=True, group_material=False
+        )
     except Exception as exc:  # trimesh raises many types for malformed text
         raise fail(f"is not a readable OBJ file ({type(exc).__name__}: {exc})") from None
     geometry = loaded.get("geometry", loaded) if isinstance(loaded, dict) else {}
@@ -118,7 +140,16 @@ def read_obj(part: Part, rig: Rig, warnings: list[Diagnostic]) -> ClosedMesh:
         raise fail("encloses no volume")
     if volume < 0:
         faces = faces[:, ::-1].copy()
-        warnings.append(Diagnostic(str(_display(rig)), part.line, part.column, "warning", "mesh-inverted", f"part '{part.name}': mesh file '{label}' is wound inside out; rigc flipped it"))
+        warnings.append(
+            Diagnostic(
+                str(_display(rig)),
+                part.line,
+                part.column,
+                "warning",
+                "mesh-inverted",
+                f"part '{part.name}': mesh file '{label}' is wound inside out; rigc flipped it",
+            )
+        )
     return ClosedMesh(unique, faces)
 
 
@@ -149,12 +180,16 @@ def check_closed_manifold(faces: np.ndarray, n_vertices: int, fail) -> None:
             problems.append(f"{boundary} boundary edges (it has holes)")
         if nonmanifold:
             problems.append(f"{nonmanifold} non-manifold edges (shared by more than two faces)")
-        raise fail(f"is not closed and manifold: {' and '.join(problems)}; close it or fix it in your modelling tool")
+        raise fail(
+            f"is not closed and manifold: {' and '.join(problems)}; close it or fix it in your modelling tool"
+        )
     codes = directed[:, 0] * n_vertices + directed[:, 1]
     _, dcounts = np.unique(codes, return_counts=True)
     flipped = int((dcounts > 1).sum())
     if flipped:
-        raise fail(f"is not consistently wound: {flipped} edges run the same way in both faces; make the face normals consistent")
+        raise fail(
+            f"is not consistently wound: {flipped} edges run the same way in both faces; make the face normals consistent"
+        )
 
 
 def signed_volume(vertices: np.ndarray, faces: np.ndarray) -> float:

@@ -36,16 +36,48 @@ def quaternions_from_matrices(r: np.ndarray) -> np.ndarray:
         m = r[sel]
         if case == 0:
             s = np.sqrt(1.0 + trace[sel]) * 2
-            q[sel] = np.stack([(m[:, 2, 1] - m[:, 1, 2]) / s, (m[:, 0, 2] - m[:, 2, 0]) / s, (m[:, 1, 0] - m[:, 0, 1]) / s, 0.25 * s], axis=1)
+            q[sel] = np.stack(
+                [
+                    (m[:, 2, 1] - m[:, 1, 2]) / s,
+                    (m[:, 0, 2] - m[:, 2, 0]) / s,
+                    (m[:, 1, 0] - m[:, 0, 1]) / s,
+                    0.25 * s,
+                ],
+                axis=1,
+            )
         elif case == 1:
             s = np.sqrt(1.0 + m[:, 0, 0] - m[:, 1, 1] - m[:, 2, 2]) * 2
-            q[sel] = np.stack([0.25 * s, (m[:, 0, 1] + m[:, 1, 0]) / s, (m[:, 0, 2] + m[:, 2, 0]) / s, (m[:, 2, 1] - m[:, 1, 2]) / s], axis=1)
+            q[sel] = np.stack(
+                [
+                    0.25 * s,
+                    (m[:, 0, 1] + m[:, 1, 0]) / s,
+                    (m[:, 0, 2] + m[:, 2, 0]) / s,
+                    (m[:, 2, 1] - m[:, 1, 2]) / s,
+                ],
+                axis=1,
+            )
         elif case == 2:
             s = np.sqrt(1.0 + m[:, 1, 1] - m[:, 0, 0] - m[:, 2, 2]) * 2
-            q[sel] = np.stack([(m[:, 0, 1] + m[:, 1, 0]) / s, 0.25 * s, (m[:, 1, 2] + m[:, 2, 1]) / s, (m[:, 0, 2] - m[:, 2, 0]) / s], axis=1)
+            q[sel] = np.stack(
+                [
+                    (m[:, 0, 1] + m[:, 1, 0]) / s,
+                    0.25 * s,
+                    (m[:, 1, 2] + m[:, 2, 1]) / s,
+                    (m[:, 0, 2] - m[:, 2, 0]) / s,
+                ],
+                axis=1,
+            )
         else:
             s = np.sqrt(1.0 + m[:, 2, 2] - m[:, 0, 0] - m[:, 1, 1]) * 2
-            q[sel] = np.stack([(m[:, 0, 2] + m[:, 2, 0]) / s, (m[:, 1, 2] + m[:, 2, 1]) / s, 0.25 * s, (m[:, 1, 0] - m[:, 0, 1]) / s], axis=1)
+            q[sel] = np.stack(
+                [
+                    (m[:, 0, 2] + m[:, 2, 0]) / s,
+                    (m[:, 1, 2] + m[:, 2, 1]) / s,
+                    0.25 * s,
+                    (m[:, 1, 0] - m[:, 0, 1]) / s,
+                ],
+                axis=1,
+            )
     q *= np.where(q[:, 3:4] < 0, -1.0, 1.0)
     return q / np.linalg.norm(q, axis=1, keepdims=True)
 
@@ -104,7 +136,9 @@ def build_stage(compiled: CompiledRig):
         local = posed_local(skel, *pose_arrays(rig, pose))
         time = Usd.TimeCode(k)
         t_attr.Set(Vt.Vec3fArray.FromNumpy(local[:, :3, 3].astype(np.float32)), time)
-        r_attr.Set(Vt.QuatfArray.FromNumpy(quaternions_from_matrices(local[:, :3, :3]).astype(np.float32)), time)
+        r_attr.Set(
+            Vt.QuatfArray.FromNumpy(quaternions_from_matrices(local[:, :3, :3]).astype(np.float32)), time
+        )
         s_attr.Set(scales, time)
     skel_binding.CreateAnimationSourceRel().SetTargets([anim.GetPath()])
 
@@ -123,8 +157,12 @@ def build_stage(compiled: CompiledRig):
     display.Set(Vt.Vec3fArray.FromNumpy(colors[compiled.face_part]))
     binding = UsdSkel.BindingAPI.Apply(body.GetPrim())
     binding.CreateSkeletonRel().SetTargets([skeleton.GetPath()])
-    binding.CreateJointIndicesPrimvar(False, 1).Set(Vt.IntArray.FromNumpy(compiled.joint_of_vertex.astype(np.int32)))
-    binding.CreateJointWeightsPrimvar(False, 1).Set(Vt.FloatArray.FromNumpy(np.ones(len(points), dtype=np.float32)))
+    binding.CreateJointIndicesPrimvar(False, 1).Set(
+        Vt.IntArray.FromNumpy(compiled.joint_of_vertex.astype(np.int32))
+    )
+    binding.CreateJointWeightsPrimvar(False, 1).Set(
+        Vt.FloatArray.FromNumpy(np.ones(len(points), dtype=np.float32))
+    )
     binding.CreateGeomBindTransformAttr(Gf.Matrix4d(1.0))
 
     looks = UsdGeom.Scope.Define(stage, root_path.AppendChild("Looks"))

@@ -18,7 +18,10 @@ RIGC = [sys.executable, "-m", "rigc"]
 def chain_spec(i: int) -> str:
     n = 3 + i % 5
     joints = "\n".join(f"  - {{name: j{k}, parent: j{k - 1}, at: [0, 0.5, 0]}}" for k in range(1, n))
-    parts = "\n".join(f"  - {{bone: j{k}, capsule: {{radius: {0.1 + 0.01 * (i % 7)}}}, segments: {8 + 4 * (i % 3)}}}" for k in range(n))
+    parts = "\n".join(
+        f"  - {{bone: j{k}, capsule: {{radius: {0.1 + 0.01 * (i % 7)}}}, segments: {8 + 4 * (i % 3)}}}"
+        for k in range(n)
+    )
     return f"rigc: 1\nname: chain{i}\nskeleton:\n  - {{name: j0, tail: [0, 0.5, 0]}}\n{joints}\nparts:\n{parts}\nposes:\n  bend:\n    j1: [{10 + i}, 0, 0]\n"
 
 
@@ -30,10 +33,29 @@ def test_parallel_batch_matches_serial(tmp_path):
         specs.append(str(path))
     (tmp_path / "par").mkdir()
     (tmp_path / "ser").mkdir()
-    par = subprocess.run([*RIGC, "compile", *specs, "--out-dir", str(tmp_path / "par"), "--format", "usda,obj", "-j", "2", "-q"], capture_output=True, text=True)
+    par = subprocess.run(
+        [
+            *RIGC,
+            "compile",
+            *specs,
+            "--out-dir",
+            str(tmp_path / "par"),
+            "--format",
+            "usda,obj",
+            "-j",
+            "2",
+            "-q",
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert par.returncode == 0, par.stderr
     for spec in specs:
-        one = subprocess.run([*RIGC, "compile", spec, "--out-dir", str(tmp_path / "ser"), "--format", "usda,obj", "-q"], capture_output=True, text=True)
+        one = subprocess.run(
+            [*RIGC, "compile", spec, "--out-dir", str(tmp_path / "ser"), "--format", "usda,obj", "-q"],
+            capture_output=True,
+            text=True,
+        )
         assert one.returncode == 0, one.stderr
     names = sorted(p.name for p in (tmp_path / "ser").iterdir())
     assert len(names) == 60  # usda, obj, mtl per spec
@@ -46,8 +68,14 @@ def test_batch_failure_does_not_stop_others(tmp_path):
     good = tmp_path / "good.yaml"
     good.write_text(chain_spec(1))
     bad = tmp_path / "bad.yaml"
-    bad.write_text("rigc: 1\nname: bad\nskeleton:\n  - {name: a}\nparts:\n  - {bone: zz, sphere: {radius: 1}}\n")
-    res = subprocess.run([*RIGC, "compile", str(bad), str(good), "--out-dir", str(tmp_path), "-j", "2"], capture_output=True, text=True)
+    bad.write_text(
+        "rigc: 1\nname: bad\nskeleton:\n  - {name: a}\nparts:\n  - {bone: zz, sphere: {radius: 1}}\n"
+    )
+    res = subprocess.run(
+        [*RIGC, "compile", str(bad), str(good), "--out-dir", str(tmp_path), "-j", "2"],
+        capture_output=True,
+        text=True,
+    )
     assert res.returncode == 2
     assert (tmp_path / "good.usda").is_file() and not (tmp_path / "bad.usda").exists()
     assert f"{bad}:6:12: error: part #1: bone 'zz' is not a joint" in res.stderr
@@ -55,7 +83,9 @@ def test_batch_failure_does_not_stop_others(tmp_path):
 
 
 def test_batch_rejects_single_output_flag(tmp_path):
-    res = subprocess.run([*RIGC, "compile", "a.yaml", "b.yaml", "-o", "x.usda"], capture_output=True, text=True, cwd=tmp_path)
+    res = subprocess.run(
+        [*RIGC, "compile", "a.yaml", "b.yaml", "-o", "x.usda"], capture_output=True, text=True, cwd=tmp_path
+    )
     assert res.returncode == 2 and "--out-dir" in res.stderr
 
 
@@ -63,23 +93,46 @@ def test_json_diagnostics_carry_fields(tmp_path):
     import json
 
     bad = tmp_path / "bad.yaml"
-    bad.write_text("rigc: 1\nname: bad\nskeleton:\n  - {name: a}\nparts:\n  - {bone: a, sphere: {radius: -1}}\n")
-    res = subprocess.run([*RIGC, "compile", str(bad), "--format", "json"], capture_output=True, text=True, cwd=tmp_path)
+    bad.write_text(
+        "rigc: 1\nname: bad\nskeleton:\n  - {name: a}\nparts:\n  - {bone: a, sphere: {radius: -1}}\n"
+    )
+    res = subprocess.run(
+        [*RIGC, "compile", str(bad), "--format", "json"], capture_output=True, text=True, cwd=tmp_path
+    )
     assert res.returncode == 2
     (record,) = [json.loads(line) for line in res.stderr.splitlines()]
-    assert record == {"path": str(bad), "line": 6, "column": 32, "severity": "error", "code": "not-positive", "message": record["message"]}
+    assert record == {
+        "path": str(bad),
+        "line": 6,
+        "column": 32,
+        "severity": "error",
+        "code": "not-positive",
+        "message": record["message"],
+    }
     assert "radius" in record["message"] and "positive" in record["message"]
 
 
 def test_depfile_lists_spec_and_meshes(tmp_path):
     spec = ROOT / "examples" / "obj_parts.yaml"
     dep = tmp_path / "x.d"
-    res = subprocess.run([*RIGC, "compile", str(spec), "-o", str(tmp_path / "x.usda"), "--depfile", str(dep), "-q"], capture_output=True, text=True, cwd=ROOT)
+    res = subprocess.run(
+        [*RIGC, "compile", str(spec), "-o", str(tmp_path / "x.usda"), "--depfile", str(dep), "-q"],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+    )
     assert res.returncode == 0, res.stderr
     first, *phony = dep.read_text().splitlines()
     targets, deps = first.split(": ")
     assert targets == str(tmp_path / "x.usda")
-    assert deps.split() == ["examples/obj_parts.yaml", *sorted(f"examples/meshes/{p.name}" for p in (ROOT / "examples" / "meshes").glob("*.obj") if p.name in spec.read_text())]
+    assert deps.split() == [
+        "examples/obj_parts.yaml",
+        *sorted(
+            f"examples/meshes/{p.name}"
+            for p in (ROOT / "examples" / "meshes").glob("*.obj")
+            if p.name in spec.read_text()
+        ),
+    ]
     assert phony == [f"{d}:" for d in deps.split()[1:]]
 
 
@@ -91,7 +144,9 @@ def test_examples_makefile_rebuilds_on_mesh_change(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
 
     def make(*extra: str) -> subprocess.CompletedProcess:
-        return subprocess.run(["make", "-C", str(work), f"RIGC={rigc}", *extra], capture_output=True, text=True, env=env)
+        return subprocess.run(
+            ["make", "-C", str(work), f"RIGC={rigc}", *extra], capture_output=True, text=True, env=env
+        )
 
     first = make()
     assert first.returncode == 0, first.stdout + first.stderr

@@ -66,7 +66,9 @@ def test_info_json_matches_spec(spec):
         assert by_name[joint["name"]]["parent"] == joint.get("parent")
         assert by_name[joint["name"]]["length"] > 0
         if "dof" in joint:
-            assert by_name[joint["name"]]["dof"] == {a: [float(v) for v in lim] for a, lim in joint["dof"].items()}
+            assert by_name[joint["name"]]["dof"] == {
+                a: [float(v) for v in lim] for a, lim in joint["dof"].items()
+            }
     parents_first = [j["name"] for j in info["joints"]]
     for j in info["joints"]:
         if j["parent"]:

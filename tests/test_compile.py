@@ -81,7 +81,9 @@ def test_usd_validators_and_skinning(compiled, tmp_path):
     path = tmp_path / "asset.usda"
     write_outputs(compiled, [path])
     stage = Usd.Stage.Open(str(path))
-    ctx = UsdValidation.ValidationContext(["UsdCoreValidators", "UsdGeomValidators", "UsdSkelValidators", "UsdShadeValidators"], False)
+    ctx = UsdValidation.ValidationContext(
+        ["UsdCoreValidators", "UsdGeomValidators", "UsdSkelValidators", "UsdShadeValidators"], False
+    )
     errors = [e.GetErrorAsString() for e in ctx.Validate(stage)]
     assert errors == []
 
@@ -89,7 +91,9 @@ def test_usd_validators_and_skinning(compiled, tmp_path):
     assert stage.GetDefaultPrim().GetName() == rig.name
     assert UsdGeom.GetStageUpAxis(stage) == rig.up_axis
     assert stage.GetEndTimeCode() == len(rig.poses)
-    assert dict(stage.GetRootLayer().customLayerData["rigc:poses"]) == {p.name: k for k, p in enumerate(rig.all_poses())}
+    assert dict(stage.GetRootLayer().customLayerData["rigc:poses"]) == {
+        p.name: k for k, p in enumerate(rig.all_poses())
+    }
     skel = UsdSkel.Skeleton(stage.GetPrimAtPath(f"/{rig.name}/Skeleton"))
     assert list(skel.GetJointsAttr().Get()) == rig.joint_paths()
     assert UsdSkel.Topology(skel.GetJointsAttr().Get()).Validate()[0]
@@ -101,7 +105,9 @@ def test_usd_validators_and_skinning(compiled, tmp_path):
     np.testing.assert_array_equal(np.array(indices.Get()), compiled.joint_of_vertex)
     np.testing.assert_array_equal(np.array(weights.Get()), np.ones(len(compiled.points)))
     subsets = UsdGeom.Subset.GetAllGeomSubsets(UsdGeom.Imageable(body))
-    assert {s.GetPrim().GetName() for s in subsets} == {rig.parts[k].name for k in np.unique(compiled.face_part)}
+    assert {s.GetPrim().GetName() for s in subsets} == {
+        rig.parts[k].name for k in np.unique(compiled.face_part)
+    }
 
     cache = UsdSkel.Cache()
     root = UsdSkel.Root(stage.GetDefaultPrim())
@@ -115,7 +121,9 @@ def test_usd_validators_and_skinning(compiled, tmp_path):
         xforms = query.ComputeSkinningTransforms(k)
         pts = type(rest)(rest)
         assert target.ComputeSkinnedPoints(xforms, pts, k)
-        np.testing.assert_allclose(np.array(pts), compiled.posed_points(pose), atol=tol, err_msg=f"pose {pose.name}")
+        np.testing.assert_allclose(
+            np.array(pts), compiled.posed_points(pose), atol=tol, err_msg=f"pose {pose.name}"
+        )
 
 
 def test_obj_output_groups_and_pose(compiled, tmp_path):
@@ -132,14 +140,18 @@ def test_obj_output_groups_and_pose(compiled, tmp_path):
     assert all(f"newmtl {p.name}" in mtl for p in compiled.rig.parts)
 
 
-@pytest.mark.parametrize("spec", [p for p in EXAMPLES if p.stem in ("biped", "obj_parts")], ids=lambda p: p.stem)
+@pytest.mark.parametrize(
+    "spec", [p for p in EXAMPLES if p.stem in ("biped", "obj_parts")], ids=lambda p: p.stem
+)
 def test_byte_identical_across_processes(spec, tmp_path):
     outs = {}
     for run in ("a", "b"):
         d = tmp_path / run
         d.mkdir()
         files = [d / f"x{ext}" for ext in (".usda", ".usdc", ".obj")]
-        cmd = [sys.executable, "-m", "rigc", "compile", str(spec), "-q"] + [a for f in files for a in ("-o", str(f))]
+        cmd = [sys.executable, "-m", "rigc", "compile", str(spec), "-q"] + [
+            a for f in files for a in ("-o", str(f))
+        ]
         subprocess.run(cmd, check=True)
         outs[run] = {f.name: f.read_bytes() for f in [*files, d / "x.mtl"]}
     for name, data in outs["a"].items():
@@ -148,11 +160,18 @@ def test_byte_identical_across_processes(spec, tmp_path):
 
 def test_compile_cli_summary_and_default_output(tmp_path):
     spec = ROOT / "examples" / "snake.yaml"
-    res = subprocess.run([sys.executable, "-m", "rigc", "compile", str(spec)], cwd=tmp_path, capture_output=True, text=True)
+    res = subprocess.run(
+        [sys.executable, "-m", "rigc", "compile", str(spec)], cwd=tmp_path, capture_output=True, text=True
+    )
     assert res.returncode == 0, res.stderr
     assert (tmp_path / "snake.usda").is_file()
     assert "joints" in res.stderr and "triangles" in res.stderr and "snake.usda" in res.stderr
-    quiet = subprocess.run([sys.executable, "-m", "rigc", "compile", str(spec), "-q"], cwd=tmp_path, capture_output=True, text=True)
+    quiet = subprocess.run(
+        [sys.executable, "-m", "rigc", "compile", str(spec), "-q"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+    )
     assert quiet.returncode == 0 and quiet.stderr == ""
 
 
@@ -161,19 +180,47 @@ def test_failed_compile_leaves_no_output(tmp_path):
     good.write_text("stale")
     bad = tmp_path / "bad.yaml"
     bad.write_text("rigc: 1\nname: x\nskeleton:\n  - name: a\nparts:\n  - bone: b\n    sphere: {radius: 1}\n")
-    res = subprocess.run([sys.executable, "-m", "rigc", "compile", str(bad), "-o", str(good)], capture_output=True, text=True)
+    res = subprocess.run(
+        [sys.executable, "-m", "rigc", "compile", str(bad), "-o", str(good)], capture_output=True, text=True
+    )
     assert res.returncode == 2 and "Traceback" not in res.stderr
     assert not good.exists()
     assert list(tmp_path.iterdir()) == [bad]
 
 
 def test_bad_output_extension_is_usage_error(tmp_path):
-    res = subprocess.run([sys.executable, "-m", "rigc", "compile", str(ROOT / "examples" / "snake.yaml"), "-o", str(tmp_path / "x.fbx")], capture_output=True, text=True)
+    res = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "rigc",
+            "compile",
+            str(ROOT / "examples" / "snake.yaml"),
+            "-o",
+            str(tmp_path / "x.fbx"),
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert res.returncode == 2 and "unknown extension" in res.stderr and "Traceback" not in res.stderr
 
 
 def test_unknown_pose_is_usage_error(tmp_path):
-    res = subprocess.run([sys.executable, "-m", "rigc", "compile", str(ROOT / "examples" / "snake.yaml"), "--pose", "nope", "-o", str(tmp_path / "x.obj")], capture_output=True, text=True)
+    res = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "rigc",
+            "compile",
+            str(ROOT / "examples" / "snake.yaml"),
+            "--pose",
+            "nope",
+            "-o",
+            str(tmp_path / "x.obj"),
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert res.returncode == 2 and "no pose 'nope'" in res.stderr
 
 
@@ -200,7 +247,11 @@ parts:
 def test_floating_and_hidden_parts_warn(tmp_path):
     path = tmp_path / "spec.yaml"
     path.write_text(FLOATING)
-    res = subprocess.run([sys.executable, "-m", "rigc", "compile", str(path), "-o", str(tmp_path / "w.usda")], capture_output=True, text=True)
+    res = subprocess.run(
+        [sys.executable, "-m", "rigc", "compile", str(path), "-o", str(tmp_path / "w.usda")],
+        capture_output=True,
+        text=True,
+    )
     assert res.returncode == 0, res.stderr
     lines = [line for line in res.stderr.splitlines() if ": warning: " in line]
     assert len(lines) == 2, lines
@@ -210,9 +261,18 @@ def test_floating_and_hidden_parts_warn(tmp_path):
 
 def test_obj_part_open_mesh_is_clear_error(tmp_path):
     (tmp_path / "open.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\n")
-    spec = {"rigc": 1, "name": "o", "skeleton": [{"name": "a"}], "parts": [{"bone": "a", "mesh": {"file": "open.obj"}}]}
+    spec = {
+        "rigc": 1,
+        "name": "o",
+        "skeleton": [{"name": "a"}],
+        "parts": [{"bone": "a", "mesh": {"file": "open.obj"}}],
+    }
     path = write_spec(tmp_path, spec)
-    res = subprocess.run([sys.executable, "-m", "rigc", "compile", str(path), "-o", str(tmp_path / "o.usda")], capture_output=True, text=True)
+    res = subprocess.run(
+        [sys.executable, "-m", "rigc", "compile", str(path), "-o", str(tmp_path / "o.usda")],
+        capture_output=True,
+        text=True,
+    )
     assert res.returncode == 2 and "Traceback" not in res.stderr
     assert "open.obj" in res.stderr and "3 boundary edges" in res.stderr
     assert not (tmp_path / "o.usda").exists()
@@ -227,7 +287,12 @@ def test_obj_part_textured_and_quads(tmp_path):
     quads = [(1, 2, 4, 3), (5, 7, 8, 6), (1, 5, 6, 2), (3, 4, 8, 7), (1, 3, 7, 5), (2, 6, 8, 4)]
     cube += "".join("f " + " ".join(f"{i}/1" for i in q) + "\n" for q in quads)
     (tmp_path / "cube.obj").write_text(cube)
-    spec = {"rigc": 1, "name": "c", "skeleton": [{"name": "a"}], "parts": [{"bone": "a", "mesh": {"file": "cube.obj"}}]}
+    spec = {
+        "rigc": 1,
+        "name": "c",
+        "skeleton": [{"name": "a"}],
+        "parts": [{"bone": "a", "mesh": {"file": "cube.obj"}}],
+    }
     c = compile_rig(load_rig(write_spec(tmp_path, spec)))
     assert len(c.faces) == 12
     assert_closed_manifold(c.points, c.faces)
@@ -253,7 +318,9 @@ def random_rigs(draw):
         for _ in range(draw(st.integers(1, 2))):
             shape = draw(shapes)
             size = draw(st.floats(0.08, 0.5).map(lambda v: round(v, 3)))
-            body = {"box": {"size": [size * 2, size * 3, size]}} if shape == "box" else {shape: {"radius": size}}
+            body = (
+                {"box": {"size": [size * 2, size * 3, size]}} if shape == "box" else {shape: {"radius": size}}
+            )
             part = {"bone": f"j{i}", **body, "segments": draw(st.sampled_from([8, 12, 16]))}
             if draw(st.booleans()):
                 part["rotate"] = [draw(st.integers(-90, 90)) for _ in range(3)]

@@ -9,7 +9,9 @@ from typing import Any
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("spec", metavar="SPEC")
-    parser.add_argument("--root", metavar="DIR", help="asset root for mesh files (default: the spec's folder)")
+    parser.add_argument(
+        "--root", metavar="DIR", help="asset root for mesh files (default: the spec's folder)"
+    )
     parser.add_argument("--json", action="store_true", help="print the same content as JSON")
 
 
@@ -29,7 +31,9 @@ def describe(rig: Any) -> dict[str, Any]:
                 "tail": [round(float(v), 6) for v in skel.tails[i]],
                 "length": round(float(skel.lengths[i]), 6),
                 "roll": j.roll,
-                "dof": None if not j.dof_given else {a: list(lim) for a, lim in zip("xyz", j.limits, strict=True) if lim is not None},
+                "dof": None
+                if not j.dof_given
+                else {a: list(lim) for a, lim in zip("xyz", j.limits, strict=True) if lim is not None},
                 "line": j.line,
             }
         )
@@ -39,13 +43,33 @@ def describe(rig: Any) -> dict[str, Any]:
         for key in ("radius", "length", "size", "file_label", "space"):
             value = getattr(p, key)
             if value is not None and not (key == "space" and p.shape != "mesh"):
-                shape["file" if key == "file_label" else key] = list(value) if isinstance(value, tuple) else value
-        parts.append({"name": p.name, "bone": rig.joints[p.bone].name, "shape": shape, "color": [round(c, 4) for c in p.color], "segments": p.segments, "line": p.line})
+                shape["file" if key == "file_label" else key] = (
+                    list(value) if isinstance(value, tuple) else value
+                )
+        parts.append(
+            {
+                "name": p.name,
+                "bone": rig.joints[p.bone].name,
+                "shape": shape,
+                "color": [round(c, 4) for c in p.color],
+                "segments": p.segments,
+                "line": p.line,
+            }
+        )
     poses = []
     for k, pose in enumerate(rig.poses, start=1):
         changed = {rig.joints[i].name: list(r) for i, r in enumerate(pose.rotations) if any(r)}
-        poses.append({"name": pose.name, "time_code": k, "rotations": changed, "translate": list(pose.translate)})
-    return {"name": rig.name, "up_axis": rig.up_axis, "meters_per_unit": rig.meters_per_unit, "joints": joints, "parts": parts, "poses": poses}
+        poses.append(
+            {"name": pose.name, "time_code": k, "rotations": changed, "translate": list(pose.translate)}
+        )
+    return {
+        "name": rig.name,
+        "up_axis": rig.up_axis,
+        "meters_per_unit": rig.meters_per_unit,
+        "joints": joints,
+        "parts": parts,
+        "poses": poses,
+    }
 
 
 def _fmt_limits(j: dict) -> str:
@@ -63,7 +87,9 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(info, indent=2, sort_keys=False))
         return 0
-    print(f"{info['name']}: up {info['up_axis']}, {info['meters_per_unit']:g} m/unit, {len(info['joints'])} joints, {len(info['parts'])} parts, {len(info['poses'])} poses")
+    print(
+        f"{info['name']}: up {info['up_axis']}, {info['meters_per_unit']:g} m/unit, {len(info['joints'])} joints, {len(info['parts'])} parts, {len(info['poses'])} poses"
+    )
     print("joints:")
     for j in info["joints"]:
         print(f"  {'  ' * j['depth']}{j['name']}  length {j['length']:.4g}  {_fmt_limits(j)}")

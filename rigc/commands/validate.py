@@ -8,7 +8,9 @@ import sys
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("specs", nargs="+", metavar="SPEC", help="spec files to check")
-    parser.add_argument("--root", metavar="DIR", help="asset root for mesh files (default: each spec's folder)")
+    parser.add_argument(
+        "--root", metavar="DIR", help="asset root for mesh files (default: each spec's folder)"
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -25,5 +27,8 @@ def run(args: argparse.Namespace) -> int:
             status = EXIT_INVALID
             continue
         if not args.quiet:
-            print(f"{spec}: ok ({len(rig.joints)} joints, {len(rig.parts)} parts, {len(rig.poses)} poses)", file=sys.stderr)
+            print(
+                f"{spec}: ok ({len(rig.joints)} joints, {len(rig.parts)} parts, {len(rig.poses)} poses)",
+                file=sys.stderr,
+            )
     return status
