@@ -40,6 +40,19 @@ format: $(STAMP)
 	$(BIN)/ruff format .
 	$(BIN)/ruff check --fix .
 
+# Blender as a test client: bpy 5.0.1 (Python 3.11) in its own venv; tests/test_dcc.py drives it.
+DCC_VENV := .venv-dcc
+DCC_STAMP := $(DCC_VENV)/.installed
+
+$(DCC_STAMP): tests/dcc/requirements.txt
+	python3.11 -m venv $(DCC_VENV)
+	$(DCC_VENV)/bin/pip install --quiet --upgrade pip
+	$(DCC_VENV)/bin/pip install --quiet -r tests/dcc/requirements.txt
+	touch $(DCC_STAMP)
+
+test-dcc: $(STAMP) $(DCC_STAMP)
+	$(BIN)/pytest -m dcc -q
+
 bench: $(STAMP)
 	$(BIN)/python bench/run.py
 

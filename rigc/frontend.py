@@ -44,6 +44,32 @@ def schema_path() -> Path:
 
 
 @cache
+def _fast_validator() -> Any:
+    """The same schema compiled to Python by fastjsonschema: ~15x faster than jsonschema.
+
+    It stops at the first error, so it only answers "valid?"; an invalid spec is then run
+    through jsonschema, which reports every error with its path. Our schema uses only keywords
+    whose meaning is the same in draft-07, which fastjsonschema implements.
+    """
+    import fastjsonschema
+
+    schema = json.loads(schema_path().read_text())
+    schema["$schema"] = "http://json-schema.org/draft-07/schema#"
+    return fastjsonschema.compile(schema)
+
+
+def schema_accepts(data: Any) -> bool:
+    """True if the spec data is valid under the JSON Schema (fast path)."""
+    import fastjsonschema
+
+    try:
+        _fast_validator()(data)
+    except fastjsonschema.JsonSchemaException:
+        return False
+    return True
+
+
+@cache
 def _validator() -> Any:
     import jsonschema
 
@@ -113,6 +139,8 @@ class _Checker:
         if not isinstance(self.data, dict):
             self.error((), "not-mapping", f"the top level must be a mapping (rigc: 1, name, skeleton, parts), got {_type_name(self.data)}")
             return
+        if schema_accepts(self.data):
+            return  # the common case, decided by the compiled fast validator
         errors = sorted(_validator().iter_errors(self.data), key=lambda e: list(map(str, e.absolute_path)))
         misspelt = set()
         for err in errors:
@@ -285,17 +313,23 @@ class _Checker:
                 self.error(("skeleton", i, "parent"), "cycle", f"joint '{parent}' is its own parent; give it another joint as parent, or remove 'parent' to make it the root")
                 reported.add(parent)
                 ok = False
-        # Cycles: every joint must reach the root by following parents.
-        for i, item in entries:
+        # Cycles: every joint must reach the root by following parents. Each joint is walked
+        # once (joints already known to reach the root or a loop end the walk), so this is
+        # linear in the number of joints even for a 500-joint chain.
+        settled: set[str] = set()
+        for _, item in entries:
             name = item.get("name")
-            if not isinstance(name, str) or name in reported or "parent" not in item:
+            if not isinstance(name, str) or name in settled or "parent" not in item:
                 continue
             chain = [name]
+            on_chain = {name}
             cur = item
             while isinstance(cur.get("parent"), str) and cur["parent"] in by_name:
                 nxt = cur["parent"]
-                if nxt in chain:
-                    loop = chain[chain.index(nxt):] + [nxt]
+                if nxt in settled:
+                    break
+                if nxt in on_chain:
+                    loop = chain[chain.index(nxt) :] + [nxt]
                     if not reported.intersection(loop):
                         # point at a joint of the loop itself, not at a joint hanging from it
                         self.error(("skeleton", by_name[nxt][0], "parent"), "cycle", f"joints form a cycle: {' -> '.join(loop)}; one of them must hang from the root")
@@ -303,7 +337,9 @@ class _Checker:
                     ok = False
                     break
                 chain.append(nxt)
+                on_chain.add(nxt)
                 cur = by_name[nxt][1]
+            settled.update(chain)
         for i, item in entries:
             self.check_dof(i, item)
         if not ok or len(roots) != 1 or len(by_name) != len(entries) or not entries:

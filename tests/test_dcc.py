@@ -1,0 +1,260 @@
+"""DCC round trip: compiled assets imported into real Blender (the `bpy` module from PyPI).
+
+Marker `dcc`, excluded from `make test`; `make test-dcc` builds `.venv-dcc` (bpy pins its own
+numpy and Python 3.11, so it cannot share the main venv) and runs `pytest -m dcc`.
+
+Each example is compiled here (main venv), then `tests/dcc/blender_probe.py` runs under
+`.venv-dcc/bin/python`, imports the file into an empty Blender scene and dumps bones, vertex
+groups and the evaluated (armature-deformed) vertices per frame / per action. Checked:
+  1. the armature's bones are exactly the joints (by name);
+  2. every vertex is in exactly one vertex group, with weight 1, named after its joint;
+  3. USD: Blender's vertices at frame k equal UsdSkel's own skinning (usd-core) at time code k,
+     and rigc's posed mesh; glTF: for every pose's action, Blender's vertices equal rigc's posed
+     mesh;
+within 1e-4 of the model's size, in Blender's frame: Blender turns Y-up into Z-up (+90 degrees
+about X) and scales to metres (metersPerUnit).
+
+Expected deviations are float32 noise (about 1e-7 of the size), except glTF rigs with bones
+within about 6 degrees of Blender's -Y axis (a Y-up model's +Z, i.e. bones pointing forward):
+Blender's vec_roll_to_mat3_normalized switches to a truncated series there, so those bones' rest
+matrices are off by up to a few 1e-5 (the quadruped's pelvis: 2.45e-5), inherited by every
+child. The USD importer keeps the stage's Y-up axes in armature space, so it does not hit this.
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib.util
+import os
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rigc.compiler import CompiledRig, compile_rig, write_outputs
+from rigc.frontend import load_rig
+
+pytestmark = pytest.mark.dcc
+
+ROOT = Path(__file__).resolve().parents[1]
+DCC_PYTHON = ROOT / ".venv-dcc" / "bin" / "python"
+PROBE = ROOT / "tests" / "dcc" / "blender_probe.py"
+EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
+REL_TOL = 1e-4  # of the model's size (rest bounding-box diagonal)
+PROBE_TIMEOUT = 300
+
+# Y-up model axes -> Blender's Z-up world: +90 degrees about X, (x, y, z) -> (x, -z, y).
+Y_UP_TO_BLENDER = np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]])
+
+
+def to_blender(points: np.ndarray, rig) -> np.ndarray:
+    """Model space (model units, the spec's up axis) -> Blender world (metres, Z up)."""
+    p = np.asarray(points, dtype=np.float64) * rig.meters_per_unit
+    return p @ Y_UP_TO_BLENDER.T if rig.up_axis == "Y" else p
+
+
+@functools.cache
+def compiled_example(path: Path) -> CompiledRig:
+    return compile_rig(load_rig(path))
+
+
+def dcc_python() -> Path:
+    if not DCC_PYTHON.exists():
+        pytest.fail(
+            f"{DCC_PYTHON.relative_to(ROOT)} not found: run `make test-dcc` "
+            "(it creates .venv-dcc with bpy and runs these tests)",
+            pytrace=False,
+        )
+    return DCC_PYTHON
+
+
+def run_probe(kind: str, asset: Path, out: Path) -> dict[str, np.ndarray]:
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME", "VIRTUAL_ENV")}
+    cmd = [str(dcc_python()), str(PROBE), f"--{kind}", str(asset), "--out", str(out)]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=PROBE_TIMEOUT, env=env, cwd=ROOT)
+    if proc.returncode != 0 or not out.exists():
+        pytest.fail(
+            f"blender_probe failed ({proc.returncode}) on {asset.name}:\n"
+            f"{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}",
+            pytrace=False,
+        )
+    with np.load(out) as data:
+        return {k: data[k] for k in data.files}
+
+
+def match_by_position(query: np.ndarray, ref: np.ndarray, tol: float) -> np.ndarray:
+    """For each query point, the index of the reference point within `tol` (nearest); -1 if none."""
+    order = np.argsort(ref[:, 0], kind="stable")
+    xs = ref[order, 0]
+    lo = np.searchsorted(xs, query[:, 0] - tol, side="left")
+    hi = np.searchsorted(xs, query[:, 0] + tol, side="right")
+    result = np.full(len(query), -1, dtype=np.int64)
+    for i in range(len(query)):
+        if lo[i] == hi[i]:
+            continue
+        cand = order[lo[i] : hi[i]]
+        d = np.linalg.norm(ref[cand] - query[i], axis=1)
+        k = int(d.argmin())
+        if d[k] <= tol:
+            result[i] = cand[k]
+    return result
+
+
+def vertex_map(blender_rest: np.ndarray, rigc_rest: np.ndarray, tol: float) -> tuple[np.ndarray, str]:
+    """Blender vertex -> rigc vertex: by index if Blender kept the order, else by position."""
+    if blender_rest.shape == rigc_rest.shape:
+        dev = np.abs(blender_rest - rigc_rest).max()
+        if dev <= tol:
+            return np.arange(len(rigc_rest)), "index"
+    mapping = match_by_position(blender_rest, rigc_rest, tol)
+    missing = np.flatnonzero(mapping < 0)
+    assert len(missing) == 0, (
+        f"{len(missing)} of Blender's {len(blender_rest)} rest vertices match no rigc vertex "
+        f"within {tol:.3g} (first: {blender_rest[missing[0]]})"
+    )
+    uncovered = np.setdiff1d(np.arange(len(rigc_rest)), mapping)
+    assert len(uncovered) == 0, f"{len(uncovered)} rigc vertices have no Blender vertex"
+    return mapping, "position"
+
+
+def check_bones_and_groups(data: dict, compiled: CompiledRig, tol: float) -> np.ndarray:
+    """Checks (1) and (2); returns the Blender -> rigc vertex map."""
+    rig = compiled.rig
+    joints = [j.name for j in rig.joints]
+    bones = [str(b) for b in data["bone_names"]]
+    assert sorted(bones) == sorted(joints), (
+        f"bones != joints: extra {sorted(set(bones) - set(joints))}, "
+        f"missing {sorted(set(joints) - set(bones))}, {len(bones)} bones for {len(joints)} joints"
+    )
+
+    mapping, how = vertex_map(data["rest_points"], to_blender(compiled.points, rig), tol)
+    counts = data["group_counts"]
+    bad = np.flatnonzero(counts != 1)
+    assert len(bad) == 0, (
+        f"{len(bad)} vertices are not in exactly one vertex group (e.g. vertex {bad[0]} in {counts[bad[0]]})"
+    )
+    weights = data["group_weight"]
+    assert np.allclose(weights, 1.0, atol=1e-6), f"weights other than 1: {np.unique(weights)[:10]}"
+    group_names = np.array([str(g) for g in data["group_names"]])
+    got = group_names[data["group_index"]]
+    want = np.array(joints)[compiled.joint_of_vertex[mapping]]
+    wrong = np.flatnonzero(got != want)
+    assert len(wrong) == 0, (
+        f"{len(wrong)} vertices (matched by {how}) are in the wrong vertex group, e.g. Blender "
+        f"vertex {wrong[0]} in '{got[wrong[0]]}', rigc says '{want[wrong[0]]}'"
+    )
+    return mapping
+
+
+def model_size(compiled: CompiledRig) -> float:
+    p = to_blender(compiled.points, compiled.rig)
+    return float(np.linalg.norm(p.max(axis=0) - p.min(axis=0)))
+
+
+def usdskel_posed(usd_path: Path, name: str, n_times: int) -> list[np.ndarray]:
+    """UsdSkel's own skinning of /<name>/Body at time codes 0..n_times-1 (skeleton space)."""
+    from pxr import Usd, UsdSkel, Vt
+
+    stage = Usd.Stage.Open(str(usd_path))
+    root = stage.GetPrimAtPath(f"/{name}")
+    cache = UsdSkel.Cache()
+    cache.Populate(UsdSkel.Root(root), Usd.TraverseInstanceProxies())
+    skel_query = cache.GetSkelQuery(UsdSkel.Skeleton(stage.GetPrimAtPath(f"/{name}/Skeleton")))
+    body = stage.GetPrimAtPath(f"/{name}/Body")
+    skinning = cache.GetSkinningQuery(body)
+    rest = body.GetAttribute("points").Get()
+    out = []
+    for t in range(n_times):
+        xforms = skel_query.ComputeSkinningTransforms(Usd.TimeCode(t))
+        points = Vt.Vec3fArray(rest)
+        assert skinning.ComputeSkinnedPoints(xforms, points, Usd.TimeCode(t)), f"skinning failed at {t}"
+        out.append(np.array(points, dtype=np.float64))
+    return out
+
+
+def _ids(paths: list[Path]) -> list[str]:
+    return [p.stem for p in paths]
+
+
+@pytest.mark.parametrize("spec", EXAMPLES, ids=_ids(EXAMPLES))
+def test_blender_usd_import(spec: Path, tmp_path: Path, record_property) -> None:
+    dcc_python()
+    compiled = compiled_example(spec)
+    rig = compiled.rig
+    usd = tmp_path / f"{rig.name}.usda"
+    write_outputs(compiled, [usd])
+    data = run_probe("usd", usd, tmp_path / "result.npz")
+
+    size = model_size(compiled)
+    tol = REL_TOL * size
+    mapping = check_bones_and_groups(data, compiled, tol)
+
+    poses = rig.all_poses()
+    frames = [int(f) for f in data["frames"]]
+    assert frames[: len(poses)] == list(range(len(poses))), (
+        f"Blender's frame range {data['frame_range']} does not cover time codes 0..{len(poses) - 1}"
+    )
+    reference = usdskel_posed(usd, rig.name, len(poses))
+    report = []
+    for k, pose in enumerate(poses):
+        blender = data["posed_points"][k]
+        want = to_blender(reference[k], rig)[mapping]
+        dev = float(np.linalg.norm(blender - want, axis=1).max())
+        ours = to_blender(compiled.posed_points(pose), rig)[mapping]
+        dev_rigc = float(np.linalg.norm(blender - ours, axis=1).max())
+        report.append((pose.name, k, dev, dev_rigc))
+    record_property("max_deviation", {name: dev / size for name, _, dev, _ in report})
+    print(
+        f"\n{spec.stem} (usd): size {size:.4g} m; relative max deviation per pose: "
+        + ", ".join(f"{n}@{k} {d / size:.2e} (vs rigc {r / size:.2e})" for n, k, d, r in report)
+    )
+    bad = [(n, k, d, r) for n, k, d, r in report if d > tol]
+    assert not bad, "Blender's posed mesh differs from UsdSkel's skinning: " + "; ".join(
+        f"pose '{n}' (frame {k}): max {d:.3g} m = {d / size:.2e} of size (vs rigc's posed mesh {r:.3g} m)"
+        for n, k, d, r in bad
+    )
+    # Blender and UsdSkel agree even on broken assets (unauthored scales, quaternions stored
+    # w-first): both then show the same wrong pose. rigc's own posed mesh catches those here.
+    bad = [(n, k, r) for n, k, _, r in report if r > tol]
+    assert not bad, "Blender agrees with UsdSkel, but not with rigc's posed mesh: " + "; ".join(
+        f"pose '{n}' (frame {k}): max {r:.3g} m = {r / size:.2e} of size" for n, k, r in bad
+    )
+
+
+GLTF_WRITER = importlib.util.find_spec("rigc.gltf_writer") is not None
+
+
+@pytest.mark.skipif(not GLTF_WRITER, reason="rigc/gltf_writer.py does not exist yet")
+@pytest.mark.parametrize("spec", EXAMPLES, ids=_ids(EXAMPLES))
+def test_blender_gltf_import(spec: Path, tmp_path: Path, record_property) -> None:
+    dcc_python()
+    compiled = compiled_example(spec)
+    rig = compiled.rig
+    glb = tmp_path / f"{rig.name}.glb"
+    write_outputs(compiled, [glb])
+    data = run_probe("glb", glb, tmp_path / "result.npz")
+
+    size = model_size(compiled)
+    tol = REL_TOL * size
+    mapping = check_bones_and_groups(data, compiled, tol)
+
+    labels = [str(a) for a in data["labels"]]
+    report = []
+    for pose in rig.all_poses():
+        hits = [i for i, a in enumerate(labels) if a == pose.name]
+        hits = hits or [i for i, a in enumerate(labels) if a.startswith(pose.name + "_")]
+        assert len(hits) == 1, f"no single Blender action for pose '{pose.name}'; actions: {labels}"
+        blender = data["posed_points"][hits[0]]
+        want = to_blender(compiled.posed_points(pose), rig)[mapping]
+        dev = float(np.linalg.norm(blender - want, axis=1).max())
+        report.append((pose.name, labels[hits[0]], dev))
+    record_property("max_deviation", {name: dev / size for name, _, dev in report})
+    print(
+        f"\n{spec.stem} (glb): size {size:.4g} m; relative max deviation per pose: "
+        + ", ".join(f"{n} {d / size:.2e}" for n, _, d in report)
+    )
+    bad = [(n, a, d) for n, a, d in report if d > tol]
+    assert not bad, "Blender's posed mesh differs from rigc's: " + "; ".join(
+        f"pose '{n}' (action '{a}'): max {d:.3g} m = {d / size:.2e} of size" for n, a, d in bad
+    )
