@@ -101,7 +101,11 @@ def _got(value: Any) -> str:
 
 
 def _show(value: Any) -> str:
-    text = json.dumps(value) if isinstance(value, (str, int, float, bool)) or value is None else _type_name(value)
+    text = (
+        json.dumps(value)
+        if isinstance(value, (str, int, float, bool)) or value is None
+        else _type_name(value)
+    )
     return text if len(text) <= 40 else text[:37] + "..."
 
 
@@ -137,7 +141,11 @@ class _Checker:
     # -- schema ---------------------------------------------------------------------------
     def check_schema(self) -> None:
         if not isinstance(self.data, dict):
-            self.error((), "not-mapping", f"the top level must be a mapping (rigc: 1, name, skeleton, parts), got {_type_name(self.data)}")
+            self.error(
+                (),
+                "not-mapping",
+                f"the top level must be a mapping (rigc: 1, name, skeleton, parts), got {_type_name(self.data)}",
+            )
             return
         if schema_accepts(self.data):
             return  # the common case, decided by the compiled fast validator
@@ -159,7 +167,11 @@ class _Checker:
         kind = err.validator
         inst = err.instance
         what = self.where(path)
-        if kind in ("exclusiveMinimum", "minimum", "maximum") and isinstance(inst, float) and not math.isfinite(inst):
+        if (
+            kind in ("exclusiveMinimum", "minimum", "maximum")
+            and isinstance(inst, float)
+            and not math.isfinite(inst)
+        ):
             return  # check_finite reports it, once
         if kind in ("anyOf", "oneOf") and err.context:
             # Pick the branch whose type matches the value, so the message is specific.
@@ -173,18 +185,30 @@ class _Checker:
         if kind == "additionalProperties":
             allowed = list(err.schema.get("properties", {}))
             for key in sorted(set(inst) - set(allowed)):
-                hint = did_you_mean(key, allowed) or (f"; allowed keys: {', '.join(allowed)}" if allowed else "")
+                hint = did_you_mean(key, allowed) or (
+                    f"; allowed keys: {', '.join(allowed)}" if allowed else ""
+                )
                 self.error((*path, key), "unknown-key", f"unknown key '{key}' in {what}{hint}", at_key=True)
         elif kind == "required":
             missing = _required_key(err)
             self.error(path, "missing-key", f"{what}: missing required key '{missing}'")
         elif kind == "type":
-            self.error(path, "type", f"{what}: expected {self.expected_of(path, err.validator_value)}, got {_got(inst)}")
+            self.error(
+                path,
+                "type",
+                f"{what}: expected {self.expected_of(path, err.validator_value)}, got {_got(inst)}",
+            )
         elif kind == "const":
-            self.error(path, "version", f"unsupported format version {_show(inst)}; this rigc reads 'rigc: 1'")
+            self.error(
+                path, "version", f"unsupported format version {_show(inst)}; this rigc reads 'rigc: 1'"
+            )
         elif kind == "enum":
             opts = ", ".join(map(str, err.validator_value))
-            self.error(path, "enum", f"{what}: {_show(inst)} is not one of {opts}{did_you_mean(inst, map(str, err.validator_value))}")
+            self.error(
+                path,
+                "enum",
+                f"{what}: {_show(inst)} is not one of {opts}{did_you_mean(inst, map(str, err.validator_value))}",
+            )
         elif kind == "minItems" and path in (("skeleton",), ("parts",)):
             what_item = "joint" if path == ("skeleton",) else "part"
             self.error(path, "empty", f"{path[0]} is empty; it needs at least one {what_item}")
@@ -204,9 +228,15 @@ class _Checker:
                 self.error(path, "range", f"{what}: {err.message}")
         elif kind == "pattern":
             if "color" in path:
-                self.error(path, "color", f"{what}: invalid colour {_show(inst)}; use \"#rrggbb\" or [r, g, b] in 0..1")
+                self.error(
+                    path, "color", f'{what}: invalid colour {_show(inst)}; use "#rrggbb" or [r, g, b] in 0..1'
+                )
             else:
-                self.error(path, "identifier", f"{what}: {_show(inst)} is not a valid name; use letters, digits and _, not starting with a digit")
+                self.error(
+                    path,
+                    "identifier",
+                    f"{what}: {_show(inst)} is not a valid name; use letters, digits and _, not starting with a digit",
+                )
         elif kind == "minLength":
             self.error(path, "empty", f"{what} must not be empty")
         else:
@@ -217,12 +247,18 @@ class _Checker:
         if last in ("at", "tail", "rotate", "translate"):
             return "[x, y, z] (three numbers)"
         if last == "color":
-            return "\"#rrggbb\" or [r, g, b] in 0..1"
+            return '"#rrggbb" or [r, g, b] in 0..1'
         if last == "scale":
             return "a positive number or [x, y, z]"
         if len(path) == 3 and path[0] == "poses":
             return "[x, y, z] degrees or {x, y, z, translate}"
-        names = {"object": "a mapping", "array": "a list", "number": "a number", "string": "a string", "integer": "an integer"}
+        names = {
+            "object": "a mapping",
+            "array": "a list",
+            "number": "a number",
+            "string": "a string",
+            "integer": "an integer",
+        }
         if isinstance(validator_value, str):
             return names.get(validator_value, validator_value)
         return "a different value"
@@ -232,7 +268,9 @@ class _Checker:
         if isinstance(value, float) and not math.isfinite(value):
             self.error(path, "not-finite", f"{self.where(path)}: {value} is not a finite number")
         elif isinstance(value, int) and not isinstance(value, bool) and abs(value) > 1e300:
-            self.error(path, "not-finite", f"{self.where(path)}: {_show(value)} is too large; use a finite number")
+            self.error(
+                path, "not-finite", f"{self.where(path)}: {_show(value)} is too large; use a finite number"
+            )
         elif isinstance(value, dict):
             for k, v in value.items():
                 self.check_finite(v, (*path, k))
@@ -252,7 +290,11 @@ class _Checker:
         (With a missing or malformed skeleton, "bone 'x' is not a joint" would be a false alarm.)
         """
         seq = self.data.get("skeleton") if isinstance(self.data, dict) else None
-        return isinstance(seq, list) and bool(seq) and all(isinstance(item, dict) and isinstance(item.get("name"), str) for item in seq)
+        return (
+            isinstance(seq, list)
+            and bool(seq)
+            and all(isinstance(item, dict) and isinstance(item.get("name"), str) for item in seq)
+        )
 
     def check_semantics(self) -> Rig | None:
         if not isinstance(self.data, dict):
@@ -288,15 +330,25 @@ class _Checker:
                 continue
             if name in by_name:
                 first_line = self.pos.value(("skeleton", by_name[name][0], "name"))[0]
-                self.error(("skeleton", i, "name"), "duplicate-name", f"joint name '{name}' is already used on line {first_line}; joint names must be unique")
+                self.error(
+                    ("skeleton", i, "name"),
+                    "duplicate-name",
+                    f"joint name '{name}' is already used on line {first_line}; joint names must be unique",
+                )
             else:
                 by_name[name] = (i, item)
         roots = [i for i, item in entries if "parent" not in item]
         if entries and not roots:
-            self.error(("skeleton",), "no-root", "the skeleton has no root: exactly one joint must have no 'parent'")
+            self.error(
+                ("skeleton",), "no-root", "the skeleton has no root: exactly one joint must have no 'parent'"
+            )
         for i in roots[1:]:
             first = entries[[k for k, _ in entries].index(roots[0])][1].get("name")
-            self.error(("skeleton", i, "name"), "several-roots", f"joint '{entries[[k for k, _ in entries].index(i)][1].get('name')}' has no parent, but '{first}' is already the root; give it a 'parent'")
+            self.error(
+                ("skeleton", i, "name"),
+                "several-roots",
+                f"joint '{entries[[k for k, _ in entries].index(i)][1].get('name')}' has no parent, but '{first}' is already the root; give it a 'parent'",
+            )
         ok = True
         reported: set[str] = set()  # joints already named in a cycle error
         for i, item in entries:
@@ -307,10 +359,18 @@ class _Checker:
                 ok = False
                 if not self.joint_names_complete():
                     continue
-                self.error(("skeleton", i, "parent"), "unknown-joint", f"joint '{item.get('name')}': parent '{parent}' is not a joint{did_you_mean(parent, by_name)}")
+                self.error(
+                    ("skeleton", i, "parent"),
+                    "unknown-joint",
+                    f"joint '{item.get('name')}': parent '{parent}' is not a joint{did_you_mean(parent, by_name)}",
+                )
                 ok = False
             elif parent == item.get("name"):
-                self.error(("skeleton", i, "parent"), "cycle", f"joint '{parent}' is its own parent; give it another joint as parent, or remove 'parent' to make it the root")
+                self.error(
+                    ("skeleton", i, "parent"),
+                    "cycle",
+                    f"joint '{parent}' is its own parent; give it another joint as parent, or remove 'parent' to make it the root",
+                )
                 reported.add(parent)
                 ok = False
         # Cycles: every joint must reach the root by following parents. Each joint is walked
@@ -332,7 +392,11 @@ class _Checker:
                     loop = chain[chain.index(nxt) :] + [nxt]
                     if not reported.intersection(loop):
                         # point at a joint of the loop itself, not at a joint hanging from it
-                        self.error(("skeleton", by_name[nxt][0], "parent"), "cycle", f"joints form a cycle: {' -> '.join(loop)}; one of them must hang from the root")
+                        self.error(
+                            ("skeleton", by_name[nxt][0], "parent"),
+                            "cycle",
+                            f"joints form a cycle: {' -> '.join(loop)}; one of them must hang from the root",
+                        )
                     reported.update(loop)
                     ok = False
                     break
@@ -395,7 +459,11 @@ class _Checker:
         for axis in AXES:
             lim = dof.get(axis)
             if isinstance(lim, list) and len(lim) == 2 and all(_is_num(v) for v in lim) and lim[0] > lim[1]:
-                self.error(("skeleton", i, "dof", axis), "limit-order", f"joint '{item.get('name')}': {axis} limit [{lim[0]}, {lim[1]}] has min > max; write [min, max]")
+                self.error(
+                    ("skeleton", i, "dof", axis),
+                    "limit-order",
+                    f"joint '{item.get('name')}': {axis} limit [{lim[0]}, {lim[1]}] has min > max; write [min, max]",
+                )
 
     def check_lengths(self, rig: Rig) -> None:
         import numpy as np
@@ -407,13 +475,24 @@ class _Checker:
         parents = {j.parent for j in rig.joints}
         for k in np.flatnonzero(lengths <= 1e-9):
             joint = rig.joints[k]
-            if joint.tail is None and k not in parents and joint.parent >= 0 and lengths[joint.parent] <= 1e-9:
+            if (
+                joint.tail is None
+                and k not in parents
+                and joint.parent >= 0
+                and lengths[joint.parent] <= 1e-9
+            ):
                 continue  # a leaf continuing a zero-length parent: report only the parent
             path: Path_ = ("skeleton", joint.spec_index, "tail" if joint.tail is not None else "name")
-            self.error(path, "zero-length", f"joint '{joint.name}' has zero length (its tail is at its head); give it a 'tail' or move its child")
+            self.error(
+                path,
+                "zero-length",
+                f"joint '{joint.name}' has zero length (its tail is at its head); give it a 'tail' or move its child",
+            )
 
     def check_parts(self, joints: tuple[tuple[Joint, ...], dict[str, int]] | None) -> list[Part]:
-        joint_names = {item.get("name") for _, item in self.items("skeleton") if isinstance(item.get("name"), str)}
+        joint_names = {
+            item.get("name") for _, item in self.items("skeleton") if isinstance(item.get("name"), str)
+        }
         names_complete = self.joint_names_complete()
         index_of = joints[1] if joints else {}
         parts: list[Part] = []
@@ -424,7 +503,11 @@ class _Checker:
             base = ("parts", i)
             bone = item.get("bone")
             if isinstance(bone, str) and names_complete and bone not in joint_names:
-                self.error((*base, "bone"), "unknown-joint", f"part #{i + 1}: bone '{bone}' is not a joint{did_you_mean(bone, joint_names)}")
+                self.error(
+                    (*base, "bone"),
+                    "unknown-joint",
+                    f"part #{i + 1}: bone '{bone}' is not a joint{did_you_mean(bone, joint_names)}",
+                )
             n = per_bone.get(bone, 0) if isinstance(bone, str) else 0
             if isinstance(bone, str):
                 per_bone[bone] = n + 1
@@ -446,10 +529,17 @@ class _Checker:
                         explicit.add(name)
             shapes = [k for k in SHAPES if k in item]
             if not shapes:
-                self.error(base, "no-shape", f"part '{name}' has no shape; add exactly one of {', '.join(SHAPES)}")
+                self.error(
+                    base, "no-shape", f"part '{name}' has no shape; add exactly one of {', '.join(SHAPES)}"
+                )
                 continue
             if len(shapes) > 1:
-                self.error((*base, shapes[1]), "several-shapes", f"part '{name}' has several shapes ({', '.join(shapes)}); a part has exactly one, so split it into {len(shapes)} parts", at_key=True)
+                self.error(
+                    (*base, shapes[1]),
+                    "several-shapes",
+                    f"part '{name}' has several shapes ({', '.join(shapes)}); a part has exactly one, so split it into {len(shapes)} parts",
+                    at_key=True,
+                )
                 continue
             shape = shapes[0]
             spec = item[shape] if isinstance(item[shape], dict) else {}
@@ -460,10 +550,20 @@ class _Checker:
                 if space == "model":
                     for key in ("at", "rotate", "scale"):
                         if key in item:
-                            self.error((*base, key), "model-space", f"part '{name}': '{key}' is not allowed with mesh space: model (its coordinates are already in model space)", at_key=True)
+                            self.error(
+                                (*base, key),
+                                "model-space",
+                                f"part '{name}': '{key}' is not allowed with mesh space: model (its coordinates are already in model space)",
+                                at_key=True,
+                            )
                 if isinstance(spec.get("file"), str) and spec["file"]:
                     file_path = self.check_mesh_file((*base, shape, "file"), spec["file"])
-            if joints is None or not isinstance(bone, str) or bone not in index_of or not isinstance(name, str):
+            if (
+                joints is None
+                or not isinstance(bone, str)
+                or bone not in index_of
+                or not isinstance(name, str)
+            ):
                 continue
             if self.diags:
                 continue  # do not build model objects from a spec that is already invalid
@@ -501,13 +601,19 @@ class _Checker:
             return None
         root = self.asset_root.resolve()
         if not resolved.is_relative_to(root):
-            self.error(path, "outside-root", f"mesh file '{label}' resolves to {resolved}, outside the asset root {root}; move it inside or pass --root")
+            self.error(
+                path,
+                "outside-root",
+                f"mesh file '{label}' resolves to {resolved}, outside the asset root {root}; move it inside or pass --root",
+            )
             return None
         if not resolved.is_file():
             self.error(path, "mesh-unreadable", f"mesh file '{label}' is not a regular file")
             return None
         if resolved.suffix.lower() != ".obj":
-            self.error(path, "mesh-format", f"mesh file '{label}' is not an .obj file; rigc v1 reads OBJ meshes")
+            self.error(
+                path, "mesh-format", f"mesh file '{label}' is not an .obj file; rigc v1 reads OBJ meshes"
+            )
             return None
         try:
             with open(resolved, "rb") as fh:
@@ -522,12 +628,19 @@ class _Checker:
         if not isinstance(poses_data, dict):
             return []
         entries = dict(self.items("skeleton"))
-        by_name = {item.get("name"): (i, item) for i, item in entries.items() if isinstance(item.get("name"), str)}
+        by_name = {
+            item.get("name"): (i, item) for i, item in entries.items() if isinstance(item.get("name"), str)
+        }
         poses: list[Pose] = []
         for pose_name, body in poses_data.items():
             base: Path_ = ("poses", pose_name)
             if pose_name == "rest":
-                self.error(base, "rest-redefined", "pose 'rest' is implicit (every joint at 0) and may not be redefined; rename this pose", at_key=True)
+                self.error(
+                    base,
+                    "rest-redefined",
+                    "pose 'rest' is implicit (every joint at 0) and may not be redefined; rename this pose",
+                    at_key=True,
+                )
                 continue
             if not isinstance(body, dict):
                 continue
@@ -538,7 +651,12 @@ class _Checker:
                 if joint_name not in by_name:
                     if not self.joint_names_complete():
                         continue
-                    self.error(jpath, "unknown-joint", f"pose '{pose_name}': '{joint_name}' is not a joint{did_you_mean(joint_name, by_name)}", at_key=True)
+                    self.error(
+                        jpath,
+                        "unknown-joint",
+                        f"pose '{pose_name}': '{joint_name}' is not a joint{did_you_mean(joint_name, by_name)}",
+                        at_key=True,
+                    )
                     continue
                 _, joint_item = by_name[joint_name]
                 angles: dict[str, tuple[float, Path_]] = {}
@@ -551,8 +669,17 @@ class _Checker:
                             angles[axis] = (float(value[axis]), (*jpath, axis))
                     if "translate" in value:
                         if "parent" in joint_item:
-                            self.error((*jpath, "translate"), "translate-non-root", f"pose '{pose_name}': only the root may be translated, and '{joint_name}' is not the root", at_key=True)
-                        elif isinstance(value["translate"], list) and len(value["translate"]) == 3 and all(map(_is_num, value["translate"])):
+                            self.error(
+                                (*jpath, "translate"),
+                                "translate-non-root",
+                                f"pose '{pose_name}': only the root may be translated, and '{joint_name}' is not the root",
+                                at_key=True,
+                            )
+                        elif (
+                            isinstance(value["translate"], list)
+                            and len(value["translate"]) == 3
+                            and all(map(_is_num, value["translate"]))
+                        ):
                             translate = _vec3(value["translate"])
                 else:
                     continue
@@ -566,14 +693,20 @@ class _Checker:
                 poses.append(Pose(pose_name, tuple(rot), translate, self.pos.key(base)[0]))
         return poses
 
-    def check_pose_limits(self, pose: str, joint: str, item: dict, angles: dict[str, tuple[float, Path_]]) -> None:
+    def check_pose_limits(
+        self, pose: str, joint: str, item: dict, angles: dict[str, tuple[float, Path_]]
+    ) -> None:
         dof = item.get("dof")
         for axis, (angle, path) in angles.items():
             if isinstance(dof, dict):
                 lim = dof.get(axis)
                 if lim is None:
                     if angle != 0.0:
-                        self.error(path, "locked-axis", f"pose '{pose}': joint '{joint}' is locked about {axis} (its dof has no '{axis}'), but the pose turns it {_num(angle)} degrees")
+                        self.error(
+                            path,
+                            "locked-axis",
+                            f"pose '{pose}': joint '{joint}' is locked about {axis} (its dof has no '{axis}'), but the pose turns it {_num(angle)} degrees",
+                        )
                     continue
                 if not (isinstance(lim, list) and len(lim) == 2 and all(map(_is_num, lim))):
                     continue
@@ -581,7 +714,11 @@ class _Checker:
             else:
                 lo, hi = -180, 180
             if not lo <= angle <= hi:
-                self.error(path, "outside-limit", f"pose '{pose}': joint '{joint}' {axis} = {_num(angle)} is outside its limit [{_num(lo)}, {_num(hi)}]")
+                self.error(
+                    path,
+                    "outside-limit",
+                    f"pose '{pose}': joint '{joint}' {axis} = {_num(angle)} is outside its limit [{_num(lo)}, {_num(hi)}]",
+                )
 
 
 def _required_key(err: Any) -> str:

@@ -70,16 +70,17 @@ class _Converter:
 
     def error(self, node: yaml.Node, code: str, message: str) -> None:
         mark = node.start_mark
-        self.errors.append(
-            Diagnostic(self.path, mark.line + 1, mark.column + 1, "error", code, message)
-        )
+        self.errors.append(Diagnostic(self.path, mark.line + 1, mark.column + 1, "error", code, message))
 
     def convert(self, node: yaml.Node, path: Path_, depth: int) -> Any:
         self.count += 1
         if depth == 1:
             self.top = node  # the top-level value being expanded: where an alias bomb is reported
         if self.count > MAX_NODES:
-            raise _Budget(self.top or node, f"the document expands to more than {MAX_NODES} values (an alias bomb?); write the values out instead of nesting aliases")
+            raise _Budget(
+                self.top or node,
+                f"the document expands to more than {MAX_NODES} values (an alias bomb?); write the values out instead of nesting aliases",
+            )
         if depth > MAX_DEPTH:
             raise _Budget(node, f"the document nests deeper than {MAX_DEPTH} levels; flatten it")
         self.positions.values[path] = (node.start_mark.line + 1, node.start_mark.column + 1)
@@ -103,7 +104,11 @@ class _Converter:
             result: dict[Any, Any] = {}
             for key_node, value_node in node.value:
                 if not isinstance(key_node, yaml.ScalarNode) or key_node.tag == "tag:yaml.org,2002:merge":
-                    self.error(key_node, "yaml-key", "keys must be plain names; merge keys (<<) and complex keys are not supported")
+                    self.error(
+                        key_node,
+                        "yaml-key",
+                        "keys must be plain names; merge keys (<<) and complex keys are not supported",
+                    )
                     continue
                 key = self.convert(key_node, (*path, "\0key"), depth + 1)
                 if not isinstance(key, str):
@@ -131,7 +136,9 @@ def _too_large(root: yaml.Node) -> yaml.Node | None:
             return sizes[id(node)]
         total = 1
         if depth <= MAX_DEPTH and isinstance(node, (yaml.SequenceNode, yaml.MappingNode)):
-            children = node.value if isinstance(node, yaml.SequenceNode) else [n for kv in node.value for n in kv]
+            children = (
+                node.value if isinstance(node, yaml.SequenceNode) else [n for kv in node.value for n in kv]
+            )
             for child in children:
                 total += size(child, depth + 1)
                 if total > MAX_NODES:
@@ -175,7 +182,12 @@ def load_yaml(path: str | Path, display_path: str | None = None) -> tuple[Any, P
     except UnicodeDecodeError as exc:
         line = raw.count(b"\n", 0, exc.start) + 1
         col = exc.start - (raw.rfind(b"\n", 0, exc.start) + 1) + 1
-        raise fail(line, col, "encoding", f"file is not UTF-8 text ({exc.reason} at byte {exc.start}); save it as UTF-8") from None
+        raise fail(
+            line,
+            col,
+            "encoding",
+            f"file is not UTF-8 text ({exc.reason} at byte {exc.start}); save it as UTF-8",
+        ) from None
     try:
         root = yaml.compose(text, Loader=_Loader)
     except yaml.MarkedYAMLError as exc:
@@ -189,7 +201,13 @@ def load_yaml(path: str | Path, display_path: str | None = None) -> tuple[Any, P
         else:
             message = f"malformed YAML: {problem}"
             ctx = exc.context_mark
-            if exc.context and exc.context.startswith("while parsing") and exc.problem and ctx and (ctx.line, ctx.column) != (mark.line, mark.column):
+            if (
+                exc.context
+                and exc.context.startswith("while parsing")
+                and exc.problem
+                and ctx
+                and (ctx.line, ctx.column) != (mark.line, mark.column)
+            ):
                 # e.g. an unclosed bracket: say where the construct began, not only where it broke
                 message += f" ({exc.context} started at line {ctx.line + 1}, column {ctx.column + 1})"
         raise fail(line, col, "yaml-syntax", message) from None

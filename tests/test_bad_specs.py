@@ -1,0 +1,158 @@
+"""Invalid specs: every front-end check, through the real CLI.
+
+Each file in tests/specs/bad/ starts with one or more expectation comments:
+
+    # expect: 7:7 unknown key 'raduis'
+
+meaning stderr must hold a line starting `<path>:7:7: error: ` (or `<path>:7:` when only a line is
+given) that contains the fragment. Every diagnostic printed must be matched by one of the file's
+expectations, so a cascade of follow-on errors is a test failure too.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+SPECS = Path(__file__).resolve().parent / "specs"
+BAD = SPECS / "bad"
+BAD_SPECS = sorted(BAD.glob("*.yaml"))
+EXPECT = re.compile(r"^# expect: (\d+)(?::(\d+))? (.+)$")
+
+
+def expectations(path: Path) -> list[tuple[int, int | None, str]]:
+    """The leading `# expect:` lines of a spec (read as bytes: some files are not UTF-8)."""
+    found = []
+    for raw in path.read_bytes().splitlines():
+        m = EXPECT.match(raw.decode("ascii", errors="replace"))
+        if not m:
+            break
+        found.append((int(m[1]), int(m[2]) if m[2] else None, m[3]))
+    return found
+
+
+def validate(*args: str) -> subprocess.CompletedProcess[str]:
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
+    return subprocess.run(
+        [sys.executable, "-m", "rigc", "validate", *args],
+        capture_output=True,
+        text=True,
+        timeout=10,
+        cwd=ROOT,
+        env=env,
+    )
+
+
+def matches(line: str, path: str, expected: tuple[int, int | None, str]) -> bool:
+    row, col, fragment = expected
+    prefix = f"{path}:{row}:{col}: error: " if col is not None else f"{path}:{row}:"
+    return line.startswith(prefix) and fragment in line
+
+
+def check_diagnostics(spec: Path, res: subprocess.CompletedProcess[str]) -> list[str]:
+    """Assert the common contract of an invalid spec's run; returns the diagnostic lines."""
+    path = str(spec)
+    assert res.returncode == 2, res.stderr
+    assert "Traceback" not in res.stderr, res.stderr
+    lines = res.stderr.splitlines()
+    assert lines, "no diagnostics printed"
+    shape = re.compile(rf"^{re.escape(path)}:\d+:\d+: error: \S")
+    for line in lines:
+        assert shape.match(line), f"not a PATH:LINE:COL: error: line: {line!r}"
+        assert len(line.splitlines()) == 1
+    expected = expectations(spec)
+    assert expected, f"{spec.name} has no '# expect:' line"
+    for exp in expected:
+        assert any(matches(line, path, exp) for line in lines), (
+            f"expected {exp[0]}:{exp[1]} {exp[2]!r} in:\n{res.stderr}"
+        )
+    for line in lines:
+        assert any(matches(line, path, exp) for exp in expected), f"unexpected diagnostic: {line}"
+    return lines
+
+
+def test_there_are_enough_bad_specs():
+    assert len(BAD_SPECS) >= 34
+
+
+@pytest.mark.parametrize("spec", BAD_SPECS, ids=lambda p: p.stem)
+def test_bad_spec(spec: Path):
+    check_diagnostics(spec, validate(str(spec)))
+
+
+def test_json_format_carries_every_field():
+    spec = BAD / "pose_outside_dof.yaml"
+    res = validate("--format", "json", str(spec))
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    records = [json.loads(line) for line in res.stderr.splitlines()]
+    assert len(records) == 1
+    (row, col, fragment) = expectations(spec)[0]
+    rec = records[0]
+    assert {"path", "line", "column", "severity", "code", "message"} <= set(rec)
+    assert rec["path"] == str(spec)
+    assert (rec["line"], rec["column"]) == (row, col)
+    assert rec["severity"] == "error"
+    assert isinstance(rec["code"], str) and rec["code"]
+    assert fragment in rec["message"] and "\n" not in rec["message"]
+
+
+def test_json_format_for_yaml_errors():
+    spec = BAD / "malformed_yaml.yaml"
+    res = validate("--format", "json", str(spec))
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    (rec,) = [json.loads(line) for line in res.stderr.splitlines()]
+    row, col, fragment = expectations(spec)[0]
+    assert (rec["path"], rec["line"], rec["column"], rec["severity"]) == (str(spec), row, col, "error")
+    assert fragment in rec["message"]
+
+
+def test_three_independent_errors_in_one_run():
+    spec = SPECS / "three_errors.yaml"
+    lines = check_diagnostics(spec, validate(str(spec)))
+    assert len(lines) == 3
+    assert len(expectations(spec)) == 3
+
+
+def test_several_bad_specs_in_one_run_report_each():
+    a, b = BAD / "parent_missing.yaml", BAD / "segments_513.yaml"
+    res = validate(str(a), str(b))
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    assert any(line.startswith(f"{a}:") for line in res.stderr.splitlines())
+    assert any(line.startswith(f"{b}:") for line in res.stderr.splitlines())
+
+
+def test_alias_bomb_is_refused_quickly():
+    # timeout=10 in validate(): a bomb that were expanded would take minutes and gigabytes
+    spec = BAD / "alias_bomb.yaml"
+    res = validate(str(spec))
+    check_diagnostics(spec, res)
+    assert "alias bomb" in res.stderr
+
+
+def test_zero_byte_file(tmp_path: Path):
+    spec = tmp_path / "empty.yaml"
+    spec.write_bytes(b"")
+    res = validate(str(spec))
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    assert res.stderr.startswith(f"{spec}:1:1: error: the spec is empty")
+
+
+def test_symlink_helper_points_outside_the_asset_root():
+    link = BAD / "meshes" / "link_outside.obj"
+    assert link.is_symlink(), "tests/specs/bad/meshes/link_outside.obj must be a symlink"
+    target = link.resolve()
+    assert target.is_file() and not target.is_relative_to(BAD.resolve())
+
+
+def test_outside_mesh_is_accepted_with_a_wider_root():
+    # the same spec is fine once --root covers the file: the refusal is about the root, not the file
+    spec = BAD / "mesh_outside_root.yaml"
+    res = validate("--root", str(SPECS), str(spec))
+    assert res.returncode == 0, res.stderr
