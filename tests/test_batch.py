@@ -9,8 +9,6 @@ import sys
 import time
 from pathlib import Path
 
-import pytest
-
 ROOT = Path(__file__).resolve().parent.parent
 RIGC = [sys.executable, "-m", "rigc"]
 
@@ -136,7 +134,6 @@ def test_depfile_lists_spec_and_meshes(tmp_path):
     assert phony == [f"{d}:" for d in deps.split()[1:]]
 
 
-@pytest.mark.skipif(shutil.which("make") is None, reason="GNU make is not installed")
 def test_examples_makefile_rebuilds_on_mesh_change(tmp_path):
     work = tmp_path / "examples"
     shutil.copytree(ROOT / "examples", work, ignore=shutil.ignore_patterns("build"))

@@ -24,7 +24,6 @@ child. The USD importer keeps the stage's Y-up axes in armature space, so it doe
 from __future__ import annotations
 
 import functools
-import importlib.util
 import os
 import subprocess
 from pathlib import Path
@@ -222,10 +221,6 @@ def test_blender_usd_import(spec: Path, tmp_path: Path, record_property) -> None
     )
 
 
-GLTF_WRITER = importlib.util.find_spec("rigc.gltf_writer") is not None
-
-
-@pytest.mark.skipif(not GLTF_WRITER, reason="rigc/gltf_writer.py does not exist yet")
 @pytest.mark.parametrize("spec", EXAMPLES, ids=_ids(EXAMPLES))
 def test_blender_gltf_import(spec: Path, tmp_path: Path, record_property) -> None:
     dcc_python()

@@ -72,16 +72,13 @@ def _npm_install() -> None:
     npm, node = shutil.which("npm"), shutil.which("node")
     if not npm or not node:
         pytest.fail(
-            "the glTF tests need Node.js and npm (for the Khronos gltf-validator); "
-            "neither is optional"
+            "the glTF tests need Node.js and npm (for the Khronos gltf-validator); neither is optional"
         )
     cmd = [npm, "install", "--no-audit", "--no-fund"]
     try:
         proc = subprocess.run(cmd, cwd=VALIDATOR_DIR, capture_output=True, text=True, timeout=600)
     except subprocess.TimeoutExpired:
-        pytest.fail(
-            f"`{' '.join(cmd)}` in {VALIDATOR_DIR} timed out (offline? no npm registry or cache?)"
-        )
+        pytest.fail(f"`{' '.join(cmd)}` in {VALIDATOR_DIR} timed out (offline? no npm registry or cache?)")
     if proc.returncode != 0 or not VALIDATOR_PACKAGE.is_file():
         pytest.fail(
             f"could not install the Khronos glTF-Validator: `{' '.join(cmd)}` in {VALIDATOR_DIR} "
@@ -111,9 +108,7 @@ def assert_clean(report: dict) -> None:
         f"  [{m['severity']}] {m['code']} at {m.get('pointer', '')}: {m['message']}"
         for m in issues["messages"]
     )
-    counts = ", ".join(
-        f"{issues[f'num{k}']} {k.lower()}" for k in ("Errors", "Warnings", "Infos", "Hints")
-    )
+    counts = ", ".join(f"{issues[f'num{k}']} {k.lower()}" for k in ("Errors", "Warnings", "Infos", "Hints"))
     summary = f"{report['uri']}: {counts}\n{messages}"
     print(summary)  # infos and hints are allowed; shown with -s or on failure
     assert issues["numErrors"] == 0 and issues["numWarnings"] == 0, summary
@@ -141,9 +136,7 @@ def read_accessor(gltf: GLTF2, blob: bytes, index: int) -> np.ndarray:
     width = WIDTH[acc.type]
     stride = view.byteStride or dtype.itemsize * width
     start = (view.byteOffset or 0) + (acc.byteOffset or 0)
-    assert (acc.count - 1) * stride + dtype.itemsize * width <= view.byteLength - (
-        acc.byteOffset or 0
-    )
+    assert (acc.count - 1) * stride + dtype.itemsize * width <= view.byteLength - (acc.byteOffset or 0)
     arr = np.ndarray(
         (acc.count, width), dtype=dtype, buffer=blob, offset=start, strides=(stride, dtype.itemsize)
     )
@@ -164,9 +157,7 @@ def quat_matrix(q: np.ndarray) -> np.ndarray:
 
 def trs_matrix(t, r, s) -> np.ndarray:
     m = np.eye(4)
-    m[:3, :3] = quat_matrix(r if r is not None else [0, 0, 0, 1]) @ np.diag(
-        s if s is not None else [1, 1, 1]
-    )
+    m[:3, :3] = quat_matrix(r if r is not None else [0, 0, 0, 1]) @ np.diag(s if s is not None else [1, 1, 1])
     m[:3, 3] = t if t is not None else [0, 0, 0]
     return m
 
@@ -197,9 +188,9 @@ def animation_locals(gltf: GLTF2, blob: bytes, anim) -> dict[int, np.ndarray]:
         sampler = anim.samplers[ch.sampler]
         times = read_accessor(gltf, blob, sampler.input)[:, 0]
         assert times[0] == 0.0
-        trs.setdefault(ch.target.node, {})[ch.target.path] = read_accessor(
-            gltf, blob, sampler.output
-        )[0].astype(np.float64)
+        trs.setdefault(ch.target.node, {})[ch.target.path] = read_accessor(gltf, blob, sampler.output)[
+            0
+        ].astype(np.float64)
     out = rest_locals(gltf)
     for node, v in trs.items():
         out[node] = trs_matrix(v.get("translation"), v.get("rotation"), v.get("scale"))
@@ -253,37 +244,6 @@ def chain_spec(n: int) -> str:
     return "\n".join(lines) + "\n"
 
 
-ZUP_CM = """\
-rigc: 1
-name: zup_cm
-up_axis: Z
-meters_per_unit: 0.01
-skeleton:
-  - name: hips
-    at: [0, 0, 100]
-  - name: spine
-    parent: hips
-    at: [0, 0, 30]
-  - name: neck
-    parent: spine
-    at: [0, 5, 40]
-parts:
-  - bone: hips
-    box: {size: [30, 20, 30]}
-  - bone: spine
-    capsule: {radius: 12}
-  - bone: neck
-    sphere: {radius: 10}
-    at: [0, 10, 0]
-poses:
-  bow:
-    spine: {x: 30}
-    neck: {x: 10, z: 20}
-  lean:
-    hips: {translate: [0, 10, -5], y: 15}
-"""
-
-
 # --- checks shared by the tests -----------------------------------------------------------------
 
 
@@ -325,9 +285,7 @@ def check_structure(gltf: GLTF2, compiled: CompiledRig) -> None:
     for prim in prims:
         mat = gltf.materials[prim.material]
         part = next(p for p in rig.parts if p.name == mat.name)
-        np.testing.assert_allclose(
-            mat.pbrMetallicRoughness.baseColorFactor, [*part.color, 1.0], atol=1e-12
-        )
+        np.testing.assert_allclose(mat.pbrMetallicRoughness.baseColorFactor, [*part.color, 1.0], atol=1e-12)
         assert mat.pbrMetallicRoughness.metallicFactor == 0.0
         want = UNSIGNED_BYTE if len(rig.joints) <= 256 else UNSIGNED_SHORT
         assert gltf.accessors[prim.attributes.JOINTS_0].componentType == want
@@ -355,9 +313,7 @@ def check_skinning(gltf: GLTF2, blob: bytes, compiled: CompiledRig) -> float:
     for prim in gltf.meshes[0].primitives:
         a = prim.attributes
         k = part_index[gltf.materials[prim.material].name]
-        corners = compiled.faces[compiled.face_part == k].reshape(
-            -1
-        )  # compiled order within a part
+        corners = compiled.faces[compiled.face_part == k].reshape(-1)  # compiled order within a part
         pos = read_accessor(gltf, blob, a.POSITION)
         joints = read_accessor(gltf, blob, a.JOINTS_0)
         weights = read_accessor(gltf, blob, a.WEIGHTS_0)
@@ -365,14 +321,10 @@ def check_skinning(gltf: GLTF2, blob: bytes, compiled: CompiledRig) -> float:
         assert prim.indices is None and len(pos) == len(corners)
         np.testing.assert_array_equal(joints[:, 0], compiled.joint_of_vertex[corners])
         np.testing.assert_array_equal(joints[:, 1:], 0)
-        np.testing.assert_array_equal(
-            weights, np.tile(np.array([1, 0, 0, 0], np.float32), (len(pos), 1))
-        )
+        np.testing.assert_array_equal(weights, np.tile(np.array([1, 0, 0, 0], np.float32), (len(pos), 1)))
         np.testing.assert_allclose(pos, rest_points[corners], atol=tol)
         acc = gltf.accessors[a.POSITION]
-        assert acc.min == [float(v) for v in pos.min(0)] and acc.max == [
-            float(v) for v in pos.max(0)
-        ]
+        assert acc.min == [float(v) for v in pos.min(0)] and acc.max == [float(v) for v in pos.max(0)]
         tri = pos.astype(np.float64).reshape(-1, 3, 3)
         cross = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
         good = np.linalg.norm(cross, axis=1) > 1e-12 * size * size
@@ -395,8 +347,7 @@ def check_skinning(gltf: GLTF2, blob: bytes, compiled: CompiledRig) -> float:
             got = skin_vertices(pos, joints, weights, joint_matrices)
             err = float(np.abs(got - expected[corners]).max())
             assert err <= tol, (
-                f"pose {anim.name}: skinned glTF differs from rigc by {err:.3g} m "
-                f"(tolerance {tol:.3g})"
+                f"pose {anim.name}: skinned glTF differs from rigc by {err:.3g} m (tolerance {tol:.3g})"
             )
             worst = max(worst, err)
     return worst
@@ -442,10 +393,7 @@ def test_deterministic_bytes(spec: Path, tmp_path: Path):
 
 def test_zup_centimetres_become_yup_metres(tmp_path: Path):
     spec = ROOT / "examples" / "zup_cm.yaml"
-    if spec.is_file():
-        compiled = compiled_example(spec)
-    else:
-        compiled = compile_text(tmp_path, "zup_cm", ZUP_CM)
+    compiled = compiled_example(spec)
     rig = compiled.rig
     assert rig.up_axis == "Z" and rig.meters_per_unit != 1.0
     out = tmp_path / "zup.glb"
@@ -455,11 +403,7 @@ def test_zup_centimetres_become_yup_metres(tmp_path: Path):
     s = rig.meters_per_unit
     for prim in gltf.meshes[0].primitives:
         k = next(i for i, p in enumerate(rig.parts) if p.name == gltf.materials[prim.material].name)
-        x, y, z = (
-            compiled.points[compiled.faces[compiled.face_part == k].reshape(-1)]
-            .astype(np.float64)
-            .T
-        )
+        x, y, z = compiled.points[compiled.faces[compiled.face_part == k].reshape(-1)].astype(np.float64).T
         want = np.stack([x, z, -y], axis=1) * s  # model +Z (up) -> glTF +Y, centimetres -> metres
         np.testing.assert_allclose(
             read_accessor(gltf, blob, prim.attributes.POSITION), want, rtol=1e-6, atol=1e-7
@@ -470,15 +414,9 @@ def test_zup_centimetres_become_yup_metres(tmp_path: Path):
     np.testing.assert_allclose(
         root.translation, [head[0] * s, head[2] * s, -head[1] * s], rtol=1e-6, atol=1e-7
     )
-    ibm = (
-        read_accessor(gltf, blob, gltf.skins[0].inverseBindMatrices)
-        .reshape(-1, 4, 4)
-        .transpose(0, 2, 1)
-    )
+    ibm = read_accessor(gltf, blob, gltf.skins[0].inverseBindMatrices).reshape(-1, 4, 4).transpose(0, 2, 1)
     rot = ibm[:, :3, :3].astype(np.float64)
-    np.testing.assert_allclose(
-        rot @ rot.transpose(0, 2, 1), np.tile(np.eye(3), (len(rot), 1, 1)), atol=1e-6
-    )
+    np.testing.assert_allclose(rot @ rot.transpose(0, 2, 1), np.tile(np.eye(3), (len(rot), 1, 1)), atol=1e-6)
     check_skinning(gltf, blob, compiled)
 
 
@@ -500,9 +438,9 @@ def test_joints_unsigned_byte_up_to_256_joints(tmp_path: Path):
     out = tmp_path / "chain256.glb"
     write_gltf(compiled, out)
     gltf, _ = load(out)
-    assert {
-        gltf.accessors[p.attributes.JOINTS_0].componentType for p in gltf.meshes[0].primitives
-    } == {UNSIGNED_BYTE}
+    assert {gltf.accessors[p.attributes.JOINTS_0].componentType for p in gltf.meshes[0].primitives} == {
+        UNSIGNED_BYTE
+    }
     assert_clean(validate(out)[0])
 
 
@@ -517,9 +455,9 @@ def test_cli_compile_glb(tmp_path: Path):
         timeout=600,
     )
     assert proc.returncode == 0, proc.stderr
-    assert (
-        "rigc: snake:" in proc.stderr and "triangles ->" in proc.stderr and str(glb) in proc.stderr
-    ), proc.stderr
+    assert "rigc: snake:" in proc.stderr and "triangles ->" in proc.stderr and str(glb) in proc.stderr, (
+        proc.stderr
+    )
     assert glb.read_bytes()[:4] == b"glTF"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["x.glb", "x.gltf"]  # no temporaries left
     for report in validate(glb, gltf_file):

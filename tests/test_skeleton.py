@@ -455,9 +455,7 @@ def test_rest_pose_is_identity(hook, bent):
         n = len(rig.joints)
         t = skinning_transforms(skel, np.zeros((n, 3)), np.zeros(3))
         assert_allclose(t, np.broadcast_to(np.eye(4), (n, 4, 4)), atol=ATOL)
-        assert_allclose(
-            posed_world(skel, np.zeros((n, 3)), np.zeros(3)), skel.rest_world, atol=ATOL
-        )
+        assert_allclose(posed_world(skel, np.zeros((n, 3)), np.zeros(3)), skel.rest_world, atol=ATOL)
         assert_allclose(pose_skinning(rig, skel, rig.pose("rest")), t, atol=ATOL)
 
 
@@ -485,9 +483,7 @@ def test_root_translate_moves_every_point_in_model_axes(tmp_path):
     skel = compute_skeleton(rig)
     t = pose_skinning(rig, skel, rig.pose("shift"))
     assert_allclose(t, np.broadcast_to(rigid(I3, (1, 2, 3)), (2, 4, 4)), atol=ATOL)
-    moved = skin(
-        skel, np.zeros((2, 3)), (1, 2, 3), [(0, (0.5, 1, 0)), (1, (1, 1, 0.5)), (0, (9, 9, 9))]
-    )
+    moved = skin(skel, np.zeros((2, 3)), (1, 2, 3), [(0, (0.5, 1, 0)), (1, (1, 1, 0.5)), (0, (9, 9, 9))])
     assert_allclose(moved, [[1.5, 3, 3], [2, 3, 3.5], [10, 11, 12]], atol=ATOL)
     # posed local of the root = Tr(t) * O_0 * S_0.
     local = posed_local(skel, np.zeros((2, 3)), np.array([1.0, 2, 3]))
@@ -561,9 +557,7 @@ def test_apply_skinning_keeps_vertex_order():
 
 def test_random_rig_frames_and_offsets(tmp_path):
     rng = np.random.default_rng(1234)
-    joints: list[dict] = [
-        {"name": "j0", "at": [0.1, 0.2, 0.3], "tail": [0.3, -0.7, 0.2], "roll": 17}
-    ]
+    joints: list[dict] = [{"name": "j0", "at": [0.1, 0.2, 0.3], "tail": [0.3, -0.7, 0.2], "roll": 17}]
     specials = {
         3: [0, -1, 0],  # exactly -Y
         5: [0, 0, 1],
@@ -617,9 +611,7 @@ def test_random_rig_frames_and_offsets(tmp_path):
             assert_allclose(arc @ axis, axis, atol=1e-12)
 
     back = idx(rig, "back")
-    assert_allclose(
-        skel.rest_world[back, :3, 1], -skel.rest_world[idx(rig, "j7"), :3, 1], atol=ATOL
-    )
+    assert_allclose(skel.rest_world[back, :3, 1], -skel.rest_world[idx(rig, "j7"), :3, 1], atol=ATOL)
     leaf, j11 = idx(rig, "leaf"), idx(rig, "j11")
     assert_allclose(skel.lengths[leaf], skel.lengths[j11] / 2, atol=ATOL)
     # A random pose: every T_i is a proper rigid motion and T_i = SC_i W_i^-1.
