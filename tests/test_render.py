@@ -1,0 +1,421 @@
+"""The renderer (rigc.render), `rigc render` and `rigc check` with the golden images.
+
+Goldens live in tests/golden/<example>/<pose>-front.png (256 px, part colours). After an
+intended change to an example, refresh them with
+    .venv/bin/rigc check examples/X.yaml --golden tests/golden/X --update
+and look at them (see tests/golden/README.md).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from rigc import __version__
+from rigc import render as R
+from rigc.cli import main
+from rigc.compiler import compile_rig
+from rigc.frontend import load_rig
+from rigc.golden import Tolerance, check_compiled, compare_with_golden, golden_file
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
+GOLDEN = ROOT / "tests" / "golden"
+BIPED = ROOT / "examples" / "biped.yaml"
+
+
+@functools.cache
+def compiled(spec: Path):
+    return compile_rig(load_rig(spec))
+
+
+def run_cli(capsys, *argv: str) -> tuple[int, str, str]:
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def rebound_to_parent(c, joint_name: str):
+    """A copy of a compiled rig whose `joint_name` vertices follow that joint's parent."""
+    j = c.rig.joint_index(joint_name)
+    parent = c.rig.joints[j].parent
+    jv = np.array(c.joint_of_vertex, copy=True)
+    assert (jv == j).any()
+    jv[jv == j] = parent
+    return dataclasses.replace(c, joint_of_vertex=jv)
+
+
+# ---- rasterizer ----------------------------------------------------------------------------
+
+
+def reference_rasterize(xy, depth, faces, w, h):
+    """Brute force: every sample against every front-facing triangle (inclusive edges)."""
+    out = np.full((h, w), -1)
+    best = np.full((h, w), np.inf)
+    sx, sy = np.meshgrid(np.arange(w) + 0.5, np.arange(h) + 0.5)
+    for f, (a, b, c) in enumerate(faces):
+        (x0, y0), (x1, y1), (x2, y2) = xy[a], xy[b], xy[c]
+        area = (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0)
+        if area <= 0:
+            continue
+        w0 = (x2 - x1) * (sy - y1) - (y2 - y1) * (sx - x1)
+        w1 = (x0 - x2) * (sy - y2) - (y0 - y2) * (sx - x2)
+        w2 = (x1 - x0) * (sy - y0) - (y1 - y0) * (sx - x0)
+        inside = (w0 >= 0) & (w1 >= 0) & (w2 >= 0)
+        d = (w0 * depth[a] + w1 * depth[b] + w2 * depth[c]) / area
+        closer = inside & (d < best)
+        best[closer] = d[closer]
+        out[closer] = f
+    return out, best
+
+
+@pytest.mark.parametrize("chunk", [1 << 17, 1 << 6])
+def test_rasterize_matches_brute_force(monkeypatch, chunk):
+    """Random overlapping triangles of all sizes (some far bigger than a chunk: row bands)."""
+    monkeypatch.setattr(R, "_CHUNK", chunk)
+    rng = np.random.default_rng(7)
+    w, h = 61, 47
+    n_tri = 300
+    centers = rng.uniform(-5, [w + 5, h + 5], size=(n_tri, 2))
+    scale = rng.choice([0.7, 3.0, 12.0, 80.0], size=n_tri)[:, None, None]
+    xy = (centers[:, None, :] + rng.normal(size=(n_tri, 3, 2)) * scale).reshape(-1, 2)
+    depth = rng.uniform(0, 1, size=len(xy))
+    faces = np.arange(len(xy)).reshape(-1, 3)
+    got = R.rasterize(xy, depth, faces, w, h)
+    want, best = reference_rasterize(xy, depth, faces, w, h)
+    # Samples where two triangles are nearly at the same depth may go either way.
+    differ = got != want
+    assert differ.mean() < 0.002, f"{differ.sum()} samples differ"
+    assert (got >= 0).sum() > w * h * 0.5
+
+
+def test_rasterize_full_coverage_big_quad(monkeypatch):
+    """Two triangles covering the whole frame: every sample covered, none twice-cracked."""
+    monkeypatch.setattr(R, "_CHUNK", 1 << 8)
+    xy = np.array([[-1.0, -1.0], [101.0, -1.0], [101.0, 81.0], [-1.0, 81.0]])
+    faces = np.array([[0, 1, 2], [0, 2, 3]])
+    got = R.rasterize(xy, np.zeros(4), faces, 100, 80)
+    assert (got >= 0).all()
+    assert R.rasterize(xy, np.zeros(4), faces[:, ::-1], 100, 80).max() == -1  # back faces culled
+
+
+# ---- cameras and views ---------------------------------------------------------------------
+
+
+def test_view_rotations_follow_the_up_axis():
+    # rows: image right, image up, towards the viewer
+    np.testing.assert_allclose(R.view_rotation("front", "Y"), np.eye(3))
+    front_z = R.view_rotation("front", "Z")
+    np.testing.assert_allclose(front_z @ [0, 0, 1], [0, 1, 0])  # rig +Z is image up
+    np.testing.assert_allclose(front_z @ [0, 1, 0], [0, 0, -1])  # looking along +Y
+    np.testing.assert_allclose(front_z @ [1, 0, 0], [1, 0, 0])
+    for up, up_vec in (("Y", [0, 1, 0]), ("Z", [0, 0, 1])):
+        side = R.view_rotation("side", up)
+        np.testing.assert_allclose(side @ [1, 0, 0], [0, 0, 1], atol=1e-12)  # camera on +X
+        np.testing.assert_allclose(side @ up_vec, [0, 1, 0], atol=1e-12)
+        top = R.view_rotation("top", up)
+        np.testing.assert_allclose(top @ up_vec, [0, 0, 1], atol=1e-12)  # looking down
+        for view in R.VIEWS:
+            rot = R.view_rotation(view, up)
+            np.testing.assert_allclose(rot @ rot.T, np.eye(3), atol=1e-12)
+            assert np.linalg.det(rot) == pytest.approx(1.0)
+
+
+def test_command_modules_list_the_same_views():
+    from rigc.commands import check, render
+
+    assert render.VIEWS == check.VIEWS == R.VIEWS
+
+
+@pytest.mark.parametrize("view", R.VIEWS)
+def test_every_pose_fits_the_shared_framing(view):
+    scene = R.RigScene.from_compiled(compiled(BIPED))
+    cam = scene.camera(view)
+    for pts in scene.posed:
+        xy = (pts @ cam.rotation[:2].T - cam.center) / cam.extent + 0.5
+        assert xy.min() > 0.0 and xy.max() < 1.0
+
+
+def box(lo, hi) -> tuple[np.ndarray, np.ndarray]:
+    """An axis-aligned box, outward-wound: (8, 3) points, (12, 3) faces."""
+    (x0, y0, z0), (x1, y1, z1) = lo, hi
+    pts = np.array([[x, y, z] for x in (x0, x1) for y in (y0, y1) for z in (z0, z1)], dtype=float)
+    quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    faces = np.array([t for a, b, c, d in quads for t in ((a, b, c), (a, c, d))])
+    center = pts.mean(axis=0)
+    v = pts[faces]
+    outward = (
+        np.einsum("ij,ij->i", np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0]), v.mean(axis=1) - center) > 0
+    )
+    faces[~outward] = faces[~outward][:, ::-1]
+    return pts, faces
+
+
+@pytest.mark.parametrize("up", ["Y", "Z"])
+def test_the_rig_up_axis_is_image_up(up):
+    """A red block with a thin blue tower on top along the up axis: blue at the image top."""
+    axis = 1 if up == "Y" else 2
+    lo, hi = np.zeros(3), np.ones(3)
+    tower_lo, tower_hi = np.full(3, 0.4), np.full(3, 0.6)
+    hi_t = tower_hi.copy()
+    tower_lo[axis], hi_t[axis] = 1.0, 3.0
+    p1, f1 = box(lo, hi)
+    p2, f2 = box(tower_lo, hi_t)
+    points, faces = np.vstack([p1, p2]), np.vstack([f1, f2 + 8])
+    palette = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    color = np.r_[np.zeros(12, int), np.ones(12, int)]
+    for view in ("front", "side", "three-quarter"):
+        cam = R.frame_camera([points], view, up)
+        img = R.render_mesh(points, faces, cam, 64, palette, face_color=color).astype(int)
+        blue = np.flatnonzero(((img[:, :, 2] > 60) & (img[:, :, 0] < 40)).any(axis=1))
+        red = np.flatnonzero(((img[:, :, 0] > 60) & (img[:, :, 2] < 40)).any(axis=1))
+        assert blue.min() < red.min() and blue.mean() < red.mean(), view
+        assert red.max() > 50 and blue.min() < 12, view  # framed to the bounds (5% margin)
+
+
+# ---- determinism and colouring -------------------------------------------------------------
+
+
+def test_same_pose_renders_identical_pixels_and_bytes(tmp_path, capsys):
+    a, b = tmp_path / "a.png", tmp_path / "b.png"
+    for out in (a, b):
+        code, _, _ = run_cli(
+            capsys, "render", BIPED, "--pose", "wave", "--view", "three-quarter", "--size", "96", "-o", out
+        )
+        assert code == 0
+    pa, pb = R.read_png(a)[0], R.read_png(b)[0]
+    assert pa.shape == (96, 96, 3)
+    assert np.array_equal(pa, pb)
+    assert a.read_bytes() == b.read_bytes()
+    # In memory, from a fresh compile too.
+    c2 = compile_rig(load_rig(BIPED))
+    assert np.array_equal(
+        R.RigScene.from_compiled(c2).render("walk", size=64),
+        R.RigScene.from_compiled(compiled(BIPED)).render("walk", size=64),
+    )
+
+
+def test_color_by_bone_shows_the_binding():
+    c = compiled(BIPED)
+    bad = rebound_to_parent(c, "forearm_r")
+    good_scene, bad_scene = R.RigScene.from_compiled(c), R.RigScene.from_compiled(bad)
+    # At rest the geometry is the same: part colours cannot tell the bindings apart ...
+    assert np.array_equal(good_scene.render("rest", size=128), bad_scene.render("rest", size=128))
+    # ... bone colours can.
+    g = good_scene.render("rest", size=128, color_by="bone")
+    b = bad_scene.render("rest", size=128, color_by="bone")
+    changed = (np.abs(g.astype(int) - b.astype(int)).max(axis=2) > 4).sum()
+    assert changed > 50
+    palette = R.bone_palette(len(c.rig.joints))
+    assert len({tuple(np.round(p, 3)) for p in palette}) == len(palette)
+
+
+# ---- PNG output and metadata ---------------------------------------------------------------
+
+
+def test_png_metadata_names_spec_pose_and_version(tmp_path, capsys):
+    out = tmp_path / "wave.png"
+    code, _, err = run_cli(
+        capsys, "render", BIPED, "--pose", "wave", "--size", "64", "--color-by", "bone", "-o", out
+    )
+    assert code == 0 and "biped" in err and str(out) in err
+    pixels, meta = R.read_png(out)
+    assert pixels.shape == (64, 64, 3)
+    assert meta["rigc:spec"] == "biped"
+    assert meta["rigc:pose"] == "wave"
+    assert meta["rigc:view"] == "front"
+    assert meta["rigc:color_by"] == "bone"
+    assert meta["rigc:version"] == __version__
+    assert "biped" in meta["ImageDescription"] and "wave" in meta["ImageDescription"]
+    assert __version__ in meta["Software"]
+
+
+def test_render_all_and_sheet(tmp_path, capsys):
+    folder = tmp_path / "renders"
+    code, _, _ = run_cli(
+        capsys, "render", BIPED, "--all", "--view", "side", "--size", "48", "-q", "-o", folder
+    )
+    assert code == 0
+    names = ["rest", *(p.name for p in compiled(BIPED).rig.poses)]
+    assert sorted(p.name for p in folder.iterdir()) == sorted(f"{n}-side.png" for n in names)
+    sheet = tmp_path / "sheet.png"
+    code, _, err = run_cli(
+        capsys, "render", BIPED, "--sheet", "--size", "96", "--background", "#ffffff", "-o", sheet
+    )
+    assert code == 0 and "sheet" in err
+    pixels, meta = R.read_png(sheet)
+    assert pixels.shape[0] > 2 * 96 and pixels.shape[1] > 2 * 96  # a 2 x 2 grid for 4 poses
+    assert meta["rigc:poses"] == ",".join(names)
+    # The label of the first cell ("rest") is dark text at its top left.
+    assert (pixels[4:24, 4:40].max(axis=2) < 80).sum() > 10
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--pose", "moonwalk"], "no pose 'moonwalk'"),
+        (["--background", "grey"], "--background"),
+        (["-o", "out.jpg"], "must end in .png"),
+        (["--size", "4"], "--size"),
+    ],
+)
+def test_render_usage_errors(tmp_path, capsys, args, message):
+    argv = ["render", BIPED, *args]
+    if "-o" not in args:
+        argv += ["-o", tmp_path / "x.png"]
+    code, _, err = run_cli(capsys, *argv)
+    assert code == 2 and message in err
+
+
+# ---- rigc check against the goldens --------------------------------------------------------
+
+
+@pytest.mark.parametrize("spec", EXAMPLES, ids=lambda p: p.stem)
+def test_check_passes_on_every_example(spec, tmp_path, capsys):
+    code, out, err = run_cli(
+        capsys, "check", spec, "--golden", GOLDEN / spec.stem, "--report", tmp_path / "report"
+    )
+    assert code == 0, out + err
+    n_poses = 1 + len(compiled(spec).rig.poses)
+    assert out.count("ok    ") == n_poses
+    assert not (tmp_path / "report").exists()
+
+
+def write_spec_with(tmp_path: Path, source: Path, pose: str, joint: str, axis: str, delta: float) -> Path:
+    """A copy of a spec with one pose angle changed by `delta` degrees."""
+    data = yaml.safe_load(source.read_text())
+    value = data["poses"][pose][joint]
+    if isinstance(value, list):
+        value["xyz".index(axis)] += delta
+    else:
+        value[axis] = value.get(axis, 0) + delta
+    out = tmp_path / source.name
+    out.write_text(yaml.safe_dump(data, sort_keys=False))
+    return out
+
+
+@pytest.mark.parametrize(
+    ("example", "pose", "joint", "axis", "delta"),
+    [
+        ("biped", "wave", "upper_arm_r", "z", -5.0),  # the raised arm, 5 degrees further out
+        ("biped", "walk", "thigh_l", "x", 5.0),  # the stride, 5 degrees shorter
+        ("snake", "coil", "seg03", "z", -5.0),  # one vertebra of the coil
+    ],
+)
+def test_check_fails_on_a_pose_angle_off_by_5_degrees(tmp_path, capsys, example, pose, joint, axis, delta):
+    spec = write_spec_with(tmp_path, ROOT / "examples" / f"{example}.yaml", pose, joint, axis, delta)
+    report = tmp_path / "report"
+    code, out, _ = run_cli(capsys, "check", spec, "--golden", GOLDEN / example, "--report", report)
+    assert code == 1
+    lines = {line.split(":")[0].split()[-1]: line for line in out.splitlines()}
+    # (other poses may fail too: all poses share one framing, which the change can move)
+    assert lines[f"{pose}-front"].startswith("FAIL")
+    assert (report / "index.html").is_file()
+
+
+@pytest.mark.parametrize(
+    ("example", "joint"),
+    [
+        ("biped", "forearm_r"),  # the waving forearm would stay straight
+        ("biped", "shin_l"),  # the knee would not bend in walk and sit
+        ("quadruped", "neck"),
+        ("snake", "seg05"),
+    ],
+)
+def test_check_fails_on_a_joint_bound_to_its_parent(example, joint):
+    c = compiled(ROOT / "examples" / f"{example}.yaml")
+    golden = GOLDEN / example
+    assert all(r.ok for r in check_compiled(c, golden))  # the real rig passes
+    results = check_compiled(rebound_to_parent(c, joint), golden)
+    by_pose = {r.pose: r for r in results}
+    assert by_pose["rest"].ok  # rest geometry does not depend on the binding
+    failed = [r for r in results if not r.ok]
+    assert failed, [r.line() for r in results]
+    assert all(r.problem == "mismatch" and r.fail_percent > 1.0 for r in failed)
+
+
+def test_tolerance_defaults_and_threshold():
+    assert Tolerance() == Tolerance(0.016, 1.0, 0.002)
+    c = compiled(BIPED)
+    golden = golden_file(GOLDEN / "biped", "wave", "front")
+    img = R.RigScene.from_compiled(c).render("wave", size=256)
+    assert compare_with_golden(img, golden, "wave", "front").ok
+    # Nudging every pixel by 3/255 (under 0.016) passes; by 5/255 (over) fails everywhere.
+    small = np.clip(img.astype(int) + 3, 0, 255).astype(np.uint8)
+    big = np.clip(img.astype(int) + 5, 0, 255).astype(np.uint8)
+    r_small = compare_with_golden(small, golden, "wave", "front")
+    r_big = compare_with_golden(big, golden, "wave", "front")
+    assert r_small.ok and r_small.nfail == 0 and r_small.nwarn > 0.9 * r_small.npixels
+    assert not r_big.ok and r_big.fail_percent > 90
+    # A 0.8% patch passes, a 1.2% patch fails (the image rule: more than 1% of pixels).
+    for share, ok in ((0.008, True), (0.012, False)):
+        patched = img.copy()
+        patched.reshape(-1, 3)[: int(share * 256 * 256)] = 0
+        assert compare_with_golden(patched, golden, "wave", "front").ok is ok
+
+
+def test_missing_golden_fails_with_the_update_hint(tmp_path, capsys):
+    empty = tmp_path / "nothing-here"
+    code, out, err = run_cli(capsys, "check", BIPED, "--golden", empty, "--report", tmp_path / "report")
+    assert code == 1
+    assert out.count("FAIL") == 4
+    assert "no golden" in out and f"rigc check {BIPED} --golden {empty} --update" in out
+    assert "--update" in err
+
+
+def test_update_creates_the_goldens_then_check_passes(tmp_path, capsys):
+    golden = tmp_path / "new" / "goldens"
+    code, out, err = run_cli(
+        capsys, "check", BIPED, "--golden", golden, "--update", "--view", "front", "side", "--size", "64"
+    )
+    assert code == 0 and "8 of 8 goldens written" in err
+    names = ["rest", *(p.name for p in compiled(BIPED).rig.poses)]
+    assert sorted(p.name for p in golden.iterdir()) == sorted(
+        f"{n}-{v}.png" for n in names for v in ("front", "side")
+    )
+    _, meta = R.read_png(golden / "walk-side.png")
+    assert meta["rigc:pose"] == "walk" and meta["rigc:spec"] == "biped"
+    stamp = (golden / "rest-front.png").stat().st_mtime_ns
+    code, out, err = run_cli(
+        capsys, "check", BIPED, "--golden", golden, "--update", "--view", "front", "side", "--size", "64"
+    )
+    assert code == 0 and "0 of 8 goldens written" in err  # matching goldens are left alone
+    assert (golden / "rest-front.png").stat().st_mtime_ns == stamp
+    code, out, _ = run_cli(
+        capsys, "check", BIPED, "--golden", golden, "--view", "front", "--view", "side", "--size", "64"
+    )
+    assert code == 0 and out.count("ok    ") == 8
+    # The wrong size is a failure that says so.
+    code, out, _ = run_cli(capsys, "check", BIPED, "--golden", golden, "--report", tmp_path / "r")
+    assert code == 1 and "--size 64" in out
+
+
+def test_report_has_actual_golden_diff_and_index(tmp_path, capsys):
+    spec = write_spec_with(tmp_path, BIPED, "sit", "spine", "x", 15.0)
+    report = tmp_path / "report"
+    code, out, err = run_cli(capsys, "check", spec, "--golden", GOLDEN / "biped", "--report", report)
+    assert code == 1 and str(report / "index.html") in err
+    files = sorted(p.name for p in report.iterdir())
+    assert files == ["index.html", "sit-front.actual.png", "sit-front.diff.png", "sit-front.golden.png"]
+    page = (report / "index.html").read_text()
+    for name in files[1:]:
+        assert f'src="{name}"' in page
+    actual, _ = R.read_png(report / "sit-front.actual.png")
+    golden, _ = R.read_png(GOLDEN / "biped" / "sit-front.png")
+    diff, _ = R.read_png(report / "sit-front.diff.png")
+    expected = np.clip(np.abs(actual.astype(int) - golden.astype(int)) * 10, 0, 255)
+    assert np.array_equal(diff, expected)
+
+
+def test_check_usage_errors(tmp_path, capsys):
+    code, _, err = run_cli(capsys, "check", BIPED, "--golden", tmp_path, "--fail-percent", "150")
+    assert code == 2 and "--fail-percent" in err
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("rigc: 1\nname: x\n")
+    code, _, _ = run_cli(capsys, "check", bad, "--golden", tmp_path)
+    assert code == 2
