@@ -11,7 +11,6 @@ import os
 import sys
 import traceback
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -74,6 +73,8 @@ def run_jobs(
             results[i] = _guarded(fn, job) if len(jobs) > 1 else fn(job)
             progress.done += 1
     else:
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+
         with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
             futures = {pool.submit(_guarded, fn, job): i for i, job in enumerate(jobs)}
             progress.update(labels[0])

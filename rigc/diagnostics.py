@@ -27,7 +27,8 @@ class Diagnostic:
         return f"{self.path}:{self.line}:{self.column}: {self.severity}: {self.message}"
 
     def format_json(self) -> str:
-        return json.dumps(asdict(self), sort_keys=True)
+        # "file" is the name CI tools expect; "path" is kept as the same value for scripts.
+        return json.dumps({**asdict(self), "file": self.path}, sort_keys=True)
 
 
 class SpecError(Exception):

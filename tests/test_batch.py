@@ -100,6 +100,7 @@ def test_json_diagnostics_carry_fields(tmp_path):
     assert res.returncode == 2
     (record,) = [json.loads(line) for line in res.stderr.splitlines()]
     assert record == {
+        "file": str(bad),
         "path": str(bad),
         "line": 6,
         "column": 32,
@@ -159,3 +160,81 @@ def test_examples_makefile_rebuilds_on_mesh_change(tmp_path):
     rebuilt = [line for line in second.stdout.splitlines() if "compile" in line]
     assert len(rebuilt) == 1 and "obj_parts.yaml" in rebuilt[0], second.stdout
     assert (work / "build" / "snake.usdc").stat().st_mtime_ns == outputs["snake.usdc"]
+
+
+def _perturb_png(path: Path) -> None:
+    import numpy as np
+    import OpenImageIO as oiio
+
+    buf = oiio.ImageBuf(str(path))
+    pixels = buf.get_pixels(oiio.UINT8)
+    h, w = pixels.shape[:2]
+    pixels[h // 3 : h // 2, w // 3 : w // 2] = np.array([255, 0, 255], dtype=np.uint8)[: pixels.shape[2]]
+    out = oiio.ImageBuf(oiio.ImageSpec(w, h, pixels.shape[2], oiio.UINT8))
+    out.set_pixels(oiio.ROI(0, w, 0, h), pixels)
+    assert out.write(str(path))
+
+
+def test_batch_check_junit_passes_then_fails_on_perturbed_golden(tmp_path):
+    from junitparser import Failure, JUnitXml
+
+    golden = tmp_path / "golden"
+    specs = [ROOT / "examples" / f"{name}.yaml" for name in ("biped", "robot_arm")]
+    for spec in specs:
+        shutil.copytree(ROOT / "tests" / "golden" / spec.stem, golden / spec.stem)
+    junit = tmp_path / "check.xml"
+    ok = subprocess.run(
+        [*RIGC, "check", *map(str, specs), "--golden", str(golden), "--junit", str(junit), "-j", "2"],
+        capture_output=True,
+        text=True,
+    )
+    assert ok.returncode == 0, ok.stdout + ok.stderr
+    xml = JUnitXml.fromfile(str(junit))
+    cases = [case for suite in xml for case in suite]
+    n_poses = sum(1 + len(__import__("yaml").safe_load(s.read_text()).get("poses", {})) for s in specs)
+    assert len(cases) == n_poses and all(case.is_passed for case in cases)
+
+    _perturb_png(golden / "robot_arm" / "reach-front.png")
+    bad = subprocess.run(
+        [
+            *RIGC,
+            "check",
+            *map(str, specs),
+            "--golden",
+            str(golden),
+            "--junit",
+            str(junit),
+            "--report",
+            str(tmp_path / "report"),
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert bad.returncode == 1
+    assert "FAIL  reach-front" in bad.stdout
+    xml = JUnitXml.fromfile(str(junit))
+    failing = [(suite.name, case) for suite in xml for case in suite if not case.is_passed]
+    assert len(failing) == 1
+    suite_name, case = failing[0]
+    assert suite_name == "robot_arm" and case.name == "reach-front"
+    (failure,) = case.result
+    assert isinstance(failure, Failure) and "reach-front" in failure.message
+    assert str(tmp_path / "report" / "robot_arm" / "index.html") in failure.text
+    assert (tmp_path / "report" / "robot_arm" / "reach-front.diff.png").is_file()
+    assert xml.failures == 1 and xml.tests == n_poses
+
+
+def test_check_invalid_spec_is_a_junit_error(tmp_path):
+    from junitparser import Error, JUnitXml
+
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("rigc: 1\nname: bad\nskeleton:\n  - {name: a}\nparts: []\n")
+    junit = tmp_path / "check.xml"
+    res = subprocess.run(
+        [*RIGC, "check", str(bad), "--golden", str(tmp_path / "g"), "--junit", str(junit)],
+        capture_output=True,
+        text=True,
+    )
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    (case,) = [c for s in JUnitXml.fromfile(str(junit)) for c in s]
+    assert isinstance(case.result[0], Error)
