@@ -278,11 +278,20 @@ def test_render_usage_errors(tmp_path, capsys, args, message):
 @pytest.mark.parametrize("spec", EXAMPLES, ids=lambda p: p.stem)
 def test_check_passes_on_every_example(spec, tmp_path, capsys):
     code, out, err = run_cli(
-        capsys, "check", spec, "--golden", GOLDEN / spec.stem, "--report", tmp_path / "report"
+        capsys,
+        "check",
+        spec,
+        "--golden",
+        GOLDEN / spec.stem,
+        "--report",
+        tmp_path / "report",
+        "--view",
+        "front",
+        "three-quarter",
     )
     assert code == 0, out + err
     n_poses = 1 + len(compiled(spec).rig.poses)
-    assert out.count("ok    ") == n_poses
+    assert out.count("ok    ") == 2 * n_poses
     assert not (tmp_path / "report").exists()
 
 
