@@ -356,3 +356,51 @@ def test_random_rigs_union_is_closed_and_bound(spec, tmp_path_factory):
     volume = trimesh.Trimesh(c.points, c.faces, process=False).volume
     eps = 1e-4 * max(volumes)
     assert max(volumes) - eps <= volume <= sum(volumes) + eps
+
+
+@pytest.mark.parametrize("ext", [".usd", ".usdc", ".usdz"])
+def test_other_usd_formats_open_and_validate(ext, tmp_path):
+    from pxr import Usd, UsdValidation
+
+    compiled = compile_rig(load_rig(ROOT / "examples" / "robot_arm.yaml"))
+    path = tmp_path / f"arm{ext}"
+    write_outputs(compiled, [path])
+    assert [p.name for p in tmp_path.iterdir()] == [path.name]  # no temporaries left behind
+    if ext in (".usd", ".usdc"):
+        assert path.read_bytes()[:8] == b"PXR-USDC"  # crate, USD's default for .usd
+    stage = Usd.Stage.Open(str(path))
+    assert stage.GetDefaultPrim().GetName() == "robot_arm"
+    body = stage.GetPrimAtPath("/robot_arm/Body")
+    assert len(body.GetAttribute("points").Get()) == len(compiled.points)
+    ctx = UsdValidation.ValidationContext(
+        ["UsdCoreValidators", "UsdGeomValidators", "UsdSkelValidators", "UsdShadeValidators"], False
+    )
+    assert [e.GetErrorAsString() for e in ctx.Validate(stage)] == []
+
+
+def test_progress_line_only_on_a_terminal(monkeypatch, capsys):
+    import io
+
+    from rigc.batch import Progress
+
+    class Tty(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+
+    tty = Tty()
+    monkeypatch.setattr(sys, "stderr", tty)
+    p = Progress(3, quiet=False)
+    p.done = 1
+    p.update("biped.yaml")
+    p.finish()
+    assert "[1/3] biped.yaml" in tty.getvalue()
+    pipe = io.StringIO()
+    monkeypatch.setattr(sys, "stderr", pipe)
+    for quiet in (False, True):
+        q = Progress(3, quiet=quiet)
+        q.update("biped.yaml")
+        q.finish()
+    quiet_tty = Tty()
+    monkeypatch.setattr(sys, "stderr", quiet_tty)
+    Progress(3, quiet=True).update("x")
+    assert pipe.getvalue() == "" and quiet_tty.getvalue() == ""
