@@ -72,27 +72,14 @@ def compile_rig(rig: Rig) -> CompiledRig:
     shown = rig.display_path or str(rig.spec_path)
     for k, part in enumerate(rig.parts):
         if not present[k]:
-            warnings.append(
-                Diagnostic(
-                    shown,
-                    part.line,
-                    part.column,
-                    "warning",
-                    "part-hidden",
-                    f"part '{part.name}' lies wholly inside other parts and adds nothing to the mesh",
-                )
-            )
+            code, what = "part-hidden", "lies wholly inside other parts and adds nothing to the mesh"
         elif len(rig.parts) > 1 and not touching[k]:
-            warnings.append(
-                Diagnostic(
-                    shown,
-                    part.line,
-                    part.column,
-                    "warning",
-                    "part-floating",
-                    f"part '{part.name}' touches no other part; it stays a separate shell of the mesh",
-                )
-            )
+            code, what = "part-floating", "touches no other part; it stays a separate shell of the mesh"
+        else:
+            continue
+        warnings.append(
+            Diagnostic(shown, part.line, part.column, "warning", code, f"part '{part.name}' {what}")
+        )
     return CompiledRig(
         rig, skel, union.points, union.faces, union.face_part, joint_of_vertex, tuple(warnings), timings
     )
