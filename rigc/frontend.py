@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from rigc.diagnostics import Diagnostic, SpecError, did_you_mean
-from rigc.loader import Path_, Positions, load_yaml
+from rigc.loader import Path_, Positions, load_yaml, paused_gc
 from rigc.model import AXES, SHAPES, Joint, Part, Pose, Rig
 
 # A fixed palette (Tableau 10, muted) so default colours are stable across runs and machines.
@@ -747,6 +747,7 @@ def _color(v: Any) -> tuple[float, float, float]:
     return _vec3(v)
 
 
+@paused_gc()  # the semantic checks add as many small objects again as the YAML load
 def load_rig(path: str | Path, root: str | Path | None = None, display_path: str | None = None) -> Rig:
     """Parse, validate and model a spec file. Raises SpecError with every diagnostic found."""
     spec_path = Path(path).absolute()

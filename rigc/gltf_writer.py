@@ -166,9 +166,7 @@ def build_gltf(compiled: CompiledRig):
     blob = _Blob()
     accessors: list = []
 
-    def accessor(
-        view: int, component: int, count: int, kind: str, offset: int = 0, lo=None, hi=None
-    ) -> int:
+    def accessor(view: int, component: int, count: int, kind: str, offset: int = 0, lo=None, hi=None) -> int:
         accessors.append(
             Accessor(
                 bufferView=view,
@@ -234,13 +232,9 @@ def build_gltf(compiled: CompiledRig):
     ibm_accessor = accessor(blob.add(ibm, name="inverseBindMatrices"), FLOAT, n_joints, "MAT4")
 
     poses = rig.all_poses()
-    local = np.stack(
-        [convert_transforms(posed_local(skel, *pose_arrays(rig, p)), up, mpu) for p in poses]
-    )
+    local = np.stack([convert_transforms(posed_local(skel, *pose_arrays(rig, p)), up, mpu) for p in poses])
     translations = local[:, :, :3, 3].astype("<f4")  # (P, J, 3)
-    rotations = unit_quaternions_f32(local[:, :, :3, :3].reshape(-1, 3, 3)).reshape(
-        len(poses), n_joints, 4
-    )
+    rotations = unit_quaternions_f32(local[:, :, :3, :3].reshape(-1, 3, 3)).reshape(len(poses), n_joints, 4)
 
     node_of_joint = [1 + i for i in range(n_joints)]
     children: list[list[int]] = [[] for _ in range(n_joints)]
@@ -277,9 +271,7 @@ def build_gltf(compiled: CompiledRig):
     for k in range(len(poses)):
         keys = []
         for i in range(n_joints):
-            keys.append(
-                (node_of_joint[i], "translation", value_slot("translation", translations[k, i]))
-            )
+            keys.append((node_of_joint[i], "translation", value_slot("translation", translations[k, i])))
             keys.append((node_of_joint[i], "rotation", value_slot("rotation", rotations[k, i])))
             keys.append((node_of_joint[i], "scale", value_slot("scale", ones)))
         keyed.append(keys)
@@ -297,14 +289,10 @@ def build_gltf(compiled: CompiledRig):
         samplers, channels = [], []
         for node, path, slot in keys:
             channels.append(
-                AnimationChannel(
-                    sampler=len(samplers), target=AnimationChannelTarget(node=node, path=path)
-                )
+                AnimationChannel(sampler=len(samplers), target=AnimationChannelTarget(node=node, path=path))
             )
             samplers.append(
-                AnimationSampler(
-                    input=time_accessor, output=slot_accessor[slot], interpolation="STEP"
-                )
+                AnimationSampler(input=time_accessor, output=slot_accessor[slot], interpolation="STEP")
             )
         animations.append(Animation(name=pose.name, samplers=samplers, channels=channels))
 
@@ -355,9 +343,7 @@ def write_gltf(compiled: CompiledRig, path: Path) -> None:
     path = Path(path)
     gltf, data = build_gltf(compiled)
     if path.suffix.lower() == ".gltf":
-        gltf.buffers[0].uri = "data:application/octet-stream;base64," + base64.b64encode(
-            data
-        ).decode("ascii")
+        gltf.buffers[0].uri = "data:application/octet-stream;base64," + base64.b64encode(data).decode("ascii")
         path.write_text(gltf.gltf_to_json() + "\n", encoding="utf-8")
     else:
         path.write_bytes(glb_bytes(gltf, data))

@@ -8,6 +8,9 @@ expansion is bounded, so an alias bomb is refused in milliseconds instead of eat
 
 from __future__ import annotations
 
+import contextlib
+import gc
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -30,6 +33,8 @@ _SCALAR_TAGS = {
     "tag:yaml.org,2002:timestamp",
 }
 _MAP_TAG = "tag:yaml.org,2002:map"
+_STR_TAG = "tag:yaml.org,2002:str"
+_MISSING = object()
 _SEQ_TAG = "tag:yaml.org,2002:seq"
 
 Path_ = tuple[str | int, ...]
@@ -55,6 +60,24 @@ class Positions:
         return self.keys[path] if path in self.keys else self.value(path)
 
 
+@contextlib.contextmanager
+def paused_gc() -> Iterator[None]:
+    """Pause Python's cyclic garbage collector for a block (reference counting still frees).
+
+    Loading a spec builds ~10^5 small containers (YAML nodes, dicts, lists, position tuples) that
+    all stay alive until the load ends, and every automatic collection rescans all of them: that
+    made loading superlinear in the spec size (1200 joints: 520 ms, 270 ms without the rescans).
+    """
+    if not gc.isenabled():
+        yield
+        return
+    gc.disable()
+    try:
+        yield
+    finally:
+        gc.enable()
+
+
 class _Budget(Exception):
     pass
 
@@ -67,6 +90,9 @@ class _Converter:
         self.count = 0
         self.top: yaml.Node | None = None
         self.constructor = yaml.SafeLoader("")  # only its scalar constructors are used
+        # (tag, text) -> value: the scalar constructors are pure functions of the text, and specs
+        # repeat the same numbers and names thousands of times (a 600-joint rig has ~40k scalars)
+        self.scalars: dict[tuple[str, str], Any] = {}
 
     def error(self, node: yaml.Node, code: str, message: str) -> None:
         mark = node.start_mark
@@ -90,7 +116,14 @@ class _Converter:
                 return None
             if node.tag == "tag:yaml.org,2002:timestamp":
                 return node.value  # a date is not a rig value; keep the text for the error
-            value = self.constructor.yaml_constructors[node.tag](self.constructor, node)
+            if node.tag == _STR_TAG:
+                return node.value  # what SafeLoader.construct_yaml_str returns
+            key = (node.tag, node.value)
+            value = self.scalars.get(key, _MISSING)
+            if value is _MISSING:
+                value = self.scalars[key] = self.constructor.yaml_constructors[node.tag](
+                    self.constructor, node
+                )
             return value
         if isinstance(node, yaml.SequenceNode):
             if node.tag != _SEQ_TAG:
@@ -157,6 +190,7 @@ def _too_large(root: yaml.Node) -> yaml.Node | None:
     return root
 
 
+@paused_gc()
 def load_yaml(path: str | Path, display_path: str | None = None) -> tuple[Any, Positions]:
     """Load one YAML document, returning plain data and where each part of it came from.
 

@@ -197,12 +197,37 @@ def signed_volume(vertices: np.ndarray, faces: np.ndarray) -> float:
     return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
 
 
+def _shape_key(part: Part, skel: Skeleton) -> tuple | None:
+    """Everything `canonical_solid` reads for a primitive part; None for mesh parts."""
+    segs = _round_segments(part)
+    if part.shape == "sphere":
+        return ("sphere", part.radius, segs)
+    if part.shape == "box":
+        return ("box", part.size)
+    if part.shape in ("capsule", "cylinder"):
+        span = part.length if part.length is not None else float(skel.lengths[part.bone])
+        return (part.shape, part.radius, float(span), segs)
+    return None
+
+
 def build_part_solids(rig: Rig, skel: Skeleton, warnings: list[Diagnostic]) -> list:
-    """One manifold3d solid per part, in model space at rest, in spec order."""
+    """One manifold3d solid per part, in model space at rest, in spec order.
+
+    Primitive shapes with equal parameters (mirrored limbs, repeated segments) are built once:
+    manifold3d solids are immutable and the constructors deterministic, so sharing the
+    canonical solid gives exactly the same placed solids. A capsule's sphere + hull costs
+    milliseconds each; a 600-part rig would otherwise spend seconds here.
+    """
     solids = []
+    shapes: dict[tuple, object] = {}
     for part in rig.parts:
-        mesh = read_obj(part, rig, warnings) if part.shape == "mesh" else None
-        solid = canonical_solid(part, skel, mesh)
+        key = _shape_key(part, skel)
+        if key is None:
+            solid = canonical_solid(part, skel, read_obj(part, rig, warnings))
+        else:
+            solid = shapes.get(key)
+            if solid is None:
+                solid = shapes[key] = canonical_solid(part, skel, None)
         m = part_matrix(part, skel)
         solids.append(solid.transform(np.ascontiguousarray(m[:3, :4], dtype=np.float64)))
     return solids

@@ -1,0 +1,588 @@
+"""`make bench`: rigc's compile pipeline on synthetic rigs of ~10k, ~100k and ~1M input triangles.
+
+For every size, in a fresh worker process (so its peak RSS is that size's own):
+- rigc, repeated: load+validate, part meshes, union, binding (rigc's own stage timings from
+  `compile_rig`), USD (.usdc) write, OBJ write, render 512x512 (if rigc.render can);
+- the floor, on the same part solids: manifold3d's `Manifold.batch_boolean(parts, OpType.Add)`
+  + `to_mesh()` alone (solids fully evaluated first, so the floor is the union only);
+- the naive way: `trimesh.boolean.union([acc, part])` part by part, time-boxed.
+Then start-up latency (bench/startup.py), and everything into bench/RESULTS.md (also printed).
+
+    .venv/bin/python bench/run.py [--sizes 10k,100k,1m] [--reps 3] [--naive-timeout 120]
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import os
+import platform
+import resource
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+sys.path.insert(0, str(HERE))
+
+import gen  # noqa: E402  (bench/ is not a package)
+
+STAGES = ("load", "parts", "union", "binding", "usd", "obj", "render")
+STAGE_LABELS = {
+    "load": "load + validate",
+    "parts": "part meshes (+ skeleton)",
+    "union": "union (with provenance)",
+    "binding": "binding (+ contacts)",
+    "usd": "USD write (.usdc)",
+    "obj": "OBJ write (+ .mtl)",
+    "render": "render 512x512",
+}
+BREAKDOWN = {
+    "transforms": "apply part placements (manifold3d's lazy transforms)",
+    "as_original": "`as_original()` per part (provenance ids)",
+    "boolean": "batch_boolean + to_mesh",
+    "sliver_check": "float32 sliver check (`_has_degenerate`)",
+    "rebuild": "float32 rebuild, if the check fires",
+}
+TOTAL_STAGES = "load+validate + compile_rig (skeleton, parts, union, binding, warnings) + USD write (.usdc)"
+TARGET_RATIO = 1.3
+TARGET_GROWTH = 12.0
+TARGET_RSS_GB = 2.5
+
+
+def _rss_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: KiB
+
+
+def _loadavg() -> str:
+    try:
+        return " ".join(Path("/proc/loadavg").read_text().split()[:3])
+    except OSError:
+        return "n/a"
+
+
+# ---- worker: one size, one process ----------------------------------------------------------
+
+
+def _render_fn():
+    """A function compiled -> image for the rest pose at 512x512, or (None, reason)."""
+    try:
+        from rigc import render
+    except Exception as exc:  # the renderer is being written elsewhere
+        return None, f"rigc.render not importable ({type(exc).__name__})"
+    scene_cls = getattr(render, "RigScene", None)
+    if scene_cls is None or not hasattr(scene_cls, "from_compiled"):
+        return None, "rigc.render has no RigScene.from_compiled"
+
+    def run(compiled):
+        return scene_cls.from_compiled(compiled).render("rest", view="front", size=512)
+
+    return (
+        run,
+        "RigScene.from_compiled(c).render('rest', view='front', size=512): posing every pose + one image",
+    )
+
+
+def _rigc_once(spec: Path, out: Path, render) -> dict:
+    from rigc.compiler import compile_rig, write_outputs
+    from rigc.frontend import load_rig
+
+    t = time.perf_counter()
+    rig = load_rig(spec)
+    t_load = time.perf_counter() - t
+    t = time.perf_counter()
+    compiled = compile_rig(rig)
+    t_compile = time.perf_counter() - t
+    t = time.perf_counter()
+    write_outputs(compiled, [out / f"{rig.name}.usdc"])
+    t_usd = time.perf_counter() - t
+    t = time.perf_counter()
+    write_outputs(compiled, [out / f"{rig.name}.obj"])
+    t_obj = time.perf_counter() - t
+    t_render = None
+    if render is not None:
+        t = time.perf_counter()
+        image = render(compiled)
+        t_render = time.perf_counter() - t
+        assert image.shape[:2] == (512, 512), image.shape
+    timings = compiled.timings
+    return {
+        "load": t_load,
+        "parts": timings["parts"],
+        "union": timings["union"],
+        "binding": timings["binding"],
+        "compile": t_compile,
+        "usd": t_usd,
+        "obj": t_obj,
+        "render": t_render,
+        "total": t_load + t_compile + t_usd,
+        "out_triangles": len(compiled.faces),
+        "out_vertices": len(compiled.points),
+        "warnings": len(compiled.warnings),
+    }
+
+
+def _solids(spec: Path) -> tuple[list, int]:
+    """rigc's own part solids for `spec`, fully evaluated; and their total triangle count."""
+    from rigc.frontend import load_rig
+    from rigc.parts import build_part_solids
+    from rigc.skeleton import compute_skeleton
+
+    rig = load_rig(spec)
+    solids = build_part_solids(rig, compute_skeleton(rig), [])
+    return solids, sum(s.num_tri() for s in solids)  # num_tri forces manifold3d's lazy transforms
+
+
+def _parts_once(spec: Path) -> float:
+    """rigc's part stage (skeleton + part solids, as compile_rig times it) on one spec."""
+    from rigc.frontend import load_rig
+    from rigc.parts import build_part_solids
+    from rigc.skeleton import compute_skeleton
+
+    rig = load_rig(spec)
+    t = time.perf_counter()
+    build_part_solids(rig, compute_skeleton(rig), [])
+    return time.perf_counter() - t
+
+
+def _union_breakdown(spec: Path) -> dict:
+    """rigc's union stage step by step (what union_with_provenance does), to show its overhead."""
+    from manifold3d import Manifold, OpType
+
+    from rigc.frontend import load_rig
+    from rigc.parts import build_part_solids
+    from rigc.skeleton import compute_skeleton
+    from rigc.union import _has_degenerate
+
+    rig = load_rig(spec)
+    solids = build_part_solids(rig, compute_skeleton(rig), [])
+    out = {}
+    t = time.perf_counter()
+
+    def lap(key: str) -> None:
+        nonlocal t
+        now = time.perf_counter()
+        out[key] = now - t
+        t = now
+
+    for s in solids:
+        s.num_tri()
+    lap("transforms")
+    originals = [s.as_original() for s in solids]
+    lap("as_original")
+    mesh = Manifold.batch_boolean(originals, OpType.Add).to_mesh()
+    lap("boolean")
+    rebuild = _has_degenerate(mesh)
+    lap("sliver_check")
+    if rebuild:
+        Manifold(mesh).to_mesh()
+    lap("rebuild")
+    out["rebuilt"] = bool(rebuild)
+    return out
+
+
+def _floor_once(spec: Path) -> tuple[float, int, int]:
+    from manifold3d import Manifold, OpType
+
+    solids, n_in = _solids(spec)
+    t = time.perf_counter()
+    mesh = Manifold.batch_boolean(solids, OpType.Add).to_mesh()
+    elapsed = time.perf_counter() - t
+    return elapsed, n_in, len(mesh.tri_verts)
+
+
+def _naive(spec: Path, timeout: float) -> dict:
+    """Pairwise `trimesh.boolean.union([acc, part])`; stops once `timeout` seconds have passed."""
+    import numpy as np
+    import trimesh
+
+    solids, _ = _solids(spec)
+    meshes = []
+    for s in solids:  # conversion to trimesh is not timed: it is the same for any pairwise loop
+        m = s.to_mesh()
+        meshes.append(
+            trimesh.Trimesh(np.asarray(m.vert_properties)[:, :3], np.asarray(m.tri_verts), process=False)
+        )
+    del solids
+    t = time.perf_counter()
+    acc = meshes[0]
+    done = 1
+    for part in meshes[1:]:
+        acc = trimesh.boolean.union([acc, part])
+        done += 1
+        if time.perf_counter() - t > timeout:
+            break
+    elapsed = time.perf_counter() - t
+    return {
+        "seconds": elapsed,
+        "done": done,
+        "parts": len(meshes),
+        "complete": done == len(meshes),
+        "triangles": len(acc.faces),
+    }
+
+
+def worker(size: str, reps: int, floor_reps: int, naive_reps: int, naive_timeout: float, out: Path) -> dict:
+    spec = out / f"centipede_{size}.yaml"
+    out.mkdir(parents=True, exist_ok=True)
+    render, render_note = _render_fn()
+    result: dict = {"size": size, "load_before": _loadavg(), "render_note": render_note}
+    # Warm-up on the small rig: imports (pxr, jsonschema, ...) and first-call caches are then
+    # not counted in the first measured run.
+    warm = out / "centipede_10k.yaml"
+    _rigc_once(warm, out, render)
+    result["rss_after_warmup_mb"] = _rss_mb()
+    # rigc and the floor alternate, so both see the same background load (the machine is shared)
+    runs, floors = [], []
+    for k in range(max(reps, floor_reps)):
+        if k < floor_reps:
+            floors.append(_floor_once(spec))
+        if k < reps:
+            runs.append(_rigc_once(spec, out, render))
+    result["rss_peak_mb"] = _rss_mb()  # rigc's runs and the floor's (a subset of rigc's work)
+    result["runs"] = runs
+    result["floor"] = [f[0] for f in floors]
+    result["in_triangles"] = floors[0][1]
+    result["floor_out_triangles"] = floors[0][2]
+    result["pair_ratios"] = [r["total"] / f[0] for r, f in zip(runs, floors, strict=False)]
+    result["parts_distinct"] = [_parts_once(out / f"centipede_{size}_distinct.yaml") for _ in range(reps)]
+    result["union_breakdown"] = [_union_breakdown(spec) for _ in range(reps)]
+    result["naive"] = [_naive(spec, naive_timeout) for _ in range(naive_reps)]
+    result["load_after"] = _loadavg()
+    result["rss_peak_all_mb"] = _rss_mb()
+    return result
+
+
+# ---- parent: sizes in subprocesses, startup, report -------------------------------------------
+
+
+def _median(values: list) -> float | None:
+    values = [v for v in values if v is not None]
+    return statistics.median(values) if values else None
+
+
+def _fmt_s(v: float | None) -> str:
+    if v is None:
+        return "n/a"
+    return f"{v * 1000:.0f} ms" if v < 1.0 else f"{v:.2f} s"
+
+
+def _naive_summary(naive: list[dict]) -> tuple[str, float | None, bool]:
+    """(text, seconds, complete): a median if every run finished, else a lower bound."""
+    if not naive:
+        return "not run", None, False
+    if all(n["complete"] for n in naive):
+        sec = statistics.median(n["seconds"] for n in naive)
+        runs = f"{len(naive)} run{'s' if len(naive) > 1 else ''}"
+        return f"{_fmt_s(sec)} ({runs}; {naive[0]['triangles']:,} triangles)", sec, True
+    n = max(naive, key=lambda n: n["seconds"])
+    return f"> {n['seconds']:.0f} s (stopped after {n['done']} of {n['parts']} parts)", n["seconds"], False
+
+
+def machine() -> dict:
+    from importlib.metadata import version
+
+    cpu = "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    mem = "unknown"
+    try:
+        kib = int(
+            next(
+                ln for ln in Path("/proc/meminfo").read_text().splitlines() if ln.startswith("MemTotal")
+            ).split()[1]
+        )
+        mem = f"{kib / 1024 / 1024:.1f} GiB"
+    except (OSError, StopIteration, ValueError):
+        pass
+    versions = {"python": platform.python_version()}
+    for pkg in ("numpy", "manifold3d", "usd-core", "trimesh"):
+        try:
+            versions[pkg] = version(pkg)
+        except Exception:
+            versions[pkg] = "n/a"
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "memory": mem,
+        "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC"),
+        "platform": platform.platform(),
+        "versions": versions,
+    }
+
+
+def summarize(results: list[dict]) -> dict:
+    rows = {}
+    for r in results:
+        runs = r["runs"]
+        med = {s: _median([run[s] for run in runs]) for s in (*STAGES, "compile", "total")}
+        med["parts_distinct"] = _median(r["parts_distinct"])
+        floor = _median(r["floor"])
+        med["floor"] = floor
+        for key in BREAKDOWN:
+            med[f"u_{key}"] = _median([b[key] for b in r["union_breakdown"]])
+        rebuilt = sum(b["rebuilt"] for b in r["union_breakdown"])
+        naive_text, naive_sec, naive_done = _naive_summary(r["naive"])
+        rows[r["size"]] = {
+            "med": med,
+            "floor": floor,
+            "ratio": med["total"] / floor if floor else None,
+            "pair_ratios": r["pair_ratios"],
+            "pair_ratio_median": _median(r["pair_ratios"]),
+            "floor_min": min(r["floor"]),
+            "total_min": min(run["total"] for run in runs),
+            "rebuilt": f"{rebuilt}/{len(r['union_breakdown'])}",
+            "naive_text": naive_text,
+            "naive_sec": naive_sec,
+            "naive_complete": naive_done,
+            "speedup": naive_sec / med["union"] if naive_sec else None,
+            "reps": len(runs),
+            "floor_reps": len(r["floor"]),
+            **{
+                k: r[k]
+                for k in (
+                    "in_triangles",
+                    "floor_out_triangles",
+                    "rss_peak_mb",
+                    "rss_peak_all_mb",
+                    "rss_after_warmup_mb",
+                    "load_before",
+                    "load_after",
+                    "render_note",
+                )
+            },
+            "out_triangles": runs[0]["out_triangles"],
+            "out_vertices": runs[0]["out_vertices"],
+            "warnings": runs[0]["warnings"],
+        }
+    return rows
+
+
+def render_report(info: dict, facts: dict, rows: dict, startup: dict | None, wall: float) -> str:
+    sizes = list(rows)
+    v = info["versions"]
+    lines = [
+        "# rigc benchmark (`make bench`)",
+        "",
+        "Written by `bench/run.py`; do not edit by hand.",
+        "",
+        f"- machine: {info['cpu']}, {info['cores']} cores, {info['memory']} RAM ({info['platform']})",
+        f"- date: {info['date']}; whole run {wall:.0f} s",
+        f"- versions: python {v['python']}, numpy {v['numpy']}, manifold3d {v['manifold3d']}, usd-core {v['usd-core']}, trimesh {v['trimesh']}",
+        "- load average (1/5/15 min) before / after each size: "
+        + "; ".join(f"{s}: {rows[s]['load_before']} / {rows[s]['load_after']}" for s in sizes)
+        + " (the machine is shared: other work running at the same time inflates wall times)",
+        "- rigs: bench/gen.py centipedes (spine chain + two 2-bone legs per segment, one capsule per bone, every part overlapping its parent; one connected shell)",
+        "",
+        "## Inputs",
+        "",
+        "| size | joints = parts | segments (spine/legs) | input triangles | output triangles (vertices) | warnings |",
+        "|---|---:|---:|---:|---:|---:|",
+    ]
+    for s in sizes:
+        f, r = facts[s], rows[s]
+        lines.append(
+            f"| {s} | {f['parts']} | {f['segments_spine']}/{f['segments_leg']} | {r['in_triangles']:,} | {r['out_triangles']:,} ({r['out_vertices']:,}) | {r['warnings']} |"
+        )
+    grow = "100k" in rows and "1m" in rows
+    lines += [
+        "",
+        "## rigc stages (median of runs, wall time)",
+        "",
+        "| stage | "
+        + " | ".join(f"{s} ({rows[s]['reps']} runs)" for s in sizes)
+        + (" | growth 100k -> 1m (target <= 12x) |" if grow else " |"),
+        "|---|" + "---:|" * len(sizes) + ("---:|" if grow else ""),
+    ]
+    table = [(STAGE_LABELS[st], st) for st in STAGES]
+    table += [
+        (f"**total** = {TOTAL_STAGES}", "total"),
+        ("**floor**: manifold3d batch_boolean + to_mesh alone (same solids)", "floor"),
+        ("part meshes, every capsule different (`*_distinct.yaml`; not in the total)", "parts_distinct"),
+    ]
+    table += [(f"union step: {label}", f"u_{key}") for key, label in BREAKDOWN.items()]
+    for label, key in table:
+        line = f"| {label} | " + " | ".join(_fmt_s(rows[s]["med"][key]) for s in sizes) + " |"
+        if grow:
+            a, b = rows["100k"]["med"][key], rows["1m"]["med"][key]
+            if a and b:
+                g = b / a
+                verdict = "" if key not in STAGES or g <= TARGET_GROWTH else " MISSED"
+                line += f" {g:.1f}x{verdict} |"
+            else:
+                line += " n/a |"
+        lines.append(line)
+    lines.append(
+        "| peak RSS (worker process: interpreter + imports + this size's runs) | "
+        + " | ".join(f"{rows[s]['rss_peak_mb']:.0f} MB" for s in sizes)
+        + (" | |" if grow else " |")
+    )
+    lines += [
+        "",
+        f"Render: {rows[sizes[0]]['render_note']}.",
+        "Growth is from the 100k to the 1m rig (10x the triangles, 3x the parts); the target applies to rigc's stages (first 7 rows).",
+        "Union steps: union_with_provenance redone step by step in the same worker (a separate run, medians); the float32 sliver rebuild"
+        " (`Manifold(mesh).to_mesh()`) runs only when the check finds a near-zero-area triangle: rebuilt in "
+        + ", ".join(f"{s} {rows[s]['rebuilt']}" for s in sizes)
+        + " runs.",
+        "",
+        "## Against the floor and the naive way (same part solids)",
+        "",
+        "| size | floor: manifold3d batch_boolean + to_mesh | rigc total / floor (target <= 1.3 at 1m) | naive: trimesh.boolean.union part by part | rigc speedup: naive / rigc union stage |",
+        "|---|---:|---:|---:|---:|",
+    ]
+    for s in sizes:
+        r = rows[s]
+        ratio = f"{r['ratio']:.2f}" if r["ratio"] else "n/a"
+        if r["pair_ratios"]:
+            pr = sorted(r["pair_ratios"])
+            ratio += f" (back-to-back runs: median {r['pair_ratio_median']:.2f}, {pr[0]:.2f} .. {pr[-1]:.2f}; min/min {r['total_min'] / r['floor_min']:.2f})"
+        if r["speedup"] is None:
+            speed = "n/a"
+        else:
+            speed = f"{r['speedup']:.0f}x" if r["naive_complete"] else f"> {r['speedup']:.0f}x"
+        lines.append(
+            f"| {s} | {_fmt_s(r['floor'])} (min {_fmt_s(r['floor_min'])}, {r['floor_reps']} runs) | {ratio} | {r['naive_text']} | {speed} |"
+        )
+    lines += [
+        "",
+        "- rigc total / floor: median rigc total over median floor; in brackets the ratios of runs made back to back (rigc and floor alternate), and best rigc total over best floor."
+        " The total includes the part stage and load+validate, which the floor does not.",
+        "- floor: the part solids are built by rigc.parts and fully evaluated (`num_tri()`) before the clock starts, so it is the union alone;"
+        " rigc's union stage additionally tags provenance (`as_original`), checks slivers and converts to numpy.",
+        "- naive: parts converted to `trimesh.Trimesh` first (not timed); then `acc = trimesh.boolean.union([acc, part])` (manifold engine, default volume checks)."
+        " Time-boxed: a run stopped early gives a lower bound.",
+        "",
+        "## Start-up (bench/startup.py)",
+        "",
+    ]
+    if startup is not None:
+        import startup as startup_mod
+
+        lines.append(startup_mod.report(startup))
+    else:
+        lines.append("not run")
+    lines += ["", "## Targets", "", "| target | value | verdict |", "|---|---:|---|"]
+    for target, value, ok in targets(rows, startup):
+        lines.append(f"| {target} | {value} | {'met' if ok else 'MISSED'} |")
+    return "\n".join(lines) + "\n"
+
+
+def targets(rows: dict, startup: dict | None) -> list[tuple[str, str, bool]]:
+    out = []
+    big = rows.get("1m")
+    if big and big["ratio"]:
+        out.append(
+            (
+                f"1m: rigc total <= {TARGET_RATIO} x raw union",
+                f"{big['ratio']:.2f} x",
+                big["ratio"] <= TARGET_RATIO,
+            )
+        )
+    if big and "100k" in rows:
+        worst = None
+        for stage in STAGES:
+            a, b = rows["100k"]["med"][stage], big["med"][stage]
+            if a and b and (worst is None or b / a > worst[1]):
+                worst = (stage, b / a)
+        if worst:
+            out.append(
+                (
+                    f"every stage grows <= {TARGET_GROWTH:.0f}x from 100k to 1m",
+                    f"worst {worst[0]}: {worst[1]:.1f}x",
+                    worst[1] <= TARGET_GROWTH,
+                )
+            )
+    if big:
+        gb = big["rss_peak_mb"] / 1024
+        out.append((f"1m: peak RSS < {TARGET_RSS_GB} GB", f"{gb:.2f} GB", gb < TARGET_RSS_GB))
+    if startup is not None:
+        out.append(
+            (
+                "validate 500 joints < 0.5 s (subprocess)",
+                f"{startup['validate_median']:.3f} s",
+                startup["validate_median"] < 0.5,
+            )
+        )
+        out.append(("`rigc --help` < 0.3 s", f"{startup['help_median']:.3f} s", startup["help_median"] < 0.3))
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument(
+        "--sizes", default=",".join(gen.SIZES), help="comma-separated, of " + ", ".join(gen.SIZES)
+    )
+    ap.add_argument("--reps", type=int, default=0, help="rigc and floor runs per size (default: 5)")
+    ap.add_argument(
+        "--naive-timeout", type=float, default=120.0, help="seconds before a naive run is stopped"
+    )
+    ap.add_argument("--out", default=str(ROOT / "build" / "bench"), help="folder for specs and outputs")
+    ap.add_argument("--results", default=str(HERE / "RESULTS.md"))
+    ap.add_argument("--no-startup", action="store_true")
+    ap.add_argument("--worker", help=argparse.SUPPRESS)
+    ap.add_argument("--json", help=argparse.SUPPRESS)
+    ap.add_argument("--naive-reps", type=int, default=-1, help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    out = Path(args.out)
+
+    if args.worker:
+        reps = args.reps or 5
+        naive_reps = args.naive_reps if args.naive_reps >= 0 else (3 if args.worker == "10k" else 1)
+        res = worker(args.worker, reps, reps, naive_reps, args.naive_timeout, out)
+        Path(args.json).write_text(json.dumps(res))
+        return
+
+    start = time.perf_counter()
+    sizes = [s.strip() for s in args.sizes.split(",") if s.strip()]
+    facts = {}
+    for size in dict.fromkeys(["10k", *sizes]):  # 10k is every worker's warm-up
+        _, facts[size] = gen.write_size(size, out)
+    results = []
+    for size in sizes:
+        print(f"bench: {size} ...", file=sys.stderr, flush=True)
+        js = out / f"result_{size}.json"
+        cmd = [
+            sys.executable,
+            str(Path(__file__).resolve()),
+            "--worker",
+            size,
+            "--json",
+            str(js),
+            "--out",
+            str(out),
+            "--naive-timeout",
+            str(args.naive_timeout),
+        ]
+        if args.reps:
+            cmd += ["--reps", str(args.reps)]
+        if args.naive_reps >= 0:
+            cmd += ["--naive-reps", str(args.naive_reps)]
+        subprocess.run(cmd, check=True, cwd=ROOT)
+        results.append(json.loads(js.read_text()))
+    startup_numbers = None
+    if not args.no_startup:
+        import startup
+
+        print("bench: start-up ...", file=sys.stderr, flush=True)
+        startup_numbers = startup.measure(gen.write_validation_spec(out))
+    rows = summarize(results)
+    text = render_report(machine(), facts, rows, startup_numbers, time.perf_counter() - start)
+    Path(args.results).write_text(text, encoding="utf-8")
+    (out / "results.json").write_text(
+        json.dumps({"rows": rows, "startup": startup_numbers, "raw": results}, indent=1, default=str)
+    )
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
