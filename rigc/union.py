@@ -19,21 +19,39 @@ class UnionMesh:
 
 
 def union_with_provenance(solids: list) -> UnionMesh:
-    """Union solids (manifold3d Manifolds, one per part) into one welded mesh with provenance."""
-    from manifold3d import Error, Manifold, OpType
+    """Union solids (manifold3d Manifolds, one per part) into one welded mesh with provenance.
+
+    The result is in canonical order (vertices sorted by position, faces by part then vertex
+    indices), so the bytes written later do not depend on manifold3d's thread scheduling or on
+    the original ids earlier compiles in the same process consumed.
+    """
+    from manifold3d import Error, Manifold, Mesh, OpType
 
     originals = [s.as_original() for s in solids]
     ids = np.array([s.original_id() for s in originals], dtype=np.int64)
     result = Manifold.batch_boolean(originals, OpType.Add)
     if result.status() != Error.NoError:
         raise RuntimeError(f"manifold3d union failed: {result.status()}")
-    mesh = result.to_mesh()
-    if _has_degenerate(mesh):
-        # The float32 mesh can hold zero-area slivers where parts meet flush (tangent faces).
-        # Rebuilding from it (runs included, so provenance survives) lets manifold3d collapse
+    points, faces, face_part = canonical_order(*_mesh_arrays(result.to_mesh(), ids))
+    if has_slivers(points, faces):
+        # Where parts meet flush (tangent faces) the float32 mesh can hold zero-area slivers.
+        # Rebuilding from it (runs per part, so provenance survives) lets manifold3d collapse
         # them, so the output is one that manifold3d itself accepts unchanged.
-        mesh = Manifold(mesh).to_mesh()
-    faces = np.asarray(mesh.tri_verts, dtype=np.int32).reshape(-1, 3)
+        parts, starts = np.unique(face_part, return_index=True)
+        run_index = np.append(starts, len(faces)).astype(np.uint32) * 3
+        mesh = Mesh(
+            vert_properties=points,
+            tri_verts=faces.astype(np.uint32),
+            run_index=run_index,
+            run_original_id=ids[parts].astype(np.uint32),
+        )
+        points, faces, face_part = canonical_order(*_mesh_arrays(Manifold(mesh).to_mesh(), ids))
+    return UnionMesh(points, faces, face_part)
+
+
+def _mesh_arrays(mesh, ids: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(points float32, faces int64, part per face) of a manifold3d MeshGL."""
+    faces = np.asarray(mesh.tri_verts, dtype=np.int64).reshape(-1, 3)
     points = np.asarray(mesh.vert_properties, dtype=np.float32)[:, :3]
     run_index = np.asarray(mesh.run_index, dtype=np.int64)
     run_ids = np.asarray(mesh.run_original_id, dtype=np.int64)
@@ -41,22 +59,40 @@ def union_with_provenance(solids: list) -> UnionMesh:
     pos = np.searchsorted(ids[order], run_ids)
     if np.any(pos >= len(ids)) or np.any(ids[order][np.minimum(pos, len(ids) - 1)] != run_ids):
         raise RuntimeError("manifold3d returned a triangle run with an unknown original id")
-    run_part = order[pos]
-    face_part = np.repeat(run_part, np.diff(run_index) // 3).astype(np.int32)
+    face_part = np.repeat(order[pos], np.diff(run_index) // 3)
     if len(face_part) != len(faces):
         raise RuntimeError("triangle runs do not cover the union's triangles")
-    return UnionMesh(np.array(points, dtype=np.float32, order="C"), faces, face_part)
+    return points, faces, face_part
 
 
-def _has_degenerate(mesh) -> bool:
-    """True if some triangle is (nearly) zero-area relative to the mesh's size."""
-    pts = np.asarray(mesh.vert_properties, dtype=np.float64)[:, :3]
-    tri = np.asarray(mesh.tri_verts, dtype=np.int64)
-    if len(tri) == 0:
+def canonical_order(
+    points: np.ndarray, faces: np.ndarray, face_part: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Vertices sorted by (x, y, z); each face rotated to start at its lowest vertex (winding
+    kept); faces sorted by (part, vertices). Identical geometry then gives identical arrays."""
+    vorder = np.lexsort((points[:, 2], points[:, 1], points[:, 0]))
+    rank = np.empty_like(vorder)
+    rank[vorder] = np.arange(len(vorder))
+    f = rank[faces]
+    first = np.argmin(f, axis=1)
+    f = np.take_along_axis(f, (first[:, None] + np.arange(3)) % 3, axis=1)
+    forder = np.lexsort((f[:, 2], f[:, 1], f[:, 0], face_part))
+    return (
+        np.ascontiguousarray(points[vorder], dtype=np.float32),
+        np.ascontiguousarray(f[forder], dtype=np.int32),
+        np.ascontiguousarray(face_part[forder], dtype=np.int32),
+    )
+
+
+def has_slivers(points: np.ndarray, faces: np.ndarray) -> bool:
+    """True if some triangle is degenerate at manifold3d's precision: its height over its
+    longest edge is below 1e-11 of the mesh size (manifold3d collapses below ~1e-12; healthy
+    triangles of a 1M-triangle union go down to ~2e-10)."""
+    if len(faces) == 0:
         return False
-    a, b, c = pts[tri[:, 0]], pts[tri[:, 1]], pts[tri[:, 2]]
+    pts = points.astype(np.float64)
+    a, b, c = pts[faces[:, 0]], pts[faces[:, 1]], pts[faces[:, 2]]
     doubled_area = np.linalg.norm(np.cross(b - a, c - a), axis=1)
     longest = np.sqrt(np.max([((b - a) ** 2).sum(1), ((c - b) ** 2).sum(1), ((a - c) ** 2).sum(1)], axis=0))
     scale = float(np.linalg.norm(pts.max(0) - pts.min(0)))
-    # height of each triangle over its longest edge, against manifold's float32 precision
-    return bool(np.any(doubled_area <= 1e-6 * scale * np.maximum(longest, 1e-30)))
+    return bool(np.any(doubled_area <= 1e-11 * scale * np.maximum(longest, 1e-30)))

@@ -169,23 +169,54 @@ def build_stage(compiled: CompiledRig):
     UsdShade.MaterialBindingAPI.Apply(body.GetPrim())
     face_order = np.argsort(compiled.face_part, kind="stable")
     bounds = np.searchsorted(compiled.face_part[face_order], np.arange(len(rig.parts) + 1))
-    for k, part in enumerate(rig.parts):
-        faces = face_order[bounds[k] : bounds[k + 1]]
-        if len(faces) == 0:
-            continue  # wholly inside other parts: no faces, so no subset (a warning says so)
-        material = UsdShade.Material.Define(stage, looks.GetPath().AppendChild(part.name))
-        shader = UsdShade.Shader.Define(stage, material.GetPath().AppendChild("PreviewSurface"))
-        shader.CreateIdAttr("UsdPreviewSurface")
-        shader.CreateInput("diffuseColor", Sdf.ValueTypeNames.Color3f).Set(Gf.Vec3f(*part.color))
-        shader.CreateInput("roughness", Sdf.ValueTypeNames.Float).Set(0.6)
-        material.CreateSurfaceOutput().ConnectToSource(shader.ConnectableAPI(), "surface")
-        subset = UsdGeom.Subset.Define(stage, body.GetPath().AppendChild(part.name))
-        subset.CreateElementTypeAttr(UsdGeom.Tokens.face)
-        subset.CreateFamilyNameAttr(UsdShade.Tokens.materialBind)
-        subset.CreateIndicesAttr(Vt.IntArray.FromNumpy(faces.astype(np.int32)))
-        UsdShade.MaterialBindingAPI.Apply(subset.GetPrim()).Bind(material)
+    _author_part_looks(stage.GetRootLayer(), compiled, looks.GetPath(), body.GetPath(), face_order, bounds)
     UsdGeom.Subset.SetFamilyType(body, UsdShade.Tokens.materialBind, UsdGeom.Tokens.partition)
     return stage
+
+
+def _author_part_looks(layer, compiled: CompiledRig, looks_path, body_path, face_order, bounds) -> None:
+    """Per part: a UsdPreviewSurface material under Looks and a GeomSubset under Body bound to it.
+
+    Authored as Sdf specs in one change block: the same scene description that UsdShade's and
+    UsdGeom's schema calls make, at half the cost for hundreds of parts (no per-call
+    notification and re-composition).
+    """
+    from pxr import Gf, Sdf, Vt
+
+    token, uniform = Sdf.ValueTypeNames.Token, Sdf.VariabilityUniform
+
+    def prim(path, type_name: str):
+        spec = Sdf.CreatePrimInLayer(layer, path)
+        spec.specifier = Sdf.SpecifierDef
+        spec.typeName = type_name
+        return spec
+
+    with Sdf.ChangeBlock():
+        for k, part in enumerate(compiled.rig.parts):
+            faces = face_order[bounds[k] : bounds[k + 1]]
+            if len(faces) == 0:
+                continue  # wholly inside other parts: no faces, so no subset (a warning says so)
+            material_path = looks_path.AppendChild(part.name)
+            shader_path = material_path.AppendChild("PreviewSurface")
+            material = prim(material_path, "Material")
+            shader = prim(shader_path, "Shader")
+            Sdf.AttributeSpec(shader, "info:id", token, uniform).default = "UsdPreviewSurface"
+            Sdf.AttributeSpec(shader, "inputs:diffuseColor", Sdf.ValueTypeNames.Color3f).default = Gf.Vec3f(
+                *part.color
+            )
+            Sdf.AttributeSpec(shader, "inputs:roughness", Sdf.ValueTypeNames.Float).default = 0.6
+            Sdf.AttributeSpec(shader, "outputs:surface", token)
+            surface = Sdf.AttributeSpec(material, "outputs:surface", token)
+            surface.connectionPathList.explicitItems = [shader_path.AppendProperty("outputs:surface")]
+            subset = prim(body_path.AppendChild(part.name), "GeomSubset")
+            subset.SetInfo("apiSchemas", Sdf.TokenListOp.Create(prependedItems=["MaterialBindingAPI"]))
+            Sdf.AttributeSpec(subset, "elementType", token, uniform).default = "face"
+            Sdf.AttributeSpec(subset, "familyName", token, uniform).default = "materialBind"
+            Sdf.AttributeSpec(subset, "indices", Sdf.ValueTypeNames.IntArray).default = Vt.IntArray.FromNumpy(
+                faces.astype(np.int32)
+            )
+            binding = Sdf.RelationshipSpec(subset, "material:binding", custom=False)
+            binding.targetPathList.explicitItems = [material_path]
 
 
 def write_usd(compiled: CompiledRig, path: Path) -> None:

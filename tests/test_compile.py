@@ -40,7 +40,11 @@ def assert_closed_manifold(points: np.ndarray, faces: np.ndarray) -> None:
     assert mesh.volume > 0, "mesh is wound inside out"
     solid = Manifold(Mesh(vert_properties=np.array(points, np.float32), tri_verts=np.array(faces, np.uint32)))
     assert solid.status() == Error.NoError
-    assert solid.num_tri() == len(faces), "manifold3d dropped triangles: not a clean manifold"
+    # manifold3d re-meshes flat regions on import, so it may keep fewer triangles; the solid
+    # it accepts must be ours: the same volume.
+    assert abs(solid.volume() - mesh.volume) <= 1e-6 * mesh.volume
+    heights = 2 * mesh.area_faces / mesh.edges_unique_length[mesh.faces_unique_edges].max(axis=1)
+    assert heights.min() > 1e-11 * np.linalg.norm(mesh.extents), "a zero-area (degenerate) triangle"
 
 
 def expected_binding(c) -> np.ndarray:
@@ -404,3 +408,23 @@ def test_progress_line_only_on_a_terminal(monkeypatch, capsys):
     monkeypatch.setattr(sys, "stderr", quiet_tty)
     Progress(3, quiet=True).update("x")
     assert pipe.getvalue() == "" and quiet_tty.getvalue() == ""
+
+
+def test_flush_parts_leave_no_degenerate_triangles(tmp_path):
+    """A box side flush with a capsule's tangent: manifold3d's float32 output held zero-area
+    slivers here until rigc rebuilt it; the mesh must come out clean."""
+    spec = "rigc: 1\nname: flush\nskeleton:\n  - {name: j0, tail: [0, 1, 0]}\nparts:\n  - {bone: j0, box: {size: [0.5, 0.75, 0.25]}, segments: 8}\n  - {bone: j0, capsule: {radius: 0.25}, segments: 8}\n"
+    path = tmp_path / "flush.yaml"
+    path.write_text(spec)
+    c = compile_rig(load_rig(path))
+    assert_closed_manifold(c.points, c.faces)
+    assert set(np.unique(c.face_part)) == {0, 1}
+
+
+def test_same_rig_twice_in_one_process_gives_identical_arrays():
+    """Batch compiles run many specs in one process; manifold3d's original ids keep growing
+    there, and the output must not depend on them."""
+    rig = load_rig(ROOT / "examples" / "quadruped.yaml")
+    a, b = compile_rig(rig), compile_rig(rig)
+    for name in ("points", "faces", "face_part", "joint_of_vertex"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
