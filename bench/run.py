@@ -45,7 +45,8 @@ BREAKDOWN = {
     "transforms": "apply part placements (manifold3d's lazy transforms)",
     "as_original": "`as_original()` per part (provenance ids)",
     "boolean": "batch_boolean + to_mesh",
-    "sliver_check": "float32 sliver check (`_has_degenerate`)",
+    "canonical": "numpy arrays + canonical order (`canonical_order`)",
+    "sliver_check": "float32 sliver check (`has_slivers`)",
     "rebuild": "float32 rebuild, if the check fires",
 }
 TOTAL_STAGES = "load+validate + compile_rig (skeleton, parts, union, binding, warnings) + USD write (.usdc)"
@@ -156,7 +157,7 @@ def _union_breakdown(spec: Path) -> dict:
     from rigc.frontend import load_rig
     from rigc.parts import build_part_solids
     from rigc.skeleton import compute_skeleton
-    from rigc.union import _has_degenerate
+    from rigc.union import _mesh_arrays, canonical_order, has_slivers
 
     rig = load_rig(spec)
     solids = build_part_solids(rig, compute_skeleton(rig), [])
@@ -172,11 +173,16 @@ def _union_breakdown(spec: Path) -> dict:
     for s in solids:
         s.num_tri()
     lap("transforms")
+    import numpy as np
+
     originals = [s.as_original() for s in solids]
+    ids = np.array([s.original_id() for s in originals], dtype=np.int64)
     lap("as_original")
     mesh = Manifold.batch_boolean(originals, OpType.Add).to_mesh()
     lap("boolean")
-    rebuild = _has_degenerate(mesh)
+    points, faces, _ = canonical_order(*_mesh_arrays(mesh, ids))
+    lap("canonical")
+    rebuild = has_slivers(points, faces)
     lap("sliver_check")
     if rebuild:
         Manifold(mesh).to_mesh()
@@ -529,6 +535,7 @@ def main() -> None:
     ap.add_argument("--out", default=str(ROOT / "build" / "bench"), help="folder for specs and outputs")
     ap.add_argument("--results", default=str(HERE / "RESULTS.md"))
     ap.add_argument("--no-startup", action="store_true")
+    ap.add_argument("--no-batch", action="store_true", help="skip the -j 1 / -j 2 batch comparison")
     ap.add_argument("--worker", help=argparse.SUPPRESS)
     ap.add_argument("--json", help=argparse.SUPPRESS)
     ap.add_argument("--naive-reps", type=int, default=-1, help=argparse.SUPPRESS)
@@ -575,8 +582,19 @@ def main() -> None:
 
         print("bench: start-up ...", file=sys.stderr, flush=True)
         startup_numbers = startup.measure(gen.write_validation_spec(out))
+    batch_table = None
+    if not args.no_batch:
+        import batch
+
+        print("bench: batch compile -j 1 / -j 2 ...", file=sys.stderr, flush=True)
+        batch_table = batch.main()
     rows = summarize(results)
     text = render_report(machine(), facts, rows, startup_numbers, time.perf_counter() - start)
+    if batch_table is not None:
+        text += (
+            "\n## Batch compile (bench/batch.py)\n\n20 generated 12-joint specs, usdc + obj, one `rigc compile` command each way, interleaved runs.\n\n"
+            + batch_table
+        )
     Path(args.results).write_text(text, encoding="utf-8")
     (out / "results.json").write_text(
         json.dumps({"rows": rows, "startup": startup_numbers, "raw": results}, indent=1, default=str)

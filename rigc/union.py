@@ -76,7 +76,13 @@ def canonical_order(
     f = rank[faces]
     first = np.argmin(f, axis=1)
     f = np.take_along_axis(f, (first[:, None] + np.arange(3)) % 3, axis=1)
-    forder = np.lexsort((f[:, 2], f[:, 1], f[:, 0], face_part))
+    # In a manifold every directed edge (v0, v1) belongs to one face, so (part, v0, v1) orders
+    # the faces completely: one int64 key when it fits, else a three-key lexsort.
+    n = max(len(points), 1)
+    if (int(face_part.max(initial=0)) + 1) * n * n < 2**62:
+        forder = np.argsort((face_part.astype(np.int64) * n + f[:, 0]) * n + f[:, 1], kind="stable")
+    else:
+        forder = np.lexsort((f[:, 2], f[:, 1], f[:, 0], face_part))
     return (
         np.ascontiguousarray(points[vorder], dtype=np.float32),
         np.ascontiguousarray(f[forder], dtype=np.int32),
@@ -91,8 +97,16 @@ def has_slivers(points: np.ndarray, faces: np.ndarray) -> bool:
     if len(faces) == 0:
         return False
     pts = points.astype(np.float64)
-    a, b, c = pts[faces[:, 0]], pts[faces[:, 1]], pts[faces[:, 2]]
-    doubled_area = np.linalg.norm(np.cross(b - a, c - a), axis=1)
-    longest = np.sqrt(np.max([((b - a) ** 2).sum(1), ((c - b) ** 2).sum(1), ((a - c) ** 2).sum(1)], axis=0))
+    a = pts[faces[:, 0]]
+    e1 = pts[faces[:, 1]] - a
+    e2 = pts[faces[:, 2]] - a
+    cross = np.cross(e1, e2)
+    doubled_area_sq = np.einsum("ij,ij->i", cross, cross)
+    e3 = e2 - e1
+    longest_sq = np.maximum(
+        np.maximum(np.einsum("ij,ij->i", e1, e1), np.einsum("ij,ij->i", e2, e2)),
+        np.einsum("ij,ij->i", e3, e3),
+    )
     scale = float(np.linalg.norm(pts.max(0) - pts.min(0)))
-    return bool(np.any(doubled_area <= 1e-11 * scale * np.maximum(longest, 1e-30)))
+    # height = doubled area / longest edge <= 1e-11 * scale, compared squared (no square roots)
+    return bool(np.any(doubled_area_sq <= (1e-11 * scale) ** 2 * longest_sq))
