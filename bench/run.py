@@ -43,7 +43,7 @@ STAGE_LABELS = {
 }
 BREAKDOWN = {
     "transforms": "apply part placements (manifold3d's lazy transforms)",
-    "as_original": "`as_original()` per part (provenance ids)",
+    "provenance": "runs -> parts (original id + run transform, `runs_to_parts`)",
     "boolean": "batch_boolean + to_mesh",
     "canonical": "numpy arrays + canonical order (`canonical_order`)",
     "sliver_check": "float32 sliver check (`has_slivers`)",
@@ -155,12 +155,12 @@ def _union_breakdown(spec: Path) -> dict:
     from manifold3d import Manifold, OpType
 
     from rigc.frontend import load_rig
-    from rigc.parts import build_part_solids
+    from rigc.parts import build_part_instances
     from rigc.skeleton import compute_skeleton
-    from rigc.union import _mesh_arrays, canonical_order, has_slivers
+    from rigc.union import _mesh_arrays, canonical_order, has_slivers, runs_to_parts
 
     rig = load_rig(spec)
-    solids = build_part_solids(rig, compute_skeleton(rig), [])
+    parts = build_part_instances(rig, compute_skeleton(rig), [])
     out = {}
     t = time.perf_counter()
 
@@ -170,17 +170,14 @@ def _union_breakdown(spec: Path) -> dict:
         out[key] = now - t
         t = now
 
-    for s in solids:
+    for s in parts.solids:
         s.num_tri()
     lap("transforms")
-    import numpy as np
-
-    originals = [s.as_original() for s in solids]
-    ids = np.array([s.original_id() for s in originals], dtype=np.int64)
-    lap("as_original")
-    mesh = Manifold.batch_boolean(originals, OpType.Add).to_mesh()
+    mesh = Manifold.batch_boolean(parts.solids, OpType.Add).to_mesh()
     lap("boolean")
-    points, faces, _ = canonical_order(*_mesh_arrays(mesh, ids))
+    run_part = runs_to_parts(mesh, parts.shape_ids, parts.placements)
+    lap("provenance")
+    points, faces, _ = canonical_order(*_mesh_arrays(mesh, run_part))
     lap("canonical")
     rebuild = has_slivers(points, faces)
     lap("sliver_check")
@@ -464,7 +461,7 @@ def render_report(info: dict, facts: dict, rows: dict, startup: dict | None, wal
         "- rigc total / floor: median rigc total over median floor; in brackets the ratios of runs made back to back (rigc and floor alternate), and best rigc total over best floor."
         " The total includes the part stage and load+validate, which the floor does not.",
         "- floor: the part solids are built by rigc.parts and fully evaluated (`num_tri()`) before the clock starts, so it is the union alone;"
-        " rigc's union stage additionally tags provenance (`as_original`), checks slivers and converts to numpy.",
+        " rigc's union stage additionally maps triangle runs to parts (original id + run transform), puts the mesh in canonical order, checks slivers and converts to numpy.",
         "- naive: parts converted to `trimesh.Trimesh` first (not timed); then `acc = trimesh.boolean.union([acc, part])` (manifold engine, default volume checks)."
         " Time-boxed: a run stopped early gives a lower bound.",
         "",

@@ -46,16 +46,16 @@ class CompiledRig:
 def compile_rig(rig: Rig) -> CompiledRig:
     """Build, union and bind a validated rig. Raises SpecError for bad OBJ parts."""
     from rigc.binding import bind_vertices, bone_rank, part_contacts
-    from rigc.parts import build_part_solids
+    from rigc.parts import build_part_instances
     from rigc.union import union_with_provenance
 
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     skel = compute_skeleton(rig)
     warnings: list[Diagnostic] = []
-    solids = build_part_solids(rig, skel, warnings)
+    parts = build_part_instances(rig, skel, warnings)
     t1 = time.perf_counter()
-    union = union_with_provenance(solids)
+    union = union_with_provenance(parts)
     t2 = time.perf_counter()
     part_bone = np.array([p.bone for p in rig.parts], dtype=np.int64)
     spec_index = np.array([j.spec_index for j in rig.joints], dtype=np.int64)

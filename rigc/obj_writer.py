@@ -13,10 +13,16 @@ from rigc import __version__
 from rigc.compiler import CompiledRig
 
 
-def _block(fmt: str, rows: np.ndarray) -> str:
+def _block(fmt: str, rows: np.ndarray, chunk: int = 1 << 15) -> str:
+    """Rows formatted with `fmt`, a chunk of rows per %-operation (keeps temporaries small)."""
     if len(rows) == 0:
         return ""
-    return (fmt * len(rows)) % tuple(rows.ravel().tolist())
+    whole = fmt * min(chunk, len(rows))
+    parts = []
+    for start in range(0, len(rows), chunk):
+        block = rows[start : start + chunk]
+        parts.append((whole if len(block) == chunk else fmt * len(block)) % tuple(block.ravel().tolist()))
+    return "".join(parts)
 
 
 def obj_text(compiled: CompiledRig, mtl_name: str, pose: str | None = None) -> str:

@@ -210,24 +210,44 @@ def _shape_key(part: Part, skel: Skeleton) -> tuple | None:
     return None
 
 
-def build_part_solids(rig: Rig, skel: Skeleton, warnings: list[Diagnostic]) -> list:
+@dataclass(frozen=True)
+class PartInstances:
+    """Placed part solids plus what identifies each one inside a union's triangle runs."""
+
+    solids: list  # manifold3d Manifolds in model space, one per part, spec order
+    shape_ids: np.ndarray  # (P,) original id of the canonical solid each part instances
+    placements: np.ndarray  # (P, 4, 4) the transform applied to that canonical solid
+
+
+def build_part_instances(rig: Rig, skel: Skeleton, warnings: list[Diagnostic]) -> PartInstances:
     """One manifold3d solid per part, in model space at rest, in spec order.
 
     Primitive shapes with equal parameters (mirrored limbs, repeated segments) are built once:
     manifold3d solids are immutable and the constructors deterministic, so sharing the
     canonical solid gives exactly the same placed solids. A capsule's sphere + hull costs
-    milliseconds each; a 600-part rig would otherwise spend seconds here.
+    milliseconds each; a 600-part rig would otherwise spend seconds here. Each canonical solid
+    is made an original (its own id) once, so a union's triangle runs name the part by
+    (original id, run transform) without a costly `as_original()` per placed part.
     """
     solids = []
     shapes: dict[tuple, object] = {}
-    for part in rig.parts:
+    ids = np.empty(len(rig.parts), dtype=np.int64)
+    placements = np.empty((len(rig.parts), 4, 4))
+    for k, part in enumerate(rig.parts):
         key = _shape_key(part, skel)
         if key is None:
-            solid = canonical_solid(part, skel, read_obj(part, rig, warnings))
+            solid = canonical_solid(part, skel, read_obj(part, rig, warnings)).as_original()
         else:
             solid = shapes.get(key)
             if solid is None:
-                solid = shapes[key] = canonical_solid(part, skel, None)
+                solid = shapes[key] = canonical_solid(part, skel, None).as_original()
         m = part_matrix(part, skel)
+        ids[k] = solid.original_id()
+        placements[k] = m
         solids.append(solid.transform(np.ascontiguousarray(m[:3, :4], dtype=np.float64)))
-    return solids
+    return PartInstances(solids, ids, placements)
+
+
+def build_part_solids(rig: Rig, skel: Skeleton, warnings: list[Diagnostic]) -> list:
+    """The placed solids of `build_part_instances` alone (for volumes, benchmarks)."""
+    return build_part_instances(rig, skel, warnings).solids

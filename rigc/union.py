@@ -18,8 +18,9 @@ class UnionMesh:
     face_part: np.ndarray  # (F,) int32 index into the parts list
 
 
-def union_with_provenance(solids: list) -> UnionMesh:
-    """Union solids (manifold3d Manifolds, one per part) into one welded mesh with provenance.
+def union_with_provenance(parts) -> UnionMesh:
+    """Union placed part solids (a `rigc.parts.PartInstances`) into one welded mesh with the
+    part of every triangle.
 
     The result is in canonical order (vertices sorted by position, faces by part then vertex
     indices), so the bytes written later do not depend on manifold3d's thread scheduling or on
@@ -27,39 +28,58 @@ def union_with_provenance(solids: list) -> UnionMesh:
     """
     from manifold3d import Error, Manifold, Mesh, OpType
 
-    originals = [s.as_original() for s in solids]
-    ids = np.array([s.original_id() for s in originals], dtype=np.int64)
-    result = Manifold.batch_boolean(originals, OpType.Add)
+    result = Manifold.batch_boolean(list(parts.solids), OpType.Add)
     if result.status() != Error.NoError:
         raise RuntimeError(f"manifold3d union failed: {result.status()}")
-    points, faces, face_part = canonical_order(*_mesh_arrays(result.to_mesh(), ids))
+    mesh = result.to_mesh()
+    run_part = runs_to_parts(mesh, parts.shape_ids, parts.placements)
+    points, faces, face_part = canonical_order(*_mesh_arrays(mesh, run_part))
     if has_slivers(points, faces):
         # Where parts meet flush (tangent faces) the float32 mesh can hold zero-area slivers.
-        # Rebuilding from it (runs per part, so provenance survives) lets manifold3d collapse
-        # them, so the output is one that manifold3d itself accepts unchanged.
-        parts, starts = np.unique(face_part, return_index=True)
-        run_index = np.append(starts, len(faces)).astype(np.uint32) * 3
+        # Rebuilding from it (one run per part, so provenance survives) lets manifold3d
+        # collapse them, so the output is one that manifold3d itself accepts unchanged.
+        present, starts = np.unique(face_part, return_index=True)
+        base = Manifold.reserve_ids(len(present))
         mesh = Mesh(
             vert_properties=points,
             tri_verts=faces.astype(np.uint32),
-            run_index=run_index,
-            run_original_id=ids[parts].astype(np.uint32),
+            run_index=np.append(starts, len(faces)).astype(np.uint32) * 3,
+            run_original_id=(base + np.arange(len(present))).astype(np.uint32),
         )
-        points, faces, face_part = canonical_order(*_mesh_arrays(Manifold(mesh).to_mesh(), ids))
+        rebuilt = Manifold(mesh).to_mesh()
+        run_part = present[np.asarray(rebuilt.run_original_id, dtype=np.int64) - base]
+        points, faces, face_part = canonical_order(*_mesh_arrays(rebuilt, run_part))
     return UnionMesh(points, faces, face_part)
 
 
-def _mesh_arrays(mesh, ids: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(points float32, faces int64, part per face) of a manifold3d MeshGL."""
+def runs_to_parts(mesh, shape_ids: np.ndarray, placements: np.ndarray) -> np.ndarray:
+    """The part of each triangle run: its original id names the canonical shape, its transform
+    the placement. (Exactly coincident copies of one shape are one solid: the first part
+    listed takes it.) A loop over runs (about one per part), never over triangles."""
+    run_ids = np.asarray(mesh.run_original_id, dtype=np.int64)
+    run_xf = np.swapaxes(np.asarray(mesh.run_transform, dtype=np.float64).reshape(-1, 4, 3), 1, 2)
+    if len(run_xf) == 0:  # manifold3d leaves it empty when every run is untransformed
+        run_xf = np.broadcast_to(np.eye(4)[:3], (len(run_ids), 3, 4))
+    run_part = np.empty(len(run_ids), dtype=np.int64)
+    flat = placements[:, :3, :4]
+    for r, (oid, xf) in enumerate(zip(run_ids, run_xf, strict=True)):
+        candidates = np.flatnonzero(shape_ids == oid)
+        if len(candidates) == 0:
+            raise RuntimeError(f"manifold3d returned a triangle run with an unknown original id {oid}")
+        error = np.abs(flat[candidates] - xf).max(axis=(1, 2))
+        best = int(np.argmin(error))  # argmin keeps the first of equal errors
+        if error[best] > 1e-4 * (1.0 + np.abs(xf).max()):
+            raise RuntimeError(f"triangle run {r}: its transform matches no part placement")
+        run_part[r] = candidates[best]
+    return run_part
+
+
+def _mesh_arrays(mesh, run_part: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(points float32, faces int64, part per face) of a manifold3d MeshGL, given run parts."""
     faces = np.asarray(mesh.tri_verts, dtype=np.int64).reshape(-1, 3)
     points = np.asarray(mesh.vert_properties, dtype=np.float32)[:, :3]
     run_index = np.asarray(mesh.run_index, dtype=np.int64)
-    run_ids = np.asarray(mesh.run_original_id, dtype=np.int64)
-    order = np.argsort(ids)
-    pos = np.searchsorted(ids[order], run_ids)
-    if np.any(pos >= len(ids)) or np.any(ids[order][np.minimum(pos, len(ids) - 1)] != run_ids):
-        raise RuntimeError("manifold3d returned a triangle run with an unknown original id")
-    face_part = np.repeat(order[pos], np.diff(run_index) // 3)
+    face_part = np.repeat(run_part, np.diff(run_index) // 3)
     if len(face_part) != len(faces):
         raise RuntimeError("triangle runs do not cover the union's triangles")
     return points, faces, face_part
