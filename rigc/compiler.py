@@ -80,6 +80,20 @@ def compile_rig(rig: Rig) -> CompiledRig:
         warnings.append(
             Diagnostic(shown, part.line, part.column, "warning", code, f"part '{part.name}' {what}")
         )
+    for k in union.sliver_parts:
+        part = rig.parts[k]
+        warnings.append(
+            Diagnostic(
+                shown,
+                part.line,
+                part.column,
+                "warning",
+                "part-near-flush",
+                f"part '{part.name}' meets another part almost exactly flush (surfaces within ~1e-10 of the "
+                "model size), which leaves near-zero-area triangles in the mesh; make the parts overlap "
+                "clearly or meet exactly",
+            )
+        )
     return CompiledRig(
         rig, skel, union.points, union.faces, union.face_part, joint_of_vertex, tuple(warnings), timings
     )

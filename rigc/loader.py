@@ -249,7 +249,9 @@ def load_yaml(path: str | Path, display_path: str | None = None) -> tuple[Any, P
         raise fail(1, 1, "yaml-syntax", f"malformed YAML: {exc}") from None
     if root is None:
         raise fail(1, 1, "empty", "the spec is empty; start it with 'rigc: 1'")
-    big = _too_large(root)
+    # Without an anchor ('&') there are no aliases, so the node count is what the text holds
+    # (bounded by the file size) and the converter's own budget suffices.
+    big = _too_large(root) if "&" in text else None
     if big is not None:
         mark = big.start_mark
         raise fail(

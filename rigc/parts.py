@@ -26,21 +26,40 @@ class ClosedMesh:
     faces: np.ndarray
 
 
-def part_matrix(part: Part, skel: Skeleton) -> np.ndarray:
-    """The 4x4 transform taking a part's canonical shape to model space at rest."""
-    if part.shape == "mesh" and part.space == "model":
-        return np.eye(4)
-    length = float(skel.lengths[part.bone])
-    if part.at is not None:
-        at = np.array(part.at)
-    elif part.shape in ("capsule", "cylinder", "box"):
-        at = np.array([0.0, length / 2.0, 0.0])
-    else:
-        at = np.zeros(3)
-    local = np.eye(4)
-    local[:3, :3] = rotation_xyz(np.array(part.rotate)) @ np.diag(part.scale)
-    local[:3, 3] = at
-    return skel.rest_world[part.bone] @ local
+def part_matrices(parts: tuple[Part, ...] | list[Part], skel: Skeleton) -> np.ndarray:
+    """(P, 4, 4) transforms taking each part's canonical shape to model space at rest:
+    W_bone * T(at) * R(rotate) * S(scale); identity for a mesh in model space."""
+    n = len(parts)
+    bones = np.array([p.bone for p in parts], dtype=np.int64)
+    lengths = skel.lengths[bones] if n else np.zeros(0)
+    at = np.zeros((n, 3))
+    for k, part in enumerate(parts):
+        if part.at is not None:
+            at[k] = part.at
+        elif part.shape in ("capsule", "cylinder", "box"):
+            at[k, 1] = lengths[k] / 2.0
+    rotate = np.array([p.rotate for p in parts], dtype=np.float64).reshape(n, 3)
+    scale = np.array([p.scale for p in parts], dtype=np.float64).reshape(n, 3)
+    local = np.zeros((n, 4, 4))
+    local[:, :3, :3] = rotation_xyz(rotate) * scale[:, None, :]  # R @ diag(scale)
+    local[:, :3, 3] = at
+    local[:, 3, 3] = 1.0
+    out = skel.rest_world[bones] @ local if n else local
+    model = np.array([p.shape == "mesh" and p.space == "model" for p in parts], dtype=bool)
+    out[model] = np.eye(4)
+    return out
+
+
+def _span(part: Part, skel: Skeleton) -> float:
+    """A capsule's or cylinder's length: given, or its bone's length.
+
+    Exact, never rounded: bone lengths computed from offsets differ in their last bits, but a
+    cylinder meant to end flush against the next one must end exactly there (rounding even
+    at 1e-12 turned such contacts into slivers), so only bitwise-equal spans share a solid.
+    """
+    if part.length is not None:
+        return float(part.length)
+    return float(skel.lengths[part.bone])
 
 
 def _round_segments(part: Part) -> int:
@@ -51,14 +70,13 @@ def canonical_solid(part: Part, skel: Skeleton, mesh: ClosedMesh | None):  # -> 
     """The part's shape centred at the origin along +Y (before placement)."""
     from manifold3d import Manifold, Mesh
 
-    length = float(skel.lengths[part.bone])
     segs = _round_segments(part)
     if part.shape == "sphere":
         return Manifold.sphere(part.radius, segs)
     if part.shape == "box":
         return Manifold.cube(part.size, center=True)
     if part.shape in ("capsule", "cylinder"):
-        span = part.length if part.length is not None else length
+        span = _span(part, skel)
         if part.shape == "cylinder":
             return Manifold.cylinder(span, part.radius, part.radius, segs, center=True).rotate(
                 (-90.0, 0.0, 0.0)
@@ -205,8 +223,7 @@ def _shape_key(part: Part, skel: Skeleton) -> tuple | None:
     if part.shape == "box":
         return ("box", part.size)
     if part.shape in ("capsule", "cylinder"):
-        span = part.length if part.length is not None else float(skel.lengths[part.bone])
-        return (part.shape, part.radius, float(span), segs)
+        return (part.shape, part.radius, _span(part, skel), segs)
     return None
 
 
@@ -232,7 +249,7 @@ def build_part_instances(rig: Rig, skel: Skeleton, warnings: list[Diagnostic]) -
     solids = []
     shapes: dict[tuple, object] = {}
     ids = np.empty(len(rig.parts), dtype=np.int64)
-    placements = np.empty((len(rig.parts), 4, 4))
+    placements = part_matrices(rig.parts, skel)
     for k, part in enumerate(rig.parts):
         key = _shape_key(part, skel)
         if key is None:
@@ -241,10 +258,8 @@ def build_part_instances(rig: Rig, skel: Skeleton, warnings: list[Diagnostic]) -
             solid = shapes.get(key)
             if solid is None:
                 solid = shapes[key] = canonical_solid(part, skel, None).as_original()
-        m = part_matrix(part, skel)
         ids[k] = solid.original_id()
-        placements[k] = m
-        solids.append(solid.transform(np.ascontiguousarray(m[:3, :4], dtype=np.float64)))
+        solids.append(solid.transform(np.ascontiguousarray(placements[k, :3, :4])))
     return PartInstances(solids, ids, placements)
 
 

@@ -46,17 +46,28 @@ def shortest_arc(a: np.ndarray, b: np.ndarray, half_turn_axis: np.ndarray) -> np
     For exactly opposite vectors the arc is not unique; the contract fixes it as a half turn
     about `half_turn_axis` (which must be perpendicular to a).
     """
+    return shortest_arcs(np.asarray(a)[None], np.asarray(b)[None], np.asarray(half_turn_axis)[None])[0]
+
+
+def shortest_arcs(a: np.ndarray, b: np.ndarray, half_turn_axes: np.ndarray) -> np.ndarray:
+    """`shortest_arc` for (n, 3) rows at once; returns (n, 3, 3)."""
     v = np.cross(a, b)
-    c = float(np.dot(a, b))
-    s2 = float(np.dot(v, v))  # sin^2 of the angle
-    if s2 < 1e-24:
-        if c > 0:
-            return np.eye(3)
-        k = half_turn_axis / np.linalg.norm(half_turn_axis)
-        return 2.0 * np.outer(k, k) - np.eye(3)
-    vx = np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+    c = np.einsum("ij,ij->i", a, b)
+    s2 = np.einsum("ij,ij->i", v, v)  # sin^2 of the angle
+    vx = np.zeros((len(v), 3, 3))
+    vx[:, 0, 1], vx[:, 0, 2] = -v[:, 2], v[:, 1]
+    vx[:, 1, 0], vx[:, 1, 2] = v[:, 2], -v[:, 0]
+    vx[:, 2, 0], vx[:, 2, 1] = -v[:, 1], v[:, 0]
+    general = s2 >= 1e-24
     # 1 / (1 + c) written as (1 - c) / sin^2: no cancellation near opposite directions.
-    return np.eye(3) + vx + vx @ vx * ((1.0 - c) / s2)
+    factor = np.where(general, (1.0 - c) / np.where(general, s2, 1.0), 0.0)
+    out = np.eye(3) + vx + (vx @ vx) * factor[:, None, None]
+    opposite = ~general & (c <= 0)
+    if opposite.any():
+        k = half_turn_axes[opposite] / np.linalg.norm(half_turn_axes[opposite], axis=1)[:, None]
+        out[opposite] = 2.0 * k[:, :, None] * k[:, None, :] - np.eye(3)
+    out[~general & (c > 0)] = np.eye(3)
+    return out
 
 
 def rotation_xyz(degrees: np.ndarray) -> np.ndarray:
@@ -124,20 +135,25 @@ def compute_skeleton(rig: Rig) -> Skeleton:
     vecs = tails - heads
     lengths = np.linalg.norm(vecs, axis=1)
     dirs = vecs / np.maximum(lengths, _EPS)[:, None]
-    frames = np.zeros((n, 3, 3))
-    unrolled = np.zeros((n, 3, 3))
     depth = np.zeros(n, dtype=np.int64)
-    model_y = np.array([0.0, 1.0, 0.0])
-    model_x = np.array([1.0, 0.0, 0.0])
-    for i, joint in enumerate(rig.joints):
-        if joint.parent < 0:
-            unrolled[i] = shortest_arc(model_y, dirs[i], model_x)
+    for i in range(n):  # parents first
+        if parents[i] >= 0:
+            depth[i] = depth[parents[i]] + 1
+    rolls = rotation_xyz(np.array([[0.0, j.roll, 0.0] for j in rig.joints]).reshape(-1, 3))
+    frames = np.zeros((n, 3, 3))
+    # Level by level (all joints of one depth at once): a frame needs its parent's frame.
+    for level in range(int(depth.max(initial=0)) + 1):
+        idx = np.flatnonzero(depth == level)
+        if level == 0:
+            unrolled = shortest_arcs(
+                np.broadcast_to([0.0, 1.0, 0.0], (len(idx), 3)),
+                dirs[idx],
+                np.broadcast_to([1.0, 0.0, 0.0], (len(idx), 3)),
+            )
         else:
-            p = joint.parent
-            depth[i] = depth[p] + 1
-            arc = shortest_arc(dirs[p], dirs[i], frames[p][:, 0])
-            unrolled[i] = arc @ frames[p]
-        frames[i] = unrolled[i] @ rotation_xyz(np.array([0.0, joint.roll, 0.0]))
+            p = parents[idx]
+            unrolled = shortest_arcs(dirs[p], dirs[idx], frames[p][:, :, 0]) @ frames[p]
+        frames[idx] = unrolled @ rolls[idx]
     rest_world = np.zeros((n, 4, 4))
     rest_world[:, :3, :3] = frames
     rest_world[:, :3, 3] = heads

@@ -16,6 +16,7 @@ class UnionMesh:
     points: np.ndarray  # (V, 3) float32, welded
     faces: np.ndarray  # (F, 3) int32, outward-wound
     face_part: np.ndarray  # (F,) int32 index into the parts list
+    sliver_parts: tuple[int, ...] = ()  # parts left with near-zero-area triangles (see below)
 
 
 def union_with_provenance(parts) -> UnionMesh:
@@ -34,22 +35,48 @@ def union_with_provenance(parts) -> UnionMesh:
     mesh = result.to_mesh()
     run_part = runs_to_parts(mesh, parts.shape_ids, parts.placements)
     points, faces, face_part = canonical_order(*_mesh_arrays(mesh, run_part))
-    if has_slivers(points, faces):
-        # Where parts meet flush (tangent faces) the float32 mesh can hold zero-area slivers.
-        # Rebuilding from it (one run per part, so provenance survives) lets manifold3d
-        # collapse them, so the output is one that manifold3d itself accepts unchanged.
-        present, starts = np.unique(face_part, return_index=True)
-        base = Manifold.reserve_ids(len(present))
-        mesh = Mesh(
-            vert_properties=points,
-            tri_verts=faces.astype(np.uint32),
-            run_index=np.append(starts, len(faces)).astype(np.uint32) * 3,
-            run_original_id=(base + np.arange(len(present))).astype(np.uint32),
-        )
-        rebuilt = Manifold(mesh).to_mesh()
-        run_part = present[np.asarray(rebuilt.run_original_id, dtype=np.int64) - base]
-        points, faces, face_part = canonical_order(*_mesh_arrays(rebuilt, run_part))
-    return UnionMesh(points, faces, face_part)
+    if not has_slivers(points, faces):
+        return UnionMesh(points, faces, face_part)
+    # Where parts meet flush (tangent faces) the float32 mesh can hold zero-area slivers.
+    # Rebuilding from it (one run per part, so provenance survives) lets manifold3d collapse
+    # them, so the output is one that manifold3d itself accepts unchanged. Faces that are only
+    # nearly coincident (1e-12 .. 1e-10 apart) can make that collapse eat real volume (seen:
+    # -0.4%); then the rebuild is refused and the mesh kept as the union made it: closed and
+    # manifold, with a few near-degenerate triangles that the caller warns about.
+    present, starts = np.unique(face_part, return_index=True)
+    base = Manifold.reserve_ids(len(present))
+    mesh = Mesh(
+        vert_properties=points,
+        tri_verts=faces.astype(np.uint32),
+        run_index=np.append(starts, len(faces)).astype(np.uint32) * 3,
+        run_original_id=(base + np.arange(len(present))).astype(np.uint32),
+    )
+    rebuilt = Manifold(mesh).to_mesh()
+    run_part = present[np.asarray(rebuilt.run_original_id, dtype=np.int64) - base]
+    clean = canonical_order(*_mesh_arrays(rebuilt, run_part))
+    before, after = signed_volume(points, faces), signed_volume(clean[0], clean[1])
+    if abs(after - before) <= 1e-6 * abs(before) and not has_slivers(clean[0], clean[1]):
+        return UnionMesh(*clean)
+    thin = np.unique(face_part[sliver_mask(points, faces)])
+    return UnionMesh(points, faces, face_part, tuple(int(k) for k in thin))
+
+
+def signed_volume(points: np.ndarray, faces: np.ndarray) -> float:
+    """Volume enclosed by a closed, outward-wound triangle mesh (float64 sums)."""
+    tri = np.take(np.asarray(points, dtype=np.float64), faces, axis=0)
+    return float(np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum() / 6.0)
+
+
+def sliver_mask(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Per face: is it degenerate by `has_slivers`' rule (the rare path: all faces at once)."""
+    tri = np.take(np.asarray(points, dtype=np.float64), faces, axis=0)
+    e1, e2 = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+    cross = np.cross(e1, e2)
+    e3 = e2 - e1
+    longest_sq = np.max(np.stack([np.einsum("ij,ij->i", e, e) for e in (e1, e2, e3)]), axis=0)
+    pts = np.asarray(points, dtype=np.float64)
+    scale = float(np.linalg.norm(pts.max(0) - pts.min(0)))
+    return np.einsum("ij,ij->i", cross, cross) <= (1e-11 * scale) ** 2 * longest_sq
 
 
 def runs_to_parts(mesh, shape_ids: np.ndarray, placements: np.ndarray) -> np.ndarray:
@@ -85,48 +112,91 @@ def _mesh_arrays(mesh, run_part: np.ndarray) -> tuple[np.ndarray, np.ndarray, np
     return points, faces, face_part
 
 
+_MIX = np.uint64(0x9E3779B97F4A7C15)  # odd (2^64 / golden ratio): x -> x * _MIX is a bijection
+
+
+def vertex_order(points: np.ndarray) -> np.ndarray:
+    """A canonical order of float32 points: by a 64-bit key of their coordinates' bits.
+
+    The key packs x and y (order-preserving bit patterns) and XORs in z times an odd constant,
+    so points differing in only one coordinate never collide; one quicksort of int keys is ~5x
+    faster than a three-key lexsort. Should two points share a key (exactly duplicated
+    positions, or a 2^-64 chance), the order falls back to the lexicographic (x, y, z) one.
+    """
+    bits = np.ascontiguousarray(points, dtype=np.float32).view(np.uint32)
+    # order-preserving unsigned keys: flip every bit of a negative float, the sign bit of others
+    keys = (bits ^ np.where(bits >> 31 == 1, np.uint32(0xFFFFFFFF), np.uint32(0x80000000))).astype(np.uint64)
+    mixed = ((keys[:, 0] << np.uint64(32)) | keys[:, 1]) ^ (keys[:, 2] * _MIX)
+    order = np.argsort(mixed)
+    ranked = mixed[order]
+    if np.any(ranked[1:] == ranked[:-1]):
+        return np.lexsort((points[:, 2], points[:, 1], points[:, 0]))
+    return order
+
+
 def canonical_order(
     points: np.ndarray, faces: np.ndarray, face_part: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Vertices sorted by (x, y, z); each face rotated to start at its lowest vertex (winding
-    kept); faces sorted by (part, vertices). Identical geometry then gives identical arrays."""
-    vorder = np.lexsort((points[:, 2], points[:, 1], points[:, 0]))
-    rank = np.empty_like(vorder)
-    rank[vorder] = np.arange(len(vorder))
-    f = rank[faces]
-    first = np.argmin(f, axis=1)
-    f = np.take_along_axis(f, (first[:, None] + np.arange(3)) % 3, axis=1)
+    """Vertices in `vertex_order`; each face rotated to start at its lowest vertex (winding
+    kept); faces sorted by (part, first two vertices). Identical geometry then gives identical
+    arrays, whatever order manifold3d produced them in."""
+    vorder = vertex_order(points)
+    n = len(points)
+    rank = np.empty(n, dtype=np.int32)
+    rank[vorder] = np.arange(n, dtype=np.int32)
+    f = np.take(rank, faces)
+    f0, f1, f2 = f[:, 0], f[:, 1], f[:, 2]
+    # rotate (f0, f1, f2) so the smallest index leads (a face's three indices are distinct)
+    one_first = (f1 < f0) & (f1 < f2)
+    two_first = (f2 < f0) & (f2 < f1)
+    a = np.where(one_first, f1, np.where(two_first, f2, f0))
+    b = np.where(one_first, f2, np.where(two_first, f0, f1))
+    c = np.where(one_first, f0, np.where(two_first, f1, f2))
     # In a manifold every directed edge (v0, v1) belongs to one face, so (part, v0, v1) orders
-    # the faces completely: one int64 key when it fits, else a three-key lexsort.
-    n = max(len(points), 1)
-    if (int(face_part.max(initial=0)) + 1) * n * n < 2**62:
-        forder = np.argsort((face_part.astype(np.int64) * n + f[:, 0]) * n + f[:, 1], kind="stable")
+    # the faces completely (unique keys: any sort gives the same order): one int64 key when it
+    # fits, else a three-key lexsort.
+    m = max(n, 1)
+    if (int(face_part.max(initial=0)) + 1) * m * m < 2**62:
+        forder = np.argsort((face_part.astype(np.int64) * m + a) * m + b)
     else:
-        forder = np.lexsort((f[:, 2], f[:, 1], f[:, 0], face_part))
+        forder = np.lexsort((c, b, a, face_part))
+    out_faces = np.empty((len(f), 3), dtype=np.int32)
+    for k, column in enumerate((a, b, c)):
+        out_faces[:, k] = np.take(column, forder)
     return (
-        np.ascontiguousarray(points[vorder], dtype=np.float32),
-        np.ascontiguousarray(f[forder], dtype=np.int32),
-        np.ascontiguousarray(face_part[forder], dtype=np.int32),
+        np.take(np.asarray(points, dtype=np.float32), vorder, axis=0),
+        out_faces,
+        np.take(face_part, forder).astype(np.int32),
     )
 
 
-def has_slivers(points: np.ndarray, faces: np.ndarray) -> bool:
+def has_slivers(points: np.ndarray, faces: np.ndarray, chunk: int = 1 << 16) -> bool:
     """True if some triangle is degenerate at manifold3d's precision: its height over its
     longest edge is below 1e-11 of the mesh size (manifold3d collapses below ~1e-12; healthy
-    triangles of a 1M-triangle union go down to ~2e-10)."""
+    triangles of a 1M-triangle union go down to ~2e-10).
+
+    In float64 (float32 cannot resolve such heights), one coordinate column at a time and in
+    chunks of faces, so the temporaries stay in cache.
+    """
     if len(faces) == 0:
         return False
-    pts = points.astype(np.float64)
-    a = pts[faces[:, 0]]
-    e1 = pts[faces[:, 1]] - a
-    e2 = pts[faces[:, 2]] - a
-    cross = np.cross(e1, e2)
-    doubled_area_sq = np.einsum("ij,ij->i", cross, cross)
-    e3 = e2 - e1
-    longest_sq = np.maximum(
-        np.maximum(np.einsum("ij,ij->i", e1, e1), np.einsum("ij,ij->i", e2, e2)),
-        np.einsum("ij,ij->i", e3, e3),
-    )
+    pts = np.asarray(points, dtype=np.float64)
     scale = float(np.linalg.norm(pts.max(0) - pts.min(0)))
-    # height = doubled area / longest edge <= 1e-11 * scale, compared squared (no square roots)
-    return bool(np.any(doubled_area_sq <= (1e-11 * scale) ** 2 * longest_sq))
+    tolerance = (1e-11 * scale) ** 2
+    xs, ys, zs = (np.ascontiguousarray(pts[:, k]) for k in range(3))
+    for start in range(0, len(faces), chunk):
+        block = faces[start : start + chunk]
+        i0, i1, i2 = block[:, 0], block[:, 1], block[:, 2]
+        x0, y0, z0 = np.take(xs, i0), np.take(ys, i0), np.take(zs, i0)
+        x1, y1, z1 = np.take(xs, i1) - x0, np.take(ys, i1) - y0, np.take(zs, i1) - z0
+        x2, y2, z2 = np.take(xs, i2) - x0, np.take(ys, i2) - y0, np.take(zs, i2) - z0
+        cx, cy, cz = y1 * z2 - z1 * y2, z1 * x2 - x1 * z2, x1 * y2 - y1 * x2
+        doubled_area_sq = cx * cx + cy * cy + cz * cz
+        x3, y3, z3 = x2 - x1, y2 - y1, z2 - z1
+        longest_sq = np.maximum(
+            np.maximum(x1 * x1 + y1 * y1 + z1 * z1, x2 * x2 + y2 * y2 + z2 * z2), x3 * x3 + y3 * y3 + z3 * z3
+        )
+        # height = doubled area / longest edge <= 1e-11 * scale, compared squared (no roots)
+        if np.any(doubled_area_sq <= tolerance * longest_sq):
+            return True
+    return False

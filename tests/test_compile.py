@@ -31,20 +31,34 @@ def model_size(c) -> float:
     return float(np.linalg.norm(c.points.max(0) - c.points.min(0)))
 
 
-def assert_closed_manifold(points: np.ndarray, faces: np.ndarray) -> None:
+def union_volume(rig) -> float:
+    """The volume of manifold3d's own (double precision) union of the rig's part solids."""
+    from manifold3d import Manifold, OpType
+
+    from rigc.skeleton import compute_skeleton
+
+    return Manifold.batch_boolean(build_part_solids(rig, compute_skeleton(rig), []), OpType.Add).volume()
+
+
+def assert_closed_manifold(
+    points: np.ndarray, faces: np.ndarray, exact_volume: float, slivers_allowed: bool = False
+) -> None:
+    """Closed, consistently and outward wound, accepted by manifold3d, and the union itself:
+    its volume is that of manifold3d's double-precision union (no triangle dropped or moved)."""
     from manifold3d import Error, Manifold, Mesh
 
     mesh = trimesh.Trimesh(points, faces, process=False)
     assert mesh.is_watertight, "mesh has boundary or non-manifold edges"
     assert mesh.is_winding_consistent, "mesh winding is inconsistent"
     assert mesh.volume > 0, "mesh is wound inside out"
+    assert abs(mesh.volume - exact_volume) <= 1e-6 * exact_volume, (mesh.volume, exact_volume)
+    # manifold3d must accept it. (Not compared by volume: importing a float32 mesh, manifold3d
+    # simplifies at 1e-6 of its size and can move real geometry, elalish/manifold#1744.)
     solid = Manifold(Mesh(vert_properties=np.array(points, np.float32), tri_verts=np.array(faces, np.uint32)))
     assert solid.status() == Error.NoError
-    # manifold3d re-meshes flat regions on import, so it may keep fewer triangles; the solid
-    # it accepts must be ours: the same volume.
-    assert abs(solid.volume() - mesh.volume) <= 1e-6 * mesh.volume
-    heights = 2 * mesh.area_faces / mesh.edges_unique_length[mesh.faces_unique_edges].max(axis=1)
-    assert heights.min() > 1e-11 * np.linalg.norm(mesh.extents), "a zero-area (degenerate) triangle"
+    if not slivers_allowed:
+        heights = 2 * mesh.area_faces / mesh.edges_unique_length[mesh.faces_unique_edges].max(axis=1)
+        assert heights.min() > 1e-11 * np.linalg.norm(mesh.extents), "a zero-area (degenerate) triangle"
 
 
 def expected_binding(c) -> np.ndarray:
@@ -65,7 +79,7 @@ def test_examples_exist():
 
 
 def test_mesh_is_closed_manifold(compiled):
-    assert_closed_manifold(compiled.points, compiled.faces)
+    assert_closed_manifold(compiled.points, compiled.faces, union_volume(compiled.rig))
 
 
 def test_every_vertex_bound_once_by_seam_rule(compiled):
@@ -299,7 +313,7 @@ def test_obj_part_textured_and_quads(tmp_path):
     }
     c = compile_rig(load_rig(write_spec(tmp_path, spec)))
     assert len(c.faces) == 12
-    assert_closed_manifold(c.points, c.faces)
+    assert_closed_manifold(c.points, c.faces, union_volume(c.rig))
     assert abs(trimesh.Trimesh(c.points, c.faces, process=False).volume - 1.0) < 1e-6
 
 
@@ -355,7 +369,9 @@ def test_random_rigs_union_is_closed_and_bound(spec, tmp_path_factory):
     finally:
         signal.alarm(0)
         signal.signal(signal.SIGALRM, old)
-    assert_closed_manifold(c.points, c.faces)
+    # parts meeting almost flush may keep near-zero-area triangles, and must say so
+    near_flush = any(w.code == "part-near-flush" for w in c.warnings)
+    assert_closed_manifold(c.points, c.faces, union_volume(rig), slivers_allowed=near_flush)
     np.testing.assert_array_equal(c.joint_of_vertex, expected_binding(c))
     volume = trimesh.Trimesh(c.points, c.faces, process=False).volume
     eps = 1e-4 * max(volumes)
@@ -417,7 +433,7 @@ def test_flush_parts_leave_no_degenerate_triangles(tmp_path):
     path = tmp_path / "flush.yaml"
     path.write_text(spec)
     c = compile_rig(load_rig(path))
-    assert_closed_manifold(c.points, c.faces)
+    assert_closed_manifold(c.points, c.faces, union_volume(c.rig))
     assert set(np.unique(c.face_part)) == {0, 1}
 
 
@@ -428,3 +444,39 @@ def test_same_rig_twice_in_one_process_gives_identical_arrays():
     a, b = compile_rig(rig), compile_rig(rig)
     for name in ("points", "faces", "face_part", "joint_of_vertex"):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+
+
+def test_nearly_flush_parts_keep_their_volume_and_warn(tmp_path):
+    """Two cylinders end to end whose ends miss by ~1e-12 (lengths given to 12 digits): the
+    exact union has genuine near-zero-area triangles, and manifold3d's own clean-up of them
+    removed 0.4% of the volume. rigc must keep the union's volume and say which parts."""
+    from manifold3d import Manifold, OpType
+
+    spec = """rigc: 1
+name: near_flush
+skeleton:
+  - {name: j0, at: [0, 0, 0], tail: [0, 1, 0]}
+  - {name: j1, parent: j0, at: [0.0, 1.0, 0.0]}
+  - {name: j2, parent: j0, at: [0.0, 1.0, 0.0]}
+  - {name: j3, parent: j2, at: [0.0, 1.0, 0.25]}
+parts:
+  - {bone: j0, capsule: {radius: 0.5}, segments: 8}
+  - {bone: j1, capsule: {radius: 0.5}, segments: 8}
+  - {bone: j2, cylinder: {radius: 0.5, length: 1.0307764064}, segments: 8}
+  - {bone: j2, capsule: {radius: 0.25}, segments: 8}
+  - {bone: j3, cylinder: {radius: 0.5, length: 0.515388203202}, segments: 8}
+"""
+    path = tmp_path / "near_flush.yaml"
+    path.write_text(spec)
+    rig = load_rig(path)
+    c = compile_rig(rig)
+    from rigc.skeleton import compute_skeleton
+
+    exact = Manifold.batch_boolean(build_part_solids(rig, compute_skeleton(rig), []), OpType.Add).volume()
+    mesh = trimesh.Trimesh(c.points, c.faces, process=False)
+    assert mesh.is_watertight and mesh.is_winding_consistent
+    assert abs(mesh.volume - exact) <= 1e-6 * exact
+    near = [w for w in c.warnings if w.code == "part-near-flush"]
+    assert near, c.warnings
+    assert all(9 <= w.line <= 13 for w in near)  # each names a part's line in the spec
+    np.testing.assert_array_equal(c.joint_of_vertex, expected_binding(c))

@@ -1,0 +1,85 @@
+"""Unit tests of the union helpers that make the output canonical and clean."""
+
+from __future__ import annotations
+
+import numpy as np
+import trimesh
+
+from rigc.union import canonical_order, has_slivers, vertex_order
+
+
+def _random_mesh(rng: np.random.Generator):
+    """A closed manifold (every directed edge in one face, as in a union) with random parts."""
+    sphere = trimesh.creation.icosphere(subdivisions=3)
+    points = (sphere.vertices * rng.uniform(0.5, 2.0, 3)).astype(np.float32)
+    faces = np.asarray(sphere.faces, dtype=np.int64)
+    return points, faces, rng.integers(0, 5, len(faces)).astype(np.int64)
+
+
+def test_canonical_order_ignores_input_order_and_face_rotation():
+    rng = np.random.default_rng(1)
+    points, faces, face_part = _random_mesh(rng)
+    perm = rng.permutation(len(points))
+    new_index = np.empty_like(perm)
+    new_index[perm] = np.arange(len(perm))
+    shuffled_faces = new_index[faces]
+    shift = rng.integers(0, 3, len(faces))  # rotate each face's corners, keeping its winding
+    shuffled_faces = np.take_along_axis(shuffled_faces, (shift[:, None] + np.arange(3)) % 3, axis=1)
+    face_perm = rng.permutation(len(faces))
+    a = canonical_order(points, faces, face_part)
+    b = canonical_order(points[perm], shuffled_faces[face_perm], face_part[face_perm])
+    for x, y in zip(a, b, strict=True):
+        np.testing.assert_array_equal(x, y)
+    # the same triangles with the same winding: compare corner positions, each triangle
+    # rotated to lead with its lexicographically smallest corner
+    out_points, out_faces, out_part = a
+    assert out_faces.dtype == np.int32 and out_part.dtype == np.int32
+    assert (out_faces[:, 0] < out_faces[:, 1]).all() and (out_faces[:, 0] < out_faces[:, 2]).all()
+    assert (np.diff(out_part) >= 0).all()
+    assert _triangles(out_points, out_faces, out_part) == _triangles(points, faces, face_part)
+
+
+def _triangles(points, faces, part) -> list:
+    out = []
+    for f, k in zip(points[faces].tolist(), part.tolist(), strict=True):
+        lead = f.index(min(f))
+        out.append((k, tuple(map(tuple, f[lead:] + f[:lead]))))
+    return sorted(out)
+
+
+def test_vertex_order_is_a_function_of_positions_and_falls_back_on_duplicates():
+    rng = np.random.default_rng(2)
+    points = rng.normal(size=(1000, 3)).astype(np.float32)
+    order = vertex_order(points)
+    assert sorted(order.tolist()) == list(range(1000))
+    perm = rng.permutation(1000)
+    np.testing.assert_array_equal(points[perm][vertex_order(points[perm])], points[order])
+    # points differing in one coordinate only (rings of a cylinder share x and y) never tie
+    column = np.repeat(points[:10, :2], 5, axis=0)
+    ring = np.column_stack([column, np.tile(np.arange(5, dtype=np.float32), 10)])
+    keys = ring[vertex_order(ring)]
+    assert len(np.unique(keys, axis=0)) == 50
+    # an exactly duplicated position: lexicographic order, stable among the duplicates
+    dup = np.vstack([points[:20], points[:1]])
+    np.testing.assert_array_equal(vertex_order(dup), np.lexsort((dup[:, 2], dup[:, 1], dup[:, 0])))
+    # negative and positive zero and signs order correctly in the fallback's coordinates too
+    signs = np.array([[-1.0, 0, 0], [1.0, 0, 0], [-2.0, 0, 0], [-1.0, 0, 0]], dtype=np.float32)
+    assert signs[vertex_order(signs)][:, 0].tolist() == [-2.0, -1.0, -1.0, 1.0]
+
+
+def test_has_slivers_finds_a_degenerate_triangle_in_any_chunk():
+    rng = np.random.default_rng(3)
+    points, faces, _ = _random_mesh(rng)
+    assert not has_slivers(points, faces, chunk=64)
+    # a triangle whose third corner lies on the line through the other two (zero height)
+    n = len(points)
+    collinear = np.vstack(
+        [points, np.array([[0, 0, 0], [0.5, 0.25, 0.125], [1, 0.5, 0.25]], dtype=np.float32)]
+    )
+    bad = np.vstack([faces, [[n, n + 2, n + 1]]])
+    assert has_slivers(collinear, bad, chunk=64)  # the bad face is in the last chunk
+    assert has_slivers(collinear, bad[::-1].copy(), chunk=64)  # and in the first
+    assert not has_slivers(points, faces[:0])
+    # thin but sound: a height of 1e-6 of the edge is far above manifold3d's collapse threshold
+    thin = np.vstack([points, np.array([[0, 0, 0], [1, 0, 0], [0.5, 1e-6, 0]], dtype=np.float32)])
+    assert not has_slivers(thin, np.vstack([faces, [[n, n + 1, n + 2]]]), chunk=64)
