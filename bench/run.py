@@ -433,7 +433,8 @@ def render_report(info: dict, facts: dict, rows: dict, startup: dict | None, wal
         "",
         f"Render: {rows[sizes[0]]['render_note']}.",
         "Growth is from the 100k to the 1m rig (10x the triangles, 3x the parts); the target applies to rigc's stages (first 7 rows).",
-        "Union steps: union_with_provenance redone step by step in the same worker (a separate run, medians); the float32 sliver rebuild"
+        "Union steps: union_with_provenance redone step by step in the same worker (a separate run, medians; one after the other here,"
+        " while rigc runs the sliver check in a second thread during the canonical sort); the float32 sliver rebuild"
         " (`Manifold(mesh).to_mesh()`) runs only when the check finds a near-zero-area triangle: rebuilt in "
         + ", ".join(f"{s} {rows[s]['rebuilt']}" for s in sizes)
         + " runs.",

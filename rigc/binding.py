@@ -7,6 +7,8 @@ Done as a per-vertex minimum of a bone rank over incident triangle corners: O(co
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 
@@ -18,37 +20,39 @@ def bone_rank(depth: np.ndarray, spec_index: np.ndarray) -> np.ndarray:
     return rank
 
 
-def bind_vertices(faces: np.ndarray, face_bone: np.ndarray, rank: np.ndarray, n_vertices: int) -> np.ndarray:
-    """Joint index per vertex (int32). Every vertex must belong to some face."""
-    # int32 throughout: half the memory traffic of int64, and one dtype for ufunc.at (a
-    # mismatch sends it down numpy's slow casting path, ~12x)
-    corner_rank = np.repeat(rank.astype(np.int32)[face_bone], 3)
-    best = np.full(n_vertices, np.iinfo(np.int32).max, dtype=np.int32)
-    np.minimum.at(best, faces.reshape(-1), corner_rank)
-    if np.any(best == np.iinfo(np.int32).max):
-        raise RuntimeError("the union has vertices that belong to no triangle")
-    joint_of_rank = np.argsort(rank)
-    return joint_of_rank[best].astype(np.int32)
+@dataclass(frozen=True)
+class Binding:
+    joint_of_vertex: np.ndarray  # (V,) int32
+    present: np.ndarray  # (P,) bool: the part kept triangles in the union (else wholly inside others)
+    touching: np.ndarray  # (P,) bool: some vertex of the part is shared with another part (a seam)
 
 
-def part_contacts(
-    faces: np.ndarray, face_part: np.ndarray, n_parts: int, n_vertices: int
-) -> tuple[np.ndarray, np.ndarray]:
-    """(present, touching) boolean masks over parts.
+def bind_rigid(
+    faces: np.ndarray, face_part: np.ndarray, part_bone: np.ndarray, rank: np.ndarray, n_vertices: int
+) -> Binding:
+    """Bind every vertex to one joint by the seam rule, and find which parts touch others.
 
-    present: the part kept triangles in the union (else it lies wholly inside others).
-    touching: some vertex of the part is shared with another part's triangles (a seam).
+    One `np.minimum.at` over the corners does both: its key is (bone rank of the corner's
+    part, part), so the per-vertex minimum names the winning bone and one of the vertex's
+    parts; a vertex is on a seam exactly when some corner's part differs from that one, and
+    both that corner's part and the labelled part then touch another part.
     """
+    n_parts = len(part_bone)
+    part_key = rank[part_bone].astype(np.int64) * n_parts + np.arange(n_parts)
+    dtype = np.int32 if part_key.max(initial=0) < np.iinfo(np.int32).max else np.int64
     corners = faces.reshape(-1)
-    # int32 like lo/hi: a dtype mismatch sends ufunc.at down numpy's slow casting path (~12x)
-    corner_part = np.repeat(face_part.astype(np.int32, copy=False), 3)
-    lo = np.full(n_vertices, n_parts, dtype=np.int32)
-    hi = np.full(n_vertices, -1, dtype=np.int32)
-    np.minimum.at(lo, corners, corner_part)
-    np.maximum.at(hi, corners, corner_part)
-    seam = lo != hi
-    present = np.bincount(face_part, minlength=n_parts) > 0
+    # one dtype for ufunc.at: a mismatch sends it down numpy's slow casting path (~12x)
+    corner_key = np.repeat(part_key.astype(dtype)[face_part], 3)
+    best = np.full(n_vertices, np.iinfo(dtype).max, dtype=dtype)
+    np.minimum.at(best, corners, corner_key)
+    if np.any(best == np.iinfo(dtype).max):
+        raise RuntimeError("the union has vertices that belong to no triangle")
+    vertex_part = best % n_parts
+    joint_of_vertex = part_bone[vertex_part].astype(np.int32)
+    corner_part = np.repeat(face_part, 3)
+    other = corner_part != np.take(vertex_part, corners)  # corners at a seam, of a non-winning part
     touching = np.zeros(n_parts, dtype=bool)
-    at_seam = seam[faces[:, 0]] | seam[faces[:, 1]] | seam[faces[:, 2]]  # 4x faster than .any(axis=1)
-    touching[face_part[at_seam]] = True
-    return present, touching
+    touching[corner_part[other]] = True
+    touching[vertex_part[corners[other]]] = True  # and the part each such vertex was labelled with
+    present = np.bincount(face_part, minlength=n_parts) > 0
+    return Binding(joint_of_vertex, present, touching)

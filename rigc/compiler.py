@@ -45,7 +45,7 @@ class CompiledRig:
 
 def compile_rig(rig: Rig) -> CompiledRig:
     """Build, union and bind a validated rig. Raises SpecError for bad OBJ parts."""
-    from rigc.binding import bind_vertices, bone_rank, part_contacts
+    from rigc.binding import bind_rigid, bone_rank
     from rigc.parts import build_part_instances
     from rigc.union import union_with_provenance
 
@@ -60,9 +60,8 @@ def compile_rig(rig: Rig) -> CompiledRig:
     part_bone = np.array([p.bone for p in rig.parts], dtype=np.int64)
     spec_index = np.array([j.spec_index for j in rig.joints], dtype=np.int64)
     rank = bone_rank(skel.depth, spec_index)
-    n_vertices = len(union.points)
-    joint_of_vertex = bind_vertices(union.faces, part_bone[union.face_part], rank, n_vertices)
-    present, touching = part_contacts(union.faces, union.face_part, len(rig.parts), n_vertices)
+    binding = bind_rigid(union.faces, union.face_part, part_bone, rank, len(union.points))
+    joint_of_vertex, present, touching = binding.joint_of_vertex, binding.present, binding.touching
     t3 = time.perf_counter()
     timings.update(parts=t1 - t0, union=t2 - t1, binding=t3 - t2)
     if len(union.faces) == 0:

@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from rigc import __version__
+from rigc.arrays import column_bounds
 from rigc.compiler import CompiledRig
 from rigc.skeleton import pose_arrays, posed_local, rigid_inverse
 
@@ -214,8 +215,7 @@ def build_gltf(compiled: CompiledRig):
                 count,
                 "VEC3",
                 first * 12,
-                _floats(chunk.min(0)),
-                _floats(chunk.max(0)),
+                *map(_floats, column_bounds(chunk)),
             ),
             NORMAL=accessor(v_nrm, FLOAT, count, "VEC3", first * 12),
             JOINTS_0=accessor(v_jnt, joint_type, count, "VEC4", first * joints.itemsize * 4),

@@ -66,13 +66,26 @@ def _round_segments(part: Part) -> int:
     return max(3, int(part.segments))
 
 
-def canonical_solid(part: Part, skel: Skeleton, mesh: ClosedMesh | None):  # -> Manifold
-    """The part's shape centred at the origin along +Y (before placement)."""
+def canonical_solid(part: Part, skel: Skeleton, mesh: ClosedMesh | None, spheres: dict | None = None):
+    """The part's shape centred at the origin along +Y (before placement), a Manifold.
+
+    `spheres` caches Manifold.sphere by (radius, segments) across calls: capsules of one
+    radius but different lengths hull the same ball (immutable, so sharing is exact).
+    """
     from manifold3d import Manifold, Mesh
 
     segs = _round_segments(part)
+
+    def ball():
+        key = (part.radius, segs)
+        if spheres is None:
+            return Manifold.sphere(part.radius, segs)
+        if key not in spheres:
+            spheres[key] = Manifold.sphere(part.radius, segs)
+        return spheres[key]
+
     if part.shape == "sphere":
-        return Manifold.sphere(part.radius, segs)
+        return ball()
     if part.shape == "box":
         return Manifold.cube(part.size, center=True)
     if part.shape in ("capsule", "cylinder"):
@@ -81,9 +94,9 @@ def canonical_solid(part: Part, skel: Skeleton, mesh: ClosedMesh | None):  # -> 
             return Manifold.cylinder(span, part.radius, part.radius, segs, center=True).rotate(
                 (-90.0, 0.0, 0.0)
             )
-        ball = Manifold.sphere(part.radius, segs)
+        sphere = ball()
         return Manifold.batch_hull(
-            [ball.translate((0.0, -span / 2, 0.0)), ball.translate((0.0, span / 2, 0.0))]
+            [sphere.translate((0.0, -span / 2, 0.0)), sphere.translate((0.0, span / 2, 0.0))]
         )
     if part.shape == "mesh":
         assert mesh is not None
@@ -248,6 +261,7 @@ def build_part_instances(rig: Rig, skel: Skeleton, warnings: list[Diagnostic]) -
     """
     solids = []
     shapes: dict[tuple, object] = {}
+    spheres: dict[tuple, object] = {}
     ids = np.empty(len(rig.parts), dtype=np.int64)
     placements = part_matrices(rig.parts, skel)
     for k, part in enumerate(rig.parts):
@@ -257,7 +271,7 @@ def build_part_instances(rig: Rig, skel: Skeleton, warnings: list[Diagnostic]) -
         else:
             solid = shapes.get(key)
             if solid is None:
-                solid = shapes[key] = canonical_solid(part, skel, None).as_original()
+                solid = shapes[key] = canonical_solid(part, skel, None, spheres).as_original()
         ids[k] = solid.original_id()
         solids.append(solid.transform(np.ascontiguousarray(placements[k, :3, :4])))
     return PartInstances(solids, ids, placements)

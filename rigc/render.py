@@ -34,6 +34,8 @@ from pathlib import Path
 
 import numpy as np
 
+from rigc.arrays import column_bounds
+
 VIEWS = ("front", "side", "top", "three-quarter")
 COLOR_BY = ("part", "bone")
 DEFAULT_BACKGROUND = (217 / 255, 217 / 255, 217 / 255)  # "#d9d9d9", a light grey
@@ -115,8 +117,9 @@ def frame_camera(point_sets: list[np.ndarray], view: str, up_axis: str = "Y") ->
     for pts in point_sets:
         if len(pts):
             xy = _rotate(pts, rot[:2])
-            lo = np.minimum(lo, xy.min(axis=0))
-            hi = np.maximum(hi, xy.max(axis=0))
+            xy_lo, xy_hi = column_bounds(xy)
+            lo = np.minimum(lo, xy_lo)
+            hi = np.maximum(hi, xy_hi)
     if not np.all(np.isfinite(lo)):
         lo, hi = np.zeros(2), np.ones(2)
     span = float(max(hi[0] - lo[0], hi[1] - lo[1], 1e-9))

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from rigc import __version__
+from rigc.arrays import column_bounds
 from rigc.compiler import CompiledRig
 from rigc.skeleton import pose_arrays, posed_local
 
@@ -150,7 +151,7 @@ def build_stage(compiled: CompiledRig):
     body.CreateSubdivisionSchemeAttr(UsdGeom.Tokens.none)
     body.CreateOrientationAttr(UsdGeom.Tokens.rightHanded)
     body.CreateDoubleSidedAttr(False)
-    lo, hi = points.min(axis=0), points.max(axis=0)
+    lo, hi = column_bounds(points)
     body.CreateExtentAttr(Vt.Vec3fArray.FromNumpy(np.stack([lo, hi])))
     colors = np.array([p.color for p in rig.parts], dtype=np.float32)
     display = body.CreateDisplayColorPrimvar(UsdGeom.Tokens.uniform)
@@ -174,48 +175,63 @@ def build_stage(compiled: CompiledRig):
     return stage
 
 
-def _author_part_looks(layer, compiled: CompiledRig, looks_path, body_path, face_order, bounds) -> None:
-    """Per part: a UsdPreviewSurface material under Looks and a GeomSubset under Body bound to it.
+def _look_templates():
+    """An anonymous layer holding one part's Material (with its shader) at /Material and its
+    GeomSubset at /Subset, to be copied per part."""
+    from pxr import Gf, Sdf
 
-    Authored as Sdf specs in one change block: the same scene description that UsdShade's and
-    UsdGeom's schema calls make, at half the cost for hundreds of parts (no per-call
-    notification and re-composition).
-    """
-    from pxr import Gf, Sdf, Vt
-
+    layer = Sdf.Layer.CreateAnonymous()
     token, uniform = Sdf.ValueTypeNames.Token, Sdf.VariabilityUniform
 
-    def prim(path, type_name: str):
+    def prim(path: str, type_name: str):
         spec = Sdf.CreatePrimInLayer(layer, path)
         spec.specifier = Sdf.SpecifierDef
         spec.typeName = type_name
         return spec
 
+    material = prim("/Material", "Material")
+    shader = prim("/Material/PreviewSurface", "Shader")
+    Sdf.AttributeSpec(shader, "info:id", token, uniform).default = "UsdPreviewSurface"
+    Sdf.AttributeSpec(shader, "inputs:diffuseColor", Sdf.ValueTypeNames.Color3f).default = Gf.Vec3f(1.0)
+    Sdf.AttributeSpec(shader, "inputs:roughness", Sdf.ValueTypeNames.Float).default = 0.6
+    Sdf.AttributeSpec(shader, "outputs:surface", token)
+    surface = Sdf.AttributeSpec(material, "outputs:surface", token)
+    surface.connectionPathList.explicitItems = [Sdf.Path("/Material/PreviewSurface.outputs:surface")]
+    subset = prim("/Subset", "GeomSubset")
+    subset.SetInfo("apiSchemas", Sdf.TokenListOp.Create(prependedItems=["MaterialBindingAPI"]))
+    Sdf.AttributeSpec(subset, "elementType", token, uniform).default = "face"
+    Sdf.AttributeSpec(subset, "familyName", token, uniform).default = "materialBind"
+    Sdf.AttributeSpec(subset, "indices", Sdf.ValueTypeNames.IntArray)
+    Sdf.RelationshipSpec(subset, "material:binding", custom=False)
+    return layer
+
+
+def _author_part_looks(layer, compiled: CompiledRig, looks_path, body_path, face_order, bounds) -> None:
+    """Per part: a UsdPreviewSurface material under Looks and a GeomSubset under Body bound to it.
+
+    Each is a copy of a template spec (`Sdf.CopySpec`, which also re-targets the material's
+    connection to its own shader), in one change block: the same scene description that
+    UsdShade's and UsdGeom's schema calls make, ~4x cheaper for hundreds of parts.
+    """
+    from pxr import Gf, Sdf, Vt
+
+    templates = _look_templates()
+    material_template, subset_template = Sdf.Path("/Material"), Sdf.Path("/Subset")
     with Sdf.ChangeBlock():
         for k, part in enumerate(compiled.rig.parts):
             faces = face_order[bounds[k] : bounds[k + 1]]
             if len(faces) == 0:
                 continue  # wholly inside other parts: no faces, so no subset (a warning says so)
             material_path = looks_path.AppendChild(part.name)
-            shader_path = material_path.AppendChild("PreviewSurface")
-            material = prim(material_path, "Material")
-            shader = prim(shader_path, "Shader")
-            Sdf.AttributeSpec(shader, "info:id", token, uniform).default = "UsdPreviewSurface"
-            Sdf.AttributeSpec(shader, "inputs:diffuseColor", Sdf.ValueTypeNames.Color3f).default = Gf.Vec3f(
-                *part.color
-            )
-            Sdf.AttributeSpec(shader, "inputs:roughness", Sdf.ValueTypeNames.Float).default = 0.6
-            Sdf.AttributeSpec(shader, "outputs:surface", token)
-            surface = Sdf.AttributeSpec(material, "outputs:surface", token)
-            surface.connectionPathList.explicitItems = [shader_path.AppendProperty("outputs:surface")]
-            subset = prim(body_path.AppendChild(part.name), "GeomSubset")
-            subset.SetInfo("apiSchemas", Sdf.TokenListOp.Create(prependedItems=["MaterialBindingAPI"]))
-            Sdf.AttributeSpec(subset, "elementType", token, uniform).default = "face"
-            Sdf.AttributeSpec(subset, "familyName", token, uniform).default = "materialBind"
-            Sdf.AttributeSpec(subset, "indices", Sdf.ValueTypeNames.IntArray).default = Vt.IntArray.FromNumpy(
+            Sdf.CopySpec(templates, material_template, layer, material_path)
+            color = material_path.AppendChild("PreviewSurface").AppendProperty("inputs:diffuseColor")
+            layer.GetAttributeAtPath(color).default = Gf.Vec3f(*part.color)
+            subset_path = body_path.AppendChild(part.name)
+            Sdf.CopySpec(templates, subset_template, layer, subset_path)
+            layer.GetAttributeAtPath(subset_path.AppendProperty("indices")).default = Vt.IntArray.FromNumpy(
                 faces.astype(np.int32)
             )
-            binding = Sdf.RelationshipSpec(subset, "material:binding", custom=False)
+            binding = layer.GetRelationshipAtPath(subset_path.AppendProperty("material:binding"))
             binding.targetPathList.explicitItems = [material_path]
 
 
