@@ -75,32 +75,63 @@ def time_render(points, faces, size: int, repeat: int, supersample: int) -> floa
     return statistics.median(times)
 
 
+TRIANGLE_TARGETS = (50_000, 100_000, 200_000, 400_000)
+SIZES = (256, 512, 1024)
+
+
+def measure(repeat: int = 5, supersample: int = DEFAULT_SUPERSAMPLE) -> dict:
+    """Median render seconds by triangle count (512 px) and by image size (200k triangles)."""
+    by_triangles = []
+    for target in TRIANGLE_TARGETS:
+        points, faces = sphere_grid(target)
+        by_triangles.append((len(faces), time_render(points, faces, 512, repeat, supersample)))
+    points, faces = sphere_grid(200_000)
+    by_size = [(size, time_render(points, faces, size, repeat, supersample)) for size in SIZES]
+    return {
+        "repeat": repeat,
+        "supersample": supersample,
+        "by_triangles": by_triangles,
+        "by_size": by_size,
+        "size_triangles": len(faces),
+    }
+
+
+def report(m: dict) -> str:
+    """Markdown tables; ratio columns compare each row with the first (flat = linear)."""
+    ss, rep = m["supersample"], m["repeat"]
+    lines = [
+        f"512 x 512 px, {ss}x{ss} supersampling, median of {rep}; a 4 x 4 grid of UV spheres seen three-quarter.",
+        "",
+        "| triangles | seconds | x time | x triangles | us per 1k triangles |",
+        "|---:|---:|---:|---:|---:|",
+    ]
+    t0, n0 = m["by_triangles"][0][1], m["by_triangles"][0][0]
+    for n, t in m["by_triangles"]:
+        lines.append(f"| {n:,} | {t:.3f} | {t / t0:.2f} | {n / n0:.2f} | {1e3 * t / (n / 1e3):.1f} |")
+    lines += [
+        "",
+        f"{m['size_triangles']:,} triangles by image size:",
+        "",
+        "| pixels | seconds | x time | x pixels |",
+        "|---|---:|---:|---:|",
+    ]
+    t0, p0 = m["by_size"][0][1], m["by_size"][0][0] ** 2
+    for size, t in m["by_size"]:
+        lines.append(f"| {size} x {size} | {t:.3f} | {t / t0:.2f} | {size * size / p0:.2f} |")
+    return "\n".join(lines)
+
+
+def render_200k(m: dict) -> float:
+    """The target's number: seconds for 512 x 512 of the ~200k-triangle mesh."""
+    return min(m["by_triangles"], key=lambda row: abs(row[0] - 200_000))[1]
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--supersample", type=int, default=DEFAULT_SUPERSAMPLE)
     args = parser.parse_args()
-    ss = args.supersample
-
-    print(f"# by triangles: 512 x 512 px, {ss}x{ss} supersampling, median of {args.repeat}")
-    print(f"{'triangles':>10} {'seconds':>8} {'x time':>7} {'x tris':>7} {'us/ktri':>8}")
-    base = None
-    for target in (50_000, 100_000, 200_000, 400_000):
-        points, faces = sphere_grid(target)
-        t = time_render(points, faces, 512, args.repeat, ss)
-        base = base or (t, len(faces))
-        print(
-            f"{len(faces):>10} {t:>8.3f} {t / base[0]:>7.2f} {len(faces) / base[1]:>7.2f} {1e3 * t / (len(faces) / 1e3):>8.2f}"
-        )
-
-    print(f"\n# by size: 200k triangles, {ss}x{ss} supersampling, median of {args.repeat}")
-    print(f"{'pixels':>10} {'seconds':>8} {'x time':>7} {'x pixels':>8}")
-    points, faces = sphere_grid(200_000)
-    base = None
-    for size in (256, 512, 1024):
-        t = time_render(points, faces, size, args.repeat, ss)
-        base = base or (t, size * size)
-        print(f"{size:>5}x{size:<4} {t:>8.3f} {t / base[0]:>7.2f} {size * size / base[1]:>8.2f}")
+    print(report(measure(args.repeat, args.supersample)))
     return 0
 
 

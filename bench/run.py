@@ -6,7 +6,8 @@ For every size, in a fresh worker process (so its peak RSS is that size's own):
 - the floor, on the same part solids: manifold3d's `Manifold.batch_boolean(parts, OpType.Add)`
   + `to_mesh()` alone (solids fully evaluated first, so the floor is the union only);
 - the naive way: `trimesh.boolean.union([acc, part])` part by part, time-boxed.
-Then start-up latency (bench/startup.py), and everything into bench/RESULTS.md (also printed).
+Then start-up latency (bench/startup.py), the renderer's scaling in triangles and pixels
+(bench/render_bench.py), the batch -j comparison (bench/batch.py), and everything into bench/RESULTS.md (also printed).
 
     .venv/bin/python bench/run.py [--sizes 10k,100k,1m] [--reps 3] [--naive-timeout 120]
 """
@@ -370,7 +371,9 @@ def summarize(results: list[dict]) -> dict:
     return rows
 
 
-def render_report(info: dict, facts: dict, rows: dict, startup: dict | None, wall: float) -> str:
+def render_report(
+    info: dict, facts: dict, rows: dict, startup: dict | None, render: dict | None, wall: float
+) -> str:
     sizes = list(rows)
     v = info["versions"]
     lines = [
@@ -475,13 +478,20 @@ def render_report(info: dict, facts: dict, rows: dict, startup: dict | None, wal
         lines.append(startup_mod.report(startup))
     else:
         lines.append("not run")
+    lines += ["", "## Renderer (bench/render_bench.py)", ""]
+    if render is not None:
+        import render_bench
+
+        lines.append(render_bench.report(render))
+    else:
+        lines.append("not run")
     lines += ["", "## Targets", "", "| target | value | verdict |", "|---|---:|---|"]
-    for target, value, ok in targets(rows, startup):
+    for target, value, ok in targets(rows, startup, render):
         lines.append(f"| {target} | {value} | {'met' if ok else 'MISSED'} |")
     return "\n".join(lines) + "\n"
 
 
-def targets(rows: dict, startup: dict | None) -> list[tuple[str, str, bool]]:
+def targets(rows: dict, startup: dict | None, render: dict | None = None) -> list[tuple[str, str, bool]]:
     out = []
     big = rows.get("1m")
     if big and big["ratio"]:
@@ -518,6 +528,11 @@ def targets(rows: dict, startup: dict | None) -> list[tuple[str, str, bool]]:
             )
         )
         out.append(("`rigc --help` < 0.3 s", f"{startup['help_median']:.3f} s", startup["help_median"] < 0.3))
+    if render is not None:
+        import render_bench
+
+        seconds = render_bench.render_200k(render)
+        out.append(("render 512x512 of 200k triangles < 0.5 s", f"{seconds:.3f} s", seconds < 0.5))
     return out
 
 
@@ -534,6 +549,7 @@ def main() -> None:
     ap.add_argument("--results", default=str(HERE / "RESULTS.md"))
     ap.add_argument("--no-startup", action="store_true")
     ap.add_argument("--no-batch", action="store_true", help="skip the -j 1 / -j 2 batch comparison")
+    ap.add_argument("--no-render", action="store_true", help="skip the renderer scaling runs")
     ap.add_argument("--worker", help=argparse.SUPPRESS)
     ap.add_argument("--json", help=argparse.SUPPRESS)
     ap.add_argument("--naive-reps", type=int, default=-1, help=argparse.SUPPRESS)
@@ -580,6 +596,12 @@ def main() -> None:
 
         print("bench: start-up ...", file=sys.stderr, flush=True)
         startup_numbers = startup.measure(gen.write_validation_spec(out))
+    render_numbers = None
+    if not args.no_render:
+        import render_bench
+
+        print("bench: renderer scaling ...", file=sys.stderr, flush=True)
+        render_numbers = render_bench.measure()
     batch_table = None
     if not args.no_batch:
         import batch
@@ -587,7 +609,7 @@ def main() -> None:
         print("bench: batch compile -j 1 / -j 2 ...", file=sys.stderr, flush=True)
         batch_table = batch.main()
     rows = summarize(results)
-    text = render_report(machine(), facts, rows, startup_numbers, time.perf_counter() - start)
+    text = render_report(machine(), facts, rows, startup_numbers, render_numbers, time.perf_counter() - start)
     if batch_table is not None:
         text += (
             "\n## Batch compile (bench/batch.py)\n\n20 generated 12-joint specs, usdc + obj, one `rigc compile` command each way, interleaved runs.\n\n"
@@ -595,7 +617,11 @@ def main() -> None:
         )
     Path(args.results).write_text(text, encoding="utf-8")
     (out / "results.json").write_text(
-        json.dumps({"rows": rows, "startup": startup_numbers, "raw": results}, indent=1, default=str)
+        json.dumps(
+            {"rows": rows, "startup": startup_numbers, "render": render_numbers, "raw": results},
+            indent=1,
+            default=str,
+        )
     )
     print(text)
 

@@ -49,13 +49,21 @@ def _fast_validator() -> Any:
 
     It stops at the first error, so it only answers "valid?"; an invalid spec is then run
     through jsonschema, which reports every error with its path. Our schema uses only keywords
-    whose meaning is the same in draft-07, which fastjsonschema implements.
+    whose meaning is the same in draft-07, which fastjsonschema implements. The compiled code
+    ships as rigc/_schema_fast.py (see rigc.schema_codegen), used while it matches the schema.
     """
+    from rigc.schema_codegen import draft07, schema_digest
+
+    text = schema_path().read_text(encoding="utf-8")
+    try:
+        from rigc import _schema_fast
+    except ImportError:
+        _schema_fast = None
+    if _schema_fast is not None and schema_digest(text) == _schema_fast.SCHEMA_SHA256:
+        return _schema_fast.validate
     import fastjsonschema
 
-    schema = json.loads(schema_path().read_text())
-    schema["$schema"] = "http://json-schema.org/draft-07/schema#"
-    return fastjsonschema.compile(schema)
+    return fastjsonschema.compile(draft07(text))
 
 
 def schema_accepts(data: Any) -> bool:

@@ -26,8 +26,8 @@ def union_with_provenance(parts) -> UnionMesh:
     """Union placed part solids (a `rigc.parts.PartInstances`) into one welded mesh with the
     part of every triangle.
 
-    The result is in canonical order (vertices sorted by position, faces by part then vertex
-    indices), so the bytes written later do not depend on manifold3d's thread scheduling or on
+    The result is in canonical order (vertices by a key of their position, faces by part then
+    vertex indices), so the bytes written later do not depend on manifold3d's thread scheduling or on
     the original ids earlier compiles in the same process consumed.
     """
     from manifold3d import Error, Manifold, Mesh, OpType
@@ -130,17 +130,20 @@ def vertex_order(points: np.ndarray) -> np.ndarray:
 
     The key packs x and y (order-preserving bit patterns) and XORs in z times an odd constant,
     so points differing in only one coordinate never collide; one quicksort of int keys is ~5x
-    faster than a three-key lexsort. Should two points share a key (exactly duplicated
-    positions, or a 2^-64 chance), the order falls back to the lexicographic (x, y, z) one.
+    faster than a three-key lexsort. Where two points share a key (exactly duplicated
+    positions, which manifold3d makes where parts touch along an edge or at a point, or a 2^-64
+    chance) the order is the lexicographic one of the same bit patterns (so -0.0 and +0.0 stay
+    apart); exact duplicates then keep manifold3d's relative order.
     """
     bits = np.ascontiguousarray(points, dtype=np.float32).view(np.uint32)
     # order-preserving unsigned keys: flip every bit of a negative float, the sign bit of others
-    keys = (bits ^ np.where(bits >> 31 == 1, np.uint32(0xFFFFFFFF), np.uint32(0x80000000))).astype(np.uint64)
-    mixed = ((keys[:, 0] << np.uint64(32)) | keys[:, 1]) ^ (keys[:, 2] * _MIX)
+    keys = bits ^ np.where(bits >> 31 == 1, np.uint32(0xFFFFFFFF), np.uint32(0x80000000))
+    wide = keys.astype(np.uint64)
+    mixed = ((wide[:, 0] << np.uint64(32)) | wide[:, 1]) ^ (wide[:, 2] * _MIX)
     order = np.argsort(mixed)
     ranked = mixed[order]
     if np.any(ranked[1:] == ranked[:-1]):
-        return np.lexsort((points[:, 2], points[:, 1], points[:, 0]))
+        return np.lexsort((keys[:, 2], keys[:, 1], keys[:, 0]))
     return order
 
 

@@ -156,3 +156,31 @@ def test_outside_mesh_is_accepted_with_a_wider_root():
     spec = BAD / "mesh_outside_root.yaml"
     res = validate("--root", str(SPECS), str(spec))
     assert res.returncode == 0, res.stderr
+
+
+def test_shipped_schema_code_matches_the_schema_and_jsonschema():
+    """rigc/_schema_fast.py (fastjsonschema's code for the schema, shipped so that no process
+    compiles it) must be for the current schema, and answer exactly as jsonschema does."""
+    import jsonschema
+
+    from rigc import _schema_fast
+    from rigc.frontend import _fast_validator, schema_accepts, schema_path
+    from rigc.loader import load_yaml
+    from rigc.schema_codegen import schema_digest
+
+    text = schema_path().read_text(encoding="utf-8")
+    assert schema_digest(text) == _schema_fast.SCHEMA_SHA256, "schema changed: run `make schema-code`"
+    assert _fast_validator() is _schema_fast.validate
+    full = jsonschema.Draft202012Validator(json.loads(text))
+    specs = sorted((ROOT / "examples").glob("*.yaml")) + sorted(BAD.glob("*.yaml"))
+    checked = 0
+    for spec in specs:
+        try:
+            data, _ = load_yaml(spec)
+        except Exception:
+            continue  # YAML-level errors never reach the schema
+        if not isinstance(data, dict):
+            continue
+        assert schema_accepts(data) == full.is_valid(data), spec.name
+        checked += 1
+    assert checked >= 60

@@ -59,10 +59,13 @@ def test_vertex_order_is_a_function_of_positions_and_falls_back_on_duplicates():
     ring = np.column_stack([column, np.tile(np.arange(5, dtype=np.float32), 10)])
     keys = ring[vertex_order(ring)]
     assert len(np.unique(keys, axis=0)) == 50
-    # an exactly duplicated position: lexicographic order, stable among the duplicates
-    dup = np.vstack([points[:20], points[:1]])
-    np.testing.assert_array_equal(vertex_order(dup), np.lexsort((dup[:, 2], dup[:, 1], dup[:, 0])))
-    # negative and positive zero and signs order correctly in the fallback's coordinates too
+    # an exactly duplicated position: lexicographic order of the bit patterns, stable among
+    # the duplicates, and -0.0 / +0.0 kept apart whatever the input order
+    zeros = np.array([[0.0, 1, 2], [-0.0, 1, 2], [3, 4, 5], [3, 4, 5], [-1, 0, 0]], dtype=np.float32)
+    for perm in ([0, 1, 2, 3, 4], [1, 0, 2, 3, 4], [4, 3, 1, 2, 0]):
+        ordered = zeros[perm][vertex_order(zeros[perm])]
+        assert np.signbit(ordered[:, 0]).tolist() == [True, True, False, False, False]
+        assert ordered[:, 0].tolist() == [-1.0, 0.0, 0.0, 3.0, 3.0]
     signs = np.array([[-1.0, 0, 0], [1.0, 0, 0], [-2.0, 0, 0], [-1.0, 0, 0]], dtype=np.float32)
     assert signs[vertex_order(signs)][:, 0].tolist() == [-2.0, -1.0, -1.0, 1.0]
 
