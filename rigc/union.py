@@ -125,7 +125,7 @@ def _mesh_arrays(mesh, run_part: np.ndarray) -> tuple[np.ndarray, np.ndarray, np
 _MIX = np.uint64(0x9E3779B97F4A7C15)  # odd (2^64 / golden ratio): x -> x * _MIX is a bijection
 
 
-def vertex_order(points: np.ndarray) -> np.ndarray:
+def vertex_order(points: np.ndarray, faces: np.ndarray | None = None) -> np.ndarray:
     """A canonical order of float32 points: by a 64-bit key of their coordinates' bits.
 
     The key packs x and y (order-preserving bit patterns) and XORs in z times an odd constant,
@@ -133,7 +133,8 @@ def vertex_order(points: np.ndarray) -> np.ndarray:
     faster than a three-key lexsort. Where two points share a key (exactly duplicated
     positions, which manifold3d makes where parts touch along an edge or at a point, or a 2^-64
     chance) the order is the lexicographic one of the same bit patterns (so -0.0 and +0.0 stay
-    apart); exact duplicates then keep manifold3d's relative order.
+    apart), and copies of one position are told apart by their surroundings when `faces` is
+    given: sums of the keys of the corners that follow them in their faces, then precede them.
     """
     bits = np.ascontiguousarray(points, dtype=np.float32).view(np.uint32)
     # order-preserving unsigned keys: flip every bit of a negative float, the sign bit of others
@@ -142,9 +143,19 @@ def vertex_order(points: np.ndarray) -> np.ndarray:
     mixed = ((wide[:, 0] << np.uint64(32)) | wide[:, 1]) ^ (wide[:, 2] * _MIX)
     order = np.argsort(mixed)
     ranked = mixed[order]
-    if np.any(ranked[1:] == ranked[:-1]):
-        return np.lexsort((keys[:, 2], keys[:, 1], keys[:, 0]))
-    return order
+    if not np.any(ranked[1:] == ranked[:-1]):
+        return order
+    tie_breaks = ()
+    if faces is not None and len(faces):
+        # order-free sums (mod 2^64) of the keys of each vertex's successors and predecessors
+        # in its faces: copies of one position on different sheets have different neighbours
+        after = np.zeros(len(points), dtype=np.uint64)
+        before = np.zeros(len(points), dtype=np.uint64)
+        for k in range(3):
+            np.add.at(after, faces[:, k], mixed[faces[:, (k + 1) % 3]] * _MIX)
+            np.add.at(before, faces[:, k], mixed[faces[:, (k + 2) % 3]] * _MIX)
+        tie_breaks = (before, after)
+    return np.lexsort((*tie_breaks, keys[:, 2], keys[:, 1], keys[:, 0]))
 
 
 def canonical_order(
@@ -153,7 +164,7 @@ def canonical_order(
     """Vertices in `vertex_order`; each face rotated to start at its lowest vertex (winding
     kept); faces sorted by (part, first two vertices). Identical geometry then gives identical
     arrays, whatever order manifold3d produced them in."""
-    vorder = vertex_order(points)
+    vorder = vertex_order(points, faces)
     n = len(points)
     rank = np.empty(n, dtype=np.int32)
     rank[vorder] = np.arange(n, dtype=np.int32)

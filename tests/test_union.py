@@ -70,6 +70,33 @@ def test_vertex_order_is_a_function_of_positions_and_falls_back_on_duplicates():
     assert signs[vertex_order(signs)][:, 0].tolist() == [-2.0, -1.0, -1.0, 1.0]
 
 
+def test_canonical_order_tells_apart_copies_of_one_position():
+    """Cubes touching along an edge: manifold3d keeps two vertices at each end of that edge
+    (one per sheet). Their order must come from the geometry, not from the input order."""
+    from manifold3d import Manifold, OpType
+
+    union = Manifold.batch_boolean(
+        [Manifold.cube((1, 1, 1)), Manifold.cube((1, 1, 1)).translate((1, 1, 0))], OpType.Add
+    )
+    mesh = union.to_mesh()
+    points = np.array(mesh.vert_properties, dtype=np.float32)[:, :3]
+    faces = np.array(mesh.tri_verts, dtype=np.int64).reshape(-1, 3)
+    assert len(np.unique(points, axis=0)) < len(points)  # the case under test: duplicates
+    face_part = (points[faces[:, 0], 0] + points[faces[:, 1], 0] + points[faces[:, 2], 0] > 1.5).astype(
+        np.int64
+    )
+    reference = canonical_order(points, faces, face_part)
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        perm = rng.permutation(len(points))
+        new_index = np.empty_like(perm)
+        new_index[perm] = np.arange(len(perm))
+        face_perm = rng.permutation(len(faces))
+        again = canonical_order(points[perm], new_index[faces][face_perm], face_part[face_perm])
+        for x, y in zip(reference, again, strict=True):
+            np.testing.assert_array_equal(x, y)
+
+
 def test_has_slivers_finds_a_degenerate_triangle_in_any_chunk():
     rng = np.random.default_rng(3)
     points, faces, _ = _random_mesh(rng)
