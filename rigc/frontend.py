@@ -474,14 +474,11 @@ class _Checker:
                 )
 
     def check_lengths(self, rig: Rig) -> None:
-        import numpy as np
+        from rigc.bones import bone_lengths, derive_heads_tails
 
-        from rigc.skeleton import derive_tails
-
-        _, heads, tails = derive_tails(rig)
-        lengths = np.linalg.norm(tails - heads, axis=1)
+        lengths = bone_lengths(*derive_heads_tails(rig))
         parents = {j.parent for j in rig.joints}
-        for k in np.flatnonzero(lengths <= 1e-9):
+        for k in (k for k, length in enumerate(lengths) if length <= 1e-9):
             joint = rig.joints[k]
             if (
                 joint.tail is None

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rigc.bones import derive_heads_tails
 from rigc.model import Pose, Rig
 
 _EPS = 1e-12
@@ -101,31 +102,14 @@ def rigid_inverse(m: np.ndarray) -> np.ndarray:
 
 
 def derive_tails(rig: Rig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(parents, heads, tails) by the contract's rules; tails may coincide with heads (error)."""
-    joints = rig.joints
-    n = len(joints)
-    parents = np.array([j.parent for j in joints], dtype=np.int64)
-    heads = np.zeros((n, 3))
-    for i, joint in enumerate(joints):
-        heads[i] = joint.at if joint.parent < 0 else heads[joint.parent] + joint.at
-    children: list[list[int]] = [[] for _ in range(n)]
-    for i, joint in enumerate(joints):
-        if joint.parent >= 0:
-            children[joint.parent].append(i)
-    up = np.array([0.0, 0.0, 1.0]) if rig.up_axis == "Z" else np.array([0.0, 1.0, 0.0])
-    tails = np.zeros((n, 3))
-    for i, joint in enumerate(joints):  # parents first: a leaf may need its parent's tail
-        if joint.tail is not None:
-            tails[i] = heads[i] + joint.tail
-        elif children[i]:
-            tails[i] = heads[children[i]].mean(axis=0)
-        elif joint.parent >= 0:
-            p = joint.parent
-            vec = tails[p] - heads[p]
-            tails[i] = heads[i] + 0.5 * vec
-        else:
-            tails[i] = heads[i] + up
-    return parents, heads, tails
+    """(parents, heads, tails) by the contract's rules (`rigc.bones`), as arrays."""
+    heads, tails = derive_heads_tails(rig)
+    parents = np.array([j.parent for j in rig.joints], dtype=np.int64)
+    return (
+        parents,
+        np.array(heads, dtype=np.float64).reshape(-1, 3),
+        np.array(tails, dtype=np.float64).reshape(-1, 3),
+    )
 
 
 def compute_skeleton(rig: Rig) -> Skeleton:

@@ -32,6 +32,17 @@ def test_help_imports_no_heavy_modules():
     assert res.stdout.strip() == "[]"
 
 
+def test_validate_of_a_valid_spec_imports_no_geometry_modules():
+    """`rigc validate` runs on every commit: it needs YAML and the schema, not numpy or pxr."""
+    spec = ROOT / "examples" / "biped.yaml"
+    code = (
+        "import sys; from rigc.cli import main; rc = main(['validate', '-q', sys.argv[1]]); "
+        "print(rc, sorted(m for m in ('pxr', 'manifold3d', 'OpenImageIO', 'trimesh', 'numpy', 'jsonschema') if m in sys.modules))"
+    )
+    res = subprocess.run([sys.executable, "-c", code, str(spec)], capture_output=True, text=True, check=True)
+    assert res.stdout.strip() == "0 []", res.stdout + res.stderr
+
+
 def test_usage_error_exits_2():
     res = run("compile")
     assert res.returncode == 2 and "usage:" in res.stderr
