@@ -138,6 +138,16 @@ def _floats(values: np.ndarray) -> list[float]:
     return [float(v) for v in np.asarray(values, dtype=np.float32).ravel()]
 
 
+def joint_limits(joint) -> dict:
+    """The spec's rotation limits of a joint, as USD's Skeleton customData holds them: degrees
+    [min, max] per axis of rigc's bone frame (the spec's, not converted to glTF's Y-up) or
+    "locked", its roll, and whether the spec left it free (no dof given)."""
+    entry: dict = {"roll": float(joint.roll), "free": not joint.dof_given}
+    for axis, lim in zip("xyz", joint.limits, strict=True):
+        entry[axis] = [float(lim[0]), float(lim[1])] if lim is not None else "locked"
+    return entry
+
+
 def build_gltf(compiled: CompiledRig):
     """The asset as (pygltflib.GLTF2 with one buffer of byteLength N, the N-byte blob)."""
     from pygltflib import (
@@ -249,6 +259,7 @@ def build_gltf(compiled: CompiledRig):
                 translation=_floats(translations[0, i]),
                 rotation=_floats(rotations[0, i]),
                 children=children[i],
+                extras={"rigc:limits": joint_limits(joint)},
             )
         )
     root_node = node_of_joint[int(np.flatnonzero(skel.parents < 0)[0])]

@@ -370,6 +370,13 @@ def test_example_glb(spec: Path, tmp_path: Path):
         assert_clean(report)
     gltf, blob = load(glb)
     check_structure(gltf, compiled)
+    # the spec's limits travel with the joints, as in the USD asset's customData
+    by_name = {node.name: node for node in gltf.nodes}
+    for joint in compiled.rig.joints:
+        extras = by_name[joint.name].extras["rigc:limits"]
+        assert extras["roll"] == joint.roll and extras["free"] == (not joint.dof_given)
+        for axis, lim in zip("xyz", joint.limits, strict=True):
+            assert extras[axis] == (list(lim) if lim is not None else "locked")
     check_skinning(gltf, blob, compiled)
     # the .gltf is the same asset with its buffer as a data URI
     text_gltf, text_blob = load(gltf_file)
