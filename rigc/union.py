@@ -50,7 +50,8 @@ def union_with_provenance(parts) -> UnionMesh:
     # Rebuilding from it (one run per part, so provenance survives) lets manifold3d collapse
     # them, so the output is one that manifold3d itself accepts unchanged. Faces that are only
     # nearly coincident (1e-12 .. 1e-10 apart) can make that collapse eat real volume (seen:
-    # -0.4%); then the rebuild is refused and the mesh kept as the union made it: closed and
+    # -0.4%; manifold3d simplifies float32 input at 1e-6 of its size, elalish/manifold#1744);
+    # then the rebuild is refused and the mesh kept as the union made it: closed and
     # manifold, with a few near-degenerate triangles that the caller warns about.
     present, starts = np.unique(face_part, return_index=True)
     base = Manifold.reserve_ids(len(present))
