@@ -6,6 +6,7 @@ manifold3d carries through booleans as triangle runs (`run_index` / `run_origina
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
@@ -64,30 +65,20 @@ def union_with_provenance(parts) -> UnionMesh:
     rebuilt = Manifold(mesh).to_mesh()
     run_part = present[np.asarray(rebuilt.run_original_id, dtype=np.int64) - base]
     clean = canonical_order(*_mesh_arrays(rebuilt, run_part))
-    before, after = signed_volume(points, faces), signed_volume(clean[0], clean[1])
+    from rigc.parts import signed_volume
+
+    before = signed_volume(points.astype(np.float64), faces)
+    after = signed_volume(clean[0].astype(np.float64), clean[1])
     if abs(after - before) <= 1e-6 * abs(before) and not has_slivers(clean[0], clean[1]):
         return UnionMesh(*clean)
     thin = np.unique(face_part[sliver_mask(points, faces)])
     return UnionMesh(points, faces, face_part, tuple(int(k) for k in thin))
 
 
-def signed_volume(points: np.ndarray, faces: np.ndarray) -> float:
-    """Volume enclosed by a closed, outward-wound triangle mesh (float64 sums)."""
-    tri = np.take(np.asarray(points, dtype=np.float64), faces, axis=0)
-    return float(np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum() / 6.0)
-
-
 def sliver_mask(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """Per face: is it degenerate by `has_slivers`' rule (the rare path: all faces at once)."""
-    tri = np.take(np.asarray(points, dtype=np.float64), faces, axis=0)
-    e1, e2 = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
-    cross = np.cross(e1, e2)
-    e3 = e2 - e1
-    longest_sq = np.max(np.stack([np.einsum("ij,ij->i", e, e) for e in (e1, e2, e3)]), axis=0)
-    pts = np.asarray(points, dtype=np.float64)
-    lo, hi = column_bounds(pts)
-    scale = float(np.linalg.norm(hi - lo))
-    return np.einsum("ij,ij->i", cross, cross) <= (1e-11 * scale) ** 2 * longest_sq
+    """Per face: is it degenerate by `has_slivers`' rule (the rare path: every chunk kept)."""
+    masks = list(_sliver_chunks(points, faces))
+    return np.concatenate(masks) if masks else np.zeros(0, dtype=bool)
 
 
 def runs_to_parts(mesh, shape_ids: np.ndarray, placements: np.ndarray) -> np.ndarray:
@@ -198,13 +189,37 @@ def canonical_order(
 def has_slivers(points: np.ndarray, faces: np.ndarray, chunk: int = 1 << 16) -> bool:
     """True if some triangle is degenerate at manifold3d's precision: its height over its
     longest edge is below 1e-11 of the mesh size (manifold3d collapses below ~1e-12; healthy
-    triangles of a 1M-triangle union go down to ~2e-10).
+    triangles of a 1M-triangle union go down to ~2e-10). Stops at the first chunk that has one.
+    """
+    return any(mask.any() for mask in _sliver_chunks(points, faces, chunk))
+
+
+def _sliver_chunks(points: np.ndarray, faces: np.ndarray, chunk: int = 1 << 16) -> Iterator[np.ndarray]:
+    """The degenerate-triangle mask of `has_slivers`' rule, a chunk of faces at a time.
 
     In float64 (float32 cannot resolve such heights), one coordinate column at a time and in
     chunks of faces, so the temporaries stay in cache.
     """
     if len(faces) == 0:
-        return False
+        return
+    pts = np.asarray(points, dtype=np.float64)
+    lo, hi = column_bounds(pts)
+    tolerance = (1e-11 * float(np.linalg.norm(hi - lo))) ** 2
+    xs, ys, zs = (np.ascontiguousarray(pts[:, k]) for k in range(3))
+    for start in range(0, len(faces), chunk):
+        block = faces[start : start + chunk]
+        i0, i1, i2 = block[:, 0], block[:, 1], block[:, 2]
+        x0, y0, z0 = np.take(xs, i0), np.take(ys, i0), np.take(zs, i0)
+        x1, y1, z1 = np.take(xs, i1) - x0, np.take(ys, i1) - y0, np.take(zs, i1) - z0
+        x2, y2, z2 = np.take(xs, i2) - x0, np.take(ys, i2) - y0, np.take(zs, i2) - z0
+        cx, cy, cz = y1 * z2 - z1 * y2, z1 * x2 - x1 * z2, x1 * y2 - y1 * x2
+        doubled_area_sq = cx * cx + cy * cy + cz * cz
+        x3, y3, z3 = x2 - x1, y2 - y1, z2 - z1
+        longest_sq = np.maximum(
+            np.maximum(x1 * x1 + y1 * y1 + z1 * z1, x2 * x2 + y2 * y2 + z2 * z2), x3 * x3 + y3 * y3 + z3 * z3
+        )
+        # height = doubled area / longest edge <= 1e-11 * scale, compared squared (no roots)
+        yield doubled_area_sq <= tolerance * longest_sq
     pts = np.asarray(points, dtype=np.float64)
     lo, hi = column_bounds(pts)
     scale = float(np.linalg.norm(hi - lo))
