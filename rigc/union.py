@@ -6,7 +6,6 @@ manifold3d carries through booleans as triangle runs (`run_index` / `run_origina
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
@@ -77,8 +76,8 @@ def union_with_provenance(parts) -> UnionMesh:
 
 def sliver_mask(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Per face: is it degenerate by `has_slivers`' rule (the rare path: every chunk kept)."""
-    masks = list(_sliver_chunks(points, faces))
-    return np.concatenate(masks) if masks else np.zeros(0, dtype=bool)
+    columns, tolerance = _sliver_setup(points)
+    return _sliver_block(*columns, faces, tolerance)
 
 
 def runs_to_parts(mesh, shape_ids: np.ndarray, placements: np.ndarray) -> np.ndarray:
@@ -189,55 +188,40 @@ def canonical_order(
 def has_slivers(points: np.ndarray, faces: np.ndarray, chunk: int = 1 << 16) -> bool:
     """True if some triangle is degenerate at manifold3d's precision: its height over its
     longest edge is below 1e-11 of the mesh size (manifold3d collapses below ~1e-12; healthy
-    triangles of a 1M-triangle union go down to ~2e-10). Stops at the first chunk that has one.
-    """
-    return any(mask.any() for mask in _sliver_chunks(points, faces, chunk))
+    triangles of a 1M-triangle union go down to ~2e-10).
 
-
-def _sliver_chunks(points: np.ndarray, faces: np.ndarray, chunk: int = 1 << 16) -> Iterator[np.ndarray]:
-    """The degenerate-triangle mask of `has_slivers`' rule, a chunk of faces at a time.
-
-    In float64 (float32 cannot resolve such heights), one coordinate column at a time and in
-    chunks of faces, so the temporaries stay in cache.
+    In chunks of faces, so the temporaries stay in cache; stops at the first chunk with one.
     """
     if len(faces) == 0:
-        return
+        return False
+    columns, tolerance = _sliver_setup(points)
+    return any(
+        _sliver_block(*columns, faces[s : s + chunk], tolerance).any() for s in range(0, len(faces), chunk)
+    )
+
+
+def _sliver_setup(points: np.ndarray) -> tuple[tuple[np.ndarray, ...], float]:
+    """(x, y, z float64 columns, squared tolerance factor) for `_sliver_block`."""
     pts = np.asarray(points, dtype=np.float64)
     lo, hi = column_bounds(pts)
-    tolerance = (1e-11 * float(np.linalg.norm(hi - lo))) ** 2
-    xs, ys, zs = (np.ascontiguousarray(pts[:, k]) for k in range(3))
-    for start in range(0, len(faces), chunk):
-        block = faces[start : start + chunk]
-        i0, i1, i2 = block[:, 0], block[:, 1], block[:, 2]
-        x0, y0, z0 = np.take(xs, i0), np.take(ys, i0), np.take(zs, i0)
-        x1, y1, z1 = np.take(xs, i1) - x0, np.take(ys, i1) - y0, np.take(zs, i1) - z0
-        x2, y2, z2 = np.take(xs, i2) - x0, np.take(ys, i2) - y0, np.take(zs, i2) - z0
-        cx, cy, cz = y1 * z2 - z1 * y2, z1 * x2 - x1 * z2, x1 * y2 - y1 * x2
-        doubled_area_sq = cx * cx + cy * cy + cz * cz
-        x3, y3, z3 = x2 - x1, y2 - y1, z2 - z1
-        longest_sq = np.maximum(
-            np.maximum(x1 * x1 + y1 * y1 + z1 * z1, x2 * x2 + y2 * y2 + z2 * z2), x3 * x3 + y3 * y3 + z3 * z3
-        )
-        # height = doubled area / longest edge <= 1e-11 * scale, compared squared (no roots)
-        yield doubled_area_sq <= tolerance * longest_sq
-    pts = np.asarray(points, dtype=np.float64)
-    lo, hi = column_bounds(pts)
-    scale = float(np.linalg.norm(hi - lo))
-    tolerance = (1e-11 * scale) ** 2
-    xs, ys, zs = (np.ascontiguousarray(pts[:, k]) for k in range(3))
-    for start in range(0, len(faces), chunk):
-        block = faces[start : start + chunk]
-        i0, i1, i2 = block[:, 0], block[:, 1], block[:, 2]
-        x0, y0, z0 = np.take(xs, i0), np.take(ys, i0), np.take(zs, i0)
-        x1, y1, z1 = np.take(xs, i1) - x0, np.take(ys, i1) - y0, np.take(zs, i1) - z0
-        x2, y2, z2 = np.take(xs, i2) - x0, np.take(ys, i2) - y0, np.take(zs, i2) - z0
-        cx, cy, cz = y1 * z2 - z1 * y2, z1 * x2 - x1 * z2, x1 * y2 - y1 * x2
-        doubled_area_sq = cx * cx + cy * cy + cz * cz
-        x3, y3, z3 = x2 - x1, y2 - y1, z2 - z1
-        longest_sq = np.maximum(
-            np.maximum(x1 * x1 + y1 * y1 + z1 * z1, x2 * x2 + y2 * y2 + z2 * z2), x3 * x3 + y3 * y3 + z3 * z3
-        )
-        # height = doubled area / longest edge <= 1e-11 * scale, compared squared (no roots)
-        if np.any(doubled_area_sq <= tolerance * longest_sq):
-            return True
-    return False
+    columns = tuple(np.ascontiguousarray(pts[:, k]) for k in range(3))
+    return columns, (1e-11 * float(np.linalg.norm(hi - lo))) ** 2
+
+
+def _sliver_block(
+    xs: np.ndarray, ys: np.ndarray, zs: np.ndarray, block: np.ndarray, tolerance: float
+) -> np.ndarray:
+    """The degenerate-triangle mask of a block of faces, in float64 (float32 cannot resolve such
+    heights), one coordinate column at a time."""
+    i0, i1, i2 = block[:, 0], block[:, 1], block[:, 2]
+    x0, y0, z0 = np.take(xs, i0), np.take(ys, i0), np.take(zs, i0)
+    x1, y1, z1 = np.take(xs, i1) - x0, np.take(ys, i1) - y0, np.take(zs, i1) - z0
+    x2, y2, z2 = np.take(xs, i2) - x0, np.take(ys, i2) - y0, np.take(zs, i2) - z0
+    cx, cy, cz = y1 * z2 - z1 * y2, z1 * x2 - x1 * z2, x1 * y2 - y1 * x2
+    doubled_area_sq = cx * cx + cy * cy + cz * cz
+    x3, y3, z3 = x2 - x1, y2 - y1, z2 - z1
+    longest_sq = np.maximum(
+        np.maximum(x1 * x1 + y1 * y1 + z1 * z1, x2 * x2 + y2 * y2 + z2 * z2), x3 * x3 + y3 * y3 + z3 * z3
+    )
+    # height = doubled area / longest edge <= 1e-11 * scale, compared squared (no roots)
+    return doubled_area_sq <= tolerance * longest_sq
