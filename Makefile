@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 
 VALIDATOR := tests/gltf_validator/node_modules/gltf-validator/package.json
 
-.PHONY: install demo test lint format bench test-dcc clean gltf-validator schema-code
+.PHONY: install demo test lint format bench test-dcc clean gltf-validator
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -35,14 +35,11 @@ test: $(STAMP) $(VALIDATOR)
 lint: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
+	$(BIN)/lint-imports
 
 format: $(STAMP)
 	$(BIN)/ruff format .
 	$(BIN)/ruff check --fix .
-
-# after editing schemas/rigc-1.schema.json: the schema's validator, compiled to Python once
-schema-code: $(STAMP)
-	$(BIN)/python -m rigc.schema_codegen
 
 # Blender as a test client: bpy 5.0.1 (Python 3.11) in its own venv; tests/test_dcc.py drives it.
 DCC_VENV := .venv-dcc

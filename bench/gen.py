@@ -37,7 +37,7 @@ SEGMENT_RANGE = range(8, 129)
 
 @cache
 def capsule_triangles(segments: int) -> int:
-    """Triangles manifold3d makes for one capsule part (the same hull as rigc.parts)."""
+    """Triangles manifold3d makes for one capsule part (the same hull as rigc.geometry.parts)."""
     from manifold3d import Manifold
 
     ball = Manifold.sphere(0.1, max(3, segments))

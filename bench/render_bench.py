@@ -20,7 +20,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from rigc.render import DEFAULT_SUPERSAMPLE, frame_camera, render_mesh  # noqa: E402
+from rigc.render.camera import frame_camera  # noqa: E402
+from rigc.render.raster import DEFAULT_SUPERSAMPLE, render_mesh  # noqa: E402
 
 
 def uv_sphere(rings: int, segments: int) -> tuple[np.ndarray, np.ndarray]:

@@ -2,7 +2,7 @@
 
 For every size, in a fresh worker process (so its peak RSS is that size's own):
 - rigc, repeated: load+validate, part meshes, union, binding (rigc's own stage timings from
-  `compile_rig`), USD (.usdc) write, OBJ write, render 512x512 (if rigc.render can);
+  `compile_rig`), USD (.usdc) write, OBJ write, render 512x512;
 - the floor, on the same part solids: manifold3d's `Manifold.batch_boolean(parts, OpType.Add)`
   + `to_mesh()` alone (solids fully evaluated first, so the floor is the union only);
 - the naive way: `trimesh.boolean.union([acc, part])` part by part, time-boxed.
@@ -43,11 +43,10 @@ STAGE_LABELS = {
     "render": "render 512x512",
 }
 BREAKDOWN = {
-    "transforms": "apply part placements (manifold3d's lazy transforms)",
-    "provenance": "runs -> parts (original id + run transform, `runs_to_parts`)",
-    "boolean": "batch_boolean + to_mesh",
-    "canonical": "numpy arrays + canonical order (`canonical_order`)",
-    "sliver_check": "float32 sliver check (`has_slivers`)",
+    "boolean": "batch_boolean + to_mesh (applies the lazy part placements)",
+    "provenance": "runs -> parts (original id + run transform, `runs_to_parts`) + numpy arrays",
+    "canonical": "canonical order (`canonical_order`)",
+    "sliver_check": "float32 sliver check (`has_slivers`, in a second thread during the canonical sort)",
     "rebuild": "float32 rebuild, if the check fires",
 }
 TOTAL_STAGES = "load+validate + compile_rig (skeleton, parts, union, binding, warnings) + USD write (.usdc)"
@@ -71,17 +70,11 @@ def _loadavg() -> str:
 
 
 def _render_fn():
-    """A function compiled -> image for the rest pose at 512x512, or (None, reason)."""
-    try:
-        from rigc import render
-    except Exception as exc:  # the renderer is being written elsewhere
-        return None, f"rigc.render not importable ({type(exc).__name__})"
-    scene_cls = getattr(render, "RigScene", None)
-    if scene_cls is None or not hasattr(scene_cls, "from_compiled"):
-        return None, "rigc.render has no RigScene.from_compiled"
+    """A function compiled -> image for the rest pose at 512x512, and what it does."""
+    from rigc.render.scene import RigScene
 
     def run(compiled):
-        return scene_cls.from_compiled(compiled).render("rest", view="front", size=512)
+        return RigScene.from_compiled(compiled).render("rest", view="front", size=512)
 
     return (
         run,
@@ -90,7 +83,8 @@ def _render_fn():
 
 
 def _rigc_once(spec: Path, out: Path, render) -> dict:
-    from rigc.compiler import compile_rig, write_outputs
+    from rigc.backends import write_outputs
+    from rigc.compiler import compile_rig
     from rigc.frontend import load_rig
 
     t = time.perf_counter()
@@ -131,62 +125,37 @@ def _rigc_once(spec: Path, out: Path, render) -> dict:
 def _solids(spec: Path) -> tuple[list, int]:
     """rigc's own part solids for `spec`, fully evaluated; and their total triangle count."""
     from rigc.frontend import load_rig
-    from rigc.parts import build_part_solids
-    from rigc.skeleton import compute_skeleton
+    from rigc.geometry.parts import build_part_solids
+    from rigc.geometry.skeleton import compute_skeleton
 
     rig = load_rig(spec)
-    solids = build_part_solids(rig, compute_skeleton(rig), [])
+    solids = build_part_solids(rig, compute_skeleton(rig))
     return solids, sum(s.num_tri() for s in solids)  # num_tri forces manifold3d's lazy transforms
 
 
 def _parts_once(spec: Path) -> float:
     """rigc's part stage (skeleton + part solids, as compile_rig times it) on one spec."""
     from rigc.frontend import load_rig
-    from rigc.parts import build_part_solids
-    from rigc.skeleton import compute_skeleton
+    from rigc.geometry.parts import build_part_solids
+    from rigc.geometry.skeleton import compute_skeleton
 
     rig = load_rig(spec)
     t = time.perf_counter()
-    build_part_solids(rig, compute_skeleton(rig), [])
+    build_part_solids(rig, compute_skeleton(rig))
     return time.perf_counter() - t
 
 
 def _union_breakdown(spec: Path) -> dict:
-    """rigc's union stage step by step (what union_with_provenance does), to show its overhead."""
-    from manifold3d import Manifold, OpType
-
+    """rigc's union stage step by step: the seconds `union_with_provenance` itself records."""
     from rigc.frontend import load_rig
-    from rigc.parts import build_part_instances
-    from rigc.skeleton import compute_skeleton
-    from rigc.union import _mesh_arrays, canonical_order, has_slivers, runs_to_parts
+    from rigc.geometry.parts import build_part_instances
+    from rigc.geometry.skeleton import compute_skeleton
+    from rigc.geometry.union import union_with_provenance
 
     rig = load_rig(spec)
-    parts = build_part_instances(rig, compute_skeleton(rig), [])
-    out = {}
-    t = time.perf_counter()
-
-    def lap(key: str) -> None:
-        nonlocal t
-        now = time.perf_counter()
-        out[key] = now - t
-        t = now
-
-    for s in parts.solids:
-        s.num_tri()
-    lap("transforms")
-    mesh = Manifold.batch_boolean(parts.solids, OpType.Add).to_mesh()
-    lap("boolean")
-    run_part = runs_to_parts(mesh, parts.shape_ids, parts.placements)
-    lap("provenance")
-    points, faces, _ = canonical_order(*_mesh_arrays(mesh, run_part))
-    lap("canonical")
-    rebuild = has_slivers(points, faces)
-    lap("sliver_check")
-    if rebuild:
-        Manifold(mesh).to_mesh()
-    lap("rebuild")
-    out["rebuilt"] = bool(rebuild)
-    return out
+    steps: dict[str, float] = {}
+    union_with_provenance(build_part_instances(rig, compute_skeleton(rig)), steps)
+    return {**{key: steps.get(key, 0.0) for key in BREAKDOWN}, "rebuilt": steps.get("rebuild", 0.0) > 0}
 
 
 def _floor_once(spec: Path) -> tuple[float, int, int]:
@@ -436,8 +405,8 @@ def render_report(
         "",
         f"Render: {rows[sizes[0]]['render_note']}.",
         "Growth is from the 100k to the 1m rig (10x the triangles, 3x the parts); the target applies to rigc's stages (first 7 rows).",
-        "Union steps: union_with_provenance redone step by step in the same worker (a separate run, medians; one after the other here,"
-        " while rigc runs the sliver check in a second thread during the canonical sort); the float32 sliver rebuild"
+        "Union steps: the step times that `union_with_provenance` itself records (its `steps` argument), in separate runs in the same"
+        " worker (medians); the sliver check overlaps the canonical sort in a second thread; the float32 sliver rebuild"
         " (`Manifold(mesh).to_mesh()`) runs only when the check finds a near-zero-area triangle: rebuilt in "
         + ", ".join(f"{s} {rows[s]['rebuilt']}" for s in sizes)
         + " runs.",
@@ -464,7 +433,7 @@ def render_report(
         "",
         "- rigc total / floor: median rigc total over median floor; in brackets the ratios of runs made back to back (rigc and floor alternate), and best rigc total over best floor."
         " The total includes the part stage and load+validate, which the floor does not.",
-        "- floor: the part solids are built by rigc.parts and fully evaluated (`num_tri()`) before the clock starts, so it is the union alone;"
+        "- floor: the part solids are built by rigc.geometry.parts and fully evaluated (`num_tri()`) before the clock starts, so it is the union alone;"
         " rigc's union stage additionally maps triangle runs to parts (original id + run transform), puts the mesh in canonical order, checks slivers and converts to numpy.",
         "- naive: parts converted to `trimesh.Trimesh` first (not timed); then `acc = trimesh.boolean.union([acc, part])` (manifold engine, default volume checks)."
         " Time-boxed: a run stopped early gives a lower bound.",

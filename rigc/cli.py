@@ -1,17 +1,19 @@
-"""Command-line entry point: parses arguments and dispatches to one command module.
+"""Command-line entry point: parses arguments, runs one command, maps errors to exit codes.
 
 Each command lives in `rigc.commands.<name>` with `add_arguments(parser)` and `run(args) -> int`.
-Those modules import their heavy dependencies inside `run`, so `rigc --help` stays fast.
+Only the command being run is imported (by name, from COMMANDS), so `rigc --help` and
+`rigc validate` never pay for numpy, pxr or manifold3d.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 from rigc import __version__
-from rigc.diagnostics import SpecError, UsageError, format_diagnostics
+from rigc.diagnostics import EXIT_INTERRUPTED, EXIT_INVALID, EXIT_OK, SpecError, UsageError, print_diagnostics
 
 COMMANDS = {
     "validate": "check specs for errors (exit 0 valid, 2 invalid)",
@@ -20,10 +22,10 @@ COMMANDS = {
     "check": "render every pose and compare with golden images (exit 1 on mismatch)",
     "info": "print the joint tree, parts and poses of a spec",
 }
-EXIT_OK, EXIT_MISMATCH, EXIT_INVALID = 0, 1, 2
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser; only `command`'s own arguments are declared (its module is imported)."""
     parser = argparse.ArgumentParser(
         prog="rigc",
         description="rigc: a declarative rig compiler (YAML skeleton + parts -> UsdSkel, OBJ, glTF).",
@@ -32,54 +34,31 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"rigc {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name, help_text in COMMANDS.items():
-        module = importlib.import_module(f"rigc.commands.{name}")
         cmd = sub.add_parser(name, help=help_text, description=help_text)
-        cmd.add_argument(
-            "--format",
-            default="text",
-            metavar="FMT",
-            help="diagnostics on stderr: text or json (one object per line)"
-            + (
-                "; also output formats of a batch compile, e.g. --format usda,obj,json"
-                if name == "compile"
-                else ""
-            ),
-        )
-        cmd.add_argument("-q", "--quiet", action="store_true", help="no summary or progress lines")
-        module.add_arguments(cmd)
-        cmd.set_defaults(module=module)
+        if name == command:
+            module = importlib.import_module(f"rigc.commands.{name}")
+            module.add_arguments(cmd)
+            cmd.set_defaults(run=module.run)
     return parser
 
 
-def report(diagnostics: list, fmt: str) -> None:
-    """Print diagnostics to stderr in the requested format."""
-    if diagnostics:
-        print(format_diagnostics(diagnostics, fmt), file=sys.stderr)
-
-
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    tokens = [t.strip().lower() for t in args.format.split(",") if t.strip()]
-    args.format = "json" if "json" in tokens else "text"
-    args.output_formats = [t for t in tokens if t not in ("text", "json")]
-    if args.output_formats and args.command != "compile":
-        parser.error(f"--format: '{args.output_formats[0]}' is not a diagnostics format; use text or json")
+    argv = sys.argv[1:] if argv is None else list(argv)
+    command = next((a for a in argv if not a.startswith("-")), None)  # no top-level option takes a value
+    args = build_parser(command if command in COMMANDS else None).parse_args(argv)
     try:
-        return int(args.module.run(args))
+        return int(args.run(args))
     except SpecError as exc:
-        report(exc.diagnostics, args.format)
+        print_diagnostics(exc.diagnostics, getattr(args, "format", "text"))
         return EXIT_INVALID
     except UsageError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_INVALID
     except KeyboardInterrupt:
-        return 130
+        return EXIT_INTERRUPTED
     except BrokenPipeError:  # `rigc info SPEC | head`: the reader left; not an error of ours
-        import os
-
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return 0
+        return EXIT_OK
 
 
 if __name__ == "__main__":

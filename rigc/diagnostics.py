@@ -1,4 +1,4 @@
-"""Diagnostics: compiler-style messages with a file, line and column.
+"""Diagnostics: compiler-style messages with a file, line and column, and rigc's exit codes.
 
 Every front-end check reports here instead of raising at the first problem, so a user sees all
 errors of a spec in one run, each pointing at the key or value that is wrong.
@@ -8,20 +8,36 @@ from __future__ import annotations
 
 import difflib
 import json
+import sys
 from collections.abc import Iterable
 from dataclasses import asdict, dataclass
+
+# The contract's exit codes. Anything else is a bug: a traceback, and EXIT_BUG in batch runs.
+EXIT_OK = 0
+EXIT_MISMATCH = 1  # `rigc check`: a golden does not match
+EXIT_INVALID = 2  # invalid spec, bad usage or unreadable input
+EXIT_BUG = 70  # EX_SOFTWARE: an unexpected exception inside rigc (one spec of a batch)
+EXIT_INTERRUPTED = 130  # Ctrl-C, as shells report SIGINT
 
 
 @dataclass(frozen=True, order=True)
 class Diagnostic:
     """One message about an input file. Lines and columns are 1-based; 0 means unknown."""
 
-    path: str
+    path: str  # the file as the user named it
     line: int
     column: int
     severity: str  # "error" or "warning"
     code: str  # stable machine-readable identifier, e.g. "unknown-key"
     message: str
+
+    @classmethod
+    def error(cls, path: str, line: int, column: int, code: str, message: str) -> Diagnostic:
+        return cls(path, line, column, "error", code, message)
+
+    @classmethod
+    def warning(cls, path: str, line: int, column: int, code: str, message: str) -> Diagnostic:
+        return cls(path, line, column, "warning", code, message)
 
     def format_text(self) -> str:
         return f"{self.path}:{self.line}:{self.column}: {self.severity}: {self.message}"
@@ -39,7 +55,11 @@ class SpecError(Exception):
         super().__init__("\n".join(d.format_text() for d in self.diagnostics))
 
 
-def did_you_mean(word: str, candidates: Iterable[str]) -> str:
+class UsageError(Exception):
+    """Bad command-line usage or an unusable output path: one message, exit code 2."""
+
+
+def did_you_mean(word: object, candidates: Iterable[str]) -> str:
     """A ' did you mean ...?' suffix for a misspelt key or name, or '' if nothing is close."""
     if not isinstance(word, str):
         return ""
@@ -53,5 +73,8 @@ def format_diagnostics(diagnostics: Iterable[Diagnostic], fmt: str = "text") -> 
     return "\n".join(render(d) for d in diagnostics)
 
 
-class UsageError(Exception):
-    """Bad command-line usage or an unusable output path: one message, exit code 2."""
+def print_diagnostics(diagnostics: Iterable[Diagnostic], fmt: str = "text") -> None:
+    """Print diagnostics to stderr (nothing if there are none)."""
+    text = format_diagnostics(diagnostics, fmt)
+    if text:
+        print(text, file=sys.stderr)

@@ -2,12 +2,19 @@
 
 Plain frozen dataclasses of tuples: cheap to build, hashable, and safe to share between passes
 and processes. Joints are stored parents-first; every index into `joints` is that order.
+Lengths are in model units, angles in degrees, unless a comment says otherwise.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+from rigc.diagnostics import Diagnostic
+
+if TYPE_CHECKING:
+    import numpy as np
 
 Vec3 = tuple[float, float, float]
 Limit = tuple[float, float]
@@ -23,11 +30,30 @@ class Joint:
     at: Vec3  # root: head in model space; others: offset from the parent's head (model axes)
     tail: Vec3 | None  # offset from its own head, model axes; None = derived
     roll: float  # degrees about the bone's own +Y
-    limits: tuple[Limit | None, Limit | None, Limit | None]  # per local axis; None = locked
+    limits: tuple[Limit | None, Limit | None, Limit | None]  # degrees per local axis; None = locked
     dof_given: bool  # False: the spec omitted dof (free within [-180, 180])
     spec_index: int  # position in the spec's skeleton list (tie-breaker of the seam rule)
-    line: int
+    line: int  # of the joint's entry in the spec (1-based)
     column: int
+
+    def limits_record(self) -> dict:
+        """The spec's limits as the assets carry them (USD customData and glTF extras
+        `rigc:limits`): [min, max] degrees per axis of rigc's bone frame, or "locked"; the
+        roll; whether the spec left the joint free (no dof given)."""
+        entry: dict = {"roll": float(self.roll), "free": not self.dof_given}
+        for axis, lim in zip(AXES, self.limits, strict=True):
+            entry[axis] = [float(lim[0]), float(lim[1])] if lim is not None else "locked"
+        return entry
+
+
+@dataclass(frozen=True, eq=False)
+class MeshData:
+    """A mesh part's geometry as the front end read and checked it: closed, manifold and
+    outward-wound, in the file's own coordinates (bone frame or model space, see Part.space).
+    Compared by identity: the arrays are the part's, never copied."""
+
+    vertices: np.ndarray  # (N, 3) float64, duplicates merged
+    faces: np.ndarray  # (M, 3) int64 indices into vertices, counter-clockwise seen from outside
 
 
 @dataclass(frozen=True)
@@ -42,12 +68,13 @@ class Part:
     file_label: str | None  # the path as written in the spec, for messages
     space: str  # "bone" or "model"
     at: Vec3 | None  # None = the shape's default centre
-    rotate: Vec3
+    rotate: Vec3  # degrees, X then Y then Z, in the bone frame
     scale: Vec3
-    color: Vec3  # linear 0..1
+    color: Vec3  # sRGB-encoded, 0..1, as the spec writes it
     segments: int
-    line: int
+    line: int  # of the part's entry in the spec (1-based)
     column: int
+    mesh: MeshData | None = field(default=None, compare=False)  # mesh parts: the file's geometry
 
 
 @dataclass(frozen=True)
@@ -55,7 +82,7 @@ class Pose:
     name: str
     rotations: tuple[Vec3, ...]  # degrees per joint (parents-first), X then Y then Z
     translate: Vec3  # root translation, model axes
-    line: int
+    line: int  # of the pose's key in the spec; 0 for the implicit rest pose
 
 
 @dataclass(frozen=True)
@@ -66,9 +93,12 @@ class Rig:
     joints: tuple[Joint, ...]
     parts: tuple[Part, ...]
     poses: tuple[Pose, ...]  # named poses in spec order; time code k = poses[k-1]
-    spec_path: Path
-    asset_root: Path
-    display_path: str = ""  # the spec path as the user wrote it, for diagnostics
+    heads: tuple[Vec3, ...]  # per joint, model space at rest, by the contract's rules
+    tails: tuple[Vec3, ...]  # per joint, model space at rest
+    spec_path: Path  # absolute
+    asset_root: Path  # absolute; mesh files must resolve inside it
+    display_path: str  # the spec path as the user wrote it, for diagnostics
+    warnings: tuple[Diagnostic, ...] = field(default=(), compare=False)  # the front end's
 
     def joint_index(self, name: str) -> int:
         return next(i for i, j in enumerate(self.joints) if j.name == name)
@@ -79,6 +109,10 @@ class Rig:
         for joint in self.joints:
             paths.append(joint.name if joint.parent < 0 else f"{paths[joint.parent]}/{joint.name}")
         return paths
+
+    def pose_names(self) -> list[str]:
+        """'rest' first, then the named poses in spec order: index k is time code k."""
+        return ["rest", *(p.name for p in self.poses)]
 
     def pose(self, name: str) -> Pose:
         """A pose by name; 'rest' is the implicit all-zero pose."""

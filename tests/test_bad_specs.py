@@ -158,25 +158,21 @@ def test_outside_mesh_is_accepted_with_a_wider_root():
     assert res.returncode == 0, res.stderr
 
 
-def test_shipped_schema_code_matches_the_schema_and_jsonschema():
-    """rigc/_schema_fast.py (fastjsonschema's code for the schema, shipped so that no process
-    compiles it) must be for the current schema, and answer exactly as jsonschema does."""
+def test_fast_schema_validator_agrees_with_jsonschema():
+    """The fast path (fastjsonschema, draft-07) must answer exactly as jsonschema (2020-12) does
+    on every example and bad spec: a spec it passes never reaches jsonschema's messages."""
     import jsonschema
 
-    from rigc import _schema_fast
-    from rigc.frontend import _fast_validator, schema_accepts, schema_path
-    from rigc.loader import load_yaml
-    from rigc.schema_codegen import schema_digest
+    from rigc.frontend.schema import schema_accepts, schema_path
+    from rigc.frontend.yaml_source import load_yaml
 
     text = schema_path().read_text(encoding="utf-8")
-    assert schema_digest(text) == _schema_fast.SCHEMA_SHA256, "schema changed: run `make schema-code`"
-    assert _fast_validator() is _schema_fast.validate
     full = jsonschema.Draft202012Validator(json.loads(text))
     specs = sorted((ROOT / "examples").glob("*.yaml")) + sorted(BAD.glob("*.yaml"))
     checked = 0
     for spec in specs:
         try:
-            data, _ = load_yaml(spec)
+            data, _ = load_yaml(spec, str(spec))
         except Exception:
             continue  # YAML-level errors never reach the schema
         if not isinstance(data, dict):

@@ -38,7 +38,7 @@ def test_parallel_batch_matches_serial(tmp_path):
             *specs,
             "--out-dir",
             str(tmp_path / "par"),
-            "--format",
+            "--out-format",
             "usda,obj",
             "-j",
             "2",
@@ -50,7 +50,7 @@ def test_parallel_batch_matches_serial(tmp_path):
     assert par.returncode == 0, par.stderr
     for spec in specs:
         one = subprocess.run(
-            [*RIGC, "compile", spec, "--out-dir", str(tmp_path / "ser"), "--format", "usda,obj", "-q"],
+            [*RIGC, "compile", spec, "--out-dir", str(tmp_path / "ser"), "--out-format", "usda,obj", "-q"],
             capture_output=True,
             text=True,
         )

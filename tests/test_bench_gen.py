@@ -9,8 +9,8 @@ import pytest
 
 from rigc.compiler import compile_rig
 from rigc.frontend import load_rig
-from rigc.parts import build_part_solids
-from rigc.skeleton import compute_skeleton
+from rigc.geometry.parts import build_part_solids
+from rigc.geometry.skeleton import compute_skeleton
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -29,7 +29,7 @@ def test_small_rig_validates_and_compiles(gen, tmp_path):
     assert len(rig.joints) == len(rig.parts) == facts["parts"] == 20
     assert [p.name for p in rig.poses] == ["walk"]
     # the triangle count the generator aims at is what rigc actually builds
-    solids = build_part_solids(rig, compute_skeleton(rig), [])
+    solids = build_part_solids(rig, compute_skeleton(rig))
     n_in = sum(s.num_tri() for s in solids)
     assert n_in == facts["expected_triangles"]
     assert abs(n_in - facts["target_triangles"]) <= 0.1 * facts["target_triangles"]

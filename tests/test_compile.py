@@ -14,9 +14,10 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from rigc.compiler import compile_rig, write_outputs
+from rigc.backends import write_outputs
+from rigc.compiler import compile_rig
 from rigc.frontend import load_rig
-from rigc.parts import build_part_solids
+from rigc.geometry.parts import build_part_solids
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
@@ -35,9 +36,9 @@ def union_volume(rig) -> float:
     """The volume of manifold3d's own (double precision) union of the rig's part solids."""
     from manifold3d import Manifold, OpType
 
-    from rigc.skeleton import compute_skeleton
+    from rigc.geometry.skeleton import compute_skeleton
 
-    return Manifold.batch_boolean(build_part_solids(rig, compute_skeleton(rig), []), OpType.Add).volume()
+    return Manifold.batch_boolean(build_part_solids(rig, compute_skeleton(rig)), OpType.Add).volume()
 
 
 def assert_closed_manifold(
@@ -363,9 +364,9 @@ def test_random_rigs_union_is_closed_and_bound(spec, tmp_path_factory):
     signal.alarm(60)  # "nothing hangs": one random rig must compile well within a minute
     try:
         c = compile_rig(rig)
-        from rigc.skeleton import compute_skeleton
+        from rigc.geometry.skeleton import compute_skeleton
 
-        volumes = [s.volume() for s in build_part_solids(rig, compute_skeleton(rig), [])]
+        volumes = [s.volume() for s in build_part_solids(rig, compute_skeleton(rig))]
     finally:
         signal.alarm(0)
         signal.signal(signal.SIGALRM, old)
@@ -401,7 +402,7 @@ def test_other_usd_formats_open_and_validate(ext, tmp_path):
 def test_progress_line_only_on_a_terminal(monkeypatch, capsys):
     import io
 
-    from rigc.batch import Progress
+    from rigc.ci.batch import Progress
 
     class Tty(io.StringIO):
         def isatty(self) -> bool:
@@ -470,9 +471,9 @@ parts:
     path.write_text(spec)
     rig = load_rig(path)
     c = compile_rig(rig)
-    from rigc.skeleton import compute_skeleton
+    from rigc.geometry.skeleton import compute_skeleton
 
-    exact = Manifold.batch_boolean(build_part_solids(rig, compute_skeleton(rig), []), OpType.Add).volume()
+    exact = Manifold.batch_boolean(build_part_solids(rig, compute_skeleton(rig)), OpType.Add).volume()
     mesh = trimesh.Trimesh(c.points, c.faces, process=False)
     assert mesh.is_watertight and mesh.is_winding_consistent
     assert abs(mesh.volume - exact) <= 1e-6 * exact

@@ -31,7 +31,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rigc.compiler import CompiledRig, compile_rig, write_outputs
+from rigc.backends import write_outputs
+from rigc.compiler import CompiledRig, compile_rig
 from rigc.frontend import load_rig
 
 pytestmark = pytest.mark.dcc

@@ -1,4 +1,4 @@
-"""glTF back end (rigc.gltf_writer) against the contract's "glTF (.glb)" section.
+"""glTF back end (rigc.backends.gltf) against the contract's "glTF (.glb)" section.
 
 Every example is compiled to .glb (and .gltf), checked by the Khronos glTF-Validator (npm
 `gltf-validator`, run offline under Node from tests/gltf_validator/) and read back with an
@@ -22,9 +22,9 @@ import numpy as np
 import pytest
 from pygltflib import GLTF2
 
+from rigc.backends import write_outputs
 from rigc.compiler import CompiledRig, compile_rig
 from rigc.frontend import load_rig
-from rigc.gltf_writer import write_gltf
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
@@ -364,8 +364,8 @@ def test_examples_exist():
 def test_example_glb(spec: Path, tmp_path: Path):
     compiled = compiled_example(spec)
     glb, gltf_file = tmp_path / f"{spec.stem}.glb", tmp_path / f"{spec.stem}.gltf"
-    write_gltf(compiled, glb)
-    write_gltf(compiled, gltf_file)
+    write_outputs(compiled, [glb])
+    write_outputs(compiled, [gltf_file])
     for report in validate(glb, gltf_file):
         assert_clean(report)
     gltf, blob = load(glb)
@@ -389,12 +389,12 @@ def test_example_glb(spec: Path, tmp_path: Path):
 @pytest.mark.parametrize("spec", EXAMPLES, ids=lambda p: p.stem)
 def test_deterministic_bytes(spec: Path, tmp_path: Path):
     first, second, fresh = tmp_path / "a.glb", tmp_path / "b.glb", tmp_path / "c.glb"
-    write_gltf(compiled_example(spec), first)
-    write_gltf(compiled_example(spec), second)
-    write_gltf(compile_rig(load_rig(spec)), fresh)  # compiled again from scratch
+    write_outputs(compiled_example(spec), [first])
+    write_outputs(compiled_example(spec), [second])
+    write_outputs(compile_rig(load_rig(spec)), [fresh])  # compiled again from scratch
     assert first.read_bytes() == second.read_bytes() == fresh.read_bytes()
-    write_gltf(compiled_example(spec), tmp_path / "a.gltf")
-    write_gltf(compiled_example(spec), tmp_path / "b.gltf")
+    write_outputs(compiled_example(spec), [tmp_path / "a.gltf"])
+    write_outputs(compiled_example(spec), [tmp_path / "b.gltf"])
     assert (tmp_path / "a.gltf").read_bytes() == (tmp_path / "b.gltf").read_bytes()
 
 
@@ -404,7 +404,7 @@ def test_zup_centimetres_become_yup_metres(tmp_path: Path):
     rig = compiled.rig
     assert rig.up_axis == "Z" and rig.meters_per_unit != 1.0
     out = tmp_path / "zup.glb"
-    write_gltf(compiled, out)
+    write_outputs(compiled, [out])
     assert_clean(validate(out)[0])
     gltf, blob = load(out)
     s = rig.meters_per_unit
@@ -431,7 +431,7 @@ def test_joints_unsigned_short_past_255_joints(tmp_path: Path):
     compiled = compile_text(tmp_path, "chain300", chain_spec(300))
     assert len(compiled.rig.joints) == 300 and compiled.joint_of_vertex.max() > 255
     out = tmp_path / "chain300.glb"
-    write_gltf(compiled, out)
+    write_outputs(compiled, [out])
     assert_clean(validate(out)[0])
     gltf, blob = load(out)
     check_structure(gltf, compiled)
@@ -443,7 +443,7 @@ def test_joints_unsigned_short_past_255_joints(tmp_path: Path):
 def test_joints_unsigned_byte_up_to_256_joints(tmp_path: Path):
     compiled = compile_text(tmp_path, "chain256", chain_spec(256))
     out = tmp_path / "chain256.glb"
-    write_gltf(compiled, out)
+    write_outputs(compiled, [out])
     gltf, _ = load(out)
     assert {gltf.accessors[p.attributes.JOINTS_0].componentType for p in gltf.meshes[0].primitives} == {
         UNSIGNED_BYTE

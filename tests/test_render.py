@@ -17,11 +17,15 @@ import pytest
 import yaml
 
 from rigc import __version__
-from rigc import render as R
 from rigc.cli import main
 from rigc.compiler import compile_rig
 from rigc.frontend import load_rig
-from rigc.golden import Tolerance, check_compiled, compare_with_golden, golden_file
+from rigc.render import raster
+from rigc.render.camera import VIEWS, frame_camera, view_rotation
+from rigc.render.golden import Tolerance, check_compiled, compare_with_golden, golden_file
+from rigc.render.images import read_png
+from rigc.render.raster import rasterize, render_mesh
+from rigc.render.scene import RigScene, bone_palette
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
@@ -77,7 +81,7 @@ def reference_rasterize(xy, depth, faces, w, h):
 @pytest.mark.parametrize("chunk", [1 << 17, 1 << 6])
 def test_rasterize_matches_brute_force(monkeypatch, chunk):
     """Random overlapping triangles of all sizes (some far bigger than a chunk: row bands)."""
-    monkeypatch.setattr(R, "_CHUNK", chunk)
+    monkeypatch.setattr(raster, "_CHUNK", chunk)
     rng = np.random.default_rng(7)
     w, h = 61, 47
     n_tri = 300
@@ -86,7 +90,7 @@ def test_rasterize_matches_brute_force(monkeypatch, chunk):
     xy = (centers[:, None, :] + rng.normal(size=(n_tri, 3, 2)) * scale).reshape(-1, 2)
     depth = rng.uniform(0, 1, size=len(xy))
     faces = np.arange(len(xy)).reshape(-1, 3)
-    got = R.rasterize(xy, depth, faces, w, h)
+    got = rasterize(xy, depth, faces, w, h)
     want, best = reference_rasterize(xy, depth, faces, w, h)
     # Samples where two triangles are nearly at the same depth may go either way.
     differ = got != want
@@ -96,12 +100,12 @@ def test_rasterize_matches_brute_force(monkeypatch, chunk):
 
 def test_rasterize_full_coverage_big_quad(monkeypatch):
     """Two triangles covering the whole frame: every sample covered, none twice-cracked."""
-    monkeypatch.setattr(R, "_CHUNK", 1 << 8)
+    monkeypatch.setattr(raster, "_CHUNK", 1 << 8)
     xy = np.array([[-1.0, -1.0], [101.0, -1.0], [101.0, 81.0], [-1.0, 81.0]])
     faces = np.array([[0, 1, 2], [0, 2, 3]])
-    got = R.rasterize(xy, np.zeros(4), faces, 100, 80)
+    got = rasterize(xy, np.zeros(4), faces, 100, 80)
     assert (got >= 0).all()
-    assert R.rasterize(xy, np.zeros(4), faces[:, ::-1], 100, 80).max() == -1  # back faces culled
+    assert rasterize(xy, np.zeros(4), faces[:, ::-1], 100, 80).max() == -1  # back faces culled
 
 
 # ---- cameras and views ---------------------------------------------------------------------
@@ -109,32 +113,26 @@ def test_rasterize_full_coverage_big_quad(monkeypatch):
 
 def test_view_rotations_follow_the_up_axis():
     # rows: image right, image up, towards the viewer
-    np.testing.assert_allclose(R.view_rotation("front", "Y"), np.eye(3))
-    front_z = R.view_rotation("front", "Z")
+    np.testing.assert_allclose(view_rotation("front", "Y"), np.eye(3))
+    front_z = view_rotation("front", "Z")
     np.testing.assert_allclose(front_z @ [0, 0, 1], [0, 1, 0])  # rig +Z is image up
     np.testing.assert_allclose(front_z @ [0, 1, 0], [0, 0, -1])  # looking along +Y
     np.testing.assert_allclose(front_z @ [1, 0, 0], [1, 0, 0])
     for up, up_vec in (("Y", [0, 1, 0]), ("Z", [0, 0, 1])):
-        side = R.view_rotation("side", up)
+        side = view_rotation("side", up)
         np.testing.assert_allclose(side @ [1, 0, 0], [0, 0, 1], atol=1e-12)  # camera on +X
         np.testing.assert_allclose(side @ up_vec, [0, 1, 0], atol=1e-12)
-        top = R.view_rotation("top", up)
+        top = view_rotation("top", up)
         np.testing.assert_allclose(top @ up_vec, [0, 0, 1], atol=1e-12)  # looking down
-        for view in R.VIEWS:
-            rot = R.view_rotation(view, up)
+        for view in VIEWS:
+            rot = view_rotation(view, up)
             np.testing.assert_allclose(rot @ rot.T, np.eye(3), atol=1e-12)
             assert np.linalg.det(rot) == pytest.approx(1.0)
 
 
-def test_command_modules_list_the_same_views():
-    from rigc.commands import check, render
-
-    assert render.VIEWS == check.VIEWS == R.VIEWS
-
-
-@pytest.mark.parametrize("view", R.VIEWS)
+@pytest.mark.parametrize("view", VIEWS)
 def test_every_pose_fits_the_shared_framing(view):
-    scene = R.RigScene.from_compiled(compiled(BIPED))
+    scene = RigScene.from_compiled(compiled(BIPED))
     cam = scene.camera(view)
     for pts in scene.posed:
         xy = (pts @ cam.rotation[:2].T - cam.center) / cam.extent + 0.5
@@ -170,8 +168,8 @@ def test_the_rig_up_axis_is_image_up(up):
     palette = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
     color = np.r_[np.zeros(12, int), np.ones(12, int)]
     for view in ("front", "side", "three-quarter"):
-        cam = R.frame_camera([points], view, up)
-        img = R.render_mesh(points, faces, cam, 64, palette, face_color=color).astype(int)
+        cam = frame_camera([points], view, up)
+        img = render_mesh(points, faces, cam, 64, palette, face_color=color).astype(int)
         blue = np.flatnonzero(((img[:, :, 2] > 60) & (img[:, :, 0] < 40)).any(axis=1))
         red = np.flatnonzero(((img[:, :, 0] > 60) & (img[:, :, 2] < 40)).any(axis=1))
         assert blue.min() < red.min() and blue.mean() < red.mean(), view
@@ -188,22 +186,22 @@ def test_same_pose_renders_identical_pixels_and_bytes(tmp_path, capsys):
             capsys, "render", BIPED, "--pose", "wave", "--view", "three-quarter", "--size", "96", "-o", out
         )
         assert code == 0
-    pa, pb = R.read_png(a)[0], R.read_png(b)[0]
+    pa, pb = read_png(a)[0], read_png(b)[0]
     assert pa.shape == (96, 96, 3)
     assert np.array_equal(pa, pb)
     assert a.read_bytes() == b.read_bytes()
     # In memory, from a fresh compile too.
     c2 = compile_rig(load_rig(BIPED))
     assert np.array_equal(
-        R.RigScene.from_compiled(c2).render("walk", size=64),
-        R.RigScene.from_compiled(compiled(BIPED)).render("walk", size=64),
+        RigScene.from_compiled(c2).render("walk", size=64),
+        RigScene.from_compiled(compiled(BIPED)).render("walk", size=64),
     )
 
 
 def test_color_by_bone_shows_the_binding():
     c = compiled(BIPED)
     bad = rebound_to_parent(c, "forearm_r")
-    good_scene, bad_scene = R.RigScene.from_compiled(c), R.RigScene.from_compiled(bad)
+    good_scene, bad_scene = RigScene.from_compiled(c), RigScene.from_compiled(bad)
     # At rest the geometry is the same: part colours cannot tell the bindings apart ...
     assert np.array_equal(good_scene.render("rest", size=128), bad_scene.render("rest", size=128))
     # ... bone colours can.
@@ -211,7 +209,7 @@ def test_color_by_bone_shows_the_binding():
     b = bad_scene.render("rest", size=128, color_by="bone")
     changed = (np.abs(g.astype(int) - b.astype(int)).max(axis=2) > 4).sum()
     assert changed > 50
-    palette = R.bone_palette(len(c.rig.joints))
+    palette = bone_palette(len(c.rig.joints))
     assert len({tuple(np.round(p, 3)) for p in palette}) == len(palette)
 
 
@@ -224,7 +222,7 @@ def test_png_metadata_names_spec_pose_and_version(tmp_path, capsys):
         capsys, "render", BIPED, "--pose", "wave", "--size", "64", "--color-by", "bone", "-o", out
     )
     assert code == 0 and "biped" in err and str(out) in err
-    pixels, meta = R.read_png(out)
+    pixels, meta = read_png(out)
     assert pixels.shape == (64, 64, 3)
     assert meta["rigc:spec"] == "biped"
     assert meta["rigc:pose"] == "wave"
@@ -248,7 +246,7 @@ def test_render_all_and_sheet(tmp_path, capsys):
         capsys, "render", BIPED, "--sheet", "--size", "96", "--background", "#ffffff", "-o", sheet
     )
     assert code == 0 and "sheet" in err
-    pixels, meta = R.read_png(sheet)
+    pixels, meta = read_png(sheet)
     assert pixels.shape[0] > 2 * 96 and pixels.shape[1] > 2 * 96  # a 2 x 2 grid for 4 poses
     assert meta["rigc:poses"] == ",".join(names)
     # The label of the first cell ("rest") is dark text at its top left.
@@ -352,7 +350,7 @@ def test_tolerance_defaults_and_threshold():
     assert Tolerance() == Tolerance(0.016, 1.0, 0.002)
     c = compiled(BIPED)
     golden = golden_file(GOLDEN / "biped", "wave", "front")
-    img = R.RigScene.from_compiled(c).render("wave", size=256)
+    img = RigScene.from_compiled(c).render("wave", size=256)
     assert compare_with_golden(img, golden, "wave", "front").ok
     # Nudging every pixel by 3/255 (under 0.016) passes; by 5/255 (over) fails everywhere.
     small = np.clip(img.astype(int) + 3, 0, 255).astype(np.uint8)
@@ -387,7 +385,7 @@ def test_update_creates_the_goldens_then_check_passes(tmp_path, capsys):
     assert sorted(p.name for p in golden.iterdir()) == sorted(
         f"{n}-{v}.png" for n in names for v in ("front", "side")
     )
-    _, meta = R.read_png(golden / "walk-side.png")
+    _, meta = read_png(golden / "walk-side.png")
     assert meta["rigc:pose"] == "walk" and meta["rigc:spec"] == "biped"
     stamp = (golden / "rest-front.png").stat().st_mtime_ns
     code, out, err = run_cli(
@@ -414,9 +412,9 @@ def test_report_has_actual_golden_diff_and_index(tmp_path, capsys):
     page = (report / "index.html").read_text()
     for name in files[1:]:
         assert f'src="{name}"' in page
-    actual, _ = R.read_png(report / "sit-front.actual.png")
-    golden, _ = R.read_png(GOLDEN / "biped" / "sit-front.png")
-    diff, _ = R.read_png(report / "sit-front.diff.png")
+    actual, _ = read_png(report / "sit-front.actual.png")
+    golden, _ = read_png(GOLDEN / "biped" / "sit-front.png")
+    diff, _ = read_png(report / "sit-front.diff.png")
     expected = np.clip(np.abs(actual.astype(int) - golden.astype(int)) * 10, 0, 255)
     assert np.array_equal(diff, expected)
 

@@ -1,4 +1,4 @@
-"""Bone frames, offsets and posing (rigc.skeleton) on hand-computed cases.
+"""Bone frames, offsets and posing (rigc.geometry.skeleton) on hand-computed cases.
 
 Every expected number below was derived by hand from the contract (spec-v1, "Bone frames") and
 the paper's posing rule T_i = SC_i * OC_i^-1; none is produced by the code under test.
@@ -17,16 +17,16 @@ import yaml
 from numpy.testing import assert_allclose
 
 from rigc.frontend import load_rig
-from rigc.model import Rig
-from rigc.skeleton import (
+from rigc.geometry.skeleton import (
     apply_skinning,
     compute_skeleton,
     pose_skinning,
     posed_local,
     posed_world,
-    rotation_xyz,
     skinning_transforms,
 )
+from rigc.geometry.transforms import rotation_xyz
+from rigc.model import Rig
 
 ATOL = 1e-12
 H = math.sqrt(0.5)  # cos 45 = sin 45
@@ -152,7 +152,7 @@ def test_bent_chain_pose_root_about_local_x(bent):
     assert_allclose(moved, [[1, 2, 1], [0.5, 1.8, 1], [0, 2, 1]], atol=ATOL)
     # The named pose gives the same matrices.
     assert_allclose(
-        pose_skinning(bent, skel, bent.pose("bend")),
+        pose_skinning(skel, bent.pose("bend")),
         skinning_transforms(skel, rot, np.zeros(3)),
         atol=ATOL,
     )
@@ -456,7 +456,7 @@ def test_rest_pose_is_identity(hook, bent):
         t = skinning_transforms(skel, np.zeros((n, 3)), np.zeros(3))
         assert_allclose(t, np.broadcast_to(np.eye(4), (n, 4, 4)), atol=ATOL)
         assert_allclose(posed_world(skel, np.zeros((n, 3)), np.zeros(3)), skel.rest_world, atol=ATOL)
-        assert_allclose(pose_skinning(rig, skel, rig.pose("rest")), t, atol=ATOL)
+        assert_allclose(pose_skinning(skel, rig.pose("rest")), t, atol=ATOL)
 
 
 def test_hook_rest_frames(hook):
@@ -481,7 +481,7 @@ def test_root_translate_moves_every_point_in_model_axes(tmp_path):
         poses={"shift": {"root": {"translate": [1, 2, 3]}}},
     )
     skel = compute_skeleton(rig)
-    t = pose_skinning(rig, skel, rig.pose("shift"))
+    t = pose_skinning(skel, rig.pose("shift"))
     assert_allclose(t, np.broadcast_to(rigid(I3, (1, 2, 3)), (2, 4, 4)), atol=ATOL)
     moved = skin(skel, np.zeros((2, 3)), (1, 2, 3), [(0, (0.5, 1, 0)), (1, (1, 1, 0.5)), (0, (9, 9, 9))])
     assert_allclose(moved, [[1.5, 3, 3], [2, 3, 3.5], [10, 11, 12]], atol=ATOL)
@@ -535,7 +535,7 @@ def test_three_joint_chain_forward_kinematics(hook):
 
     # The named pose gives the same skinning matrices.
     assert_allclose(
-        pose_skinning(hook, skel, hook.pose("p")),
+        pose_skinning(skel, hook.pose("p")),
         skinning_transforms(skel, rot, np.zeros(3)),
         atol=ATOL,
     )

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
-from rigc.union import canonical_order, has_slivers, vertex_order
+from rigc.geometry.union import canonical_order, has_slivers, vertex_order
 
 
 def _random_mesh(rng: np.random.Generator):

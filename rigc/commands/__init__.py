@@ -1,1 +1,1 @@
-"""One module per CLI command; each keeps its heavy imports inside `run`."""
+"""One module per CLI command, owning its logic: `add_arguments(parser)` and `run(args)`."""

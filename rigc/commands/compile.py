@@ -1,11 +1,31 @@
-"""`rigc compile SPEC... [-o OUT]... [--out-dir DIR] [--format usda,obj] [-j N] [--depfile F]`."""
+"""`rigc compile SPEC... [-o OUT]... [--out-dir DIR] [--out-format usda,obj] [-j N] [--depfile F]`.
+
+One spec with `-o` (the extension picks the format; default ./<name>.usda), or many specs in
+batch mode: DIR/<spec file stem>.<format> for each, compiled in parallel processes. Bad input is
+exit 2 with every diagnostic and no output left behind, stale ones included.
+"""
 
 from __future__ import annotations
 
 import argparse
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from rigc.atomic import write_atomic
+from rigc.backends import EXTENSIONS, files_written, write_outputs
+from rigc.ci.batch import JobResult, default_jobs, run_jobs
+from rigc.ci.depfile import Dependencies, depfile_text
+from rigc.commands import options
+from rigc.compiler import compile_rig
+from rigc.diagnostics import EXIT_INVALID, EXIT_OK, SpecError, UsageError, format_diagnostics
+from rigc.frontend import load_rig
+from rigc.model import Rig
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    options.add_common(parser)
     parser.add_argument(
         "specs", nargs="+", metavar="SPEC", help="spec files; several are compiled in parallel"
     )
@@ -14,7 +34,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--output",
         action="append",
         metavar="OUT",
-        help="output file of a single spec; the extension picks the format: .usda .usdc .usd .usdz .obj .glb (repeatable; default ./<name>.usda)",
+        help=f"output file of a single spec; the extension picks the format: {' '.join(EXTENSIONS)} (repeatable; default ./<name>.usda)",
     )
     parser.add_argument(
         "--out-dir", metavar="DIR", help="batch mode: write DIR/<spec file stem>.<format> for every spec"
@@ -22,15 +42,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--out-format",
         metavar="LIST",
-        help="batch mode: comma-separated output formats, e.g. usda,obj,glb (default usda); --format usda,obj does the same",
+        help="batch mode: comma-separated output formats, e.g. usda,obj,glb (default usda)",
     )
     parser.add_argument("--pose", metavar="NAME", help="pose written by OBJ output (default rest)")
-    parser.add_argument(
-        "--root", metavar="DIR", help="asset root for mesh files (default: the spec's folder)"
-    )
-    parser.add_argument(
-        "-j", "--jobs", type=int, metavar="N", help="parallel processes (default: the number of cores)"
-    )
+    options.add_root(parser)
+    options.add_jobs(parser)
     parser.add_argument(
         "--depfile",
         metavar="FILE",
@@ -38,7 +54,107 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def run(args: argparse.Namespace) -> int:
-    from rigc.compiler import compile_command
+@dataclass(frozen=True)
+class CompileJob:
+    spec: str
+    outputs: tuple[str, ...] | None  # None: the default ./<name>.usda
+    pose: str | None
+    root: str | None
+    fmt: str  # diagnostics format
+    quiet: bool
 
-    return compile_command(args)
+
+def run(args: argparse.Namespace) -> int:
+    jobs = [
+        CompileJob(spec, outputs, args.pose, args.root, args.format, args.quiet)
+        for spec, outputs in _outputs(args)
+    ]
+    workers = args.jobs if args.jobs is not None else default_jobs()
+    results = run_jobs(compile_job, jobs, [Path(s).name for s in args.specs], workers, args.quiet)
+    for r in results:
+        sys.stderr.write(r.stderr)
+    worst = max(r.code for r in results)
+    if args.depfile:
+        depfile = Path(args.depfile)
+        if worst == EXIT_OK:
+            text = depfile_text([r.payload for r in results if r.payload is not None])
+            write_atomic(depfile, lambda tmp: Path(tmp).write_text(text))
+        else:
+            depfile.unlink(missing_ok=True)
+    return worst
+
+
+def _outputs(args: argparse.Namespace) -> list[tuple[str, tuple[str, ...] | None]]:
+    """(spec, its output files or None for the default) per spec; usage errors first."""
+    formats = [f.strip().lower().lstrip(".") for f in (args.out_format or "").split(",") if f.strip()]
+    if len(args.specs) > 1 and args.output:
+        raise UsageError(
+            "rigc compile: -o names one output of one spec; with several specs use --out-dir DIR [--out-format usda,obj]"
+        )
+    bad = [f for f in formats if f".{f}" not in EXTENSIONS]
+    if bad:
+        raise UsageError(
+            f"rigc compile: unknown output format '{bad[0]}'; use some of {','.join(e[1:] for e in EXTENSIONS)}"
+        )
+    if args.out_dir is not None and not Path(args.out_dir).is_dir():
+        raise UsageError(f"rigc compile: --out-dir '{args.out_dir}' is not a folder; create it first")
+    if args.output:
+        return [(args.specs[0], tuple(args.output))]
+    if args.out_dir is None and not formats:
+        return [(spec, None) for spec in args.specs]
+    # Batch outputs are named after the spec file, which build systems know up front.
+    out_dir = Path(args.out_dir or ".")
+    return [
+        (spec, tuple(str(out_dir / f"{Path(spec).stem}.{f}") for f in (formats or ["usda"])))
+        for spec in args.specs
+    ]
+
+
+def compile_job(job: CompileJob) -> JobResult[Dependencies]:
+    """Compile one spec: validate, build, write. Bad input becomes exit 2 with diagnostics."""
+    start = time.perf_counter()
+    try:
+        rig = load_rig(job.spec, root=job.root)
+        paths = output_paths(rig, job.outputs)
+        if job.pose is not None and job.pose not in rig.pose_names():
+            raise UsageError(
+                f"rigc compile: no pose '{job.pose}' in {job.spec}; poses: {', '.join(rig.pose_names())}"
+            )
+        compiled = compile_rig(rig)
+        write_outputs(compiled, paths, pose=job.pose)
+    except SpecError as exc:
+        _remove_stale(job.outputs)
+        return JobResult(EXIT_INVALID, format_diagnostics(exc.diagnostics, job.fmt) + "\n")
+    except UsageError as exc:
+        _remove_stale(job.outputs)
+        return JobResult(EXIT_INVALID, f"error: {exc}\n")
+    lines = [format_diagnostics(compiled.warnings, job.fmt)] if compiled.warnings else []
+    if not job.quiet:
+        names = ", ".join(str(p) for p in paths)
+        lines.append(
+            f"rigc: {rig.name}: {len(rig.joints)} joints, {len(rig.parts)} parts, {len(compiled.faces)} triangles -> {names} ({time.perf_counter() - start:.2f} s)"
+        )
+    deps = [str(Path(job.spec)), *map(str, sorted({p.file for p in rig.parts if p.file is not None}))]
+    rule = Dependencies(tuple(str(t) for t in files_written(paths)), tuple(deps))
+    return JobResult(EXIT_OK, "".join(line + "\n" for line in lines), payload=rule)
+
+
+def output_paths(rig: Rig, outputs: tuple[str, ...] | None) -> list[Path]:
+    """The output files, checked for a known extension and an existing folder (usage errors)."""
+    paths = [Path(o) for o in outputs] if outputs else [Path(f"{rig.name}.usda")]
+    for path in paths:
+        if path.suffix.lower() not in EXTENSIONS:
+            raise UsageError(
+                f"rigc compile: output '{path}' has an unknown extension; use one of {' '.join(EXTENSIONS)}"
+            )
+        if not path.parent.exists():
+            raise UsageError(f"rigc compile: output folder '{path.parent}' does not exist; create it first")
+    return paths
+
+
+def _remove_stale(outputs: tuple[str, ...] | None) -> None:
+    """A failed compile leaves no stale output behind (like a C compiler), companions included."""
+    paths = [Path(o) for o in outputs or [] if Path(o).suffix.lower() in EXTENSIONS]
+    for path in files_written(paths):
+        if path.is_file():
+            path.unlink()

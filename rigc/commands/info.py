@@ -6,19 +6,21 @@ import argparse
 import json
 from typing import Any
 
+from rigc.commands import options
+from rigc.frontend import load_rig
+from rigc.geometry.skeleton import compute_skeleton
+from rigc.model import Rig
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    options.add_common(parser)
     parser.add_argument("spec", metavar="SPEC")
-    parser.add_argument(
-        "--root", metavar="DIR", help="asset root for mesh files (default: the spec's folder)"
-    )
+    options.add_root(parser)
     parser.add_argument("--json", action="store_true", help="print the same content as JSON")
 
 
-def describe(rig: Any) -> dict[str, Any]:
+def describe(rig: Rig) -> dict[str, Any]:
     """The info content as plain data (the --json output)."""
-    from rigc.skeleton import compute_skeleton
-
     skel = compute_skeleton(rig)
     joints = []
     for i, j in enumerate(rig.joints):
@@ -81,8 +83,6 @@ def _fmt_limits(j: dict) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from rigc.frontend import load_rig
-
     info = describe(load_rig(args.spec, root=args.root))
     if args.json:
         print(json.dumps(info, indent=2, sort_keys=False))

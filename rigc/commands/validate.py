@@ -1,31 +1,35 @@
-"""`rigc validate SPEC...`: every error of every spec, exit 0 if all are valid, else 2."""
+"""`rigc validate SPEC...`: every error of every spec, exit 0 if all are valid, else 2.
+
+Mesh parts' files are read and checked exactly as `rigc compile` reads them, so a spec that
+validates compiles; warnings (such as an inside-out mesh) are printed but do not fail.
+"""
 
 from __future__ import annotations
 
 import argparse
 import sys
 
+from rigc.commands import options
+from rigc.diagnostics import EXIT_INVALID, EXIT_OK, SpecError, print_diagnostics
+from rigc.frontend import load_rig
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    options.add_common(parser)
     parser.add_argument("specs", nargs="+", metavar="SPEC", help="spec files to check")
-    parser.add_argument(
-        "--root", metavar="DIR", help="asset root for mesh files (default: each spec's folder)"
-    )
+    options.add_root(parser)
 
 
 def run(args: argparse.Namespace) -> int:
-    from rigc.cli import EXIT_INVALID, EXIT_OK, report
-    from rigc.diagnostics import SpecError
-    from rigc.frontend import load_rig
-
     status = EXIT_OK
     for spec in args.specs:
         try:
             rig = load_rig(spec, root=args.root)
         except SpecError as exc:
-            report(exc.diagnostics, args.format)
+            print_diagnostics(exc.diagnostics, args.format)
             status = EXIT_INVALID
             continue
+        print_diagnostics(rig.warnings, args.format)
         if not args.quiet:
             print(
                 f"{spec}: ok ({len(rig.joints)} joints, {len(rig.parts)} parts, {len(rig.poses)} poses)",

@@ -18,69 +18,10 @@ from pathlib import Path
 import numpy as np
 
 from rigc import __version__
-from rigc.arrays import column_bounds
+from rigc.backends.output import Output
 from rigc.compiler import CompiledRig
-from rigc.skeleton import pose_arrays, posed_local
-
-
-def quaternions_from_matrices(r: np.ndarray) -> np.ndarray:
-    """(N, 3, 3) rotations -> (N, 4) unit quaternions as (x, y, z, w), w >= 0 (Shepperd)."""
-    r = np.asarray(r, dtype=np.float64)
-    m00, m11, m22 = r[:, 0, 0], r[:, 1, 1], r[:, 2, 2]
-    trace = m00 + m11 + m22
-    q = np.empty((len(r), 4))
-    cases = np.stack([trace, m00, m11, m22], axis=1).argmax(axis=1)
-    for case in range(4):
-        sel = cases == case
-        if not sel.any():
-            continue
-        m = r[sel]
-        if case == 0:
-            s = np.sqrt(1.0 + trace[sel]) * 2
-            q[sel] = np.stack(
-                [
-                    (m[:, 2, 1] - m[:, 1, 2]) / s,
-                    (m[:, 0, 2] - m[:, 2, 0]) / s,
-                    (m[:, 1, 0] - m[:, 0, 1]) / s,
-                    0.25 * s,
-                ],
-                axis=1,
-            )
-        elif case == 1:
-            s = np.sqrt(1.0 + m[:, 0, 0] - m[:, 1, 1] - m[:, 2, 2]) * 2
-            q[sel] = np.stack(
-                [
-                    0.25 * s,
-                    (m[:, 0, 1] + m[:, 1, 0]) / s,
-                    (m[:, 0, 2] + m[:, 2, 0]) / s,
-                    (m[:, 2, 1] - m[:, 1, 2]) / s,
-                ],
-                axis=1,
-            )
-        elif case == 2:
-            s = np.sqrt(1.0 + m[:, 1, 1] - m[:, 0, 0] - m[:, 2, 2]) * 2
-            q[sel] = np.stack(
-                [
-                    (m[:, 0, 1] + m[:, 1, 0]) / s,
-                    0.25 * s,
-                    (m[:, 1, 2] + m[:, 2, 1]) / s,
-                    (m[:, 0, 2] - m[:, 2, 0]) / s,
-                ],
-                axis=1,
-            )
-        else:
-            s = np.sqrt(1.0 + m[:, 2, 2] - m[:, 0, 0] - m[:, 1, 1]) * 2
-            q[sel] = np.stack(
-                [
-                    (m[:, 0, 2] + m[:, 2, 0]) / s,
-                    (m[:, 1, 2] + m[:, 2, 1]) / s,
-                    0.25 * s,
-                    (m[:, 1, 0] - m[:, 0, 1]) / s,
-                ],
-                axis=1,
-            )
-    q *= np.where(q[:, 3:4] < 0, -1.0, 1.0)
-    return q / np.linalg.norm(q, axis=1, keepdims=True)
+from rigc.geometry.skeleton import pose_arrays, posed_local
+from rigc.geometry.transforms import column_bounds, quaternions_from_matrices
 
 
 def _usd_matrices(m: np.ndarray):
@@ -90,10 +31,10 @@ def _usd_matrices(m: np.ndarray):
 
 
 def build_stage(compiled: CompiledRig):
-    """The whole asset as an in-memory stage."""
-    from pxr import Gf, Kind, Sdf, Usd, UsdGeom, UsdShade, UsdSkel, Vt
+    """The whole asset as an in-memory stage (prims authored in the order the layout lists)."""
+    from pxr import Kind, Sdf, Usd, UsdGeom, UsdShade, UsdSkel
 
-    rig, skel = compiled.rig, compiled.skeleton
+    rig = compiled.rig
     root_path = Sdf.Path(f"/{rig.name}")
     stage = Usd.Stage.CreateInMemory()
     UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.z if rig.up_axis == "Z" else UsdGeom.Tokens.y)
@@ -102,29 +43,38 @@ def build_stage(compiled: CompiledRig):
     stage.SetEndTimeCode(len(rig.poses))
     stage.SetTimeCodesPerSecond(24)
     stage.SetFramesPerSecond(24)
-    layer = stage.GetRootLayer()
-    layer.customLayerData = {
+    stage.GetRootLayer().customLayerData = {
         "rigc:poses": {pose.name: k for k, pose in enumerate(rig.all_poses())},
         "rigc:version": __version__,
     }
-
     skel_root = UsdSkel.Root.Define(stage, root_path)
     Usd.ModelAPI(skel_root.GetPrim()).SetKind(Kind.Tokens.component)
     stage.SetDefaultPrim(skel_root.GetPrim())
+    skeleton = _define_skeleton(stage, compiled, root_path.AppendChild("Skeleton"))
+    body = _define_body(stage, compiled, root_path.AppendChild("Body"), skeleton.GetPath())
+    looks = UsdGeom.Scope.Define(stage, root_path.AppendChild("Looks"))
+    UsdShade.MaterialBindingAPI.Apply(body.GetPrim())
+    _author_part_looks(stage.GetRootLayer(), compiled, looks.GetPath(), body.GetPath())
+    UsdGeom.Subset.SetFamilyType(body, UsdShade.Tokens.materialBind, UsdGeom.Tokens.partition)
+    return stage
 
-    joint_paths = rig.joint_paths()
-    joints = Vt.TokenArray(joint_paths)
-    skeleton = UsdSkel.Skeleton.Define(stage, root_path.AppendChild("Skeleton"))
+
+def _define_skeleton(stage, compiled: CompiledRig, path):
+    """The Skeleton (joints, bind and rest transforms, the spec's limits) and its Poses
+    animation: time code 0 = rest, k = the k-th pose, as full local transforms O_i * S_i."""
+    from pxr import Gf, Usd, UsdSkel, Vt
+
+    rig, skel = compiled.rig, compiled.skeleton
+    joints = Vt.TokenArray(rig.joint_paths())
+    skeleton = UsdSkel.Skeleton.Define(stage, path)
     skel_binding = UsdSkel.BindingAPI.Apply(skeleton.GetPrim())
     skeleton.CreateJointsAttr(joints)
     skeleton.CreateBindTransformsAttr(_usd_matrices(skel.rest_world))
     skeleton.CreateRestTransformsAttr(_usd_matrices(skel.offsets))
     limits = {}
-    for j in rig.joints:
-        entry = {"roll": float(j.roll), "free": not j.dof_given}
-        for axis, lim in zip("xyz", j.limits, strict=True):
-            entry[axis] = Gf.Vec2d(*lim) if lim is not None else "locked"
-        limits[j.name] = entry
+    for joint in rig.joints:
+        record = joint.limits_record()
+        limits[joint.name] = {k: Gf.Vec2d(*v) if isinstance(v, list) else v for k, v in record.items()}
     skeleton.GetPrim().SetCustomDataByKey("rigc:limits", limits)
 
     anim = UsdSkel.Animation.Define(stage, skeleton.GetPath().AppendChild("Poses"))
@@ -134,7 +84,7 @@ def build_stage(compiled: CompiledRig):
     s_attr = anim.CreateScalesAttr()
     scales = Vt.Vec3hArray.FromNumpy(np.ones((len(rig.joints), 3), dtype=np.float16))
     for k, pose in enumerate(rig.all_poses()):
-        local = posed_local(skel, *pose_arrays(rig, pose))
+        local = posed_local(skel, *pose_arrays(pose))
         time = Usd.TimeCode(k)
         t_attr.Set(Vt.Vec3fArray.FromNumpy(local[:, :3, 3].astype(np.float32)), time)
         r_attr.Set(
@@ -142,8 +92,15 @@ def build_stage(compiled: CompiledRig):
         )
         s_attr.Set(scales, time)
     skel_binding.CreateAnimationSourceRel().SetTargets([anim.GetPath()])
+    return skeleton
 
-    body = UsdGeom.Mesh.Define(stage, root_path.AppendChild("Body"))
+
+def _define_body(stage, compiled: CompiledRig, path, skeleton_path):
+    """The one Mesh: rest points in skeleton space, no xformOps, per-face display colours and
+    the rigid joint binding (one influence per vertex, weight 1)."""
+    from pxr import Gf, UsdGeom, UsdSkel, Vt
+
+    body = UsdGeom.Mesh.Define(stage, path)
     points = compiled.points.astype(np.float32)
     body.CreatePointsAttr(Vt.Vec3fArray.FromNumpy(points))
     body.CreateFaceVertexCountsAttr(Vt.IntArray.FromNumpy(np.full(len(compiled.faces), 3, dtype=np.int32)))
@@ -153,11 +110,11 @@ def build_stage(compiled: CompiledRig):
     body.CreateDoubleSidedAttr(False)
     lo, hi = column_bounds(points)
     body.CreateExtentAttr(Vt.Vec3fArray.FromNumpy(np.stack([lo, hi])))
-    colors = np.array([p.color for p in rig.parts], dtype=np.float32)
+    colors = np.array([p.color for p in compiled.rig.parts], dtype=np.float32)
     display = body.CreateDisplayColorPrimvar(UsdGeom.Tokens.uniform)
     display.Set(Vt.Vec3fArray.FromNumpy(colors[compiled.face_part]))
     binding = UsdSkel.BindingAPI.Apply(body.GetPrim())
-    binding.CreateSkeletonRel().SetTargets([skeleton.GetPath()])
+    binding.CreateSkeletonRel().SetTargets([skeleton_path])
     binding.CreateJointIndicesPrimvar(False, 1).Set(
         Vt.IntArray.FromNumpy(compiled.joint_of_vertex.astype(np.int32))
     )
@@ -165,14 +122,7 @@ def build_stage(compiled: CompiledRig):
         Vt.FloatArray.FromNumpy(np.ones(len(points), dtype=np.float32))
     )
     binding.CreateGeomBindTransformAttr(Gf.Matrix4d(1.0))
-
-    looks = UsdGeom.Scope.Define(stage, root_path.AppendChild("Looks"))
-    UsdShade.MaterialBindingAPI.Apply(body.GetPrim())
-    face_order = np.argsort(compiled.face_part, kind="stable")
-    bounds = np.searchsorted(compiled.face_part[face_order], np.arange(len(rig.parts) + 1))
-    _author_part_looks(stage.GetRootLayer(), compiled, looks.GetPath(), body.GetPath(), face_order, bounds)
-    UsdGeom.Subset.SetFamilyType(body, UsdShade.Tokens.materialBind, UsdGeom.Tokens.partition)
-    return stage
+    return body
 
 
 def _look_templates():
@@ -206,7 +156,7 @@ def _look_templates():
     return layer
 
 
-def _author_part_looks(layer, compiled: CompiledRig, looks_path, body_path, face_order, bounds) -> None:
+def _author_part_looks(layer, compiled: CompiledRig, looks_path, body_path) -> None:
     """Per part: a UsdPreviewSurface material under Looks and a GeomSubset under Body bound to it.
 
     Each is a copy of a template spec (`Sdf.CopySpec`, which also re-targets the material's
@@ -219,7 +169,7 @@ def _author_part_looks(layer, compiled: CompiledRig, looks_path, body_path, face
     material_template, subset_template = Sdf.Path("/Material"), Sdf.Path("/Subset")
     with Sdf.ChangeBlock():
         for k, part in enumerate(compiled.rig.parts):
-            faces = face_order[bounds[k] : bounds[k + 1]]
+            faces = np.arange(len(compiled.faces))[compiled.part_faces(k)]
             if len(faces) == 0:
                 continue  # wholly inside other parts: no faces, so no subset (a warning says so)
             material_path = looks_path.AppendChild(part.name)
@@ -235,10 +185,11 @@ def _author_part_looks(layer, compiled: CompiledRig, looks_path, body_path, face
             binding.targetPathList.explicitItems = [material_path]
 
 
-def write_usd(compiled: CompiledRig, path: Path) -> None:
-    """Write the asset; the format follows the extension of `path` (.usdz is packaged)."""
+def write_usd(compiled: CompiledRig, out: Output, pose: str | None = None) -> None:
+    """Write the asset; the format follows the extension (.usdz is packaged). Every pose is in
+    the asset, so `pose` (which OBJ output uses) changes nothing here."""
     stage = build_stage(compiled)
-    path = Path(path)
+    path = Path(out.temp)
     if path.suffix.lower() != ".usdz":
         if not stage.GetRootLayer().Export(str(path)):
             raise RuntimeError(f"USD could not write {path}")

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from rigc import __version__
+from rigc.backends.output import Output
 from rigc.compiler import CompiledRig
 
 
@@ -35,15 +36,13 @@ def obj_text(compiled: CompiledRig, mtl_name: str, pose: str | None = None) -> s
         f"o {rig.name}\n",
         _block("v %.6f %.6f %.6f\n", np.asarray(points, dtype=np.float64)),
     ]
-    order = np.argsort(compiled.face_part, kind="stable")
-    bounds = np.searchsorted(compiled.face_part[order], np.arange(len(rig.parts) + 1))
     faces = compiled.faces.astype(np.int64) + 1
     for k, part in enumerate(rig.parts):
-        sel = order[bounds[k] : bounds[k + 1]]
-        if len(sel) == 0:
-            continue
+        own = faces[compiled.part_faces(k)]
+        if len(own) == 0:
+            continue  # wholly inside other parts: no faces, no group (a warning says so)
         out.append(f"g {part.name}\nusemtl {part.name}\n")
-        out.append(_block("f %d %d %d\n", faces[sel]))
+        out.append(_block("f %d %d %d\n", own))
     return "".join(out)
 
 
@@ -55,9 +54,8 @@ def mtl_text(compiled: CompiledRig) -> str:
     return "".join(lines)
 
 
-def write_obj(compiled: CompiledRig, path: Path, mtl_target: Path, pose: str | None = None) -> None:
-    """Write the OBJ to `path` (a staged temp) and its .mtl atomically next to the final target."""
-    from rigc.atomic import write_atomic
-
-    Path(path).write_text(obj_text(compiled, mtl_target.name, pose), encoding="utf-8")
-    write_atomic(mtl_target, lambda tmp: Path(tmp).write_text(mtl_text(compiled), encoding="utf-8"))
+def write_obj(compiled: CompiledRig, out: Output, pose: str | None = None) -> None:
+    """The OBJ and its .mtl (a companion staged with every other output of the compile)."""
+    mtl_name = out.target.with_suffix(".mtl").name
+    Path(out.temp).write_text(obj_text(compiled, mtl_name, pose), encoding="utf-8")
+    Path(out.companions[".mtl"]).write_text(mtl_text(compiled), encoding="utf-8")

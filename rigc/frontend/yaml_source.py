@@ -96,7 +96,7 @@ class _Converter:
 
     def error(self, node: yaml.Node, code: str, message: str) -> None:
         mark = node.start_mark
-        self.errors.append(Diagnostic(self.path, mark.line + 1, mark.column + 1, "error", code, message))
+        self.errors.append(Diagnostic.error(self.path, mark.line + 1, mark.column + 1, code, message))
 
     def convert(self, node: yaml.Node, path: Path_, depth: int) -> Any:
         self.count += 1
@@ -191,16 +191,16 @@ def _too_large(root: yaml.Node) -> yaml.Node | None:
 
 
 @paused_gc()
-def load_yaml(path: str | Path, display_path: str | None = None) -> tuple[Any, Positions]:
+def load_yaml(path: str | Path, shown: str) -> tuple[Any, Positions]:
     """Load one YAML document, returning plain data and where each part of it came from.
 
-    Raises SpecError for anything unreadable: missing file, oversized file, malformed YAML,
-    disallowed tags, duplicate keys, alias bombs, empty documents.
+    `shown` is the path as the user wrote it, for diagnostics. Raises SpecError for anything
+    unreadable: missing file, oversized file, malformed YAML, disallowed tags, duplicate keys,
+    alias bombs, empty documents.
     """
-    shown = display_path or str(path)
 
     def fail(line: int, col: int, code: str, message: str) -> SpecError:
-        return SpecError([Diagnostic(shown, line, col, "error", code, message)])
+        return SpecError([Diagnostic.error(shown, line, col, code, message)])
 
     try:
         size = Path(path).stat().st_size

@@ -1,29 +1,27 @@
 """Heads and tails of the joints by the contract's rules, in plain Python.
 
-Kept free of numpy so that `rigc validate` (which needs only bone lengths, for the zero-length
-check) does not pay numpy's import; `rigc.skeleton` turns the same numbers into arrays. The
-arithmetic is the same as numpy's for these shapes (sequential sums, then one division), so
-both give identical bits.
+The front end derives them once (the zero-length check needs them) and the model carries them,
+so the skeleton pass starts from the same numbers. Plain Python keeps `rigc validate` free of
+numpy's import.
 """
 
 from __future__ import annotations
 
 import math
 
-from rigc.model import Rig, Vec3
+from rigc.model import Joint, Vec3
 
 
 def _add(a: Vec3, b: Vec3) -> Vec3:
     return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
 
 
-def derive_heads_tails(rig: Rig) -> tuple[list[Vec3], list[Vec3]]:
+def derive_heads_tails(joints: tuple[Joint, ...], up_axis: str) -> tuple[list[Vec3], list[Vec3]]:
     """(heads, tails) in model space at rest; a tail may coincide with its head (an error).
 
     Tail: the spec's tail offset; else the mean of the children's heads; else (a leaf) half its
     parent's bone vector continued from its head; a lone root points one unit up.
     """
-    joints = rig.joints
     heads: list[Vec3] = []
     for joint in joints:  # parents first
         heads.append(tuple(joint.at) if joint.parent < 0 else _add(heads[joint.parent], joint.at))  # type: ignore[arg-type]
@@ -31,7 +29,7 @@ def derive_heads_tails(rig: Rig) -> tuple[list[Vec3], list[Vec3]]:
     for i, joint in enumerate(joints):
         if joint.parent >= 0:
             children[joint.parent].append(i)
-    up: Vec3 = (0.0, 0.0, 1.0) if rig.up_axis == "Z" else (0.0, 1.0, 0.0)
+    up: Vec3 = (0.0, 0.0, 1.0) if up_axis == "Z" else (0.0, 1.0, 0.0)
     tails: list[Vec3] = []
     for i, joint in enumerate(joints):  # parents first: a leaf may need its parent's tail
         if joint.tail is not None:

@@ -1,12 +1,11 @@
-"""A headless CPU renderer: an orthographic, vectorized z-buffer rasterizer in numpy.
+"""The renderer's kernel: an orthographic, vectorized z-buffer rasterizer and flat shading, numpy only.
 
 Why this design: rigc must render on any CI box (no GPU, display or network) and give the same
-pixels for the same input, so golden images stay meaningful. A small scanline
-rasterizer in numpy does that with no native dependency beyond numpy and OpenImageIO (for PNG).
+pixels for the same input, so golden images stay meaningful. A small scanline rasterizer in
+numpy does that with no native dependency.
 
-Pipeline of one image (`render_mesh`):
-1. Camera (`frame_camera`): an orthographic view (front, side, top, three-quarter) of the rig's
-   up axis, framing the 2D bounds of ALL poses given, so every pose of a spec shares one framing.
+One image (`render_mesh`):
+1. Project with a `camera.Camera` (orthographic).
 2. Rasterize (`rasterize`) at `supersample` x the pixel size. Back faces are culled (the compiled
    mesh is closed and outward-wound). Triangles are split into (triangle, sample row) spans:
    per row, the three edge functions give the exact x interval inside the triangle, so there is
@@ -18,113 +17,30 @@ Pipeline of one image (`render_mesh`):
 3. Shade: flat (per-face) Lambert normals in camera space, a fixed key light from the upper left
    plus ambient; colours are sRGB, lit in linear light, averaged (box filter) over the
    supersamples, then encoded back to 8-bit sRGB.
-
-Colouring: by part (the part colours) or by bone: each vertex's joint gets a colour from a fixed
-golden-ratio hue palette, and every sample takes the joint of the triangle corner nearest to it
-(largest barycentric weight), so a wrongly bound vertex shows as a wrong-coloured patch.
-
-PNG files are written and read with OpenImageIO (imported lazily).
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
-from pathlib import Path
-
 import numpy as np
 
-from rigc.arrays import column_bounds
+from rigc.render.camera import Camera, rotate_points
 
-VIEWS = ("front", "side", "top", "three-quarter")
-COLOR_BY = ("part", "bone")
 DEFAULT_BACKGROUND = (217 / 255, 217 / 255, 217 / 255)  # "#d9d9d9", a light grey
 DEFAULT_SUPERSAMPLE = 3  # 3x3 samples per pixel, box filtered
 _MAX_SAMPLES_SIDE = 4096  # big images get fewer samples per pixel (memory: ~24 bytes a sample)
-
-
-def supersample_for(size: int) -> int:
-    """Samples per pixel side: 3 up to 1365 px, 2 up to 2048 px, then 1."""
-    return max(1, min(DEFAULT_SUPERSAMPLE, _MAX_SAMPLES_SIDE // size))
-
 
 # Light in camera space (x right, y up, z towards the viewer): a key from the upper left front.
 _LIGHT = np.array([-0.4, 0.55, 0.73]) / np.linalg.norm([-0.4, 0.55, 0.73])
 _AMBIENT = 0.3
 _DIFFUSE = 0.7
-_MARGIN = 0.05  # fraction of the framed extent left free on every side
 _CHUNK = 1 << 17  # candidate samples per vectorized chunk: small enough to stay in cache
 _KEY_BITS = 62  # depth bits + face-id bits in one non-negative int64 z-buffer key
 _EMPTY = np.iinfo(np.int64).max
 
-# Rig axes -> canonical Y-up axes. Z-up: (x, y, z) -> (x, z, -y), so the rig's +Z is image-up
-# and the front view (canonical -Z) looks along the rig's +Y, as Blender's front view does.
-_TO_Y_UP = {
-    "Y": np.eye(3),
-    "Z": np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]]),
-}
 
-
-def _view_basis(view: str) -> np.ndarray:
-    """Rows: image right, image up, towards the viewer; in canonical Y-up axes."""
-    if view == "front":  # camera on +Z looking along -Z
-        return np.array([[1.0, 0, 0], [0, 1, 0], [0, 0, 1]])
-    if view == "side":  # camera on +X looking along -X
-        return np.array([[0.0, 0, -1], [0, 1, 0], [1, 0, 0]])
-    if view == "top":  # camera above looking down; the rig's front (+Z) at the image bottom
-        return np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]])
-    if view == "three-quarter":  # 45 degrees round from the front towards +X, 30 degrees up
-        az, el = math.radians(45.0), math.radians(30.0)
-        back = np.array([math.sin(az) * math.cos(el), math.sin(el), math.cos(az) * math.cos(el)])
-        right = np.cross([0.0, 1.0, 0.0], back)
-        right /= np.linalg.norm(right)
-        up = np.cross(back, right)
-        return np.array([right, up, back])
-    raise ValueError(f"unknown view '{view}'; use one of {', '.join(VIEWS)}")
-
-
-def view_rotation(view: str, up_axis: str = "Y") -> np.ndarray:
-    """The 3x3 rotation from rig (model) axes to camera axes (x right, y up, z to the viewer)."""
-    return _view_basis(view) @ _TO_Y_UP[up_axis]
-
-
-def _rotate(points: np.ndarray, rotation: np.ndarray) -> np.ndarray:
-    """points @ rotation.T, elementwise: exact IEEE products and sums, so the same on every
-    machine (a BLAS matmul may reorder or fuse them), and no BLAS thread start-up."""
-    p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-    x, y, z = p[:, 0], p[:, 1], p[:, 2]
-    out = np.empty((len(p), len(rotation)))
-    for k, (a, b, c) in enumerate(np.asarray(rotation, dtype=np.float64).tolist()):
-        out[:, k] = x * a + y * b + z * c
-    return out
-
-
-@dataclass(frozen=True)
-class Camera:
-    """An orthographic camera: rotation to camera axes, the framed centre and square extent."""
-
-    view: str
-    rotation: np.ndarray  # (3, 3) model -> camera
-    center: tuple[float, float]  # camera-space (x, y) at the image centre
-    extent: float  # model units spanned by the image width (= height)
-
-
-def frame_camera(point_sets: list[np.ndarray], view: str, up_axis: str = "Y") -> Camera:
-    """A camera whose square image holds every point of every set (all poses), with a margin."""
-    rot = view_rotation(view, up_axis)
-    lo = np.full(2, np.inf)
-    hi = np.full(2, -np.inf)
-    for pts in point_sets:
-        if len(pts):
-            xy = _rotate(pts, rot[:2])
-            xy_lo, xy_hi = column_bounds(xy)
-            lo = np.minimum(lo, xy_lo)
-            hi = np.maximum(hi, xy_hi)
-    if not np.all(np.isfinite(lo)):
-        lo, hi = np.zeros(2), np.ones(2)
-    span = float(max(hi[0] - lo[0], hi[1] - lo[1], 1e-9))
-    center = (lo + hi) / 2.0
-    return Camera(view, rot, (float(center[0]), float(center[1])), span * (1.0 + 2.0 * _MARGIN))
+def supersample_for(size: int) -> int:
+    """Samples per pixel side: 3 up to 1365 px, 2 up to 2048 px, then 1."""
+    return max(1, min(DEFAULT_SUPERSAMPLE, _MAX_SAMPLES_SIDE // size))
 
 
 def rasterize(xy: np.ndarray, depth: np.ndarray, faces: np.ndarray, width: int, height: int) -> np.ndarray:
@@ -247,20 +163,6 @@ def rasterize(xy: np.ndarray, depth: np.ndarray, faces: np.ndarray, width: int, 
     return face.astype(np.int32 if n_faces < 2**31 else np.int64).reshape(height, width)
 
 
-def bone_palette(n: int) -> np.ndarray:
-    """n distinct sRGB colours (n, 3): hues stepped by the golden ratio, fixed saturations."""
-    i = np.arange(n, dtype=np.float64)
-    h = (0.08 + i * 0.6180339887498949) % 1.0
-    s = np.where(i % 2 == 0, 0.75, 0.5)
-    v = np.where(i % 3 == 1, 0.75, 0.95)
-    return _hsv_to_rgb(h, s, v)
-
-
-def _hsv_to_rgb(h: np.ndarray, s: np.ndarray, v: np.ndarray) -> np.ndarray:
-    k = np.stack([(5.0 + h * 6.0) % 6.0, (3.0 + h * 6.0) % 6.0, (1.0 + h * 6.0) % 6.0], axis=1)
-    return v[:, None] - v[:, None] * s[:, None] * np.clip(np.minimum(k, 4.0 - k), 0.0, 1.0)
-
-
 def srgb_to_linear(c: np.ndarray) -> np.ndarray:
     c = np.asarray(c, dtype=np.float64)
     return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
@@ -290,7 +192,7 @@ def render_mesh(
     """
     faces = np.asarray(faces, dtype=np.int64)
     n = size * supersample
-    cam = _rotate(points, camera.rotation)
+    cam = rotate_points(points, camera.rotation)
     scale = n / camera.extent
     xy = np.empty((len(cam), 2))
     xy[:, 0] = (cam[:, 0] - camera.center[0]) * scale + n / 2.0
@@ -349,148 +251,3 @@ def _nearest_corner(xy: np.ndarray, faces: np.ndarray, f: np.ndarray, flat: np.n
         a, b = (k + 1) % 3, (k + 2) % 3
         w[:, k] = (x[:, b] - x[:, a]) * (py - y[:, a]) - (y[:, b] - y[:, a]) * (px - x[:, a])
     return np.argmax(w, axis=1)
-
-
-# ---- rigs ----------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class RigScene:
-    """A compiled rig with its posed vertices for every pose (rest first), ready to render."""
-
-    compiled: object  # rigc.compiler.CompiledRig
-    pose_names: tuple[str, ...]
-    posed: tuple[np.ndarray, ...]
-
-    @classmethod
-    def from_compiled(cls, compiled) -> RigScene:
-        poses = compiled.rig.all_poses()
-        return cls(compiled, tuple(p.name for p in poses), tuple(compiled.posed_points(p) for p in poses))
-
-    def camera(self, view: str) -> Camera:
-        """The shared camera of a view: it frames every pose of the spec."""
-        return frame_camera(list(self.posed), view, self.compiled.rig.up_axis)
-
-    def render(
-        self,
-        pose: str,
-        view: str = "front",
-        size: int = 512,
-        color_by: str = "part",
-        background: tuple[float, float, float] = DEFAULT_BACKGROUND,
-        camera: Camera | None = None,
-        supersample: int | None = None,
-    ) -> np.ndarray:
-        """One pose as (size, size, 3) uint8; supersampling by default from `supersample_for`."""
-        compiled = self.compiled
-        supersample = supersample or supersample_for(size)
-        points = self.posed[self.pose_names.index(pose)]
-        camera = camera or self.camera(view)
-        common = {"background": background, "supersample": supersample}
-        if color_by == "bone":
-            palette = bone_palette(len(compiled.rig.joints))
-            corners = np.asarray(compiled.joint_of_vertex)[compiled.faces]
-            return render_mesh(points, compiled.faces, camera, size, palette, corner_color=corners, **common)
-        if color_by != "part":
-            raise ValueError(f"unknown colouring '{color_by}'; use one of {', '.join(COLOR_BY)}")
-        palette = np.array([p.color for p in compiled.rig.parts], dtype=np.float64)
-        return render_mesh(
-            points, compiled.faces, camera, size, palette, face_color=compiled.face_part, **common
-        )
-
-
-def parse_color(text: str) -> tuple[float, float, float]:
-    """'#rrggbb' -> (r, g, b) in 0..1; ValueError otherwise."""
-    t = text.strip()
-    if len(t) != 7 or t[0] != "#" or any(ch not in "0123456789abcdefABCDEF" for ch in t[1:]):
-        raise ValueError(f"invalid colour '{text}'; use '#rrggbb'")
-    return tuple(int(t[k : k + 2], 16) / 255.0 for k in (1, 3, 5))  # type: ignore[return-value]
-
-
-# ---- contact sheets -------------------------------------------------------------------------
-
-
-def contact_sheet(
-    images: list[np.ndarray], labels: list[str], background: tuple[float, float, float] = DEFAULT_BACKGROUND
-) -> np.ndarray:
-    """A grid of equally sized uint8 images, each labelled at its top left (OpenImageIO text)."""
-    import OpenImageIO as oiio
-
-    n = len(images)
-    cols = max(1, math.ceil(math.sqrt(n)))
-    rows = max(1, math.ceil(n / cols))
-    h, w = images[0].shape[:2]
-    gap = max(2, w // 64)
-    sheet = np.empty((rows * h + (rows + 1) * gap, cols * w + (cols + 1) * gap, 3), dtype=np.float32)
-    sheet[:] = np.asarray(background, dtype=np.float32) * 0.8
-    for k, img in enumerate(images):
-        r, c = divmod(k, cols)
-        y, x = gap + r * (h + gap), gap + c * (w + gap)
-        sheet[y : y + h, x : x + w] = img.astype(np.float32) / 255.0
-    buf = oiio.ImageBuf(np.ascontiguousarray(sheet))
-    font = max(12, w // 18)
-    for k, label in enumerate(labels):
-        r, c = divmod(k, cols)
-        y, x = gap + r * (h + gap), gap + c * (w + gap)
-        if not oiio.ImageBufAlgo.render_text(
-            buf, x + font // 2, y + font + font // 3, label, font, "", [0.1, 0.1, 0.1]
-        ):
-            raise RuntimeError(f"OpenImageIO could not draw text: {oiio.geterror()}")
-    out = buf.get_pixels(oiio.FLOAT)
-    return np.floor(np.clip(out, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
-
-
-# ---- PNG i/o ---------------------------------------------------------------------------------
-
-
-def write_png(path: Path, pixels: np.ndarray, metadata: dict[str, str] | None = None) -> None:
-    """Write a (H, W, 3) uint8 image as PNG with string metadata (OpenImageIO)."""
-    import OpenImageIO as oiio
-
-    h, w, ch = pixels.shape
-    spec = oiio.ImageSpec(w, h, ch, oiio.UINT8)
-    for key, value in (metadata or {}).items():
-        spec.attribute(key, str(value))
-    out = oiio.ImageOutput.create(str(path))
-    if out is None:
-        raise OSError(f"cannot write {path}: {oiio.geterror()}")
-    try:
-        if not out.open(str(path), spec) or not out.write_image(np.ascontiguousarray(pixels)):
-            raise OSError(f"cannot write {path}: {out.geterror()}")
-    finally:
-        out.close()
-
-
-def read_png(path: Path) -> tuple[np.ndarray, dict[str, str]]:
-    """(pixels (H, W, C) uint8, string metadata) of an image file; OSError if unreadable."""
-    import OpenImageIO as oiio
-
-    inp = oiio.ImageInput.open(str(path))
-    if inp is None:
-        raise OSError(f"cannot read {path}: {oiio.geterror()}")
-    try:
-        spec = inp.spec()
-        pixels = inp.read_image(0, 0, 0, spec.nchannels, oiio.UINT8)
-        meta = {p.name: p.value for p in spec.extra_attribs if isinstance(p.value, str)}
-    finally:
-        inp.close()
-    if pixels is None:
-        raise OSError(f"cannot read {path}")
-    return np.asarray(pixels).reshape(spec.height, spec.width, spec.nchannels), meta
-
-
-def image_metadata(rig_name: str, pose: str, view: str, color_by: str, **extra: str) -> dict[str, str]:
-    """The PNG metadata of a rigc render: spec name, pose, view and rigc version."""
-    from rigc import __version__
-
-    meta = {
-        "ImageDescription": f"rigc {__version__} render: spec {rig_name}, pose {pose}, view {view}, colour by {color_by}",
-        "Software": f"rigc {__version__}",
-        "rigc:spec": rig_name,
-        "rigc:pose": pose,
-        "rigc:view": view,
-        "rigc:color_by": color_by,
-        "rigc:version": __version__,
-    }
-    meta.update(extra)
-    return meta

@@ -24,14 +24,24 @@ from pathlib import Path
 
 import numpy as np
 
-from rigc.render import DEFAULT_BACKGROUND, RigScene, image_metadata, read_png, write_png
+from rigc.atomic import write_atomic
+from rigc.compiler import CompiledRig
+from rigc.render.images import image_metadata, read_png, write_png
+from rigc.render.raster import DEFAULT_BACKGROUND
+from rigc.render.scene import RigScene
 
 DEFAULT_FAIL_THRESHOLD = 0.016  # Blender's render tests: per-channel difference that fails a pixel
 DEFAULT_FAIL_PERCENT = 1.0  # Blender / Pixar (FAIL_PERCENT): share of failing pixels that fails
 DEFAULT_WARN_THRESHOLD = 0.002  # any change of an 8-bit value is counted (never fails)
 DEFAULT_CHECK_SIZE = 256
+DEFAULT_VIEWS = ("front",)
 DIFF_GAIN = 10.0  # the report's difference image: |actual - golden| x 10, clamped
 UPDATE_HINT = "rigc check SPEC --golden DIR --update"
+TOLERANCE_HELP = f"""tolerance (defaults as in Blender's render tests; Pixar's USD imaging tests use the same
+FAIL / FAIL_PERCENT rule): a pixel fails when any channel differs by more than --fail-threshold
+({DEFAULT_FAIL_THRESHOLD:g} on a 0..1 scale, about 4 of 255); an image fails when more than --fail-percent ({DEFAULT_FAIL_PERCENT:g}%) of its
+pixels fail. Pixels over --warn-threshold are counted as "differ" but never fail.
+Goldens are DIR/<pose>-<view>.png; create or refresh them with: {UPDATE_HINT}"""
 
 
 @dataclass(frozen=True)
@@ -162,7 +172,7 @@ def compare_with_golden(
 
 
 def render_all(
-    compiled,
+    compiled: CompiledRig,
     views: Iterable[str] = ("front",),
     size: int = DEFAULT_CHECK_SIZE,
     color_by: str = "part",
@@ -179,7 +189,7 @@ def render_all(
 
 
 def check_compiled(
-    compiled,
+    compiled: CompiledRig,
     golden_dir: Path,
     views: Iterable[str] = ("front",),
     size: int = DEFAULT_CHECK_SIZE,
@@ -202,8 +212,6 @@ def check_compiled(
 
 def update_goldens(results: list[ImageResult], rig_name: str, color_by: str = "part") -> list[Path]:
     """Write the goldens that are missing or fail (creating the folder); returns those written."""
-    from rigc.atomic import write_atomic
-
     written = []
     for r in results:
         if r.ok:
@@ -225,8 +233,6 @@ def write_report(
     report_dir: Path, results: list[ImageResult], title: str, rig_name: str, color_by: str = "part"
 ) -> Path:
     """For every failed image: actual, golden copy, amplified diff; plus index.html. Returns it."""
-    from rigc.atomic import write_atomic
-
     report_dir = Path(report_dir)
     report_dir.mkdir(parents=True, exist_ok=True)
     failed = [r for r in results if not r.ok]

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rigc.bones import derive_heads_tails
+from rigc.geometry.transforms import rigid_inverse, rotation_xyz, shortest_arcs
 from rigc.model import Pose, Rig
 
 _EPS = 1e-12
@@ -41,80 +41,11 @@ class Skeleton:
         return max(float(np.linalg.norm(pts.max(0) - pts.min(0))), 1e-9)
 
 
-def shortest_arc(a: np.ndarray, b: np.ndarray, half_turn_axis: np.ndarray) -> np.ndarray:
-    """The 3x3 rotation taking unit vector a to unit vector b by the smallest angle.
-
-    For exactly opposite vectors the arc is not unique; the contract fixes it as a half turn
-    about `half_turn_axis` (which must be perpendicular to a).
-    """
-    return shortest_arcs(np.asarray(a)[None], np.asarray(b)[None], np.asarray(half_turn_axis)[None])[0]
-
-
-def shortest_arcs(a: np.ndarray, b: np.ndarray, half_turn_axes: np.ndarray) -> np.ndarray:
-    """`shortest_arc` for (n, 3) rows at once; returns (n, 3, 3)."""
-    v = np.cross(a, b)
-    c = np.einsum("ij,ij->i", a, b)
-    s2 = np.einsum("ij,ij->i", v, v)  # sin^2 of the angle
-    vx = np.zeros((len(v), 3, 3))
-    vx[:, 0, 1], vx[:, 0, 2] = -v[:, 2], v[:, 1]
-    vx[:, 1, 0], vx[:, 1, 2] = v[:, 2], -v[:, 0]
-    vx[:, 2, 0], vx[:, 2, 1] = -v[:, 1], v[:, 0]
-    general = s2 >= 1e-24
-    # 1 / (1 + c) written as (1 - c) / sin^2: no cancellation near opposite directions.
-    factor = np.where(general, (1.0 - c) / np.where(general, s2, 1.0), 0.0)
-    out = np.eye(3) + vx + (vx @ vx) * factor[:, None, None]
-    opposite = ~general & (c <= 0)
-    if opposite.any():
-        k = half_turn_axes[opposite] / np.linalg.norm(half_turn_axes[opposite], axis=1)[:, None]
-        out[opposite] = 2.0 * k[:, :, None] * k[:, None, :] - np.eye(3)
-    out[~general & (c > 0)] = np.eye(3)
-    return out
-
-
-def rotation_xyz(degrees: np.ndarray) -> np.ndarray:
-    """R = Rz(z) * Ry(y) * Rx(x) for (..., 3) degree triples; returns (..., 3, 3)."""
-    rad = np.radians(np.asarray(degrees, dtype=np.float64))
-    cx, cy, cz = np.cos(rad[..., 0]), np.cos(rad[..., 1]), np.cos(rad[..., 2])
-    sx, sy, sz = np.sin(rad[..., 0]), np.sin(rad[..., 1]), np.sin(rad[..., 2])
-    out = np.empty(rad.shape[:-1] + (3, 3))
-    out[..., 0, 0] = cz * cy
-    out[..., 0, 1] = cz * sy * sx - sz * cx
-    out[..., 0, 2] = cz * sy * cx + sz * sx
-    out[..., 1, 0] = sz * cy
-    out[..., 1, 1] = sz * sy * sx + cz * cx
-    out[..., 1, 2] = sz * sy * cx - cz * sx
-    out[..., 2, 0] = -sy
-    out[..., 2, 1] = cy * sx
-    out[..., 2, 2] = cy * cx
-    return out
-
-
-def rigid_inverse(m: np.ndarray) -> np.ndarray:
-    """Inverse of (..., 4, 4) rigid transforms (rotation + translation)."""
-    r = m[..., :3, :3]
-    t = m[..., :3, 3]
-    out = np.zeros_like(m)
-    rt = np.swapaxes(r, -1, -2)
-    out[..., :3, :3] = rt
-    out[..., :3, 3] = -np.einsum("...ij,...j->...i", rt, t)
-    out[..., 3, 3] = 1.0
-    return out
-
-
-def derive_tails(rig: Rig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(parents, heads, tails) by the contract's rules (`rigc.bones`), as arrays."""
-    heads, tails = derive_heads_tails(rig)
-    parents = np.array([j.parent for j in rig.joints], dtype=np.int64)
-    return (
-        parents,
-        np.array(heads, dtype=np.float64).reshape(-1, 3),
-        np.array(tails, dtype=np.float64).reshape(-1, 3),
-    )
-
-
 def compute_skeleton(rig: Rig) -> Skeleton:
     """Heads, tails, frames (with roll) and offset matrices of a validated rig."""
-    parents, heads, tails = derive_tails(rig)
+    parents = np.array([j.parent for j in rig.joints], dtype=np.int64)
+    heads = np.array(rig.heads, dtype=np.float64).reshape(-1, 3)
+    tails = np.array(rig.tails, dtype=np.float64).reshape(-1, 3)
     n = len(parents)
     vecs = tails - heads
     lengths = np.linalg.norm(vecs, axis=1)
@@ -148,7 +79,7 @@ def compute_skeleton(rig: Rig) -> Skeleton:
     return Skeleton(parents, heads, tails, lengths, rest_world, offsets, depth)
 
 
-def pose_arrays(rig: Rig, pose: Pose) -> tuple[np.ndarray, np.ndarray]:
+def pose_arrays(pose: Pose) -> tuple[np.ndarray, np.ndarray]:
     """(rotations in degrees (J, 3), root translate (3,)) of a pose."""
     return np.array(pose.rotations, dtype=np.float64).reshape(-1, 3), np.array(pose.translate)
 
@@ -197,7 +128,7 @@ def apply_skinning(transforms: np.ndarray, joint_of_vertex: np.ndarray, points: 
     return out
 
 
-def pose_skinning(rig: Rig, skel: Skeleton, pose: Pose) -> np.ndarray:
-    """Skinning transforms T_i of a named pose of a rig."""
-    rot, trans = pose_arrays(rig, pose)
+def pose_skinning(skel: Skeleton, pose: Pose) -> np.ndarray:
+    """Skinning transforms T_i of a pose."""
+    rot, trans = pose_arrays(pose)
     return skinning_transforms(skel, rot, trans)

@@ -6,12 +6,15 @@ manifold3d carries through booleans as triangle runs (`run_index` / `run_origina
 
 from __future__ import annotations
 
+import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
 
-from rigc.arrays import column_bounds
+from rigc.geometry.parts import PartInstances
+from rigc.geometry.quality import signed_volume
+from rigc.geometry.transforms import column_bounds
 
 
 @dataclass(frozen=True)
@@ -22,29 +25,34 @@ class UnionMesh:
     sliver_parts: tuple[int, ...] = ()  # parts left with near-zero-area triangles (see below)
 
 
-def union_with_provenance(parts) -> UnionMesh:
-    """Union placed part solids (a `rigc.parts.PartInstances`) into one welded mesh with the
-    part of every triangle.
+def union_with_provenance(parts: PartInstances, steps: dict[str, float] | None = None) -> UnionMesh:
+    """Union placed part solids into one welded mesh with the part of every triangle.
 
     The result is in canonical order (vertices by a key of their position, faces by part then
     vertex indices), so the bytes written later do not depend on manifold3d's thread scheduling or on
-    the original ids earlier compiles in the same process consumed.
+    the original ids earlier compiles in the same process consumed. `steps`, if given, gets
+    the seconds of each step (the benchmark's breakdown of this very function).
     """
     from manifold3d import Error, Manifold, Mesh, OpType
 
+    clock = _Clock(steps)
     result = Manifold.batch_boolean(list(parts.solids), OpType.Add)
     if result.status() != Error.NoError:
         raise RuntimeError(f"manifold3d union failed: {result.status()}")
     mesh = result.to_mesh()
+    clock.lap("boolean")
     run_part = runs_to_parts(mesh, parts.shape_ids, parts.placements)
     raw = _mesh_arrays(mesh, run_part)
+    clock.lap("provenance")
     # The sliver check does not depend on the order, so it runs on manifold3d's arrays in a
     # second thread while this one sorts them (both are numpy work that releases the GIL, and
     # manifold3d's own threads are idle by now): ~45% off these two steps on two cores.
     with ThreadPoolExecutor(max_workers=1) as pool:
-        slivers = pool.submit(has_slivers, raw[0], raw[1])
+        slivers = pool.submit(clock.timed, "sliver_check", has_slivers, raw[0], raw[1])
         points, faces, face_part = canonical_order(*raw)
+        clock.lap("canonical")
         if not slivers.result():
+            clock.lap("rebuild", 0.0)
             return UnionMesh(points, faces, face_part)
     # Where parts meet flush (tangent faces) the float32 mesh can hold zero-area slivers.
     # Rebuilding from it (one run per part, so provenance survives) lets manifold3d collapse
@@ -64,14 +72,36 @@ def union_with_provenance(parts) -> UnionMesh:
     rebuilt = Manifold(mesh).to_mesh()
     run_part = present[np.asarray(rebuilt.run_original_id, dtype=np.int64) - base]
     clean = canonical_order(*_mesh_arrays(rebuilt, run_part))
-    from rigc.parts import signed_volume
-
+    clock.lap("rebuild")
     before = signed_volume(points.astype(np.float64), faces)
     after = signed_volume(clean[0].astype(np.float64), clean[1])
     if abs(after - before) <= 1e-6 * abs(before) and not has_slivers(clean[0], clean[1]):
         return UnionMesh(*clean)
     thin = np.unique(face_part[sliver_mask(points, faces)])
     return UnionMesh(points, faces, face_part, tuple(int(k) for k in thin))
+
+
+class _Clock:
+    """Seconds per step into an optional dict; no cost when there is none."""
+
+    def __init__(self, steps: dict[str, float] | None):
+        self.steps = steps
+        self.last = time.perf_counter()
+
+    def lap(self, name: str, seconds: float | None = None) -> None:
+        now = time.perf_counter()
+        if self.steps is not None:
+            self.steps[name] = now - self.last if seconds is None else seconds
+        self.last = now
+
+    def timed(self, name: str, fn, *args):
+        """fn(*args), its own duration recorded (it runs in the second thread)."""
+        start = time.perf_counter()
+        try:
+            return fn(*args)
+        finally:
+            if self.steps is not None:
+                self.steps[name] = time.perf_counter() - start
 
 
 def sliver_mask(points: np.ndarray, faces: np.ndarray) -> np.ndarray:

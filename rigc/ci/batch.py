@@ -11,20 +11,24 @@ import os
 import sys
 import traceback
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, Generic, TypeVar
 
-EXIT_BUG = 70  # EX_SOFTWARE: an unexpected exception inside rigc
+from rigc.diagnostics import EXIT_BUG
+
+Payload = TypeVar("Payload")
 
 
-@dataclass
-class JobResult:
-    """What a worker reports back: an exit code, text for stderr, and job-specific data."""
+@dataclass(frozen=True)
+class JobResult(Generic[Payload]):
+    """What a worker reports back: an exit code, its text for stdout and stderr (printed by the
+    parent in spec order), and what the command does with the result next (a depfile rule, the
+    JUnit cases), or None."""
 
     code: int
     stderr: str = ""
-    data: Any = None
-    extra: dict = field(default_factory=dict)
+    stdout: str = ""
+    payload: Payload | None = None
 
 
 def default_jobs() -> int:
@@ -32,6 +36,7 @@ def default_jobs() -> int:
 
 
 def _guarded(fn: Callable[[Any], JobResult], job: Any) -> JobResult:
+    """fn(job), or a bug report: its traceback and EXIT_BUG, so the other specs go on."""
     try:
         return fn(job)
     except Exception:  # a bug: report it with its traceback, keep the other specs going

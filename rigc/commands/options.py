@@ -1,0 +1,72 @@
+"""Options that several commands share, declared once."""
+
+from __future__ import annotations
+
+import argparse
+
+from rigc.diagnostics import UsageError
+
+SIZE_RANGE = (16, 4096)  # render and check image sizes, pixels
+
+
+def _diagnostics_format(value: str) -> str:
+    if value in ("text", "json"):
+        return value
+    raise argparse.ArgumentTypeError(
+        f"'{value}' is not a diagnostics format; use text or json (output formats of a batch compile go in --out-format, e.g. --out-format usda,obj)"
+    )
+
+
+def add_common(parser: argparse.ArgumentParser) -> None:
+    """--format and --quiet, which every command takes."""
+    parser.add_argument(
+        "--format",
+        type=_diagnostics_format,
+        default="text",
+        metavar="FMT",
+        help="diagnostics on stderr: text, or json (one object per line)",
+    )
+    parser.add_argument("-q", "--quiet", action="store_true", help="no summary or progress lines")
+
+
+def add_root(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--root", metavar="DIR", help="asset root for mesh files (default: the spec's folder)"
+    )
+
+
+def add_jobs(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "-j",
+        "--jobs",
+        type=int,
+        metavar="N",
+        help="parallel processes over specs (default: the number of cores)",
+    )
+
+
+def add_color_by(parser: argparse.ArgumentParser, choices: tuple[str, ...]) -> None:
+    """--color-by, with the renderer's colourings (passed in: this module must stay light)."""
+    parser.add_argument(
+        "--color-by",
+        choices=choices,
+        default="part",
+        help="part: the parts' colours (default); bone: a distinct colour per joint, from each vertex's binding",
+    )
+
+
+def add_size(parser: argparse.ArgumentParser, default: int, note: str) -> None:
+    lo, hi = SIZE_RANGE
+    parser.add_argument(
+        "--size",
+        type=int,
+        default=default,
+        metavar="N",
+        help=f"image width and height in pixels, {lo}..{hi} (default {default}; {note})",
+    )
+
+
+def check_size(command: str, size: int) -> None:
+    lo, hi = SIZE_RANGE
+    if not lo <= size <= hi:
+        raise UsageError(f"rigc {command}: --size must be between {lo} and {hi}, got {size}")

@@ -1,0 +1,38 @@
+"""The front end: YAML (with positions) -> JSON Schema -> semantic checks -> the rig model.
+
+`load_rig` is its one entry point. Modules, in the order a spec meets them: `yaml_source`
+(safe YAML that remembers lines and columns), `schema` (the JSON Schema and its messages),
+`semantics` (every other check, one function per section, and the model), with `meshes` for
+mesh parts' files and `bones` for the bone heads and tails the checks need.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from rigc.diagnostics import SpecError
+from rigc.frontend.context import SpecContext
+from rigc.frontend.schema import check_schema
+from rigc.frontend.semantics import check_rig
+from rigc.frontend.yaml_source import load_yaml, paused_gc
+from rigc.model import Rig
+
+
+@paused_gc()  # the semantic checks add as many small objects again as the YAML load
+def load_rig(path: str | Path, root: str | Path | None = None, display_path: str | None = None) -> Rig:
+    """Parse, validate and model a spec file. Raises SpecError with every diagnostic found.
+
+    `root` is the asset root for mesh files (default: the spec's folder); `display_path` is how
+    messages name the spec (default: `path` as given).
+    """
+    spec_path = Path(path).absolute()
+    shown = display_path or str(path)
+    data, positions = load_yaml(spec_path, shown)
+    asset_root = Path(root).absolute() if root is not None else spec_path.parent
+    ctx = SpecContext(data, positions, shown, spec_path, asset_root)
+    check_schema(ctx)
+    rig = check_rig(ctx)
+    if ctx.diags:
+        raise SpecError(list(dict.fromkeys(ctx.diags)))  # each message once, first order kept
+    assert rig is not None
+    return rig

@@ -1,0 +1,229 @@
+"""The spec's JSON Schema: the file, its digest, two validators, and schema errors as messages.
+
+Validation has two layers. fastjsonschema's validator, compiled to Python once per process
+(~20 ms), answers "valid?" ~15x faster than jsonschema but stops at the first error; only a
+spec that fails it goes through jsonschema, which reports every error with its path.
+
+Messages are chosen by WHERE IN THE SCHEMA the failing keyword sits (the JSON pointer of its
+subschema, e.g. `#/$defs/limit/items`), not by guessing from the instance path or parsing
+jsonschema's English: jsonschema hands back the very subschema objects we loaded, so one walk of
+the schema maps each of them to its pointer, through `$ref`s too.
+"""
+
+from __future__ import annotations
+
+import difflib
+import json
+import math
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+from rigc.diagnostics import did_you_mean
+from rigc.frontend.context import SpecContext
+from rigc.frontend.values import got, show, type_name
+
+SCHEMA_FILE = "rigc-1.schema.json"
+
+
+def schema_path() -> Path:
+    """The spec's JSON Schema: inside the wheel (rigc/schemas), or the repository's schemas/."""
+    package = Path(__file__).resolve().parents[1]
+    for candidate in (package / "schemas", package.parent / "schemas"):
+        path = candidate / SCHEMA_FILE
+        if path.is_file():
+            return path
+    raise FileNotFoundError(f"{SCHEMA_FILE} not found next to the rigc package")
+
+
+@cache
+def _fast_validator() -> Any:
+    """The schema compiled by fastjsonschema, which implements draft-07: our schema uses only
+    keywords that mean the same there as in 2020-12."""
+    import fastjsonschema
+
+    schema = json.loads(schema_path().read_text(encoding="utf-8"))
+    schema["$schema"] = "http://json-schema.org/draft-07/schema#"
+    return fastjsonschema.compile(schema)
+
+
+def schema_accepts(data: Any) -> bool:
+    """True if the spec data is valid under the JSON Schema (fast path)."""
+    import fastjsonschema
+
+    try:
+        _fast_validator()(data)
+    except fastjsonschema.JsonSchemaException:
+        return False
+    return True
+
+
+@cache
+def _full_validator() -> tuple[Any, dict[int, str]]:
+    """(jsonschema validator, JSON pointer of every subschema by object identity)."""
+    import jsonschema
+
+    schema = json.loads(schema_path().read_text(encoding="utf-8"))
+    pointers: dict[int, str] = {}
+
+    def walk(node: Any, pointer: str) -> None:
+        if isinstance(node, dict):
+            pointers[id(node)] = pointer
+            for key, child in node.items():
+                walk(child, f"{pointer}/{key}")
+        elif isinstance(node, list):
+            for i, child in enumerate(node):
+                walk(child, f"{pointer}/{i}")
+
+    walk(schema, "#")
+    return jsonschema.Draft202012Validator(schema), pointers
+
+
+# What a value at a schema location must look like (type errors; anyOf with no branch of the
+# value's type).
+EXPECTED = {
+    "#/$defs/vec3": "[x, y, z] (three numbers)",
+    "#/$defs/part/properties/color": '"#rrggbb" or [r, g, b] in 0..1',
+    "#/$defs/part/properties/scale": "a positive number or [x, y, z]",
+    "#/$defs/pose/additionalProperties": "[x, y, z] degrees or {x, y, z, translate}",
+}
+_TYPE_NAMES = {
+    "object": "a mapping",
+    "array": "a list",
+    "number": "a number",
+    "string": "a string",
+    "integer": "an integer",
+}
+_COLOR = "#/$defs/part/properties/color"
+# (schema location, keyword) -> (code, message). Fields: {what} the thing (joint 'spine' at),
+# {value} the value as written, {n} the number of items given.
+MESSAGES = {
+    ("#/properties/rigc", "const"): (
+        "version",
+        "unsupported format version {value}; this rigc reads 'rigc: 1'",
+    ),
+    ("#/properties/skeleton", "minItems"): ("empty", "skeleton is empty; it needs at least one joint"),
+    ("#/properties/parts", "minItems"): ("empty", "parts is empty; it needs at least one part"),
+    ("#/$defs/limit", "minItems"): ("length", "{what}: expected 2 numbers, got {n}"),
+    ("#/$defs/limit", "maxItems"): ("length", "{what}: expected 2 numbers, got {n}"),
+    ("#/$defs/limit/items", "minimum"): (
+        "limit-range",
+        "{what}: limit {value} is outside [-180, 180] degrees",
+    ),
+    ("#/$defs/limit/items", "maximum"): (
+        "limit-range",
+        "{what}: limit {value} is outside [-180, 180] degrees",
+    ),
+    ("#/$defs/part/properties/segments", "minimum"): (
+        "segments",
+        "{what}: segments must be in 3..512, got {value}",
+    ),
+    ("#/$defs/part/properties/segments", "maximum"): (
+        "segments",
+        "{what}: segments must be in 3..512, got {value}",
+    ),
+    (f"{_COLOR}/anyOf/0", "pattern"): (
+        "color",
+        '{what}: invalid colour {value}; use "#rrggbb" or [r, g, b] in 0..1',
+    ),
+    (f"{_COLOR}/anyOf/1/items", "minimum"): (
+        "color",
+        "{what}: colour components must be in 0..1, got {value}",
+    ),
+    (f"{_COLOR}/anyOf/1/items", "maximum"): (
+        "color",
+        "{what}: colour components must be in 0..1, got {value}",
+    ),
+}
+# Keyword -> (code, message) wherever no location-specific message applies.
+DEFAULT_MESSAGES = {
+    "minItems": ("length", "{what}: expected 3 numbers, got {n}"),
+    "maxItems": ("length", "{what}: expected 3 numbers, got {n}"),
+    "exclusiveMinimum": ("not-positive", "{what} must be positive, got {value}"),
+    "pattern": (
+        "identifier",
+        "{what}: {value} is not a valid name; use letters, digits and _, not starting with a digit",
+    ),
+    "minLength": ("empty", "{what} must not be empty"),
+}
+
+
+def check_schema(ctx: SpecContext) -> None:
+    """Append a diagnostic for every schema error of the spec (nothing if it is valid)."""
+    if not isinstance(ctx.data, dict):
+        ctx.error(
+            (),
+            "not-mapping",
+            f"the top level must be a mapping (rigc: 1, name, skeleton, parts), got {type_name(ctx.data)}",
+        )
+        return
+    if schema_accepts(ctx.data):
+        return  # the common case, decided by the compiled fast validator
+    validator, pointers = _full_validator()
+    errors = sorted(validator.iter_errors(ctx.data), key=lambda e: list(map(str, e.absolute_path)))
+    misspelt = set()  # (mapping path, required key) that an unknown key probably misspells
+    for err in errors:
+        if err.validator == "additionalProperties":
+            allowed = list(err.schema.get("properties", {}))
+            for key in set(err.instance) - set(allowed):
+                close = difflib.get_close_matches(key, allowed, n=1, cutoff=0.6)
+                misspelt.update((tuple(err.absolute_path), c) for c in close)
+    required_done = set()  # jsonschema reports a `required` error per missing key: one pass each
+    for err in errors:
+        if err.validator != "required":
+            _report(ctx, err, pointers)
+            continue
+        path = tuple(err.absolute_path)
+        if path in required_done:
+            continue
+        required_done.add(path)
+        for key in err.validator_value:
+            if key not in err.instance and (path, key) not in misspelt:
+                # ("unknown key 'raduis'; did you mean 'radius'?" already covers a misspelt one)
+                ctx.error(path, "missing-key", f"{ctx.where(path)}: missing required key '{key}'")
+
+
+def _report(ctx: SpecContext, err: Any, pointers: dict[int, str]) -> None:
+    path = tuple(err.absolute_path)
+    kind, inst = err.validator, err.instance
+    location = pointers.get(id(err.schema), "")
+    what = ctx.where(path)
+    if (
+        kind in ("exclusiveMinimum", "minimum", "maximum")
+        and isinstance(inst, float)
+        and not math.isfinite(inst)
+    ):
+        return  # the semantic finiteness check reports it, once
+    if kind in ("anyOf", "oneOf") and err.context:
+        # The branch whose type matches the value says what is wrong most precisely.
+        matching = [e for e in err.context if e.validator != "type" or e.relative_path]
+        if matching:
+            _report(ctx, min(matching, key=lambda e: (-len(e.absolute_path), str(e.message))), pointers)
+        else:
+            ctx.error(
+                path,
+                "type",
+                f"{what}: expected {EXPECTED.get(location, 'a different value')}, got {got(inst)}",
+            )
+        return
+    if kind == "additionalProperties":
+        allowed = list(err.schema.get("properties", {}))
+        for key in sorted(set(inst) - set(allowed)):
+            hint = did_you_mean(key, allowed) or (f"; allowed keys: {', '.join(allowed)}" if allowed else "")
+            ctx.error((*path, key), "unknown-key", f"unknown key '{key}' in {what}{hint}", at_key=True)
+    elif kind == "type":
+        expected = EXPECTED.get(location) or _TYPE_NAMES.get(err.validator_value, str(err.validator_value))
+        ctx.error(path, "type", f"{what}: expected {expected}, got {got(inst)}")
+    elif kind == "enum":
+        options = [str(o) for o in err.validator_value]
+        ctx.error(
+            path,
+            "enum",
+            f"{what}: {show(inst)} is not one of {', '.join(options)}{did_you_mean(inst, options)}",
+        )
+    elif (location, kind) in MESSAGES or kind in DEFAULT_MESSAGES:
+        code, template = MESSAGES.get((location, kind)) or DEFAULT_MESSAGES[kind]
+        n = len(inst) if isinstance(inst, (list, str)) else 0
+        ctx.error(path, code, template.format(what=what, value=show(inst), n=n))
+    else:
+        ctx.error(path, kind, f"{what}: {err.message}")

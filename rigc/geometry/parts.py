@@ -1,0 +1,153 @@
+"""Part meshes in model space at rest, as manifold3d solids.
+
+Each part is built centred at the origin along +Y, then placed by one affine matrix
+W_bone * T(at) * R(rotate) * S(scale), so the whole placement is a single exact transform.
+Mesh parts arrive already read and checked closed by the front end (rigc.model.MeshData).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from rigc.geometry.skeleton import Skeleton
+from rigc.geometry.transforms import rotation_xyz
+from rigc.model import Part, Rig
+
+
+def part_matrices(parts: tuple[Part, ...] | list[Part], skel: Skeleton) -> np.ndarray:
+    """(P, 4, 4) transforms taking each part's canonical shape to model space at rest:
+    W_bone * T(at) * R(rotate) * S(scale); identity for a mesh in model space."""
+    n = len(parts)
+    bones = np.array([p.bone for p in parts], dtype=np.int64)
+    lengths = skel.lengths[bones] if n else np.zeros(0)
+    at = np.zeros((n, 3))
+    for k, part in enumerate(parts):
+        if part.at is not None:
+            at[k] = part.at
+        elif part.shape in ("capsule", "cylinder", "box"):
+            at[k, 1] = lengths[k] / 2.0
+    rotate = np.array([p.rotate for p in parts], dtype=np.float64).reshape(n, 3)
+    scale = np.array([p.scale for p in parts], dtype=np.float64).reshape(n, 3)
+    local = np.zeros((n, 4, 4))
+    local[:, :3, :3] = rotation_xyz(rotate) * scale[:, None, :]  # R @ diag(scale)
+    local[:, :3, 3] = at
+    local[:, 3, 3] = 1.0
+    out = skel.rest_world[bones] @ local if n else local
+    model = np.array([p.shape == "mesh" and p.space == "model" for p in parts], dtype=bool)
+    out[model] = np.eye(4)
+    return out
+
+
+def _span(part: Part, skel: Skeleton) -> float:
+    """A capsule's or cylinder's length: given, or its bone's length.
+
+    Exact, never rounded: bone lengths computed from offsets differ in their last bits, but a
+    cylinder meant to end flush against the next one must end exactly there (rounding even
+    at 1e-12 turned such contacts into slivers), so only bitwise-equal spans share a solid.
+    """
+    if part.length is not None:
+        return float(part.length)
+    return float(skel.lengths[part.bone])
+
+
+def _round_segments(part: Part) -> int:
+    return max(3, int(part.segments))
+
+
+def canonical_solid(part: Part, skel: Skeleton, spheres: dict | None = None):
+    """The part's shape centred at the origin along +Y (before placement), a Manifold.
+
+    `spheres` caches Manifold.sphere by (radius, segments) across calls: capsules of one
+    radius but different lengths hull the same ball (immutable, so sharing is exact).
+    """
+    from manifold3d import Manifold, Mesh
+
+    segs = _round_segments(part)
+
+    def ball():
+        key = (part.radius, segs)
+        if spheres is None:
+            return Manifold.sphere(part.radius, segs)
+        if key not in spheres:
+            spheres[key] = Manifold.sphere(part.radius, segs)
+        return spheres[key]
+
+    if part.shape == "sphere":
+        return ball()
+    if part.shape == "box":
+        return Manifold.cube(part.size, center=True)
+    if part.shape in ("capsule", "cylinder"):
+        span = _span(part, skel)
+        if part.shape == "cylinder":
+            return Manifold.cylinder(span, part.radius, part.radius, segs, center=True).rotate(
+                (-90.0, 0.0, 0.0)
+            )
+        sphere = ball()
+        return Manifold.batch_hull(
+            [sphere.translate((0.0, -span / 2, 0.0)), sphere.translate((0.0, span / 2, 0.0))]
+        )
+    if part.shape == "mesh":
+        assert part.mesh is not None, "the front end reads every mesh part"
+        return Manifold(
+            Mesh(
+                vert_properties=np.ascontiguousarray(part.mesh.vertices, dtype=np.float32),
+                tri_verts=np.ascontiguousarray(part.mesh.faces, dtype=np.uint32),
+            )
+        )
+    raise ValueError(f"unknown shape {part.shape}")
+
+
+def _shape_key(part: Part, skel: Skeleton) -> tuple | None:
+    """Everything `canonical_solid` reads for a primitive part; None for mesh parts."""
+    segs = _round_segments(part)
+    if part.shape == "sphere":
+        return ("sphere", part.radius, segs)
+    if part.shape == "box":
+        return ("box", part.size)
+    if part.shape in ("capsule", "cylinder"):
+        return (part.shape, part.radius, _span(part, skel), segs)
+    return None
+
+
+@dataclass(frozen=True)
+class PartInstances:
+    """Placed part solids plus what identifies each one inside a union's triangle runs."""
+
+    solids: list  # manifold3d Manifolds in model space, one per part, spec order
+    shape_ids: np.ndarray  # (P,) original id of the canonical solid each part instances
+    placements: np.ndarray  # (P, 4, 4) the transform applied to that canonical solid
+
+
+def build_part_instances(rig: Rig, skel: Skeleton) -> PartInstances:
+    """One manifold3d solid per part, in model space at rest, in spec order.
+
+    Primitive shapes with equal parameters (mirrored limbs, repeated segments) are built once:
+    manifold3d solids are immutable and the constructors deterministic, so sharing the
+    canonical solid gives exactly the same placed solids. A capsule's sphere + hull costs
+    milliseconds each; a 600-part rig would otherwise spend seconds here. Each canonical solid
+    is made an original (its own id) once, so a union's triangle runs name the part by
+    (original id, run transform) without a costly `as_original()` per placed part.
+    """
+    solids = []
+    shapes: dict[tuple, object] = {}
+    spheres: dict[tuple, object] = {}
+    ids = np.empty(len(rig.parts), dtype=np.int64)
+    placements = part_matrices(rig.parts, skel)
+    for k, part in enumerate(rig.parts):
+        key = _shape_key(part, skel)
+        if key is None:
+            solid = canonical_solid(part, skel).as_original()
+        else:
+            solid = shapes.get(key)
+            if solid is None:
+                solid = shapes[key] = canonical_solid(part, skel, spheres).as_original()
+        ids[k] = solid.original_id()
+        solids.append(solid.transform(np.ascontiguousarray(placements[k, :3, :4])))
+    return PartInstances(solids, ids, placements)
+
+
+def build_part_solids(rig: Rig, skel: Skeleton) -> list:
+    """The placed solids of `build_part_instances` alone (for volumes, benchmarks)."""
+    return build_part_instances(rig, skel).solids

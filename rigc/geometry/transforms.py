@@ -1,0 +1,159 @@
+"""Transform maths shared by the passes, the back ends and the renderer.
+
+Conventions: column vectors; 4x4 rigid transforms (rotation + translation); rotations in
+degrees at the spec's surface, radians inside; quaternions as (x, y, z, w) with w >= 0.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+# (x, y, z) -> (x, z, -y): a Z-up model turned Y-up (a -90 degree turn about X). glTF is Y-up,
+# and the renderer's views are defined in Y-up axes.
+Z_UP_TO_Y_UP = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
+
+
+def to_y_up(up_axis: str) -> np.ndarray:
+    """The 3x3 rotation taking a spec's model axes (up_axis "Y" or "Z") to Y-up axes."""
+    return Z_UP_TO_Y_UP.copy() if up_axis == "Z" else np.eye(3)
+
+
+def shortest_arc(a: np.ndarray, b: np.ndarray, half_turn_axis: np.ndarray) -> np.ndarray:
+    """The 3x3 rotation taking unit vector a to unit vector b by the smallest angle.
+
+    For exactly opposite vectors the arc is not unique; the contract fixes it as a half turn
+    about `half_turn_axis` (which must be perpendicular to a).
+    """
+    return shortest_arcs(np.asarray(a)[None], np.asarray(b)[None], np.asarray(half_turn_axis)[None])[0]
+
+
+def shortest_arcs(a: np.ndarray, b: np.ndarray, half_turn_axes: np.ndarray) -> np.ndarray:
+    """`shortest_arc` for (n, 3) rows at once; returns (n, 3, 3)."""
+    v = np.cross(a, b)
+    c = np.einsum("ij,ij->i", a, b)
+    s2 = np.einsum("ij,ij->i", v, v)  # sin^2 of the angle
+    vx = np.zeros((len(v), 3, 3))
+    vx[:, 0, 1], vx[:, 0, 2] = -v[:, 2], v[:, 1]
+    vx[:, 1, 0], vx[:, 1, 2] = v[:, 2], -v[:, 0]
+    vx[:, 2, 0], vx[:, 2, 1] = -v[:, 1], v[:, 0]
+    general = s2 >= 1e-24
+    # 1 / (1 + c) written as (1 - c) / sin^2: no cancellation near opposite directions.
+    factor = np.where(general, (1.0 - c) / np.where(general, s2, 1.0), 0.0)
+    out = np.eye(3) + vx + (vx @ vx) * factor[:, None, None]
+    opposite = ~general & (c <= 0)
+    if opposite.any():
+        k = half_turn_axes[opposite] / np.linalg.norm(half_turn_axes[opposite], axis=1)[:, None]
+        out[opposite] = 2.0 * k[:, :, None] * k[:, None, :] - np.eye(3)
+    out[~general & (c > 0)] = np.eye(3)
+    return out
+
+
+def rotation_xyz(degrees: np.ndarray) -> np.ndarray:
+    """R = Rz(z) * Ry(y) * Rx(x) for (..., 3) degree triples; returns (..., 3, 3)."""
+    rad = np.radians(np.asarray(degrees, dtype=np.float64))
+    cx, cy, cz = np.cos(rad[..., 0]), np.cos(rad[..., 1]), np.cos(rad[..., 2])
+    sx, sy, sz = np.sin(rad[..., 0]), np.sin(rad[..., 1]), np.sin(rad[..., 2])
+    out = np.empty(rad.shape[:-1] + (3, 3))
+    out[..., 0, 0] = cz * cy
+    out[..., 0, 1] = cz * sy * sx - sz * cx
+    out[..., 0, 2] = cz * sy * cx + sz * sx
+    out[..., 1, 0] = sz * cy
+    out[..., 1, 1] = sz * sy * sx + cz * cx
+    out[..., 1, 2] = sz * sy * cx - cz * sx
+    out[..., 2, 0] = -sy
+    out[..., 2, 1] = cy * sx
+    out[..., 2, 2] = cy * cx
+    return out
+
+
+def rigid_inverse(m: np.ndarray) -> np.ndarray:
+    """Inverse of (..., 4, 4) rigid transforms (rotation + translation)."""
+    r = m[..., :3, :3]
+    t = m[..., :3, 3]
+    out = np.zeros_like(m)
+    rt = np.swapaxes(r, -1, -2)
+    out[..., :3, :3] = rt
+    out[..., :3, 3] = -np.einsum("...ij,...j->...i", rt, t)
+    out[..., 3, 3] = 1.0
+    return out
+
+
+def quaternions_from_matrices(r: np.ndarray) -> np.ndarray:
+    """(N, 3, 3) rotations -> (N, 4) unit quaternions as (x, y, z, w), w >= 0 (Shepperd)."""
+    r = np.asarray(r, dtype=np.float64)
+    m00, m11, m22 = r[:, 0, 0], r[:, 1, 1], r[:, 2, 2]
+    trace = m00 + m11 + m22
+    q = np.empty((len(r), 4))
+    cases = np.stack([trace, m00, m11, m22], axis=1).argmax(axis=1)
+    for case in range(4):
+        sel = cases == case
+        if not sel.any():
+            continue
+        m = r[sel]
+        if case == 0:
+            s = np.sqrt(1.0 + trace[sel]) * 2
+            q[sel] = np.stack(
+                [
+                    (m[:, 2, 1] - m[:, 1, 2]) / s,
+                    (m[:, 0, 2] - m[:, 2, 0]) / s,
+                    (m[:, 1, 0] - m[:, 0, 1]) / s,
+                    0.25 * s,
+                ],
+                axis=1,
+            )
+        elif case == 1:
+            s = np.sqrt(1.0 + m[:, 0, 0] - m[:, 1, 1] - m[:, 2, 2]) * 2
+            q[sel] = np.stack(
+                [
+                    0.25 * s,
+                    (m[:, 0, 1] + m[:, 1, 0]) / s,
+                    (m[:, 0, 2] + m[:, 2, 0]) / s,
+                    (m[:, 2, 1] - m[:, 1, 2]) / s,
+                ],
+                axis=1,
+            )
+        elif case == 2:
+            s = np.sqrt(1.0 + m[:, 1, 1] - m[:, 0, 0] - m[:, 2, 2]) * 2
+            q[sel] = np.stack(
+                [
+                    (m[:, 0, 1] + m[:, 1, 0]) / s,
+                    0.25 * s,
+                    (m[:, 1, 2] + m[:, 2, 1]) / s,
+                    (m[:, 0, 2] - m[:, 2, 0]) / s,
+                ],
+                axis=1,
+            )
+        else:
+            s = np.sqrt(1.0 + m[:, 2, 2] - m[:, 0, 0] - m[:, 1, 1]) * 2
+            q[sel] = np.stack(
+                [
+                    (m[:, 0, 2] + m[:, 2, 0]) / s,
+                    (m[:, 1, 2] + m[:, 2, 1]) / s,
+                    0.25 * s,
+                    (m[:, 1, 0] - m[:, 0, 1]) / s,
+                ],
+                axis=1,
+            )
+    q *= np.where(q[:, 3:4] < 0, -1.0, 1.0)
+    return q / np.linalg.norm(q, axis=1, keepdims=True)
+
+
+def unit_quaternions_f32(r: np.ndarray) -> np.ndarray:
+    """(N, 3, 3) rotations -> (N, 4) float32 (x, y, z, w), normalized in float32 (glTF checks
+    unit length at float32 precision)."""
+    q = quaternions_from_matrices(r).astype(np.float32)
+    norm = np.sqrt(np.sum(q * q, axis=1, dtype=np.float32, keepdims=True), dtype=np.float32)
+    return (q / norm).astype(np.float32)
+
+
+def column_bounds(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(min, max) of each column of an (N, k) array, in its dtype.
+
+    Column by column: numpy reduces `a.min(axis=0)` of a C-ordered (N, 3) array through a
+    slow strided loop (~9x slower for 300k points); a strided column reduces at full speed.
+    """
+    columns = range(points.shape[1])
+    return (
+        np.array([points[:, k].min() for k in columns], dtype=points.dtype),
+        np.array([points[:, k].max() for k in columns], dtype=points.dtype),
+    )

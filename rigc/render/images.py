@@ -1,0 +1,93 @@
+"""Image files: PNG written and read with OpenImageIO (imported lazily), rigc's PNG metadata,
+contact sheets of several renders."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from rigc import __version__
+from rigc.render.raster import DEFAULT_BACKGROUND
+
+
+def contact_sheet(
+    images: list[np.ndarray], labels: list[str], background: tuple[float, float, float] = DEFAULT_BACKGROUND
+) -> np.ndarray:
+    """A grid of equally sized uint8 images, each labelled at its top left (OpenImageIO text)."""
+    import OpenImageIO as oiio
+
+    n = len(images)
+    cols = max(1, math.ceil(math.sqrt(n)))
+    rows = max(1, math.ceil(n / cols))
+    h, w = images[0].shape[:2]
+    gap = max(2, w // 64)
+    sheet = np.empty((rows * h + (rows + 1) * gap, cols * w + (cols + 1) * gap, 3), dtype=np.float32)
+    sheet[:] = np.asarray(background, dtype=np.float32) * 0.8
+    for k, img in enumerate(images):
+        r, c = divmod(k, cols)
+        y, x = gap + r * (h + gap), gap + c * (w + gap)
+        sheet[y : y + h, x : x + w] = img.astype(np.float32) / 255.0
+    buf = oiio.ImageBuf(np.ascontiguousarray(sheet))
+    font = max(12, w // 18)
+    for k, label in enumerate(labels):
+        r, c = divmod(k, cols)
+        y, x = gap + r * (h + gap), gap + c * (w + gap)
+        if not oiio.ImageBufAlgo.render_text(
+            buf, x + font // 2, y + font + font // 3, label, font, "", [0.1, 0.1, 0.1]
+        ):
+            raise RuntimeError(f"OpenImageIO could not draw text: {oiio.geterror()}")
+    out = buf.get_pixels(oiio.FLOAT)
+    return np.floor(np.clip(out, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
+
+
+def write_png(path: Path, pixels: np.ndarray, metadata: dict[str, str] | None = None) -> None:
+    """Write a (H, W, 3) uint8 image as PNG with string metadata (OpenImageIO)."""
+    import OpenImageIO as oiio
+
+    h, w, ch = pixels.shape
+    spec = oiio.ImageSpec(w, h, ch, oiio.UINT8)
+    for key, value in (metadata or {}).items():
+        spec.attribute(key, str(value))
+    out = oiio.ImageOutput.create(str(path))
+    if out is None:
+        raise OSError(f"cannot write {path}: {oiio.geterror()}")
+    try:
+        if not out.open(str(path), spec) or not out.write_image(np.ascontiguousarray(pixels)):
+            raise OSError(f"cannot write {path}: {out.geterror()}")
+    finally:
+        out.close()
+
+
+def read_png(path: Path) -> tuple[np.ndarray, dict[str, str]]:
+    """(pixels (H, W, C) uint8, string metadata) of an image file; OSError if unreadable."""
+    import OpenImageIO as oiio
+
+    inp = oiio.ImageInput.open(str(path))
+    if inp is None:
+        raise OSError(f"cannot read {path}: {oiio.geterror()}")
+    try:
+        spec = inp.spec()
+        pixels = inp.read_image(0, 0, 0, spec.nchannels, oiio.UINT8)
+        meta = {p.name: p.value for p in spec.extra_attribs if isinstance(p.value, str)}
+    finally:
+        inp.close()
+    if pixels is None:
+        raise OSError(f"cannot read {path}")
+    return np.asarray(pixels).reshape(spec.height, spec.width, spec.nchannels), meta
+
+
+def image_metadata(rig_name: str, pose: str, view: str, color_by: str, **extra: str) -> dict[str, str]:
+    """The PNG metadata of a rigc render: spec name, pose, view and rigc version."""
+    meta = {
+        "ImageDescription": f"rigc {__version__} render: spec {rig_name}, pose {pose}, view {view}, colour by {color_by}",
+        "Software": f"rigc {__version__}",
+        "rigc:spec": rig_name,
+        "rigc:pose": pose,
+        "rigc:view": view,
+        "rigc:color_by": color_by,
+        "rigc:version": __version__,
+    }
+    meta.update(extra)
+    return meta
