@@ -53,16 +53,38 @@ class SpecContext:
         )
 
     def where(self, path: Path_) -> str:
-        """A human name for the thing a path is inside: joint 'spine', part 'belly', pose 'x'."""
+        """A human name for the thing a path is inside, as the spec names it: joint 'spine',
+        part 'belly' capsule.radius, part 'arm_0' at[1] (a part's default name), pose 'x'."""
         if len(path) >= 2 and path[0] in ("skeleton", "parts") and isinstance(path[1], int):
-            items = self.section(str(path[0]))
-            item = items[path[1]] if isinstance(items, list) and path[1] < len(items) else None
             kind = "joint" if path[0] == "skeleton" else "part"
-            name = item.get("name") if isinstance(item, dict) else None
-            label = f"{kind} '{name}'" if isinstance(name, str) else f"{kind} #{path[1] + 1}"
-            rest = ".".join(str(p) for p in path[2:])
+            name = self.entry_name(str(path[0]), path[1])
+            label = f"{kind} '{name}'" if name is not None else f"{kind} #{path[1] + 1}"
+            rest = _subpath(path[2:])
             return f"{label}{' ' + rest if rest else ''}"
         if len(path) >= 2 and path[0] == "poses":
-            rest = ".".join(str(p) for p in path[2:])
+            rest = _subpath(path[2:])
             return f"pose '{path[1]}'{' ' + rest if rest else ''}"
-        return ".".join(str(p) for p in path) if path else "the top level"
+        return _subpath(path) if path else "the top level"
+
+    def entry_name(self, section: str, index: int) -> str | None:
+        """The name of a joint or part entry: its `name`, or a part's default "<bone>_<n>" (n
+        counts that bone's parts from 0, named or not); None if it has neither."""
+        entries = self.section(section)
+        item = entries[index] if isinstance(entries, list) and index < len(entries) else None
+        if not isinstance(item, dict):
+            return None
+        if isinstance(item.get("name"), str):
+            return item["name"]
+        bone = item.get("bone")
+        if section != "parts" or not isinstance(bone, str):
+            return None
+        n = sum(1 for other in entries[:index] if isinstance(other, dict) and other.get("bone") == bone)
+        return f"{bone}_{n}"
+
+
+def _subpath(path: Path_) -> str:
+    """('at', 1) -> 'at[1]'; ('dof', 'x', 0) -> 'dof.x[0]'; ('capsule', 'radius') -> 'capsule.radius'."""
+    out = ""
+    for p in path:
+        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
+    return out

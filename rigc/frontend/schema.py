@@ -21,7 +21,7 @@ from typing import Any
 
 from rigc.diagnostics import did_you_mean
 from rigc.frontend.context import SpecContext
-from rigc.frontend.values import got, show, type_name
+from rigc.frontend.values import got, number_hint, show, type_name
 
 SCHEMA_FILE = "rigc-1.schema.json"
 
@@ -213,7 +213,7 @@ def _report(ctx: SpecContext, err: Any, pointers: dict[int, str]) -> None:
             ctx.error((*path, key), "unknown-key", f"unknown key '{key}' in {what}{hint}", at_key=True)
     elif kind == "type":
         expected = EXPECTED.get(location) or _TYPE_NAMES.get(err.validator_value, str(err.validator_value))
-        ctx.error(path, "type", f"{what}: expected {expected}, got {got(inst)}")
+        ctx.error(path, "type", f"{what}: expected {expected}, got {got(inst)}{number_hint(inst)}")
     elif kind == "enum":
         options = [str(o) for o in err.validator_value]
         ctx.error(

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from typing import Any
 
 from rigc.model import Vec3
@@ -54,6 +55,16 @@ def got(value: Any) -> str:
     if value is None or isinstance(value, (list, dict)):
         return type_name(value)
     return f"{type_name(value)} {show(value)}"
+
+
+_SEPARATED = re.compile(r"[-+]?[0-9][0-9_]*(\.[0-9_]*)?([eE][-+]?[0-9]+)?")
+
+
+def number_hint(value: Any) -> str:
+    """Why a string that looks like a number is not one (YAML 1.2 core schema), or ''."""
+    if isinstance(value, str) and "_" in value and _SEPARATED.fullmatch(value):
+        return f" (YAML 1.2 numbers have no digit separators; write {value.replace('_', '')})"
+    return ""
 
 
 def is_number(v: Any) -> bool:

@@ -4,12 +4,19 @@ PyYAML's composer gives a node graph with marks; we convert it to plain dicts/li
 that (a) positions survive for diagnostics, (b) only the standard YAML tags are accepted (no
 Python objects), (c) duplicate keys are errors rather than silently overwritten, and (d) alias
 expansion is bounded, so an alias bomb is refused in milliseconds instead of eating memory.
+
+Scalars follow YAML 1.2's core schema, as the contract says (PyYAML implements YAML 1.1): `1e-3`
+and `6E2` are numbers (1.1 wants a dot), only true/false are booleans (`yes`, `on` stay strings,
+so a part named `on` is a name), `017` is seventeen (1.1: octal fifteen), `0o17` is octal,
+`1_000` and `1:30` are strings, and dates are strings.
 """
 
 from __future__ import annotations
 
 import contextlib
 import gc
+import math
+import re
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,19 +30,62 @@ MAX_FILE_BYTES = 16 * 1024 * 1024
 MAX_NODES = 500_000  # expanded nodes; a 1000-joint rig has ~30k
 MAX_DEPTH = 64
 
-_Loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-_SCALAR_TAGS = {
-    "tag:yaml.org,2002:null",
-    "tag:yaml.org,2002:bool",
-    "tag:yaml.org,2002:int",
-    "tag:yaml.org,2002:float",
-    "tag:yaml.org,2002:str",
-    "tag:yaml.org,2002:timestamp",
-}
+_NULL, _BOOL, _INT, _FLOAT = (f"tag:yaml.org,2002:{t}" for t in ("null", "bool", "int", "float"))
 _MAP_TAG = "tag:yaml.org,2002:map"
 _STR_TAG = "tag:yaml.org,2002:str"
-_MISSING = object()
 _SEQ_TAG = "tag:yaml.org,2002:seq"
+_MISSING = object()
+
+# YAML 1.2 core schema (yaml.org/spec/1.2.2, 10.3.2): tag resolution of plain scalars.
+CORE_SCHEMA = (
+    (_NULL, r"~|null|Null|NULL|", "~nN"),
+    (_BOOL, r"true|True|TRUE|false|False|FALSE", "tTfF"),
+    (_INT, r"[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+", "-+0123456789"),
+    (
+        _FLOAT,
+        r"[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN)",
+        "-+0123456789.",
+    ),
+)
+
+
+class _CoreSchemaLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: ignore[misc]
+    """libyaml's parser (when present) with the YAML 1.2 core schema's tag resolution."""
+
+    yaml_implicit_resolvers: dict = {}
+
+
+for _tag, _pattern, _first in CORE_SCHEMA:
+    _CoreSchemaLoader.add_implicit_resolver(
+        _tag, re.compile(f"^(?:{_pattern})$"), [*_first, *([""] if _tag == _NULL else [])]
+    )
+
+
+def core_scalar(tag: str, text: str) -> Any:
+    """The value of a scalar by its (resolved or explicit) tag; ValueError if the text is not
+    one (e.g. `!!int abc`)."""
+    if tag == _NULL:
+        return None
+    if tag == _BOOL:
+        lowered = text.lower()
+        if lowered not in ("true", "false"):
+            raise ValueError(f"'{text}' is not true or false")
+        return lowered == "true"
+    if tag == _INT:
+        body = text.lstrip("+-")
+        sign = -1 if text.startswith("-") else 1
+        if body[:2] in ("0o", "0x"):
+            return sign * int(body[2:], 8 if body[1] == "o" else 16)
+        return sign * int(body, 10)
+    if tag == _FLOAT:
+        lowered = text.lower()
+        if lowered.endswith(".inf"):
+            return -math.inf if lowered.startswith("-") else math.inf
+        if lowered == ".nan":
+            return math.nan
+        return float(text)
+    raise ValueError(f"tag '{tag}' has no scalar value")
+
 
 Path_ = tuple[str | int, ...]
 
@@ -89,14 +139,29 @@ class _Converter:
         self.errors: list[Diagnostic] = []
         self.count = 0
         self.top: yaml.Node | None = None
-        self.constructor = yaml.SafeLoader("")  # only its scalar constructors are used
-        # (tag, text) -> value: the scalar constructors are pure functions of the text, and specs
-        # repeat the same numbers and names thousands of times (a 600-joint rig has ~40k scalars)
+        # (tag, text) -> value: scalars are pure functions of the text, and specs repeat the
+        # same numbers and names thousands of times (a 600-joint rig has ~40k scalars)
         self.scalars: dict[tuple[str, str], Any] = {}
 
     def error(self, node: yaml.Node, code: str, message: str) -> None:
         mark = node.start_mark
         self.errors.append(Diagnostic.error(self.path, mark.line + 1, mark.column + 1, code, message))
+
+    def scalar(self, node: yaml.ScalarNode) -> Any:
+        if node.tag == _STR_TAG:
+            return node.value
+        key = (node.tag, node.value)
+        value = self.scalars.get(key, _MISSING)
+        if value is _MISSING:
+            if node.tag not in (_NULL, _BOOL, _INT, _FLOAT):
+                self.error(node, "yaml-tag", f"tag '{node.tag}' is not allowed; use plain YAML values")
+                return None
+            try:
+                value = self.scalars[key] = core_scalar(node.tag, node.value)
+            except ValueError as exc:
+                self.error(node, "yaml-tag", f"tag '{node.tag}': {exc}")
+                return None
+        return value
 
     def convert(self, node: yaml.Node, path: Path_, depth: int) -> Any:
         self.count += 1
@@ -111,20 +176,7 @@ class _Converter:
             raise _Budget(node, f"the document nests deeper than {MAX_DEPTH} levels; flatten it")
         self.positions.values[path] = (node.start_mark.line + 1, node.start_mark.column + 1)
         if isinstance(node, yaml.ScalarNode):
-            if node.tag not in _SCALAR_TAGS:
-                self.error(node, "yaml-tag", f"tag '{node.tag}' is not allowed; use plain YAML values")
-                return None
-            if node.tag == "tag:yaml.org,2002:timestamp":
-                return node.value  # a date is not a rig value; keep the text for the error
-            if node.tag == _STR_TAG:
-                return node.value  # what SafeLoader.construct_yaml_str returns
-            key = (node.tag, node.value)
-            value = self.scalars.get(key, _MISSING)
-            if value is _MISSING:
-                value = self.scalars[key] = self.constructor.yaml_constructors[node.tag](
-                    self.constructor, node
-                )
-            return value
+            return self.scalar(node)
         if isinstance(node, yaml.SequenceNode):
             if node.tag != _SEQ_TAG:
                 self.error(node, "yaml-tag", f"tag '{node.tag}' is not allowed; use plain YAML values")
@@ -136,7 +188,9 @@ class _Converter:
                 return None
             result: dict[Any, Any] = {}
             for key_node, value_node in node.value:
-                if not isinstance(key_node, yaml.ScalarNode) or key_node.tag == "tag:yaml.org,2002:merge":
+                if not isinstance(key_node, yaml.ScalarNode) or (
+                    key_node.value == "<<" and not key_node.style
+                ):
                     self.error(
                         key_node,
                         "yaml-key",
@@ -145,7 +199,7 @@ class _Converter:
                     continue
                 key = self.convert(key_node, (*path, "\0key"), depth + 1)
                 if not isinstance(key, str):
-                    key = str(key) if key is not None else "null"
+                    key = key_node.value or "null"  # a key is a name: keep its text (`1e3`, not 1000.0)
                 if key in result:
                     self.error(key_node, "duplicate-key", f"duplicate key '{key}'; each key may appear once")
                     continue
@@ -223,7 +277,7 @@ def load_yaml(path: str | Path, shown: str) -> tuple[Any, Positions]:
             f"file is not UTF-8 text ({exc.reason} at byte {exc.start}); save it as UTF-8",
         ) from None
     try:
-        root = yaml.compose(text, Loader=_Loader)
+        root = yaml.compose(text, Loader=_CoreSchemaLoader)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line, col = (mark.line + 1, mark.column + 1) if mark else (1, 1)

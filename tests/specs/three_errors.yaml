@@ -1,5 +1,5 @@
 # expect: 13:13 joint 'hand': parent 'arn' is not a joint; did you mean 'arm'?
-# expect: 19:15 unknown key 'raduis' in part #2 capsule; did you mean 'radius'?
+# expect: 19:15 unknown key 'raduis' in part 'arm_0' capsule; did you mean 'radius'?
 # expect: 22:14 pose 'reach': joint 'arm' x = 120 is outside its limit [-90, 90]
 rigc: 1
 name: three_errors

@@ -1,5 +1,5 @@
 # expect: 7:11 "left-arm" is not a valid name
-# expect: 11:11 part #1 bone: "left-arm" is not a valid name
+# expect: 11:11 part 'left-arm_0' bone: "left-arm" is not a valid name
 rigc: 1
 name: bad
 skeleton:

@@ -1,4 +1,4 @@
-# expect: 11:23 box.size.1 must be positive, got 0
+# expect: 11:23 part 'spine_0' box.size[1] must be positive, got 0
 rigc: 1
 name: bad
 skeleton:

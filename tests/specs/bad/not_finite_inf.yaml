@@ -1,4 +1,4 @@
-# expect: 8:13 at.1: inf is not a finite number
+# expect: 8:13 joint 'spine' at[1]: inf is not a finite number
 rigc: 1
 name: bad
 skeleton:

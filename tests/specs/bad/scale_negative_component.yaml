@@ -1,4 +1,4 @@
-# expect: 12:16 scale.1 must be positive, got -1
+# expect: 12:16 part 'spine_0' scale[1] must be positive, got -1
 rigc: 1
 name: bad
 skeleton:

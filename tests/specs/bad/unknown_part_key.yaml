@@ -1,4 +1,4 @@
-# expect: 11:15 unknown key 'raduis' in part #1 capsule; did you mean 'radius'?
+# expect: 11:15 unknown key 'raduis' in part 'spine_0' capsule; did you mean 'radius'?
 rigc: 1
 name: bad
 skeleton:
