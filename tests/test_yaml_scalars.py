@@ -73,7 +73,10 @@ def test_numbers_are_accepted_where_a_number_belongs(tmp_path, text):
 @pytest.mark.parametrize(
     "text, message",
     [
-        ("1_000", 'sphere.radius: expected a number, got a string "1_000" (YAML 1.2 numbers have no digit separators; write 1000)'),
+        (
+            "1_000",
+            'sphere.radius: expected a number, got a string "1_000" (YAML 1.2 numbers have no digit separators; write 1000)',
+        ),
         ("yes", 'sphere.radius: expected a number, got a string "yes"'),
         ("on", 'sphere.radius: expected a number, got a string "on"'),
         ("~", "sphere.radius: expected a number, got null"),
