@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import importlib
 import json
 import os
 import platform
@@ -50,6 +51,9 @@ BREAKDOWN = {
     "rebuild": "float32 rebuild, if the check fires",
 }
 TOTAL_STAGES = "load+validate + compile_rig (skeleton, parts, union, binding, warnings) + USD write (.usdc)"
+# Further sections, each a module of bench/ with measure() and report(result) -> markdown;
+# `--no-<name>` skips one.
+SECTIONS = (("sensitivity", "What `rigc check` catches (bench/sensitivity.py)"),)
 TARGET_RATIO = 1.3
 TARGET_GROWTH = 12.0
 TARGET_RSS_GB = 2.5
@@ -519,6 +523,8 @@ def main() -> None:
     ap.add_argument("--no-startup", action="store_true")
     ap.add_argument("--no-batch", action="store_true", help="skip the -j 1 / -j 2 batch comparison")
     ap.add_argument("--no-render", action="store_true", help="skip the renderer scaling runs")
+    for name, title in SECTIONS:
+        ap.add_argument(f"--no-{name}", action="store_true", help=f"skip: {title}")
     ap.add_argument("--worker", help=argparse.SUPPRESS)
     ap.add_argument("--json", help=argparse.SUPPRESS)
     ap.add_argument("--naive-reps", type=int, default=-1, help=argparse.SUPPRESS)
@@ -584,6 +590,11 @@ def main() -> None:
             "\n## Batch compile (bench/batch.py)\n\n20 generated 12-joint specs, usdc + obj, one `rigc compile` command each way, interleaved runs.\n\n"
             + batch_table
         )
+    for name, title in SECTIONS:
+        if not getattr(args, f"no_{name}"):
+            print(f"bench: {name} ...", file=sys.stderr, flush=True)
+            module = importlib.import_module(name)
+            text += f"\n## {title}\n\n" + module.report(module.measure()) + "\n"
     Path(args.results).write_text(text, encoding="utf-8")
     (out / "results.json").write_text(
         json.dumps(

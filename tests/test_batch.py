@@ -211,14 +211,14 @@ def test_batch_check_junit_passes_then_fails_on_perturbed_golden(tmp_path):
         text=True,
     )
     assert bad.returncode == 1
-    assert "FAIL  reach-front" in bad.stdout
+    assert "FAIL  reach: images differ: front (" in bad.stdout
     xml = JUnitXml.fromfile(str(junit))
     failing = [(suite.name, case) for suite in xml for case in suite if not case.is_passed]
     assert len(failing) == 1
     suite_name, case = failing[0]
-    assert suite_name == "robot_arm" and case.name == "reach-front"
+    assert suite_name == "robot_arm" and case.name == "reach"  # one case per pose
     (failure,) = case.result
-    assert isinstance(failure, Failure) and "reach-front" in failure.message
+    assert isinstance(failure, Failure) and failure.message.startswith("images differ: front (")
     assert str(tmp_path / "report" / "robot_arm" / "index.html") in failure.text
     assert (tmp_path / "report" / "robot_arm" / "reach-front.diff.png").is_file()
     assert xml.failures == 1 and xml.tests == n_poses

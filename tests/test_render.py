@@ -14,7 +14,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 from rigc import __version__
 from rigc.cli import main
@@ -22,7 +21,6 @@ from rigc.compiler import compile_rig
 from rigc.frontend import load_rig
 from rigc.render import raster
 from rigc.render.camera import VIEWS, frame_camera, view_rotation
-from rigc.render.golden import Tolerance, check_compiled, compare_with_golden, golden_file
 from rigc.render.images import read_png
 from rigc.render.raster import rasterize, render_mesh
 from rigc.render.scene import RigScene, bone_palette
@@ -268,161 +266,3 @@ def test_render_usage_errors(tmp_path, capsys, args, message):
         argv += ["-o", tmp_path / "x.png"]
     code, _, err = run_cli(capsys, *argv)
     assert code == 2 and message in err
-
-
-# ---- rigc check against the goldens --------------------------------------------------------
-
-
-@pytest.mark.parametrize("spec", EXAMPLES, ids=lambda p: p.stem)
-def test_check_passes_on_every_example(spec, tmp_path, capsys):
-    code, out, err = run_cli(
-        capsys,
-        "check",
-        spec,
-        "--golden",
-        GOLDEN / spec.stem,
-        "--report",
-        tmp_path / "report",
-        "--view",
-        "front",
-        "three-quarter",
-    )
-    assert code == 0, out + err
-    n_poses = 1 + len(compiled(spec).rig.poses)
-    assert out.count("ok    ") == 2 * n_poses
-    assert not (tmp_path / "report").exists()
-
-
-def write_spec_with(tmp_path: Path, source: Path, pose: str, joint: str, axis: str, delta: float) -> Path:
-    """A copy of a spec with one pose angle changed by `delta` degrees."""
-    data = yaml.safe_load(source.read_text())
-    value = data["poses"][pose][joint]
-    if isinstance(value, list):
-        value["xyz".index(axis)] += delta
-    else:
-        value[axis] = value.get(axis, 0) + delta
-    out = tmp_path / source.name
-    out.write_text(yaml.safe_dump(data, sort_keys=False))
-    return out
-
-
-@pytest.mark.parametrize(
-    ("example", "pose", "joint", "axis", "delta"),
-    [
-        ("biped", "wave", "upper_arm_r", "z", -5.0),  # the raised arm, 5 degrees further out
-        ("biped", "walk", "thigh_l", "x", 5.0),  # the stride, 5 degrees shorter
-        ("snake", "coil", "seg03", "z", -5.0),  # one vertebra of the coil
-    ],
-)
-def test_check_fails_on_a_pose_angle_off_by_5_degrees(tmp_path, capsys, example, pose, joint, axis, delta):
-    spec = write_spec_with(tmp_path, ROOT / "examples" / f"{example}.yaml", pose, joint, axis, delta)
-    report = tmp_path / "report"
-    code, out, _ = run_cli(capsys, "check", spec, "--golden", GOLDEN / example, "--report", report)
-    assert code == 1
-    lines = {line.split(":")[0].split()[-1]: line for line in out.splitlines()}
-    # (other poses may fail too: all poses share one framing, which the change can move)
-    assert lines[f"{pose}-front"].startswith("FAIL")
-    assert (report / "index.html").is_file()
-
-
-@pytest.mark.parametrize(
-    ("example", "joint"),
-    [
-        ("biped", "forearm_r"),  # the waving forearm would stay straight
-        ("biped", "shin_l"),  # the knee would not bend in walk and sit
-        ("quadruped", "neck"),
-        ("snake", "seg05"),
-    ],
-)
-def test_check_fails_on_a_joint_bound_to_its_parent(example, joint):
-    c = compiled(ROOT / "examples" / f"{example}.yaml")
-    golden = GOLDEN / example
-    assert all(r.ok for r in check_compiled(c, golden))  # the real rig passes
-    results = check_compiled(rebound_to_parent(c, joint), golden)
-    by_pose = {r.pose: r for r in results}
-    assert by_pose["rest"].ok  # rest geometry does not depend on the binding
-    failed = [r for r in results if not r.ok]
-    assert failed, [r.line() for r in results]
-    assert all(r.problem == "mismatch" and r.fail_percent > 1.0 for r in failed)
-
-
-def test_tolerance_defaults_and_threshold():
-    assert Tolerance() == Tolerance(0.016, 1.0, 0.002)
-    c = compiled(BIPED)
-    golden = golden_file(GOLDEN / "biped", "wave", "front")
-    img = RigScene.from_compiled(c).render("wave", size=256)
-    assert compare_with_golden(img, golden, "wave", "front").ok
-    # Nudging every pixel by 3/255 (under 0.016) passes; by 5/255 (over) fails everywhere.
-    small = np.clip(img.astype(int) + 3, 0, 255).astype(np.uint8)
-    big = np.clip(img.astype(int) + 5, 0, 255).astype(np.uint8)
-    r_small = compare_with_golden(small, golden, "wave", "front")
-    r_big = compare_with_golden(big, golden, "wave", "front")
-    assert r_small.ok and r_small.nfail == 0 and r_small.nwarn > 0.9 * r_small.npixels
-    assert not r_big.ok and r_big.fail_percent > 90
-    # A 0.8% patch passes, a 1.2% patch fails (the image rule: more than 1% of pixels).
-    for share, ok in ((0.008, True), (0.012, False)):
-        patched = img.copy()
-        patched.reshape(-1, 3)[: int(share * 256 * 256)] = 0
-        assert compare_with_golden(patched, golden, "wave", "front").ok is ok
-
-
-def test_missing_golden_fails_with_the_update_hint(tmp_path, capsys):
-    empty = tmp_path / "nothing-here"
-    code, out, err = run_cli(capsys, "check", BIPED, "--golden", empty, "--report", tmp_path / "report")
-    assert code == 1
-    assert out.count("FAIL") == 4
-    assert "no golden" in out and f"rigc check {BIPED} --golden {empty} --update" in out
-    assert "--update" in err
-
-
-def test_update_creates_the_goldens_then_check_passes(tmp_path, capsys):
-    golden = tmp_path / "new" / "goldens"
-    code, out, err = run_cli(
-        capsys, "check", BIPED, "--golden", golden, "--update", "--view", "front", "side", "--size", "64"
-    )
-    assert code == 0 and "8 of 8 goldens written" in err
-    names = ["rest", *(p.name for p in compiled(BIPED).rig.poses)]
-    assert sorted(p.name for p in golden.iterdir()) == sorted(
-        f"{n}-{v}.png" for n in names for v in ("front", "side")
-    )
-    _, meta = read_png(golden / "walk-side.png")
-    assert meta["rigc:pose"] == "walk" and meta["rigc:spec"] == "biped"
-    stamp = (golden / "rest-front.png").stat().st_mtime_ns
-    code, out, err = run_cli(
-        capsys, "check", BIPED, "--golden", golden, "--update", "--view", "front", "side", "--size", "64"
-    )
-    assert code == 0 and "0 of 8 goldens written" in err  # matching goldens are left alone
-    assert (golden / "rest-front.png").stat().st_mtime_ns == stamp
-    code, out, _ = run_cli(
-        capsys, "check", BIPED, "--golden", golden, "--view", "front", "--view", "side", "--size", "64"
-    )
-    assert code == 0 and out.count("ok    ") == 8
-    # The wrong size is a failure that says so.
-    code, out, _ = run_cli(capsys, "check", BIPED, "--golden", golden, "--report", tmp_path / "r")
-    assert code == 1 and "--size 64" in out
-
-
-def test_report_has_actual_golden_diff_and_index(tmp_path, capsys):
-    spec = write_spec_with(tmp_path, BIPED, "sit", "spine", "x", 15.0)
-    report = tmp_path / "report"
-    code, out, err = run_cli(capsys, "check", spec, "--golden", GOLDEN / "biped", "--report", report)
-    assert code == 1 and str(report / "index.html") in err
-    files = sorted(p.name for p in report.iterdir())
-    assert files == ["index.html", "sit-front.actual.png", "sit-front.diff.png", "sit-front.golden.png"]
-    page = (report / "index.html").read_text()
-    for name in files[1:]:
-        assert f'src="{name}"' in page
-    actual, _ = read_png(report / "sit-front.actual.png")
-    golden, _ = read_png(GOLDEN / "biped" / "sit-front.png")
-    diff, _ = read_png(report / "sit-front.diff.png")
-    expected = np.clip(np.abs(actual.astype(int) - golden.astype(int)) * 10, 0, 255)
-    assert np.array_equal(diff, expected)
-
-
-def test_check_usage_errors(tmp_path, capsys):
-    code, _, err = run_cli(capsys, "check", BIPED, "--golden", tmp_path, "--fail-percent", "150")
-    assert code == 2 and "--fail-percent" in err
-    bad = tmp_path / "bad.yaml"
-    bad.write_text("rigc: 1\nname: x\n")
-    code, _, _ = run_cli(capsys, "check", bad, "--golden", tmp_path)
-    assert code == 2

@@ -1,11 +1,12 @@
 """`rigc check SPEC... --golden DIR [--view V ...] [--update] [--report DIR] [--junit FILE]`.
 
-Renders every pose (rest included) in each view and compares it with DIR/<pose>-<view>.png
-(rigc.render.golden). Exit 0 if every image matches, 1 on any mismatch or missing golden, 2 for
-an invalid spec or bad usage. On a mismatch the report folder (--report; default
-./check-report/<name>/) gets, per failed image, the actual render, a copy of the golden and an
-amplified difference, with an index.html showing them side by side. `--update` writes the
-goldens that are missing or fail (creating DIR) and leaves matching ones.
+Per pose (rest included): its fingerprint against DIR/<pose>.json, then its render in each view
+against DIR/<pose>-<view>.png (rigc.golden). Exit 0 if every pose matches, 1 on any mismatch or
+missing golden, 2 for an invalid spec or bad usage. A mismatch says what moved (the joint whose
+own rotation or offset changed first); the report folder (--report; default
+./check-report/<name>/) shows it above the golden, actual and difference images of every
+failing pose. `--update` writes the goldens that are missing or fail (creating DIR) and leaves
+matching ones alone.
 """
 
 from __future__ import annotations
@@ -23,67 +24,75 @@ from rigc.commands import options
 from rigc.compiler import compile_rig
 from rigc.diagnostics import EXIT_INVALID, EXIT_MISMATCH, EXIT_OK, SpecError, UsageError, format_diagnostics
 from rigc.frontend import load_rig
+from rigc.golden import images, poses
+from rigc.golden.fingerprint import DEFAULT_GEOMETRY_TOLERANCE
+from rigc.golden.images import Tolerance
+from rigc.golden.poses import PoseResult
+from rigc.golden.report import image_files, write_report
 from rigc.model import Rig
-from rigc.render import golden
 from rigc.render.camera import VIEWS
-from rigc.render.golden import ImageResult, Tolerance
 from rigc.render.scene import COLOR_BY
+
+_DEFAULTS = Tolerance()
+# flag, default, metavar, what it sets
+_TOLERANCES = (
+    (
+        "--fail-threshold",
+        _DEFAULTS.fail_threshold,
+        "F",
+        "per-channel difference (0..1) over which a pixel fails",
+    ),
+    ("--fail-percent", _DEFAULTS.fail_percent, "P", "percent of failing pixels over which an image fails"),
+    (
+        "--warn-threshold",
+        _DEFAULTS.warn_threshold,
+        "W",
+        "per-channel difference counted as 'differ', never failing",
+    ),
+    (
+        "--geometry-tolerance",
+        DEFAULT_GEOMETRY_TOLERANCE,
+        "T",
+        "fingerprint tolerance, a fraction of the model size",
+    ),
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     options.add_common(parser)
     parser.formatter_class = argparse.RawDescriptionHelpFormatter
-    parser.epilog = golden.TOLERANCE_HELP
+    parser.epilog = images.TOLERANCE_HELP
     parser.add_argument(
-        "specs",
-        nargs="+",
-        metavar="SPEC",
-        help="specs to check; with several, goldens are DIR/<spec file stem>/",
+        "specs", nargs="+", metavar="SPEC", help="specs to check; with several, goldens are DIR/<spec stem>/"
     )
     parser.add_argument(
-        "--golden", required=True, metavar="DIR", help="folder of golden images <pose>-<view>.png"
+        "--golden", required=True, metavar="DIR", help="folder of goldens <pose>.json, <pose>-<view>.png"
     )
+    views = " ".join(images.DEFAULT_VIEWS)
     parser.add_argument(
         "--view",
         action="extend",
         nargs="+",
         choices=VIEWS,
         metavar="V",
-        help=f"views to check (repeatable; default {' '.join(golden.DEFAULT_VIEWS)}): {', '.join(VIEWS)}",
+        help=f"views (default {views}): {', '.join(VIEWS)}",
     )
     parser.add_argument(
-        "--update",
-        action="store_true",
-        help="write the goldens that are missing or fail (creates DIR); exit 0",
+        "--update", action="store_true", help="write the goldens that are missing or fail; exit 0"
     )
     parser.add_argument(
         "--report", metavar="DIR", help="where a mismatch report goes (default ./check-report/<name>/)"
     )
-    options.add_size(parser, golden.DEFAULT_CHECK_SIZE, "must match the goldens")
+    options.add_size(parser, images.DEFAULT_CHECK_SIZE, "must match the goldens")
     options.add_color_by(parser, COLOR_BY)
-    defaults = Tolerance()
-    for flag, value, metavar, what in (
-        (
-            "--fail-threshold",
-            defaults.fail_threshold,
-            "F",
-            "per-channel difference (0..1) over which a pixel fails",
-        ),
-        ("--fail-percent", defaults.fail_percent, "P", "percent of failing pixels over which an image fails"),
-        (
-            "--warn-threshold",
-            defaults.warn_threshold,
-            "W",
-            "per-channel difference counted as 'differ'; never fails",
-        ),
-    ):
+    for flag, value, metavar, what in _TOLERANCES:
         parser.add_argument(
             flag, type=float, default=value, metavar=metavar, help=f"{what} (default {value:g})"
         )
     options.add_root(parser)
     options.add_jobs(parser)
     parser.add_argument(
-        "--junit", metavar="FILE", help="write a JUnit XML report: one test case per spec, pose and view"
+        "--junit", metavar="FILE", help="write a JUnit XML report: one test case per spec and pose"
     )
 
 
@@ -95,6 +104,7 @@ class CheckJob:
     size: int
     color_by: str
     tolerance: Tolerance
+    geometry_tolerance: float
     update: bool
     report: str | None
     root: str | None
@@ -122,6 +132,8 @@ def _jobs(args: argparse.Namespace) -> list[CheckJob]:
         raise UsageError("rigc check: --fail-threshold and --warn-threshold must be in 0..1")
     if not 0.0 <= args.fail_percent <= 100.0:
         raise UsageError("rigc check: --fail-percent must be in 0..100")
+    if not 0.0 <= args.geometry_tolerance < 1.0:
+        raise UsageError("rigc check: --geometry-tolerance must be in 0..1 (a fraction of the model size)")
     golden_dir = Path(args.golden)
     if golden_dir.exists() and not golden_dir.is_dir():
         raise UsageError(f"rigc check: --golden '{golden_dir}' is not a folder")
@@ -132,7 +144,7 @@ def _jobs(args: argparse.Namespace) -> list[CheckJob]:
         )
     several = len(args.specs) > 1
     tolerance = Tolerance(args.fail_threshold, args.fail_percent, args.warn_threshold)
-    views = tuple(dict.fromkeys(args.view or golden.DEFAULT_VIEWS))
+    views = tuple(dict.fromkeys(args.view or images.DEFAULT_VIEWS))
     return [
         CheckJob(
             spec=spec,
@@ -141,6 +153,7 @@ def _jobs(args: argparse.Namespace) -> list[CheckJob]:
             size=args.size,
             color_by=args.color_by,
             tolerance=tolerance,
+            geometry_tolerance=args.geometry_tolerance,
             update=args.update,
             report=(str(Path(args.report) / Path(spec).stem) if several else args.report)
             if args.report
@@ -166,27 +179,27 @@ def check_job(job: CheckJob) -> JobResult[Suite]:
         return JobResult(EXIT_INVALID, text + "\n", payload=Suite(Path(job.spec).stem, (case,)))
     err = [format_diagnostics(compiled.warnings, job.fmt)] if compiled.warnings else []
     golden_dir = Path(job.golden)
-    results = golden.check_compiled(
-        compiled, golden_dir, list(job.views), job.size, job.color_by, job.tolerance
+    results = poses.check_compiled(
+        compiled, golden_dir, job.views, job.size, job.color_by, job.tolerance, job.geometry_tolerance
     )
     if job.update:
         return _update(job, rig, results, err, start)
-    out = [_emit(job, r, r.line(job.spec, job.golden)) for r in results if not r.ok or not job.quiet]
+    out = [_emit(job, r) for r in results if not r.ok or not job.quiet]
     if not job.quiet:
         err.extend(_stale_golden_notes(job, rig, golden_dir))
     failed = [r for r in results if not r.ok]
     report_dir = Path(job.report) if job.report else Path("check-report") / rig.name
     if failed:
         title = f"rigc check: {rig.name} against {golden_dir}"
-        index = golden.write_report(report_dir, results, title, rig.name, job.color_by)
-        err.append(f"rigc check: {rig.name}: {len(failed)} of {len(results)} images FAILED; report: {index}")
-        if any(r.problem == "missing" for r in failed):
+        index = write_report(report_dir, results, title, rig.name, job.color_by)
+        err.append(f"rigc check: {rig.name}: {len(failed)} of {len(results)} poses FAILED; report: {index}")
+        if any(i.problem == "missing" for r in failed for i in r.images):
             err.append(
                 f"rigc check: create missing goldens with: rigc check {job.spec} --golden {job.golden} --update"
             )
     elif not job.quiet:
         err.append(
-            f"rigc check: {rig.name}: all {len(results)} images match {golden_dir} ({time.perf_counter() - start:.2f} s)"
+            f"rigc check: {rig.name}: all {len(results)} poses match {golden_dir} ({time.perf_counter() - start:.2f} s)"
         )
     cases = tuple(_case(job, r, report_dir) for r in results)
     code = EXIT_MISMATCH if failed else EXIT_OK
@@ -194,49 +207,60 @@ def check_job(job: CheckJob) -> JobResult[Suite]:
 
 
 def _update(
-    job: CheckJob, rig: Rig, results: list[ImageResult], err: list[str], start: float
+    job: CheckJob, rig: Rig, results: list[PoseResult], err: list[str], start: float
 ) -> JobResult[Suite]:
-    written = set(golden.update_goldens(results, rig.name, job.color_by))
+    written = set(poses.update_goldens(results, rig.name, job.color_by))
     out = []
     for r in results if not job.quiet else []:
-        if r.golden_path in written:
-            was = "new" if r.problem == "missing" else "was: " + r.line(job.spec, job.golden)
-            out.append(_emit(job, r, f"wrote {r.golden_path} ({was})"))
+        files = [r.fingerprint_path, *(i.golden_path for i in r.images)]
+        new = [f.name for f in files if f in written]
+        if not new:
+            out.append(f"kept  {r.pose}: {r.summary()}")
+        elif r.ok or all(i.problem == "missing" for i in r.images):
+            out.append(f"wrote {', '.join(new)}")
         else:
-            out.append(_emit(job, r, f"kept  {r.golden_path} ({r.line()})"))
+            out.append(f"wrote {', '.join(new)} (was: {r.summary()})")
     if not job.quiet:
         err.append(
-            f"rigc check: {rig.name}: {len(written)} of {len(results)} goldens written to {job.golden} ({time.perf_counter() - start:.2f} s)"
+            f"rigc check: {rig.name}: {len(written)} golden files written to {job.golden} ({time.perf_counter() - start:.2f} s)"
         )
     return JobResult(EXIT_OK, _text(err), _text(out), Suite(rig.name, ()))
 
 
-def _emit(job: CheckJob, result: ImageResult, line: str) -> str:
-    """A result line on stdout: as written, or as a JSON object with --format json."""
-    if job.fmt != "json":
-        return line
-    return json.dumps(result.as_json() | {"spec": job.spec, "message": line}, sort_keys=True)
+def _emit(job: CheckJob, result: PoseResult) -> str:
+    """A pose's lines on stdout: the summary, then (when it failed) every difference indented;
+    or one JSON object with --format json."""
+    if job.fmt == "json":
+        return json.dumps(result.as_json() | {"spec": job.spec}, sort_keys=True)
+    if result.ok:
+        return f"ok    {result.pose}: {result.summary()}"
+    return "\n".join(
+        [f"FAIL  {result.pose}: {result.summary()}", *(f"        {d}" for d in result.details())]
+    )
 
 
 def _stale_golden_notes(job: CheckJob, rig: Rig, golden_dir: Path) -> list[str]:
-    """Goldens of a checked view that match no pose (a renamed or removed pose)."""
+    """Golden files that match no pose (a renamed or removed pose)."""
     if not golden_dir.is_dir():
         return []
-    notes = []
-    poses = set(rig.pose_names())
+    names = set(rig.pose_names())
+    stale = [p for p in sorted(golden_dir.glob("*.json")) if p.stem not in names]
     for path in sorted(golden_dir.glob("*.png")):
         view = next((v for v in VIEWS if path.stem.endswith(f"-{v}")), None)
-        if view in job.views and path.stem[: -len(view) - 1] not in poses:
-            notes.append(f"note: {path} matches no pose of {job.spec}; delete it if the pose is gone")
-    return notes
+        if view in job.views and path.stem[: -len(view) - 1] not in names:
+            stale.append(path)
+    return [f"note: {path} matches no pose of {job.spec}; delete it if the pose is gone" for path in stale]
 
 
-def _case(job: CheckJob, r: ImageResult, report_dir: Path) -> Case:
+def _case(job: CheckJob, r: PoseResult, report_dir: Path) -> Case:
+    """The pose's JUnit case: its message is the one-line summary of what moved."""
     report: tuple[str, ...] = ()
     if not r.ok:
-        images = (str(report_dir / f"{r.name}.{kind}.png") for kind in ("actual", "diff", "golden"))
-        report = (str(report_dir / "index.html"), *images)
-    return Case(job.spec, r.name, r.ok, r.line(job.spec, job.golden), report=report)
+        files = (str(f) for image in r.images for f in image_files(report_dir, image).values())
+        report = (str(report_dir / "index.html"), *files)
+    return Case(
+        job.spec, r.pose, r.ok, r.summary(), detail="\n".join([r.summary(), *r.details()]), report=report
+    )
 
 
 def _text(lines: list[str]) -> str:
