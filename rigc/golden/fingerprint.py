@@ -4,7 +4,9 @@ A golden image can miss a change (a twist of a round part, a hand behind the bod
 smaller than a pixel); the numbers cannot. Per pose, `fingerprint` records every joint's own
 pose angles and rest offset (the causes a spec can change), its posed world rotation, head and
 tail (the effects), the mesh's vertex and triangle counts, each part's triangle count, posed
-bounds and centroid, and a digest of the posed vertices quantised at `QUANTUM` of the model size.
+bounds, centroid and spread (RMS distance from the centroid: a rigid motion keeps it, a change
+of shape or binding does not), and a digest of the posed vertices quantised at `QUANTUM` of the
+model size.
 
 `compare` checks a fingerprint against its golden with one tolerance relative to the model
 size (lengths within tol x size, rotation-matrix entries within tol, angles within tol radians)
@@ -91,7 +93,7 @@ def fingerprint(compiled: CompiledRig, pose: Pose | str) -> dict[str, Any]:
 
 
 def _parts(compiled: CompiledRig, points: np.ndarray, length) -> dict[str, Any]:
-    """Per part: its triangles, and the posed bounds and centroid of its vertices."""
+    """Per part: its triangles, and the posed bounds, centroid and spread of its vertices."""
     out = {}
     for k, part in enumerate(compiled.rig.parts):
         faces = compiled.faces[compiled.part_faces(k)]
@@ -100,7 +102,9 @@ def _parts(compiled: CompiledRig, points: np.ndarray, length) -> dict[str, Any]:
             own = points[np.unique(faces)]
             lo, hi = column_bounds(own)
             entry["bounds"] = [[length(v) for v in lo], [length(v) for v in hi]]
-            entry["centroid"] = [length(v) for v in own.mean(axis=0)]
+            centroid = own.mean(axis=0)
+            entry["centroid"] = [length(v) for v in centroid]
+            entry["spread"] = length(float(np.sqrt(((own - centroid) ** 2).sum(axis=1).mean())))
         out[part.name] = entry
     return out
 
@@ -223,6 +227,8 @@ def compare(
     changes.moved = [n for n in moved if n not in below]
     changes.parts = _part_changes(golden.get("parts", {}), actual["parts"], lengths)
     changes.mesh, changes.notes = _mesh_changes(golden.get("mesh", {}), actual["mesh"])
+    if not changes.ok:
+        changes.notes = []  # "differs below the tolerance" is only news when nothing else differs
     return changes
 
 
@@ -268,19 +274,19 @@ def _part_changes(old: dict, new: dict, lengths: float) -> list[str]:
             out.append(f"part '{name}' vanished (no triangles left in the union)")
         elif a["triangles"] == 0 and b["triangles"] > 0:
             out.append(f"part '{name}' appeared ({b['triangles']} triangles)")
+        elif a["triangles"] != b["triangles"]:
+            out.append(f"part '{name}' has {b['triangles']} triangles, was {a['triangles']}")
         elif a["triangles"] > 0:
-            extent_a = np.subtract(a["bounds"][1], a["bounds"][0])
-            extent_b = np.subtract(b["bounds"][1], b["bounds"][0])
-            grew = float(np.abs(extent_b - extent_a).max())
-            shift = max(_distance(a["centroid"], b["centroid"]), _distance(a["bounds"][0], b["bounds"][0]))
-            if grew > lengths:
+            shift = max(
+                _distance(a["centroid"], b["centroid"]),
+                *(_distance(p, q) for p, q in zip(a["bounds"], b["bounds"], strict=True)),
+            )
+            if abs(b["spread"] - a["spread"]) > lengths:
                 out.append(
-                    f"part '{name}' changed size by {_num(grew)} model units ({a['triangles']} -> {b['triangles']} triangles)"
+                    f"part '{name}' changed shape (spread {_num(a['spread'])} -> {_num(b['spread'])} model units)"
                 )
             elif shift > lengths:
                 out.append(f"part '{name}' moved by {_num(shift)} model units")
-            elif a["triangles"] != b["triangles"]:
-                out.append(f"part '{name}' has {b['triangles']} triangles, was {a['triangles']}")
     return out
 
 
