@@ -15,7 +15,8 @@ import numpy as np
 from rigc.diagnostics import Diagnostic, SpecError
 from rigc.geometry.binding import bind_rigid, bone_rank
 from rigc.geometry.parts import build_part_instances
-from rigc.geometry.skeleton import Skeleton, apply_skinning, compute_skeleton, pose_skinning
+from rigc.geometry.skeleton import Skeleton, compute_skeleton, pose_skinning
+from rigc.geometry.skinning import Influences, skin_points
 from rigc.geometry.union import UnionMesh, union_with_provenance
 from rigc.model import Pose, Rig
 
@@ -30,7 +31,8 @@ class CompiledRig:
     faces: np.ndarray  # (F, 3) int32 indices into points, outward-wound, sorted by part
     face_part: np.ndarray  # (F,) int32 index into rig.parts, non-decreasing
     part_face_start: np.ndarray  # (P + 1,) int64: part k owns faces[start[k]:start[k + 1]]
-    joint_of_vertex: np.ndarray  # (V,) int32 index into rig.joints
+    joint_of_vertex: np.ndarray  # (V,) int32 index into rig.joints: the seam rule's rigid binding
+    influences: Influences  # what poses each vertex (rigid: joint_of_vertex with weight 1)
     warnings: tuple[Diagnostic, ...] = field(default=())
     timings: dict = field(default_factory=dict, compare=False)  # seconds per stage
 
@@ -42,7 +44,7 @@ class CompiledRig:
         """Vertices (float64) in a pose by rigc's own T_i = SC_i * OC_i^-1."""
         if isinstance(pose, str):
             pose = self.rig.pose(pose)
-        return apply_skinning(pose_skinning(self.skeleton, pose), self.joint_of_vertex, self.points)
+        return skin_points(pose_skinning(self.skeleton, pose), self.influences, self.points)
 
 
 def compile_rig(rig: Rig) -> CompiledRig:
@@ -76,6 +78,7 @@ def compile_rig(rig: Rig) -> CompiledRig:
         union.face_part,
         part_face_start,
         binding.joint_of_vertex,
+        Influences.rigid(binding.joint_of_vertex),
         (*rig.warnings, *_union_warnings(rig, union, binding.present, binding.touching)),
         timings,
     )

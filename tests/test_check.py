@@ -20,6 +20,7 @@ import yaml
 from rigc.cli import main
 from rigc.compiler import CompiledRig, compile_rig
 from rigc.frontend import load_rig
+from rigc.geometry.skinning import Influences
 from rigc.golden import poses
 from rigc.golden.fingerprint import compare, fingerprint, model_size
 from rigc.golden.images import DEFAULT_CHECK_SIZE, DEFAULT_VIEWS, Tolerance, compare_with_golden, golden_file
@@ -123,7 +124,7 @@ def test_a_joint_bound_to_its_parent_fails(tmp_path):
     c = compiled(BIPED)
     j = c.rig.joint_index("forearm_r")
     jv = np.where(c.joint_of_vertex == j, c.rig.joints[j].parent, c.joint_of_vertex).astype(np.int32)
-    broken = dataclasses.replace(c, joint_of_vertex=jv)
+    broken = dataclasses.replace(c, joint_of_vertex=jv, influences=Influences.rigid(jv))
     results = {
         r.pose: r for r in poses.check_compiled(broken, GOLDEN / "biped", DEFAULT_VIEWS, DEFAULT_CHECK_SIZE)
     }

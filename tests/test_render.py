@@ -19,6 +19,7 @@ from rigc import __version__
 from rigc.cli import main
 from rigc.compiler import compile_rig
 from rigc.frontend import load_rig
+from rigc.geometry.skinning import Influences
 from rigc.render import raster
 from rigc.render.camera import VIEWS, frame_camera, view_rotation
 from rigc.render.images import read_png
@@ -49,7 +50,7 @@ def rebound_to_parent(c, joint_name: str):
     jv = np.array(c.joint_of_vertex, copy=True)
     assert (jv == j).any()
     jv[jv == j] = parent
-    return dataclasses.replace(c, joint_of_vertex=jv)
+    return dataclasses.replace(c, joint_of_vertex=jv, influences=Influences.rigid(jv))
 
 
 # ---- rasterizer ----------------------------------------------------------------------------

@@ -18,13 +18,13 @@ from numpy.testing import assert_allclose
 
 from rigc.frontend import load_rig
 from rigc.geometry.skeleton import (
-    apply_skinning,
     compute_skeleton,
     pose_skinning,
     posed_local,
     posed_world,
     skinning_transforms,
 )
+from rigc.geometry.skinning import apply_skinning
 from rigc.geometry.transforms import rotation_xyz
 from rigc.model import Rig
 

@@ -215,9 +215,10 @@ def _mesh_primitives(blob: _Blob, compiled: CompiledRig) -> tuple[list, list]:
     normals = np.repeat(flat_normals(positions.astype(np.float64).reshape(-1, 3, 3)).astype("<f4"), 3, axis=0)
     joint_type = UNSIGNED_BYTE if len(rig.joints) <= 256 else UNSIGNED_SHORT
     joints = np.zeros((len(positions), 4), dtype="u1" if joint_type == UNSIGNED_BYTE else "<u2")
-    joints[:, 0] = compiled.joint_of_vertex[corners]
+    influences = compiled.influences  # rigid: [j, 0, 0, 0] with [1, 0, 0, 0]
+    joints[:, : influences.width] = influences.joints[corners]
     weights = np.zeros((len(positions), 4), dtype="<f4")
-    weights[:, 0] = 1.0
+    weights[:, : influences.width] = influences.weights[corners]
     v_pos = blob.add(positions, target=ARRAY_BUFFER, stride=12, name="POSITION")
     v_nrm = blob.add(normals, target=ARRAY_BUFFER, stride=12, name="NORMAL")
     v_jnt = blob.add(joints, target=ARRAY_BUFFER, stride=joints.itemsize * 4, name="JOINTS_0")

@@ -97,7 +97,7 @@ def _define_skeleton(stage, compiled: CompiledRig, path):
 
 def _define_body(stage, compiled: CompiledRig, path, skeleton_path):
     """The one Mesh: rest points in skeleton space, no xformOps, per-face display colours and
-    the rigid joint binding (one influence per vertex, weight 1)."""
+    the joint binding (one influence of weight 1 per vertex when rigid)."""
     from pxr import Gf, UsdGeom, UsdSkel, Vt
 
     body = UsdGeom.Mesh.Define(stage, path)
@@ -115,11 +115,12 @@ def _define_body(stage, compiled: CompiledRig, path, skeleton_path):
     display.Set(Vt.Vec3fArray.FromNumpy(colors[compiled.face_part]))
     binding = UsdSkel.BindingAPI.Apply(body.GetPrim())
     binding.CreateSkeletonRel().SetTargets([skeleton_path])
-    binding.CreateJointIndicesPrimvar(False, 1).Set(
-        Vt.IntArray.FromNumpy(compiled.joint_of_vertex.astype(np.int32))
+    influences = compiled.influences  # elementSize 1 when rigid, up to 4 when smooth
+    binding.CreateJointIndicesPrimvar(False, influences.width).Set(
+        Vt.IntArray.FromNumpy(np.ascontiguousarray(influences.joints, dtype=np.int32).reshape(-1))
     )
-    binding.CreateJointWeightsPrimvar(False, 1).Set(
-        Vt.FloatArray.FromNumpy(np.ones(len(points), dtype=np.float32))
+    binding.CreateJointWeightsPrimvar(False, influences.width).Set(
+        Vt.FloatArray.FromNumpy(np.ascontiguousarray(influences.weights, dtype=np.float32).reshape(-1))
     )
     binding.CreateGeomBindTransformAttr(Gf.Matrix4d(1.0))
     return body

@@ -113,21 +113,6 @@ def skinning_transforms(skel: Skeleton, rotations_deg: np.ndarray, translate: np
     return posed_world(skel, rotations_deg, translate) @ rigid_inverse(skel.rest_world)
 
 
-def apply_skinning(transforms: np.ndarray, joint_of_vertex: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """Move rest points by their joint's transform; one matrix product per joint, not per vertex."""
-    points = np.asarray(points, dtype=np.float64)
-    out = np.empty_like(points)
-    order = np.argsort(joint_of_vertex, kind="stable")
-    sorted_joints = joint_of_vertex[order]
-    starts = np.searchsorted(sorted_joints, np.arange(len(transforms) + 1))
-    for j in range(len(transforms)):
-        idx = order[starts[j] : starts[j + 1]]
-        if len(idx):
-            m = transforms[j]
-            out[idx] = points[idx] @ m[:3, :3].T + m[:3, 3]
-    return out
-
-
 def pose_skinning(skel: Skeleton, pose: Pose) -> np.ndarray:
     """Skinning transforms T_i of a pose."""
     rot, trans = pose_arrays(pose)
