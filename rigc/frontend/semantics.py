@@ -353,7 +353,8 @@ class _MeshPart:
 
 def _check_mesh_part(ctx: SpecContext, i: int, item: dict, name: Any) -> _MeshPart:
     """`space: model` takes no placement; the file must exist inside the asset root and hold a
-    closed, manifold mesh (read here, so `validate` rejects what `compile` would)."""
+    closed, manifold mesh (read here, so `validate` rejects what `compile` would), after
+    merging vertices closer than `weld` if the part gives one."""
     spec = item["mesh"] if isinstance(item["mesh"], dict) else {}
     space = spec.get("space", "bone")
     if space == "model":
@@ -372,7 +373,8 @@ def _check_mesh_part(ctx: SpecContext, i: int, item: dict, name: Any) -> _MeshPa
     resolved = _resolve_mesh_file(ctx, path, label)
     if resolved is None:
         return _MeshPart(None, space, None)
-    data = meshes.read_part_mesh(ctx, path, resolved, f"part '{name}': mesh file '{label}'")
+    weld = float(spec["weld"]) if is_number(spec.get("weld")) else None
+    data = meshes.read_part_mesh(ctx, path, resolved, f"part '{name}': mesh file '{label}'", weld)
     return _MeshPart(resolved, space, data)
 
 
@@ -395,7 +397,9 @@ def _resolve_mesh_file(ctx: SpecContext, path: Path_, label: str) -> Path | None
         ctx.error(path, "mesh-unreadable", f"mesh file '{label}' is not a regular file")
         return None
     if resolved.suffix.lower() not in meshes.SUPPORTED:
-        ctx.error(path, "mesh-format", f"mesh file '{label}' is not an .obj file; rigc v1 reads OBJ meshes")
+        ctx.error(
+            path, "mesh-format", f"mesh file '{label}': {meshes.unsupported_message(resolved.suffix.lower())}"
+        )
         return None
     return resolved
 

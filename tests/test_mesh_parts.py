@@ -1,0 +1,156 @@
+"""Mesh parts in specs: every format compiles and keeps its volume, every defect is refused by
+`rigc validate` exactly as by `rigc compile` (exit 2, the file and what is wrong), and
+`validate` stays light (tests/test_meshes.py tests the readers themselves)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rigc.cli import main
+from rigc.compiler import compile_rig
+from rigc.frontend import load_rig
+from rigc.frontend.meshes import files
+from rigc.frontend.meshes.solid import solid_mesh
+from rigc.geometry.quality import signed_volume
+
+ROOT = Path(__file__).resolve().parents[1]
+MESHES = ROOT / "tests" / "meshes"
+MANIFEST = json.loads((MESHES / "manifest.json").read_text())
+GOOD = sorted(n for n, e in MANIFEST.items() if e["ok"])
+# closed solids among the third-party files (trimesh's test models, tests/meshes/README.md)
+THIRD_PARTY = [
+    "tp_BoxInterleaved.glb",
+    "tp_comments.off",
+    "tp_cube.OBJ",
+    "tp_cube.glb",
+    "tp_cube_blender_uv.ply",
+    "tp_fuze.ply",
+    "tp_fuze_ascii.ply",
+    "tp_negative_indices.obj",
+    "tp_nested.glb",
+    "tp_rabbit.obj",
+    "tp_rgb_cube_with_primitives.gltf",
+    "tp_simple_pole.glb",
+    "tp_textured_tetrahedron.obj",
+    "tp_two_objects_mixed_case_names.stl",
+    "tp_unit_sphere.STL",
+    "tp_whitespace.off",
+]
+# one file per kind of defect, with words its message must hold
+DEFECTS = {
+    "open_box.obj": ["is not closed", "4 boundary edges", "e.g. the edge from ("],
+    "triangle_soup.stl": ["is not closed", "30 boundary edges"],
+    "cube_cracked.obj": ["is not closed", "try `weld:"],
+    "cubes_sharing_an_edge.obj": ["is not manifold", "shared by more than two faces"],
+    "cube_duplicated_face.obj": ["is not manifold", "duplicated"],
+    "cube_one_face_reversed.obj": ["is not consistently wound"],
+    "degenerate_face.obj": ["degenerate face"],
+    "flat_tetrahedron.obj": ["encloses no volume"],
+    "points_only.ply": ["points or lines only, no faces"],
+    "lines_only.obj": ["points or lines only, no faces"],
+    "empty.stl": ["the file is empty (0 bytes)"],
+    "comments_only.obj": ["is empty", "no vertices and no faces"],
+    "garbage.obj": ["is not an OBJ file", "line 1"],
+    "binary_stl_named.obj": ["is not a text file", "binary STL"],
+    "truncated_binary.stl": ["binary STL is truncated: header says 12 triangles, file holds 7"],
+    "index_out_of_range.obj": ["line 9: face index 9 refers to vertex 9, but the file has 8 vertices"],
+    "negative_index_too_far.obj": ["face index -9 refers 9 vertices back"],
+    "external_buffer.gltf": ["separate file", "export as .glb"],
+    "draco.glb": ["Draco"],
+    "truncated_binary.ply": ["binary PLY is truncated"],
+    "truncated.off": ["OFF file is truncated"],
+}
+
+
+def spec_with_mesh(tmp_path: Path, name: str, weld: float | None = None, space: str = "model") -> Path:
+    """A one-part spec whose part is tests/meshes/<name> (copied next to the spec)."""
+    (tmp_path / name).write_bytes((MESHES / name).read_bytes())
+    weld_text = f", weld: {weld}" if weld else ""
+    spec = tmp_path / "part.yaml"
+    spec.write_text(
+        "rigc: 1\nname: part\nskeleton:\n  - {name: root, at: [0, 0, 0], tail: [0, 1, 0]}\n"
+        f"parts:\n  - {{name: prop, bone: root, mesh: {{file: {name}, space: {space}{weld_text}}}}}\n"
+    )
+    return spec
+
+
+@pytest.mark.parametrize("name", GOOD + THIRD_PARTY)
+def test_closed_files_of_every_format_compile_and_keep_their_volume(tmp_path, name):
+    from manifold3d import Manifold, Mesh
+
+    weld = MANIFEST.get(name, {}).get("weld")
+    c = compile_rig(load_rig(spec_with_mesh(tmp_path, name, weld)))
+    solid = solid_mesh(files.read_mesh(MESHES / name), weld)
+    own = Manifold(
+        Mesh(vert_properties=solid.vertices.astype(np.float32), tri_verts=solid.faces.astype(np.uint32))
+    ).volume()
+    union = signed_volume(c.points.astype(np.float64), c.faces)
+    assert union == pytest.approx(own, rel=1e-6)
+    if MANIFEST.get(name, {}).get("volume") is not None:  # the generator's exact volume, where it knows it
+        assert union == pytest.approx(MANIFEST[name]["volume"], rel=1e-5)
+
+
+@pytest.mark.parametrize("name", sorted(DEFECTS))
+def test_validate_refuses_every_defect_that_compile_refuses(tmp_path, capsys, name):
+    spec = spec_with_mesh(tmp_path, name)
+    assert main(["validate", str(spec)]) == 2
+    validate_err = capsys.readouterr().err
+    out = tmp_path / "out.usda"
+    assert main(["compile", str(spec), "-o", str(out)]) == 2
+    compile_err = capsys.readouterr().err
+    assert validate_err == compile_err  # the same check, the same words
+    (line,) = validate_err.splitlines()
+    assert line.startswith(f"{spec}:6:") and f"error: part 'prop': mesh file '{name}': " in line
+    for words in DEFECTS[name]:
+        assert words in line, line
+    assert "Error" not in line and "Traceback" not in line and not out.exists()
+
+
+def test_a_crack_closed_by_the_suggested_weld_compiles(tmp_path, capsys):
+    spec = spec_with_mesh(tmp_path, "cube_cracked.obj")
+    assert main(["validate", str(spec)]) == 2
+    weld = capsys.readouterr().err.split("try `weld: ")[1].split("`")[0]
+    spec = spec_with_mesh(tmp_path, "cube_cracked.obj", weld=float(weld))
+    assert main(["compile", str(spec), "-o", str(tmp_path / "x.obj"), "-q"]) == 0
+
+
+def test_a_mesh_file_over_the_size_limit_is_refused(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(files, "MAX_FILE_BYTES", 1000)
+    spec = spec_with_mesh(tmp_path, "icosphere_binary.stl")
+    assert main(["validate", str(spec)]) == 2
+    assert "rigc reads mesh files of up to 0 MiB" in capsys.readouterr().err
+
+
+def test_an_inside_out_mesh_is_turned_with_a_warning(tmp_path, capsys):
+    spec = spec_with_mesh(tmp_path, "cube_inside_out.obj")
+    assert main(["validate", str(spec)]) == 0
+    assert (
+        "warning: part 'prop': mesh file 'cube_inside_out.obj' is wound inside out" in capsys.readouterr().err
+    )
+
+
+def _imported_by_validate(spec: Path) -> list[str]:
+    code = (
+        "import sys; from rigc.cli import main; rc = main(['validate', '-q', sys.argv[1]]); "
+        "print(rc, sorted(m for m in ('pxr', 'manifold3d', 'OpenImageIO', 'trimesh', 'numpy', "
+        "'rigc.frontend.meshes.files') if m in sys.modules))"
+    )
+    res = subprocess.run([sys.executable, "-c", code, str(spec)], capture_output=True, text=True, check=True)
+    return res.stdout.split(maxsplit=1)
+
+
+def test_validate_reads_meshes_without_pxr_or_manifold3d():
+    assert _imported_by_validate(ROOT / "examples" / "obj_parts.yaml") == [
+        "0",
+        "['numpy', 'rigc.frontend.meshes.files']\n",
+    ]
+
+
+def test_validate_without_mesh_parts_loads_no_mesh_reader():
+    assert _imported_by_validate(ROOT / "examples" / "biped.yaml") == ["0", "[]\n"]
