@@ -35,6 +35,8 @@ class Joint:
     spec_index: int  # position in the spec's skeleton list (tie-breaker of the seam rule)
     line: int  # of the joint's entry in the spec (1-based)
     column: int
+    skinning: str | None = None  # "rigid" or "smooth" for this joint's seams; None = the rig's
+    blend: float | None = None  # smooth band width, model units; None = from the parts' sizes
 
     def limits_record(self) -> dict:
         """The spec's limits as the assets carry them (USD customData and glTF extras
@@ -98,6 +100,7 @@ class Rig:
     spec_path: Path  # absolute
     asset_root: Path  # absolute; mesh files must resolve inside it
     display_path: str  # the spec path as the user wrote it, for diagnostics
+    skinning: str = "rigid"  # the rig's default: "rigid" or "smooth"
     warnings: tuple[Diagnostic, ...] = field(default=(), compare=False)  # the front end's
 
     def joint_index(self, name: str) -> int:
@@ -109,6 +112,10 @@ class Rig:
         for joint in self.joints:
             paths.append(joint.name if joint.parent < 0 else f"{paths[joint.parent]}/{joint.name}")
         return paths
+
+    def smooth_joints(self) -> tuple[bool, ...]:
+        """Per joint: do its seams blend (its own `skinning`, else the rig's)?"""
+        return tuple((j.skinning or self.skinning) == "smooth" for j in self.joints)
 
     def pose_names(self) -> list[str]:
         """'rest' first, then the named poses in spec order: index k is time code k."""

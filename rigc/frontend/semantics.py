@@ -57,6 +57,7 @@ def check_rig(ctx: SpecContext) -> Rig | None:
         spec_path=ctx.spec_path,
         asset_root=ctx.asset_root,
         display_path=ctx.shown,
+        skinning=ctx.data.get("skinning", "rigid"),
         warnings=tuple(ctx.warnings),
     )
 
@@ -241,6 +242,8 @@ def _build_joints(ctx: SpecContext, entries: list[tuple[int, dict]], root: int) 
                 spec_index=i,
                 line=line,
                 column=col,
+                skinning=item.get("skinning"),
+                blend=float(item["blend"]) if "blend" in item else None,
             )
         )
     return Joints(tuple(joints), index_of)

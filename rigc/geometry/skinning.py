@@ -15,8 +15,8 @@ import numpy as np
 
 @dataclass(frozen=True)
 class Influences:
-    """Up to 4 joints per vertex. Rows of `weights` sum to 1; unused slots have weight 0 and
-    repeat the vertex's first joint (a valid index, as the file formats want)."""
+    """Up to 4 joints per vertex. Rows of `weights` sum to 1, heaviest first; unused slots have
+    weight 0 and joint 0 (a valid index, as the file formats want: glTF's [j, 0, 0, 0])."""
 
     joints: np.ndarray  # (V, K) int32 indices into rig.joints, K in 1..4; column 0 the strongest
     weights: np.ndarray  # (V, K) float32
