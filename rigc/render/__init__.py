@@ -1,3 +1,3 @@
-"""The headless renderer and golden checks: `camera` (views, framing), `raster` (the numpy
-kernel and shading), `scene` (a compiled rig's poses and colourings), `images` (PNG files,
-metadata, contact sheets), `golden` (comparison with stored images, reports)."""
+"""The headless renderer: `camera` (views, framing), `raster` (the numpy kernel and shading),
+`scene` (a compiled rig's poses and colourings), `images` (PNG files, metadata, contact sheets).
+Golden checks against stored renders are rigc.golden."""
