@@ -50,8 +50,9 @@ def model_size(compiled: CompiledRig) -> float:
     return max(float(np.linalg.norm(hi - lo)), 1e-12)
 
 
-def fingerprint(compiled: CompiledRig, pose: Pose | str) -> dict[str, Any]:
-    """The fingerprint of one pose, as plain JSON data with rounded numbers."""
+def fingerprint(compiled: CompiledRig, pose: Pose | str, posed: np.ndarray | None = None) -> dict[str, Any]:
+    """The fingerprint of one pose, as plain JSON data with rounded numbers. `posed`: the pose's
+    vertices when the caller has them already (a renderer's scene)."""
     rig, skel = compiled.rig, compiled.skeleton
     pose = rig.pose(pose) if isinstance(pose, str) else pose
     size = model_size(compiled)
@@ -74,7 +75,7 @@ def fingerprint(compiled: CompiledRig, pose: Pose | str) -> dict[str, Any]:
             "tail": [length(v) for v in tails[i]],
             "rotation": _rounded_rows(world[i, :3, :3]),
         }
-    points = compiled.posed_points(pose)
+    points = compiled.posed_points(pose) if posed is None else posed
     return {
         "format": FORMAT,
         "rigc": __version__,

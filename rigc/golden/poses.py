@@ -104,7 +104,8 @@ def check_compiled(
     for pose in compiled.rig.all_poses():
         if wanted is not None and pose.name not in wanted:
             continue
-        result = _fingerprint_result(compiled, golden_dir, pose.name, geometry_tolerance)
+        posed = scene.posed[scene.pose_names.index(pose.name)]
+        result = _fingerprint_result(compiled, golden_dir, pose.name, posed, geometry_tolerance)
         for view, camera in cameras.items():
             pixels = scene.render(pose.name, view, size, color_by, background, camera=camera)
             path = golden_file(golden_dir, pose.name, view)
@@ -115,8 +116,10 @@ def check_compiled(
     return results
 
 
-def _fingerprint_result(compiled: CompiledRig, golden_dir: Path, pose: str, tolerance: float) -> PoseResult:
-    current = fp.fingerprint(compiled, pose)
+def _fingerprint_result(
+    compiled: CompiledRig, golden_dir: Path, pose: str, posed, tolerance: float
+) -> PoseResult:
+    current = fp.fingerprint(compiled, pose, posed)
     result = PoseResult(pose, current, fingerprint_file(golden_dir, pose))
     if not result.fingerprint_path.is_file():
         result.fingerprint_problem = "missing"
