@@ -1,0 +1,223 @@
+"""The joint sliders: one per free axis with exactly the spec's limits (a locked axis has none),
+plus the root's translate, each writing into the PoseState.
+
+Two layouts, chosen by the number of joints:
+- Up to FOLDER_JOINTS_MAX joints, one collapsed folder per joint inside a "Joints" folder: every
+  slider is one click away.
+- Above it, a constant-size selector: a "Joint" dropdown and one slider per axis, re-ranged to
+  the chosen joint's limits (a locked axis's slider is hidden). Measured with viser 1.1.1 and
+  headless Chromium on a 501-joint rig: a folder per joint (about 1000 sliders) took the page
+  5-7 s to first show and froze it for 15-27 s on every live reload (the client removes and adds
+  GUI elements one by one), while the selector showed in under 2 s and reloaded in under 1 s.
+
+viser runs the page's slider callbacks on a thread pool, concurrently and out of order, and the
+page's number box sends a typed value (999) before clamping it: each callback takes the lock,
+clamps into the state, writes a clamped value back to the slider, and asks for one coalesced
+refresh. Values set from Python run the callback at once in the same thread; `suppress` keeps
+that from echoing.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable
+from typing import Any
+
+from rigc.model import AXES
+from rigc.view.pose import ROTATION_STEP, PoseState, translate_step
+
+FOLDER_JOINTS_MAX = 50
+TRANSLATE = tuple(f"translate {axis}" for axis in AXES)
+_WIDE = 1e9
+
+
+class _Controls:
+    """What both layouts share: the state, the lock, the callbacks and the clamp-and-write-back."""
+
+    def __init__(self, server: Any, state: PoseState, lock: threading.RLock, on_change: Callable[[], None]):
+        self.server, self.gui = server, server.gui
+        self.state, self.lock, self.on_change = state, lock, on_change
+        self.suppress = False
+        self.alive = True
+        self.handles: list[Any] = []  # removed on remove(); a folder takes its contents with it
+
+    def posable(self) -> list[int]:
+        """Joints with a slider: a free axis, or the root (its translate)."""
+        rig = self.state.rig
+        return [
+            i
+            for i, joint in enumerate(rig.joints)
+            if joint.parent < 0 or any(self.state.limits(i, a) is not None for a in range(3))
+        ]
+
+    def _slider(self, label: str, lo: float, hi: float, step: float, value: float) -> Any:
+        return self.gui.add_slider(label, min=lo, max=hi, step=step, initial_value=min(max(value, lo), hi))
+
+    def _changed(self, handle: Any, store: Callable[[float], float]) -> None:
+        """A slider moved (page or Python): clamp into the state, write back, refresh once."""
+        if self.suppress or not self.alive:
+            return
+        with self.lock:
+            if not self.alive:
+                return
+            value = float(handle.value)
+            clamped = store(value)
+            if clamped != value:
+                self._write(handle, clamped)
+        self.on_change()
+
+    def _write(self, handle: Any, value: float) -> None:
+        self.suppress = True
+        try:
+            handle.value = value
+        finally:
+            self.suppress = False
+
+    def remove(self) -> None:
+        with self.lock:
+            self.alive = False
+            for handle in reversed(self.handles):
+                handle.remove()
+            self.handles = []
+
+
+class FolderControls(_Controls):
+    """A collapsed folder per joint with its sliders."""
+
+    def __init__(self, server: Any, state: PoseState, lock: threading.RLock, on_change: Callable[[], None]):
+        super().__init__(server, state, lock, on_change)
+        gui = self.gui
+        self.sliders: dict[int, dict[str, Any]] = {}
+        span = state.span
+        root = gui.add_folder("Joints", expand_by_default=True)
+        self.handles.append(root)
+        with root:
+            for i in self.posable():
+                joint = state.rig.joints[i]
+                with gui.add_folder(joint.name, expand_by_default=False):
+                    own: dict[str, Any] = {}
+                    for a, axis in enumerate(AXES):
+                        lim = state.limits(i, a)
+                        if lim is not None:
+                            own[axis] = self._slider(
+                                axis, lim[0], lim[1], ROTATION_STEP, state.rotations[i, a]
+                            )
+                            own[axis].on_update(self._rotation_callback(i, a))
+                    if joint.parent < 0:
+                        for a, label in enumerate(TRANSLATE):
+                            own[label] = self._slider(
+                                label, -span, span, translate_step(span), state.translate[a]
+                            )
+                            own[label].on_update(self._translate_callback(a))
+                    self.sliders[i] = own
+
+    def _rotation_callback(self, joint: int, axis: int) -> Callable[[Any], None]:
+        return lambda event: self._changed(event.target, lambda v: self.state.set_rotation(joint, axis, v))
+
+    def _translate_callback(self, axis: int) -> Callable[[Any], None]:
+        return lambda event: self._changed(event.target, lambda v: self.state.set_translate(axis, v))
+
+    def sliders_of(self, joint: int) -> dict[str, Any]:
+        """The sliders of one joint by label ("x", "translate y", ...)."""
+        return dict(self.sliders.get(joint, {}))
+
+    def sync(self) -> None:
+        """Sliders follow the state (after a pose is chosen)."""
+        with self.lock, self.server.atomic():
+            for i, own in self.sliders.items():
+                for label, handle in own.items():
+                    value = self._state_value(i, label)
+                    if handle.value != value:
+                        self._write(handle, value)
+
+    def _state_value(self, joint: int, label: str) -> float:
+        if label in TRANSLATE:
+            return float(self.state.translate[TRANSLATE.index(label)])
+        return float(self.state.rotations[joint, AXES.index(label)])
+
+
+class SelectorControls(_Controls):
+    """A "Joint" dropdown and one slider per axis, re-ranged to the chosen joint."""
+
+    def __init__(self, server: Any, state: PoseState, lock: threading.RLock, on_change: Callable[[], None]):
+        super().__init__(server, state, lock, on_change)
+        gui = self.gui
+        self.joints = self.posable()
+        names = [state.rig.joints[i].name for i in self.joints]
+        self.current = self.joints[0]
+        self.dropdown = gui.add_dropdown("Joint", names, initial_value=names[0])
+        self.handles.append(self.dropdown)
+        self.rotation = [self._slider(axis, -180.0, 180.0, ROTATION_STEP, 0.0) for axis in AXES]
+        span = state.span
+        self.translation = [
+            self._slider(label, -span, span, translate_step(span), 0.0) for label in TRANSLATE
+        ]
+        self.handles += [*self.rotation, *self.translation]
+        for a, handle in enumerate(self.rotation):
+            handle.on_update(lambda event, a=a: self._changed(event.target, self._rotation_store(a)))
+        for a, handle in enumerate(self.translation):
+            handle.on_update(lambda event, a=a: self._changed(event.target, self._translate_store(a)))
+        self.dropdown.on_update(lambda _event: self._chosen())
+        self.sync()
+
+    def _rotation_store(self, axis: int) -> Callable[[float], float]:
+        return lambda v: self.state.set_rotation(self.current, axis, v)
+
+    def _translate_store(self, axis: int) -> Callable[[float], float]:
+        return lambda v: self.state.set_translate(axis, v)
+
+    def _chosen(self) -> None:
+        if self.suppress or not self.alive:
+            return
+        with self.lock:
+            names = [self.state.rig.joints[i].name for i in self.joints]
+            self.current = self.joints[names.index(self.dropdown.value)]
+            self.sync()
+
+    def select(self, joint: int) -> None:
+        """Choose a joint as the page's dropdown does."""
+        self.dropdown.value = self.state.rig.joints[joint].name
+
+    def sliders_of(self, joint: int) -> dict[str, Any]:
+        """Selects the joint, then its visible sliders by label."""
+        self.select(joint)
+        shown = {axis: h for axis, h in zip(AXES, self.rotation, strict=True) if h.visible}
+        shown.update({label: h for label, h in zip(TRANSLATE, self.translation, strict=True) if h.visible})
+        return shown
+
+    def sync(self) -> None:
+        """Re-range the sliders to the current joint and show its values: widen, set, narrow, so a
+        value is never outside its slider's range."""
+        with self.lock, self.server.atomic():
+            i = self.current
+            for a, handle in enumerate(self.rotation):
+                lim = self.state.limits(i, a)
+                handle.visible = lim is not None
+                if lim is not None:
+                    self._range(handle, lim[0], lim[1], float(self.state.rotations[i, a]))
+            root = self.state.rig.joints[i].parent < 0
+            for a, handle in enumerate(self.translation):
+                handle.visible = root
+                if root:
+                    self._range(handle, -self.state.span, self.state.span, float(self.state.translate[a]))
+
+    def _range(self, handle: Any, lo: float, hi: float, value: float) -> None:
+        self.suppress = True
+        try:
+            if (handle.min, handle.max, handle.value) != (lo, hi, value):
+                handle.min, handle.max = -_WIDE, _WIDE
+                handle.value = value
+                handle.min, handle.max = lo, hi
+        finally:
+            self.suppress = False
+
+
+def make_controls(
+    server: Any, state: PoseState, lock: threading.RLock, on_change: Callable[[], None], layout: str = "auto"
+) -> FolderControls | SelectorControls:
+    """Folders for up to FOLDER_JOINTS_MAX joints, else the selector (layout "folders",
+    "selector" or "auto")."""
+    if layout == "auto":
+        layout = "folders" if len(state.rig.joints) <= FOLDER_JOINTS_MAX else "selector"
+    cls = FolderControls if layout == "folders" else SelectorControls
+    return cls(server, state, lock, on_change)

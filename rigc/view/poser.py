@@ -1,0 +1,209 @@
+"""The Poser page: the rig's scene, the joint sliders, and the controls above them (pose dropdown,
+reset, colouring, skeleton, "Copy pose as YAML", the status with any diagnostics), with a live
+reload that swaps in a recompiled rig and keeps the pose.
+
+Threads: viser runs page callbacks on a pool, the live reload runs in the command's main thread,
+and one worker applies slider moves. One re-entrant lock guards the state and the scene. Slider
+moves only mark the pose dirty; the worker recomputes from the current state, so a burst of drag
+events costs one or two bone updates, not one each (on a 500-joint rig a drag otherwise left
+Python busy for seconds after the mouse stopped).
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable, Sequence
+from typing import Any
+
+from rigc.compiler import CompiledRig
+from rigc.diagnostics import Diagnostic
+from rigc.view.controls import FolderControls, SelectorControls, make_controls
+from rigc.view.layout import COLOR_BY, Framing, frame_all_poses
+from rigc.view.pose import PoseState
+from rigc.view.scene import ViewScene
+
+
+class Poser:
+    """The page for one spec; `load` replaces the rig (live reload), `show_problems` keeps it."""
+
+    def __init__(
+        self,
+        server: Any,
+        compiled: CompiledRig,
+        *,
+        pose: str = "rest",
+        color_by: str = "part",
+        layout: str = "auto",
+        echo: Callable[[str], None] = print,
+    ):
+        self.server, self.layout, self.color_by, self.echo = server, layout, color_by, echo
+        self.lock = threading.RLock()
+        self.compiled = compiled
+        self.state = PoseState.at_rest(compiled.rig, compiled.skeleton)
+        self.state.set_pose(compiled.rig.pose(pose))
+        self.pose_name = pose
+        self.suppress = False
+        self.framing: Framing = frame_all_poses(compiled)
+        self.scene = ViewScene(server)
+        self._build_top(compiled)
+        self.controls: FolderControls | SelectorControls = make_controls(
+            server, self.state, self.lock, self.request_refresh, layout
+        )
+        self.scene.show(compiled, color_by, self.state.world(compiled.skeleton))
+        self.scene.frame(self.framing, clients=True)
+        self.status.content = _status(compiled, [], "")
+        self._wake = threading.Condition()
+        self._requested = self._served = 0
+        self._stopped = False
+        self._worker = threading.Thread(target=self._refresh_loop, name="rigc-view-refresh", daemon=True)
+        self._worker.start()
+
+    def _build_top(self, compiled: CompiledRig) -> None:
+        gui = self.server.gui
+        self.status = gui.add_markdown("")
+        self.pose_dropdown = gui.add_dropdown("Pose", compiled.rig.pose_names(), initial_value=self.pose_name)
+        self.reset_button = gui.add_button("Reset")
+        self.color_dropdown = gui.add_dropdown("Colour by", COLOR_BY, initial_value=self.color_by)
+        self.skeleton_checkbox = gui.add_checkbox("Show skeleton", initial_value=False)
+        self.copy_button = gui.add_button("Copy pose as YAML")
+        self.yaml_text = gui.add_markdown("")
+        self.pose_dropdown.on_update(
+            lambda _e: None if self.suppress else self.apply_pose(self.pose_dropdown.value)
+        )
+        self.reset_button.on_click(lambda _e: self.apply_pose("rest"))
+        self.color_dropdown.on_update(lambda _e: self.set_color_by(self.color_dropdown.value))
+        self.skeleton_checkbox.on_update(
+            lambda _e: self.scene.set_skeleton_visible(self.skeleton_checkbox.value)
+        )
+        self.copy_button.on_click(lambda _e: self.copy_pose())
+
+    # ---- posing ----------------------------------------------------------------------------
+
+    def apply_pose(self, name: str) -> None:
+        """Set every slider to a named pose (the dropdown, Reset, or Python)."""
+        with self.lock:
+            if name not in self.compiled.rig.pose_names():  # a page still showing the old spec's list
+                return
+            self.state.set_pose(self.compiled.rig.pose(name))
+            self.pose_name = name
+            self._set_dropdown(name)
+            self.controls.sync()
+            self.refresh_now()
+
+    def _set_dropdown(self, name: str, options: Sequence[str] | None = None) -> None:
+        self.suppress = True
+        try:
+            if options is not None:
+                self.pose_dropdown.value = "rest"
+                self.pose_dropdown.options = list(options)
+            if self.pose_dropdown.value != name:
+                self.pose_dropdown.value = name
+        finally:
+            self.suppress = False
+
+    def refresh_now(self) -> int:
+        """Pose the scene from the state; returns the number of bones sent."""
+        with self.lock:
+            return self.scene.set_world(self.state.world(self.compiled.skeleton))
+
+    def request_refresh(self) -> None:
+        """Coalesced: the worker poses the scene from the state as it is when it gets there."""
+        with self._wake:
+            self._requested += 1
+            self._wake.notify()
+
+    def settle(self, timeout: float = 10.0) -> bool:
+        """Wait until every refresh asked for so far has been applied (for tests and benches)."""
+        with self._wake:
+            target = self._requested
+            return self._wake.wait_for(lambda: self._served >= target, timeout)
+
+    def _refresh_loop(self) -> None:
+        while True:
+            with self._wake:
+                self._wake.wait_for(lambda: self._requested > self._served or self._stopped)
+                if self._stopped:
+                    return
+                target = self._requested
+            self.refresh_now()
+            with self._wake:
+                self._served = target
+                self._wake.notify_all()
+
+    def stop(self) -> None:
+        """End the worker (after the refresh it may be doing) before the server stops."""
+        with self._wake:
+            self._stopped = True
+            self._wake.notify_all()
+        if self._worker is not threading.current_thread():
+            self._worker.join(timeout=5.0)
+
+    # ---- the other controls ----------------------------------------------------------------
+
+    def set_color_by(self, color_by: str) -> None:
+        with self.lock:
+            self.color_by = color_by
+            self.scene.show(self.compiled, color_by, self.state.world(self.compiled.skeleton))
+
+    def copy_pose(self, name: str = "my_pose") -> str:
+        """The current pose as a `poses:` entry, in the page and on the terminal."""
+        with self.lock:
+            text = self.state.as_yaml(name)
+        self.yaml_text.content = "Add this to the spec's `poses:`\n\n```yaml\n" + text + "```"
+        self.echo(text.rstrip("\n"))
+        return text
+
+    # ---- live reload -----------------------------------------------------------------------
+
+    def load(self, compiled: CompiledRig, note: str = "") -> None:
+        """Show a recompiled rig: the same sliders' values for joints that still exist (clamped
+        to their new limits), or, if the pose chosen last is untouched, its new definition."""
+        with self.lock, self.server.atomic():
+            names = compiled.rig.pose_names()
+            follow = self.pose_name in names and self.state.matches(self.compiled.rig.pose(self.pose_name))
+            state = self.state.carried_to(compiled.rig, compiled.skeleton)
+            if follow:
+                state.set_pose(compiled.rig.pose(self.pose_name))
+            self.pose_name = self.pose_name if self.pose_name in names else "rest"
+            self.compiled, self.state = compiled, state
+            self._set_dropdown(self.pose_name, names)
+            self.controls.remove()
+            self.controls = make_controls(self.server, state, self.lock, self.request_refresh, self.layout)
+            self.scene.show(compiled, self.color_by, state.world(compiled.skeleton))
+            framing = frame_all_poses(compiled)
+            self.scene.frame(framing, clients=_moved(self.framing, framing))
+            self.framing = framing
+            self.status.content = _status(compiled, [], note)
+
+    def show_problems(self, diagnostics: Sequence[Diagnostic]) -> None:
+        """A spec that no longer compiles: its diagnostics in the page; the last good rig stays."""
+        with self.lock:
+            self.status.content = _status(self.compiled, diagnostics, "")
+
+
+def _moved(old: Framing, new: Framing) -> bool:
+    """Whether a reload changed the rig's extent enough to re-aim open tabs' cameras (a small
+    edit keeps the view the user has orbited to)."""
+    shift = sum((a - b) ** 2 for a, b in zip(old.look_at, new.look_at, strict=True)) ** 0.5
+    return shift > 0.25 * old.radius or not 0.8 <= new.radius / old.radius <= 1.25
+
+
+def _status(compiled: CompiledRig, problems: Sequence[Diagnostic], note: str) -> str:
+    """The markdown at the top of the panel: the rig, and a failing spec's diagnostics."""
+    rig = compiled.rig
+    text = (
+        f"**{rig.name}** ({rig.display_path}): {len(rig.joints)} joints, {len(rig.parts)} parts, "
+        f"{len(compiled.faces)} triangles"
+    )
+    if note:
+        text += f"  \n{note}"
+    errors = [d for d in problems if d.severity == "error"]
+    if problems:
+        head = "The spec does not compile; showing the last good rig." if errors else "Warnings:"
+        body = "\n".join(d.format_text() for d in problems)
+        text += f"\n\n**{head}** ({time.strftime('%H:%M:%S')})\n\n```text\n{body}\n```"
+    elif compiled.warnings:
+        body = "\n".join(d.format_text() for d in compiled.warnings)
+        text += f"\n\n```text\n{body}\n```"
+    return text

@@ -1,0 +1,131 @@
+"""Live reload: watch the spec and every mesh file it reads, recompile in this process on save.
+
+Polling file signatures (mtime, size, inode) a few times a second needs no new dependency,
+works on every file system, and sees editors that save by writing a new file and renaming it
+over the old one. While the spec fails, its folder and the asset root are watched too, so
+creating a missing mesh file also triggers a retry. A failed compile keeps the last good rig
+on the page and shows the diagnostics, the same PATH:LINE:COL lines as `rigc validate`.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from rigc.compiler import CompiledRig, compile_rig
+from rigc.diagnostics import Diagnostic, SpecError, format_diagnostics
+from rigc.frontend import load_rig
+from rigc.view.poser import Poser
+
+POLL_SECONDS = 0.1
+
+
+@dataclass(frozen=True)
+class Compiled:
+    """One attempt: the rig, or the diagnostics that stopped it; and how long it took."""
+
+    compiled: CompiledRig | None
+    diagnostics: tuple[Diagnostic, ...]
+    seconds: float
+
+
+def compile_spec(spec: str, root: str | None) -> Compiled:
+    """load_rig + compile_rig, with a SpecError turned into its diagnostics."""
+    start = time.perf_counter()
+    try:
+        compiled = compile_rig(load_rig(spec, root=root))
+    except SpecError as exc:
+        return Compiled(None, tuple(exc.diagnostics), time.perf_counter() - start)
+    return Compiled(compiled, compiled.warnings, time.perf_counter() - start)
+
+
+def _signature(path: Path) -> tuple[int, int, int] | None:
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    return (st.st_mtime_ns, st.st_size, st.st_ino)
+
+
+@dataclass
+class FileWatch:
+    """Signatures of a set of files; `changed()` says whether any differs since the last call."""
+
+    paths: tuple[Path, ...] = ()
+    signatures: dict[Path, tuple[int, int, int] | None] = field(default_factory=dict)
+
+    def watch(self, paths: list[Path]) -> None:
+        """Watch these paths from now on; a path already watched keeps its last signature, so a
+        save during a recompile is still seen."""
+        self.paths = tuple(dict.fromkeys(paths))
+        old = self.signatures
+        self.signatures = {p: old[p] if p in old else _signature(p) for p in self.paths}
+
+    def changed(self) -> bool:
+        now = {p: _signature(p) for p in self.paths}
+        if now == self.signatures:
+            return False
+        self.signatures = now
+        return True
+
+
+def watched_files(spec: str, compiled: CompiledRig | None, failing: bool, root: str | None) -> list[Path]:
+    """The spec and its mesh files; while failing, also the folders a missing file would land in."""
+    spec_path = Path(spec).absolute()
+    files = [spec_path]
+    if compiled is not None:
+        files += [p.file for p in compiled.rig.parts if p.file is not None]
+    if failing:
+        files += [spec_path.parent, Path(root).absolute() if root else spec_path.parent]
+    return files
+
+
+class LiveReload:
+    """Recompiles the spec when a watched file changes and hands the result to the Poser."""
+
+    def __init__(
+        self,
+        poser: Poser,
+        spec: str,
+        root: str | None,
+        report: Callable[[str], None],
+        quiet: bool = False,
+        fmt: str = "text",
+    ):
+        self.poser, self.spec, self.root, self.report, self.quiet = poser, spec, root, report, quiet
+        self.fmt = fmt
+        self.watch = FileWatch()
+        self.watch.watch(watched_files(spec, poser.compiled, False, root))
+        self.last_problems: tuple[Diagnostic, ...] = ()
+        self.reloads = 0
+
+    def step(self) -> bool:
+        """Reload if something changed since the last step; True if it did."""
+        if not self.watch.changed():
+            return False
+        result = compile_spec(self.spec, self.root)
+        if result.compiled is not None:
+            note = f"reloaded {time.strftime('%H:%M:%S')} in {result.seconds:.2f} s"
+            self.poser.load(result.compiled, note)
+            if not self.quiet:
+                self.report(f"rigc: {self.spec}: {note}")
+        else:
+            self.poser.show_problems(result.diagnostics)
+        if result.diagnostics != self.last_problems and result.diagnostics:
+            self.report(format_diagnostics(result.diagnostics, self.fmt))
+            if result.compiled is None:
+                self.report(f"rigc: {self.spec}: the spec does not compile; the page keeps the last good rig")
+        self.last_problems = result.diagnostics
+        failing = result.compiled is None
+        self.watch.watch(watched_files(self.spec, result.compiled or self.poser.compiled, failing, self.root))
+        self.reloads += 1
+        return True
+
+    def run(self, poll: float = POLL_SECONDS) -> None:
+        """Until KeyboardInterrupt."""
+        while True:
+            time.sleep(poll)
+            self.step()
