@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 
 VALIDATOR := tests/gltf_validator/node_modules/gltf-validator/package.json
 
-.PHONY: install demo test lint format bench test-dcc clean gltf-validator
+.PHONY: install demo test lint format bench test-dcc test-browser clean gltf-validator
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -53,6 +53,11 @@ $(DCC_STAMP): tests/dcc/requirements.txt
 
 test-dcc: $(STAMP) $(DCC_STAMP)
 	$(BIN)/pytest -m dcc -q
+
+# `rigc view` in headless Chromium (Debian's chromium package, /usr/lib/chromium/chromium) through
+# Playwright from PyPI; tests/test_view_browser.py. Never `playwright install`: it downloads browsers.
+test-browser: $(STAMP)
+	timeout 900 $(BIN)/pytest -m browser -q
 
 bench: $(STAMP)
 	$(BIN)/python bench/run.py
