@@ -7,7 +7,9 @@ For every size, in a fresh worker process (so its peak RSS is that size's own):
   + `to_mesh()` alone (solids fully evaluated first, so the floor is the union only);
 - the naive way: `trimesh.boolean.union([acc, part])` part by part, time-boxed.
 Then start-up latency (bench/startup.py), the renderer's scaling in triangles and pixels
-(bench/render_bench.py), the batch -j comparison (bench/batch.py), and everything into bench/RESULTS.md (also printed).
+(bench/render_bench.py), the batch -j comparison (bench/batch.py), what `rigc check` catches
+(bench/sensitivity.py), `rigc view`'s edit-to-view latency (bench/view_latency.py), and everything
+into bench/RESULTS.md (also printed).
 
     .venv/bin/python bench/run.py [--sizes 10k,100k,1m] [--reps 3] [--naive-timeout 120]
 """
@@ -53,7 +55,10 @@ BREAKDOWN = {
 TOTAL_STAGES = "load+validate + compile_rig (skeleton, parts, union, binding, warnings) + USD write (.usdc)"
 # Further sections, each a module of bench/ with measure() and report(result) -> markdown;
 # `--no-<name>` skips one.
-SECTIONS = (("sensitivity", "What `rigc check` catches (bench/sensitivity.py)"),)
+SECTIONS = (
+    ("sensitivity", "What `rigc check` catches (bench/sensitivity.py)"),
+    ("view_latency", "Edit to view in `rigc view` (bench/view_latency.py)"),
+)
 TARGET_RATIO = 1.3
 TARGET_GROWTH = 12.0
 TARGET_RSS_GB = 2.5

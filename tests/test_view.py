@@ -511,3 +511,21 @@ def test_a_busy_port_and_a_missing_pose_are_usage_errors():
 def test_the_server_listens_on_loopback_by_default(serve, compiled_examples):
     poser = serve(compiled_examples["snake"])
     assert poser.server.get_host() == "127.0.0.1"
+
+
+def test_a_reload_that_changes_no_joint_keeps_the_sliders_in_place(biped_copy, serve):
+    """Editing parts or poses (most saves) must not rebuild the page's GUI: the same sliders serve
+    the recompiled rig."""
+    poser = serve(compile_rig(load_rig(biped_copy)))
+    reload, _ = _reloader(poser, biped_copy)
+    controls, neck = poser.controls, poser.compiled.rig.joint_index("neck")
+    slider = controls.sliders_of(neck)["y"]
+    slider.value = 25.0
+    groups = len(poser.scene.groups)
+    _save(biped_copy, biped_copy.read_text().replace('color: "#c8643c"', 'color: "#3cc864"', 1))
+    assert reload.step()
+    assert poser.controls is controls and len(poser.scene.groups) == groups + 1
+    assert poser.state.rotations[neck, 1] == 25.0 and poser.state.rig is poser.compiled.rig
+    slider.value = -10.0
+    assert poser.settle() and poser.state.rotations[neck, 1] == -10.0
+    assert _worst(poser, poser.compiled.posed_points(_pose_of(poser))) <= 1e-6 * model_size(poser.compiled)

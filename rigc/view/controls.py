@@ -41,6 +41,20 @@ class _Controls:
         self.alive = True
         self.handles: list[Any] = []  # removed on remove(); a folder takes its contents with it
 
+    def fits(self, state: PoseState) -> bool:
+        """Whether these sliders serve another state as they are (same joints, limits, span)."""
+        return _shape(state) == _shape(self.state)
+
+    def rebind(self, state: PoseState) -> None:
+        """Serve a recompiled rig's state with the same sliders: a live reload that changed no
+        joint keeps the GUI as it is, and the page has nothing to rebuild."""
+        with self.lock:
+            self.state = state
+            self.sync()
+
+    def sync(self) -> None:
+        raise NotImplementedError
+
     def posable(self) -> list[int]:
         """Joints with a slider: a free axis, or the root (its translate)."""
         rig = self.state.rig
@@ -210,6 +224,10 @@ class SelectorControls(_Controls):
                 handle.min, handle.max = lo, hi
         finally:
             self.suppress = False
+
+
+def _shape(state: PoseState) -> tuple:
+    return (tuple((j.name, j.parent, j.limits) for j in state.rig.joints), state.span)
 
 
 def make_controls(

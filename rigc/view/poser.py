@@ -168,8 +168,13 @@ class Poser:
             self.pose_name = self.pose_name if self.pose_name in names else "rest"
             self.compiled, self.state = compiled, state
             self._set_dropdown(self.pose_name, names)
-            self.controls.remove()
-            self.controls = make_controls(self.server, state, self.lock, self.request_refresh, self.layout)
+            if self.controls.fits(state):
+                self.controls.rebind(state)
+            else:
+                self.controls.remove()
+                self.controls = make_controls(
+                    self.server, state, self.lock, self.request_refresh, self.layout
+                )
             self.scene.show(compiled, self.color_by, state.world(compiled.skeleton))
             framing = frame_all_poses(compiled)
             self.scene.frame(framing, clients=_moved(self.framing, framing))

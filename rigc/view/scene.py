@@ -54,7 +54,8 @@ class ViewScene:
         groups = mesh_groups(compiled, color_by)
         rest_q, rest_p = bone_poses(compiled.skeleton.rest_world)
         with self.server.atomic():
-            scene.set_up_direction("+z" if compiled.rig.up_axis == "Z" else "+y")
+            if self._compiled is None or self._compiled.rig.up_axis != compiled.rig.up_axis:
+                scene.set_up_direction("+z" if compiled.rig.up_axis == "Z" else "+y")
             self.meshes = [
                 scene.add_mesh_skinned(
                     f"/rig/mesh_{k}",
