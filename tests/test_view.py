@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import ast
 import dataclasses
+import html
 import math
 import shutil
 import signal
@@ -404,8 +405,8 @@ def test_an_invalid_spec_shows_its_diagnostics_and_keeps_the_last_mesh(biped_cop
     errors = [line for line in "\n".join(printed).splitlines() if ": error: " in line]
     assert len(errors) >= 2, printed
     for line in errors:
-        assert line.startswith(f"{biped_copy}:") and line in poser.status.content
-    assert "last good rig" in poser.status.content
+        assert line.startswith(f"{biped_copy}:") and html.escape(line, quote=False) in poser.problems.content
+    assert "last good rig" in poser.problems.content and poser.problems.visible
     assert poser.scene.meshes == meshes
     assert all(
         np.array_equal(np.array(h.vertices), v) for h, v in zip(poser.scene.meshes, vertices, strict=True)
@@ -413,7 +414,7 @@ def test_an_invalid_spec_shows_its_diagnostics_and_keeps_the_last_mesh(biped_cop
     assert not reload.step()  # nothing new: no second report
     _save(biped_copy, good)
     assert reload.step()
-    assert ": error:" not in poser.status.content
+    assert ": error:" not in poser.problems.content and not poser.problems.visible
 
 
 def test_live_reload_watches_the_mesh_files_a_spec_reads(tmp_path, serve):

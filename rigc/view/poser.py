@@ -11,6 +11,7 @@ Python busy for seconds after the mouse stopped).
 
 from __future__ import annotations
 
+import html
 import threading
 import time
 from collections.abc import Callable, Sequence
@@ -52,7 +53,7 @@ class Poser:
         )
         self.scene.show(compiled, color_by, self.state.world(compiled.skeleton))
         self.scene.frame(self.framing, clients=True)
-        self.status.content = _status(compiled, [], "")
+        self._show_status(compiled, compiled.warnings, "")
         self._wake = threading.Condition()
         self._requested = self._served = 0
         self._stopped = False
@@ -62,6 +63,7 @@ class Poser:
     def _build_top(self, compiled: CompiledRig) -> None:
         gui = self.server.gui
         self.status = gui.add_markdown("")
+        self.problems = gui.add_html("", visible=False)
         self.pose_dropdown = gui.add_dropdown("Pose", compiled.rig.pose_names(), initial_value=self.pose_name)
         self.reset_button = gui.add_button("Reset")
         self.color_dropdown = gui.add_dropdown("Colour by", COLOR_BY, initial_value=self.color_by)
@@ -142,8 +144,13 @@ class Poser:
     # ---- the other controls ----------------------------------------------------------------
 
     def set_color_by(self, color_by: str) -> None:
+        """Colour by part or by bone (the page's dropdown, or Python)."""
         with self.lock:
+            if color_by == self.color_by:
+                return
             self.color_by = color_by
+            if self.color_dropdown.value != color_by:
+                self.color_dropdown.value = color_by  # runs this again, which returns at once
             self.scene.show(self.compiled, color_by, self.state.world(self.compiled.skeleton))
 
     def copy_pose(self, name: str = "my_pose") -> str:
@@ -179,12 +186,22 @@ class Poser:
             framing = frame_all_poses(compiled)
             self.scene.frame(framing, clients=_moved(self.framing, framing))
             self.framing = framing
-            self.status.content = _status(compiled, [], note)
+            self._show_status(compiled, compiled.warnings, note)
 
     def show_problems(self, diagnostics: Sequence[Diagnostic]) -> None:
         """A spec that no longer compiles: its diagnostics in the page; the last good rig stays."""
         with self.lock:
-            self.status.content = _status(self.compiled, diagnostics, "")
+            self._show_status(self.compiled, diagnostics, "")
+
+    def _show_status(self, compiled: CompiledRig, problems: Sequence[Diagnostic], note: str) -> None:
+        rig = compiled.rig
+        text = (
+            f"**{rig.name}** ({rig.display_path}): {len(rig.joints)} joints, {len(rig.parts)} parts, "
+            f"{len(compiled.faces)} triangles"
+        )
+        self.status.content = text + (f"  \n{note}" if note else "")
+        self.problems.content = _problems_html(problems)
+        self.problems.visible = bool(problems)
 
 
 def _moved(old: Framing, new: Framing) -> bool:
@@ -194,21 +211,17 @@ def _moved(old: Framing, new: Framing) -> bool:
     return shift > 0.25 * old.radius or not 0.8 <= new.radius / old.radius <= 1.25
 
 
-def _status(compiled: CompiledRig, problems: Sequence[Diagnostic], note: str) -> str:
-    """The markdown at the top of the panel: the rig, and a failing spec's diagnostics."""
-    rig = compiled.rig
-    text = (
-        f"**{rig.name}** ({rig.display_path}): {len(rig.joints)} joints, {len(rig.parts)} parts, "
-        f"{len(compiled.faces)} triangles"
+def _problems_html(problems: Sequence[Diagnostic]) -> str:
+    """A failing spec's diagnostics (or a good one's warnings), the same PATH:LINE:COL lines as
+    on the terminal, wrapped to the panel's width (a markdown code block would cut them off)."""
+    if not problems:
+        return ""
+    failed = any(d.severity == "error" for d in problems)
+    head = "The spec does not compile; the page keeps the last good rig." if failed else "Warnings:"
+    lines = html.escape("\n".join(d.format_text() for d in problems), quote=False)
+    color = "#b00020" if failed else "#8a5a00"
+    return (
+        f'<div style="font-size: 0.85em; padding: 0 0.75em"><b>{head}</b> ({time.strftime("%H:%M:%S")})'
+        f'<pre style="white-space: pre-wrap; overflow-wrap: anywhere; color: {color}; margin: 0.3em 0">'
+        f"{lines}</pre></div>"
     )
-    if note:
-        text += f"  \n{note}"
-    errors = [d for d in problems if d.severity == "error"]
-    if problems:
-        head = "The spec does not compile; showing the last good rig." if errors else "Warnings:"
-        body = "\n".join(d.format_text() for d in problems)
-        text += f"\n\n**{head}** ({time.strftime('%H:%M:%S')})\n\n```text\n{body}\n```"
-    elif compiled.warnings:
-        body = "\n".join(d.format_text() for d in compiled.warnings)
-        text += f"\n\n```text\n{body}\n```"
-    return text
