@@ -25,9 +25,22 @@ DEFAULT_PORT = 8080
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    options.add_common(parser)
     parser.add_argument("spec", metavar="SPEC")
+    options.add_root(parser)
     parser.add_argument("--pose", metavar="NAME", help="the pose the sliders start at (default rest)")
+    _add_address(parser)
+    options.add_color_by(parser, COLOR_BY)
+    parser.add_argument(
+        "--layout",
+        choices=("auto", "folders", "selector"),
+        default="auto",
+        help=f"joint sliders: a folder per joint, or a joint dropdown with one slider per axis (auto: folders up to {FOLDER_JOINTS_MAX} joints)",
+    )
+    options.add_common(parser)
+
+
+def _add_address(parser: argparse.ArgumentParser) -> None:
+    """--host and --port: this machine only unless asked; a busy port is an error."""
     parser.add_argument(
         "--host",
         default="127.0.0.1",
@@ -39,14 +52,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=DEFAULT_PORT,
         metavar="N",
         help=f"port to serve on (default {DEFAULT_PORT}; 0: any free port); a busy port is an error",
-    )
-    options.add_root(parser)
-    options.add_color_by(parser, COLOR_BY)
-    parser.add_argument(
-        "--layout",
-        choices=("auto", "folders", "selector"),
-        default="auto",
-        help=f"joint sliders: a folder per joint, or a joint dropdown with one slider per axis (auto: folders up to {FOLDER_JOINTS_MAX} joints)",
     )
 
 
