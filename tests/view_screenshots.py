@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 from browser_support import Browser, choose_pose, expand_folder, wait_until
+
 from rigc.compiler import compile_rig
 from rigc.frontend import load_rig
 from rigc.view.poser import Poser
