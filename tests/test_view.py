@@ -530,3 +530,22 @@ def test_a_reload_that_changes_no_joint_keeps_the_sliders_in_place(biped_copy, s
     slider.value = -10.0
     assert poser.settle() and poser.state.rotations[neck, 1] == -10.0
     assert _worst(poser, poser.compiled.posed_points(_pose_of(poser))) <= 1e-6 * model_size(poser.compiled)
+
+
+def test_a_limit_that_excludes_zero_keeps_the_true_rest_pose(tmp_path, serve):
+    """rest is every joint at 0, even where a dof such as [5, 10] leaves 0 out: the slider shows
+    its nearest end, the mesh stays at rest, and a move of the slider takes over."""
+    spec = tmp_path / "z.yaml"
+    spec.write_text(
+        "rigc: 1\nname: z\nskeleton:\n  - {name: a, at: [0, 0, 0]}\n"
+        "  - {name: b, parent: a, at: [0, 1, 0], dof: {x: [5, 10]}}\n"
+        "parts:\n  - {bone: a, capsule: {radius: 0.2}}\n  - {bone: b, capsule: {radius: 0.18}}\n"
+    )
+    compiled = compile_rig(load_rig(spec))
+    for layout in ("folders", "selector"):
+        poser = serve(compiled, layout=layout)
+        slider = poser.controls.sliders_of(1)["x"]
+        assert slider.value == 5.0 and poser.state.rotations[1, 0] == 0.0
+        assert _worst(poser, compiled.posed_points("rest")) <= 1e-6 * model_size(compiled)
+        slider.value = 7.0
+        assert poser.settle() and poser.state.rotations[1, 0] == 7.0

@@ -65,7 +65,7 @@ class _Controls:
         ]
 
     def _slider(self, label: str, lo: float, hi: float, step: float, value: float) -> Any:
-        return self.gui.add_slider(label, min=lo, max=hi, step=step, initial_value=min(max(value, lo), hi))
+        return self.gui.add_slider(label, min=lo, max=hi, step=step, initial_value=_shown(value, lo, hi))
 
     def _changed(self, handle: Any, store: Callable[[float], float]) -> None:
         """A slider moved (page or Python): clamp into the state, write back, refresh once."""
@@ -140,7 +140,7 @@ class FolderControls(_Controls):
         with self.lock, self.server.atomic():
             for i, own in self.sliders.items():
                 for label, handle in own.items():
-                    value = self._state_value(i, label)
+                    value = _shown(self._state_value(i, label), handle.min, handle.max)
                     if handle.value != value:
                         self._write(handle, value)
 
@@ -216,6 +216,7 @@ class SelectorControls(_Controls):
                     self._range(handle, -self.state.span, self.state.span, float(self.state.translate[a]))
 
     def _range(self, handle: Any, lo: float, hi: float, value: float) -> None:
+        value = _shown(value, lo, hi)
         self.suppress = True
         try:
             if (handle.min, handle.max, handle.value) != (lo, hi, value):
@@ -224,6 +225,11 @@ class SelectorControls(_Controls):
                 handle.min, handle.max = lo, hi
         finally:
             self.suppress = False
+
+
+def _shown(value: float, lo: float, hi: float) -> float:
+    """What a slider can show of a value: the rest pose's 0 may lie outside a limit like [5, 10]."""
+    return float(min(max(value, lo), hi))
 
 
 def _shape(state: PoseState) -> tuple:

@@ -75,9 +75,7 @@ class Poser:
         )
         self.reset_button.on_click(lambda _e: self.apply_pose("rest"))
         self.color_dropdown.on_update(lambda _e: self.set_color_by(self.color_dropdown.value))
-        self.skeleton_checkbox.on_update(
-            lambda _e: self.scene.set_skeleton_visible(self.skeleton_checkbox.value)
-        )
+        self.skeleton_checkbox.on_update(lambda _e: self.show_skeleton(self.skeleton_checkbox.value))
         self.copy_button.on_click(lambda _e: self.copy_pose())
 
     # ---- posing ----------------------------------------------------------------------------
@@ -152,6 +150,10 @@ class Poser:
             if self.color_dropdown.value != color_by:
                 self.color_dropdown.value = color_by  # runs this again, which returns at once
             self.scene.show(self.compiled, color_by, self.state.world(self.compiled.skeleton))
+
+    def show_skeleton(self, visible: bool) -> None:
+        with self.lock:
+            self.scene.set_skeleton_visible(visible)
 
     def copy_pose(self, name: str = "my_pose") -> str:
         """The current pose as a `poses:` entry, in the page and on the terminal."""
