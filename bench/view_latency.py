@@ -151,10 +151,12 @@ def report(result: dict) -> str:
     runs = result["runs"]
     med = {k: statistics.median(r[k] for r in runs) for k in runs[0]}
     worst = {k: max(r[k] for r in runs) for k in runs[0]}
-    ok = "met" if med.get("pixels", med["server"]) < TARGET_SECONDS else "NOT met"
+    verdict = {k: "met" if v < TARGET_SECONDS else "NOT met" for k, v in med.items()}
     lines = [
         f"Saving a changed examples/biped.yaml (the ribcage's colour toggled) while `rigc view` serves it; live reload"
-        f" polls every {result['poll']:.2f} s. Median (worst) of {len(runs)} runs; target under {TARGET_SECONDS} s: **{ok}**.",
+        f" polls every {result['poll']:.2f} s. Median (worst) of {len(runs)} runs; target under {TARGET_SECONDS} s"
+        f" to the new mesh in the scene: **{verdict['server']}**"
+        + (f"; to the pixels: **{verdict['pixels']}**." if "pixels" in med else "."),
         "",
         "| from saving the spec to | median | worst |",
         "|---|---:|---:|",

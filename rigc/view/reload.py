@@ -1,6 +1,6 @@
 """Live reload: watch the spec and every mesh file it reads, recompile in this process on save.
 
-Polling file signatures (mtime, size, inode) a few times a second needs no new dependency,
+Polling file signatures (mtime, size, inode) 20 times a second needs no new dependency,
 works on every file system, and sees editors that save by writing a new file and renaming it
 over the old one. While the spec fails, its folder and the asset root are watched too, so
 creating a missing mesh file also triggers a retry. A failed compile keeps the last good rig
@@ -20,7 +20,7 @@ from rigc.diagnostics import Diagnostic, SpecError, format_diagnostics
 from rigc.frontend import load_rig
 from rigc.view.poser import Poser
 
-POLL_SECONDS = 0.1
+POLL_SECONDS = 0.05  # a stat() of a few files 20 times a second costs nothing measurable
 
 
 @dataclass(frozen=True)
