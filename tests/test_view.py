@@ -11,10 +11,12 @@ import ast
 import dataclasses
 import html
 import math
+import os
 import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 import urllib.request
 from pathlib import Path
@@ -341,8 +343,6 @@ def _save(path: Path, text: str) -> None:
     before = path.stat().st_mtime_ns if path.exists() else 0
     path.write_text(text)
     if path.stat().st_mtime_ns == before:
-        import os
-
         os.utime(path, ns=(before + 1_000_000, before + 1_000_000))
 
 
@@ -475,25 +475,44 @@ def test_other_commands_never_load_viser(tmp_path):
     assert res.stdout.strip().splitlines()[-1] == "False", res.stdout + res.stderr
 
 
-def test_rigc_view_serves_on_loopback_prints_the_url_and_ctrl_c_exits_0():
+def test_rigc_view_serves_prints_the_url_reloads_on_save_and_ctrl_c_exits_0(biped_copy):
     proc = subprocess.Popen(
-        [sys.executable, "-m", "rigc", "view", str(BIPED), "--port", "0", "--pose", "walk"],
+        [sys.executable, "-m", "rigc", "view", str(biped_copy), "--port", "0", "--pose", "walk"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
     )
+    err_lines: list[str] = []
+    reader = threading.Thread(target=lambda: err_lines.extend(proc.stderr), daemon=True)
+    reader.start()
     try:
         line = proc.stdout.readline()
         assert line.startswith("rigc: biped: the poser is at http://127.0.0.1:"), line
         url = line.split(" at ")[1].split()[0]
         with urllib.request.urlopen(url, timeout=30) as page:
             assert page.status == 200 and b"<html" in page.read().lower()
-        time.sleep(0.2)
+        good = biped_copy.read_text()
+        _save(biped_copy, good.replace("sphere: {radius: 0.11}", "sphere: {radius: 0.12}"))
+        assert _eventually(lambda: any("reloaded" in e for e in err_lines)), err_lines
+        _save(biped_copy, good.replace("name: hips", "name: 9hips", 1))
+        assert _eventually(
+            lambda: any(e.startswith(f"{biped_copy}:") and ": error: " in e for e in err_lines)
+        )
     finally:
         proc.send_signal(signal.SIGINT)
-        out, err = proc.communicate(timeout=30)
-    assert proc.returncode == 0, err
-    assert out == "" and "Traceback" not in err and "viser" not in err.lower()
+        out, _ = proc.communicate(timeout=30)
+        reader.join(timeout=10)
+    assert proc.returncode == 0, err_lines
+    assert out == "" and not any("Traceback" in e or "viser" in e.lower() for e in err_lines), err_lines
+
+
+def _eventually(probe, timeout: float = 30.0) -> bool:
+    end = time.monotonic() + timeout
+    while not probe():
+        if time.monotonic() > end:
+            return False
+        time.sleep(0.05)
+    return True
 
 
 def test_a_busy_port_and_a_missing_pose_are_usage_errors():
