@@ -13,14 +13,15 @@ Two layouts, chosen by the number of joints:
 viser runs the page's slider callbacks on a thread pool, concurrently and out of order, and the
 page's number box sends a typed value (999) before clamping it: each callback takes the lock,
 clamps into the state, writes a clamped value back to the slider, and asks for one coalesced
-refresh. Values set from Python run the callback at once in the same thread; `suppress` keeps
-that from echoing.
+refresh. Values set from Python run the callback at once in the same thread; an EchoGuard keeps
+that from echoing, without ever skipping a page event that another thread is handling.
 """
 
 from __future__ import annotations
 
+import contextlib
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any
 
 from rigc.model import AXES
@@ -31,13 +32,34 @@ TRANSLATE = tuple(f"translate {axis}" for axis in AXES)
 _WIDE = 1e9
 
 
+class EchoGuard:
+    """Marks the thread that is writing a widget from Python (viser runs the widget's callback at
+    once in that thread, which must not act on its own write)."""
+
+    def __init__(self) -> None:
+        self._local = threading.local()
+
+    @contextlib.contextmanager
+    def writing(self) -> Iterator[None]:
+        depth = getattr(self._local, "depth", 0)
+        self._local.depth = depth + 1
+        try:
+            yield
+        finally:
+            self._local.depth = depth
+
+    @property
+    def active(self) -> bool:
+        return getattr(self._local, "depth", 0) > 0
+
+
 class _Controls:
     """What both layouts share: the state, the lock, the callbacks and the clamp-and-write-back."""
 
     def __init__(self, server: Any, state: PoseState, lock: threading.RLock, on_change: Callable[[], None]):
         self.server, self.gui = server, server.gui
         self.state, self.lock, self.on_change = state, lock, on_change
-        self.suppress = False
+        self.guard = EchoGuard()
         self.alive = True
         self.handles: list[Any] = []  # removed on remove(); a folder takes its contents with it
 
@@ -69,7 +91,7 @@ class _Controls:
 
     def _changed(self, handle: Any, store: Callable[[float], float]) -> None:
         """A slider moved (page or Python): clamp into the state, write back, refresh once."""
-        if self.suppress or not self.alive:
+        if self.guard.active or not self.alive:
             return
         with self.lock:
             if not self.alive:
@@ -81,11 +103,8 @@ class _Controls:
         self.on_change()
 
     def _write(self, handle: Any, value: float) -> None:
-        self.suppress = True
-        try:
+        with self.guard.writing():
             handle.value = value
-        finally:
-            self.suppress = False
 
     def remove(self) -> None:
         with self.lock:
@@ -181,7 +200,7 @@ class SelectorControls(_Controls):
         return lambda v: self.state.set_translate(axis, v)
 
     def _chosen(self) -> None:
-        if self.suppress or not self.alive:
+        if self.guard.active or not self.alive:
             return
         with self.lock:
             names = [self.state.rig.joints[i].name for i in self.joints]
@@ -217,14 +236,11 @@ class SelectorControls(_Controls):
 
     def _range(self, handle: Any, lo: float, hi: float, value: float) -> None:
         value = _shown(value, lo, hi)
-        self.suppress = True
-        try:
+        with self.guard.writing():
             if (handle.min, handle.max, handle.value) != (lo, hi, value):
                 handle.min, handle.max = -_WIDE, _WIDE
                 handle.value = value
                 handle.min, handle.max = lo, hi
-        finally:
-            self.suppress = False
 
 
 def _shown(value: float, lo: float, hi: float) -> float:

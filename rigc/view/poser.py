@@ -14,12 +14,13 @@ from __future__ import annotations
 import html
 import threading
 import time
+import traceback
 from collections.abc import Callable, Sequence
 from typing import Any
 
 from rigc.compiler import CompiledRig
 from rigc.diagnostics import Diagnostic
-from rigc.view.controls import FolderControls, SelectorControls, make_controls
+from rigc.view.controls import EchoGuard, FolderControls, SelectorControls, make_controls
 from rigc.view.layout import COLOR_BY, Framing, frame_all_poses
 from rigc.view.pose import PoseState
 from rigc.view.scene import ViewScene
@@ -44,7 +45,7 @@ class Poser:
         self.state = PoseState.at_rest(compiled.rig, compiled.skeleton)
         self.state.set_pose(compiled.rig.pose(pose))
         self.pose_name = pose
-        self.suppress = False
+        self.guard = EchoGuard()
         self.framing: Framing = frame_all_poses(compiled)
         self.scene = ViewScene(server)
         self._build_top(compiled)
@@ -71,7 +72,7 @@ class Poser:
         self.copy_button = gui.add_button("Copy pose as YAML")
         self.yaml_text = gui.add_markdown("")
         self.pose_dropdown.on_update(
-            lambda _e: None if self.suppress else self.apply_pose(self.pose_dropdown.value)
+            lambda _e: None if self.guard.active else self.apply_pose(self.pose_dropdown.value)
         )
         self.reset_button.on_click(lambda _e: self.apply_pose("rest"))
         self.color_dropdown.on_update(lambda _e: self.set_color_by(self.color_dropdown.value))
@@ -92,15 +93,12 @@ class Poser:
             self.refresh_now()
 
     def _set_dropdown(self, name: str, options: Sequence[str] | None = None) -> None:
-        self.suppress = True
-        try:
+        with self.guard.writing():
             if options is not None:
                 self.pose_dropdown.value = "rest"
                 self.pose_dropdown.options = list(options)
             if self.pose_dropdown.value != name:
                 self.pose_dropdown.value = name
-        finally:
-            self.suppress = False
 
     def refresh_now(self) -> int:
         """Pose the scene from the state; returns the number of bones sent."""
@@ -126,7 +124,10 @@ class Poser:
                 if self._stopped:
                     return
                 target = self._requested
-            self.refresh_now()
+            try:
+                self.refresh_now()
+            except Exception:  # keep posing after a bug: say it on the terminal, never go silent
+                traceback.print_exc()
             with self._wake:
                 self._served = target
                 self._wake.notify_all()
