@@ -204,9 +204,16 @@ def size_spec_distinct(size: str) -> dict:
     return centipede(n_seg, spine, leg, name=f"centipede_{size}_distinct", distinct=True)
 
 
+def size_spec_smooth(size: str) -> dict:
+    """The same rig as `size_spec(size)` with `skinning: smooth` (the smooth-skinning bench)."""
+    data, _ = size_spec(size)
+    return {**data, "name": f"centipede_{size}_smooth", "skinning": "smooth"}
+
+
 def write_size(size: str, out: Path) -> tuple[Path, dict]:
     data, facts = size_spec(size)
     write_spec(size_spec_distinct(size), Path(out) / f"centipede_{size}_distinct.yaml")
+    write_spec(size_spec_smooth(size), Path(out) / f"centipede_{size}_smooth.yaml")
     return write_spec(data, Path(out) / f"centipede_{size}.yaml"), facts
 
 

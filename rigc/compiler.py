@@ -1,8 +1,9 @@
 """The compile pipeline's middle: a rig model in, the compiled rig (rigc's IR) out.
 
 skeleton (bone frames) -> part solids -> union with provenance -> rigid binding, plus the
-warnings only the union can give (floating, hidden and nearly flush parts). Pure: no files,
-no flags; the back ends and the renderer read the CompiledRig.
+warnings only the union can give (floating, hidden and nearly flush parts); when some joint is
+smooth, then smooth skinning near its seams (refinement, weights: rigc.geometry.smooth). Pure:
+no files, no flags; the back ends and the renderer read the CompiledRig.
 """
 
 from __future__ import annotations
@@ -14,9 +15,11 @@ import numpy as np
 
 from rigc.diagnostics import Diagnostic, SpecError
 from rigc.geometry.binding import bind_rigid, bone_rank
-from rigc.geometry.parts import build_part_instances
+from rigc.geometry.parts import build_part_instances, part_thickness, with_rows
+from rigc.geometry.rows import plan_rows
 from rigc.geometry.skeleton import Skeleton, compute_skeleton, pose_skinning
 from rigc.geometry.skinning import Influences, skin_points
+from rigc.geometry.smooth import SmoothMesh, smooth_skinning
 from rigc.geometry.union import UnionMesh, union_with_provenance
 from rigc.model import Pose, Rig
 
@@ -35,6 +38,12 @@ class CompiledRig:
     influences: Influences  # what poses each vertex (rigid: joint_of_vertex with weight 1)
     warnings: tuple[Diagnostic, ...] = field(default=())
     timings: dict = field(default_factory=dict, compare=False)  # seconds per stage
+    band_width: np.ndarray | None = None  # (J,) smooth band width, NaN: no blend; None: rigid rig
+
+    @property
+    def blended_vertices(self) -> int:
+        """How many vertices blend several joints (0 for a rigid rig)."""
+        return int((self.influences.weights[:, 0] < 1.0).sum())
 
     def part_faces(self, k: int) -> slice:
         """The faces of part k (empty for a part wholly inside others)."""
@@ -53,14 +62,18 @@ def compile_rig(rig: Rig) -> CompiledRig:
     t0 = time.perf_counter()
     skel = compute_skeleton(rig)
     parts = build_part_instances(rig, skel)
+    smooth_rig = any(rig.smooth_joints())
+    if smooth_rig:
+        thickness = part_thickness(parts)
+        rows = plan_rows(rig, skel, thickness)
+        parts = with_rows(parts, rig, skel, rows) if rows else parts
     t1 = time.perf_counter()
     union = union_with_provenance(parts)
     t2 = time.perf_counter()
     part_bone = np.array([p.bone for p in rig.parts], dtype=np.int64)
     spec_index = np.array([j.spec_index for j in rig.joints], dtype=np.int64)
-    binding = bind_rigid(
-        union.faces, union.face_part, part_bone, bone_rank(skel.depth, spec_index), len(union.points)
-    )
+    rank = bone_rank(skel.depth, spec_index)
+    binding = bind_rigid(union.faces, union.face_part, part_bone, rank, len(union.points))
     t3 = time.perf_counter()
     timings.update(parts=t1 - t0, union=t2 - t1, binding=t3 - t2)
     if len(union.faces) == 0:
@@ -69,18 +82,48 @@ def compile_rig(rig: Rig) -> CompiledRig:
         )
     if np.any(np.diff(union.face_part) < 0):
         raise RuntimeError("the union's faces are not sorted by part")
-    part_face_start = np.searchsorted(union.face_part, np.arange(len(rig.parts) + 1)).astype(np.int64)
+    warnings = (*rig.warnings, *_union_warnings(rig, union, binding.present, binding.touching))
+    if smooth_rig:
+        smooth = smooth_skinning(rig, skel, (union.points, union.faces, union.face_part), thickness, rank)
+        timings["smooth"] = time.perf_counter() - t3
+        timings.update({k: v for k, v in smooth.stats.items() if k.startswith("t_")})
+        return _compiled(rig, skel, smooth, warnings, timings)
     return CompiledRig(
         rig,
         skel,
         union.points,
         union.faces,
         union.face_part,
-        part_face_start,
+        _part_face_start(union.face_part, len(rig.parts)),
         binding.joint_of_vertex,
         Influences.rigid(binding.joint_of_vertex),
-        (*rig.warnings, *_union_warnings(rig, union, binding.present, binding.touching)),
+        warnings,
         timings,
+    )
+
+
+def _part_face_start(face_part: np.ndarray, n_parts: int) -> np.ndarray:
+    if np.any(np.diff(face_part) < 0):
+        raise RuntimeError("the mesh's faces are not sorted by part")
+    return np.searchsorted(face_part, np.arange(n_parts + 1)).astype(np.int64)
+
+
+def _compiled(
+    rig: Rig, skel: Skeleton, smooth: SmoothMesh, warnings: tuple[Diagnostic, ...], timings: dict
+) -> CompiledRig:
+    """The compiled rig of a smooth rig: the refined mesh and its blended influences."""
+    return CompiledRig(
+        rig,
+        skel,
+        smooth.points,
+        smooth.faces,
+        smooth.face_part,
+        _part_face_start(smooth.face_part, len(rig.parts)),
+        smooth.joint_of_vertex,
+        smooth.influences,
+        warnings,
+        timings,
+        smooth.width,
     )
 
 

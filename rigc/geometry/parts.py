@@ -148,6 +148,111 @@ def build_part_instances(rig: Rig, skel: Skeleton) -> PartInstances:
     return PartInstances(solids, ids, placements)
 
 
+def canonical_bounds(part: Part, skel: Skeleton) -> np.ndarray:
+    """(2, 3) lower and upper corner of the part's canonical shape (before placement)."""
+    if part.shape == "mesh":
+        assert part.mesh is not None, "the front end reads every mesh part"
+        v = part.mesh.vertices
+        return np.stack([v.min(axis=0), v.max(axis=0)])
+    if part.shape == "box":
+        half = 0.5 * np.asarray(part.size, dtype=np.float64)
+    elif part.shape == "sphere":
+        half = np.full(3, float(part.radius))
+    else:
+        r = float(part.radius)
+        half = np.array([r, 0.5 * _span(part, skel) + (r if part.shape == "capsule" else 0.0), r])
+    return np.stack([-half, half])
+
+
+def with_rows(
+    instances: PartInstances, rig: Rig, skel: Skeleton, rows: dict[int, tuple[float, ...]]
+) -> PartInstances:
+    """The same parts, with capsules and cylinders listed in `rows` rebuilt with extra rings
+    at those heights (canonical y, strictly between the ends of the straight side).
+
+    The surface is exactly the same (the new rings lie on the side's flat facets, dividing each
+    long quad into a ladder); only the tessellation changes, so a smooth band near a seam has
+    rows of vertices to blend over instead of one needle from ring to ring."""
+    solids = list(instances.solids)
+    ids = instances.shape_ids.copy()
+    made: dict[tuple, object] = {}
+    for k, heights in sorted(rows.items()):
+        part = rig.parts[k]
+        key = (_shape_key(part, skel), heights)
+        solid = made.get(key)
+        if solid is None:
+            solid = made[key] = _laddered(canonical_solid(part, skel), heights).as_original()
+        ids[k] = solid.original_id()
+        solids[k] = solid.transform(np.ascontiguousarray(instances.placements[k, :3, :4]))
+    return PartInstances(solids, ids, instances.placements)
+
+
+def _laddered(solid, heights: tuple[float, ...]):
+    """A capsule or cylinder (axis Y) with its side strips cut at `heights`: the strips between
+    the two end rings (equal x, z; y = -h and +h) are replaced by ladders of quads."""
+    from manifold3d import Manifold, Mesh64
+
+    # in double precision throughout: the end rings must stay bit-equal to those of the rigid
+    # shape, or a neighbour meeting them flush (a chain of equal capsules) leaves slivers
+    mesh = solid.to_mesh64()
+    p = np.asarray(mesh.vert_properties, dtype=np.float64)[:, :3]
+    f = np.asarray(mesh.tri_verts, dtype=np.int64).reshape(-1, 3)
+    h = float(np.abs(p[:, 1]).max())
+    radial = np.hypot(p[:, 0], p[:, 2])
+    ring = np.isclose(radial, radial.max(), rtol=1e-6)
+    y = p[:, 1]
+    bottom = np.flatnonzero(ring & (y < 0) & np.isclose(y, y[ring].min(), rtol=1e-9, atol=1e-12))
+    top = np.flatnonzero(ring & (y > 0) & np.isclose(y, y[ring].max(), rtol=1e-9, atol=1e-12))
+    bottom = bottom[np.argsort(np.arctan2(p[bottom, 2], p[bottom, 0]))]
+    top = top[np.argsort(np.arctan2(p[top, 2], p[top, 0]))]
+    on_ring = np.zeros(len(p), dtype=bool)
+    on_ring[bottom] = on_ring[top] = True
+    side = on_ring[f].all(axis=1) & (y[f].min(axis=1) < 0) & (y[f].max(axis=1) > 0)
+    if len(bottom) != len(top) or not np.allclose(p[bottom][:, [0, 2]], p[top][:, [0, 2]], atol=1e-6 * h):
+        return solid  # not the ring-to-ring strips this expects: keep the shape as built
+    n = len(bottom)
+    levels = [bottom]
+    new_points = [p]
+    for k, height in enumerate(heights):
+        q = p[bottom].copy()
+        q[:, 1] = height
+        levels.append(len(p) + k * n + np.arange(n))
+        new_points.append(q)
+    levels.append(top)
+    i, j = np.arange(n), (np.arange(n) + 1) % n
+    ladder = [
+        t
+        for lo, hi in zip(levels[:-1], levels[1:], strict=True)
+        for t in ((lo[i], hi[i], hi[j]), (lo[i], hi[j], lo[j]))
+    ]
+    tris = np.concatenate([np.stack(t, axis=1) for t in ladder])
+    points = np.concatenate(new_points)
+    normal = np.cross(points[tris[:, 1]] - points[tris[:, 0]], points[tris[:, 2]] - points[tris[:, 0]])
+    outward = points[tris].mean(axis=1) * np.array([1.0, 0.0, 1.0])
+    if np.einsum("ij,ij->i", normal, outward).mean() < 0:
+        tris = tris[:, [0, 2, 1]]
+    faces = np.concatenate([f[~side], tris])
+    return Manifold(Mesh64(vert_properties=points, tri_verts=faces.astype(np.uint64)))
+
+
 def build_part_solids(rig: Rig, skel: Skeleton) -> list:
     """The placed solids of `build_part_instances` alone (for volumes, benchmarks)."""
     return build_part_instances(rig, skel).solids
+
+
+def part_thickness(instances: PartInstances) -> np.ndarray:
+    """(P,) 2 x volume / surface area of each placed part solid: the radius of the infinite
+    cylinder with the same ratio, the size smooth bands are measured in (rigc.geometry.seams).
+
+    Rotation and translation leave it unchanged, so it is computed once per canonical shape and
+    scale (the placement's column norms): a 600-part rig of repeated capsules evaluates a few
+    solids instead of all of them."""
+    out = np.empty(len(instances.solids))
+    seen: dict[tuple, float] = {}
+    scales = np.linalg.norm(instances.placements[:, :3, :3], axis=1)
+    for k, solid in enumerate(instances.solids):
+        key = (int(instances.shape_ids[k]), *np.round(scales[k], 12).tolist())
+        if key not in seen:
+            seen[key] = 2.0 * solid.volume() / max(solid.surface_area(), 1e-300)
+        out[k] = seen[key]
+    return out

@@ -38,7 +38,9 @@ def skin_points(transforms: np.ndarray, influences: Influences, points: np.ndarr
     """Rest points (V, 3) posed by (J, 4, 4) skinning transforms: float64 (V, 3).
 
     Vertices with one influence of weight 1 (all of a rigid rig, most of a smooth one) take the
-    exact rigid path, one matrix product per joint; the rest blend their joints' transforms.
+    exact rigid path, one matrix product per joint; the rest blend their joints' transforms,
+    weights renormalized in float64 first (float32 rows sum to 1 only within ~6e-8, which at 40
+    units from the origin moves a vertex by ~1e-6 even at rest).
     """
     points = np.asarray(points, dtype=np.float64)
     if influences.width == 1:
@@ -48,6 +50,7 @@ def skin_points(transforms: np.ndarray, influences: Influences, points: np.ndarr
     if len(blended):
         joints = influences.joints[blended]
         weights = influences.weights[blended].astype(np.float64)
+        weights /= weights.sum(axis=1, keepdims=True)
         matrices = np.einsum("vk,vkij->vij", weights, transforms[joints][:, :, :3, :])  # (B, 3, 4)
         p = points[blended]
         out[blended] = np.einsum("vij,vj->vi", matrices[:, :, :3], p) + matrices[:, :, 3]
@@ -67,3 +70,13 @@ def apply_skinning(transforms: np.ndarray, joint_of_vertex: np.ndarray, points: 
             m = transforms[j]
             out[idx] = points[idx] @ m[:3, :3].T + m[:3, 3]
     return out
+
+
+def vertex_linear(transforms: np.ndarray, influences: Influences) -> np.ndarray:
+    """(V, 3, 3) linear part of each vertex's blended skinning matrix, sum_k w_k R_k: how a
+    small patch around the vertex is mapped (what rigc.geometry.quality judges normals by)."""
+    w = influences.weights.astype(np.float64)
+    w = w / w.sum(axis=1, keepdims=True)
+    return np.einsum(
+        "vk,vkij->vij", w, np.asarray(transforms, dtype=np.float64)[influences.joints][:, :, :3, :3]
+    )

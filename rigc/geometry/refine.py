@@ -1,0 +1,377 @@
+"""Refinement near seams: split the edges along which a smooth band's weight changes steeply,
+so the blend has vertices to live on (a capsule has none between its end rings).
+
+An edge is *steep* when some field's band coordinate z = distance / band width changes along
+it by more than a target (judged per field, over faces of the field's own bone only; a vertex
+the field does not reach counts as at the band's reach). Not by length: edges along the seam
+(a capsule's rings) carry no change of weight, and halving them quadruples the band's faces.
+
+How, and why it stays a valid mesh:
+- Only a zone is touched: the faces with a steep edge plus two rings. The zone's boundary edges
+  are frozen (never split or flipped), so the faces outside keep their edges and the result is
+  conforming; edge tables and distances run on the zone alone. When nothing is steep (smooth
+  capsules already carry rows, see rigc.geometry.rows) the refinement ends after one pass.
+- Longest-edge bisection: each face with a steep edge marks its longest edge (on a needle strip,
+  the diagonal; splitting the steep sides too doubled the ring resolution each round, 19x more
+  triangles on the biped). Marked edges get one midpoint shared by both their faces, and each
+  face splits by its pattern (1 marked edge -> 2 faces, 2 -> 3, 3 -> 4): no hanging vertex;
+  sub-faces list corners in their parent's order (winding kept) and keep its part.
+- After each round, Delaunay flips between coplanar faces of one part turn the needles and
+  slivers that bisection leaves into well-shaped triangles without changing the surface; on
+  the examples this, more than anything else, removed the stretched and inverted triangles.
+- Midpoints in float64 and flips only between coplanar faces (within 1e-6 of the model size):
+  the rest surface is kept (part areas within ~5e-9, volume within ~6e-10, relative).
+Deterministic: new vertices are numbered by (round, edge key); faces come out sorted by part.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from rigc.geometry.fields import Fields, merge_fields, seam_fields, vertices_by_bone
+from rigc.geometry.seams import Seams
+
+_KEY = np.int64(1 << 32)  # (low vertex, high vertex) packed in one int64: vertex ids < 2^32
+
+
+@dataclass(frozen=True)
+class Refined:
+    points: np.ndarray  # (V', 3) float64: the input's vertices first, then the new midpoints
+    faces: np.ndarray  # (F', 3) int64, sorted by part
+    face_part: np.ndarray  # (F',) int64, non-decreasing
+    parents: np.ndarray  # (V' - V, 2): new vertex V + k is the midpoint of parents[k]
+    fields: Fields  # the input's field entries and those of the new vertices
+    rounds: int  # bisection rounds run (0: nothing was steep)
+
+
+@dataclass(frozen=True)
+class Band:
+    """What steepness is measured in: per field (2 pair + side), its home bone, the width that
+    turns a distance into z, and its reach in z (a vertex the field misses counts as there)."""
+
+    home: np.ndarray  # (2P,) joint whose faces the field lives on
+    width: np.ndarray  # (2P,) band width of the pair
+    reach: np.ndarray  # (2P,) in band widths
+    target: float  # largest change of z along an edge
+
+
+def steep_edges(
+    faces: np.ndarray, face_bone: np.ndarray, fields: Fields, band: Band, n_vertices: int
+) -> np.ndarray:
+    """(F, 3) bool: edge k of face f (corner k to k + 1) is steep for a field of f's bone.
+
+    A loop over fields, each looking at the faces of its home bone through one scratch array
+    of z per vertex (set for the field's entries, then cleared): O(faces of the bone) each."""
+    out = np.zeros(faces.shape, dtype=bool)
+    order = np.argsort(face_bone, kind="stable")
+    n_bones = int(max(face_bone.max(initial=0), band.home.max(initial=0))) + 1
+    bone_start = np.searchsorted(face_bone[order], np.arange(n_bones + 1))
+    starts = np.searchsorted(fields.field, np.arange(len(band.home) + 1))
+    z = np.full(n_vertices, np.nan)
+    for f in np.flatnonzero(np.diff(starts) > 0):
+        bone = band.home[f]
+        own = order[bone_start[bone] : bone_start[bone + 1]]
+        if len(own) == 0:
+            continue
+        entries = slice(starts[f], starts[f + 1])
+        vert = fields.vertex[entries]
+        z[vert] = np.minimum(fields.dist[entries] / band.width[f], band.reach[f])
+        zc = z[faces[own]]
+        z[vert] = np.nan
+        found = ~np.isnan(zc)
+        if not found.any():
+            continue
+        zc = np.where(found, zc, band.reach[f])
+        nxt = [1, 2, 0]
+        out[own] |= (np.abs(zc - zc[:, nxt]) > band.target) & (found | found[:, nxt])
+    return out
+
+
+def refine_near_seams(
+    points: np.ndarray,
+    faces: np.ndarray,
+    face_part: np.ndarray,
+    part_bone: np.ndarray,
+    seams: Seams,
+    fields: Fields,
+    band: Band,
+    max_rounds: int = 40,
+) -> Refined:
+    """Split steep edges (see the module's doc) until none is left. `fields` must reach 1.5
+    bands (so vertices just outside a band get their true z); the new vertices are measured
+    the same way, from the same seam vertices."""
+    pts = np.asarray(points, dtype=np.float64)
+    f_all = np.asarray(faces, dtype=np.int64)
+    fp_all = np.asarray(face_part, dtype=np.int64)
+    pb = np.asarray(part_bone, dtype=np.int64)
+    steep = steep_edges(f_all, pb[fp_all], fields, band, len(pts)).any(axis=1)
+    if not steep.any():
+        return Refined(pts, f_all, fp_all, np.zeros((0, 2), dtype=np.int64), fields, 0)
+    in_zone = _rings(f_all, steep, len(pts), 4)
+    zone = _Zone.extract(pts, f_all[in_zone], fp_all[in_zone], pb, fields, seams)
+    rounds = zone.refine(band, 1e-6 * float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0))), max_rounds)
+    n_new = len(zone.points) - len(zone.to_global)
+    to_global = np.concatenate([zone.to_global, len(pts) + np.arange(n_new)])
+    parents = to_global[np.concatenate(zone.parent_rows)]
+    out_faces = np.concatenate([f_all[~in_zone], to_global[zone.faces]])
+    out_part = np.concatenate([fp_all[~in_zone], zone.part])
+    order = np.argsort(out_part, kind="stable")
+    outside = np.ones(len(pts), dtype=bool)
+    outside[zone.to_global] = False
+    zf = zone.fields
+    fields = merge_fields(
+        fields.subset(outside[fields.vertex]), Fields(zf.field, to_global[zf.vertex], zf.dist, zf.source)
+    )
+    new_points = np.concatenate([pts, zone.points[len(zone.to_global) :]])
+    return Refined(new_points, out_faces[order], out_part[order], parents, fields, rounds)
+
+
+def _rings(faces: np.ndarray, seed: np.ndarray, n_vertices: int, rings: int) -> np.ndarray:
+    """Faces sharing a vertex with `seed` faces, grown `rings` times (gathers only, no sort)."""
+    grown = seed.copy()
+    for _ in range(rings):
+        near = np.zeros(n_vertices, dtype=bool)
+        near[faces[grown].reshape(-1)] = True
+        grown = near[faces].any(axis=1)
+    return grown
+
+
+@dataclass
+class _Zone:
+    """The refined part of the mesh in local vertex ids (the zone's vertices first, then the
+    new midpoints), with its field entries; mutated round by round by `refine`."""
+
+    points: np.ndarray
+    faces: np.ndarray
+    part: np.ndarray
+    part_bone: np.ndarray
+    fields: Fields  # vertices in local ids, sources in global ones
+    sources: np.ndarray  # the whole mesh's points (where the sources are)
+    seams: Seams
+    to_global: np.ndarray  # the zone's original vertices
+    frozen_keys: np.ndarray  # edges on the zone's rim
+    parent_rows: list
+
+    @classmethod
+    def extract(cls, pts, faces, part, part_bone, fields: Fields, seams: Seams) -> _Zone:
+        to_global, local = np.unique(faces, return_inverse=True)
+        local = local.reshape(-1, 3)
+        to_local = np.full(len(pts), -1, dtype=np.int64)
+        to_local[to_global] = np.arange(len(to_global))
+        inside = to_local[fields.vertex] >= 0
+        zf = Fields(
+            fields.field[inside], to_local[fields.vertex[inside]], fields.dist[inside], fields.source[inside]
+        )
+        keys, _, _, _, count = _edges(local, with_counts=True)
+        return cls(pts[to_global], local, part, part_bone, zf, pts, seams, to_global, keys[count == 1], [])
+
+    def refine(self, band: Band, flat_tol: float, max_rounds: int) -> int:
+        """Bisection rounds until no unfrozen edge is steep; returns how many ran."""
+        for done in range(max_rounds):
+            keys, face_edge, a, b = _edges(self.faces)
+            frozen = np.isin(keys, self.frozen_keys)
+            half = steep_edges(self.faces, self.part_bone[self.part], self.fields, band, len(self.points))
+            steep = np.zeros(len(keys), dtype=bool)
+            steep[face_edge[half]] = True
+            steep &= ~frozen
+            if not steep.any():
+                return done
+            length = np.sqrt(((self.points[a] - self.points[b]) ** 2).sum(axis=1))
+            rows = np.arange(len(self.faces))
+            longest = face_edge[rows, _argmax_rows(length[face_edge], face_edge)]
+            first = longest[steep[face_edge].any(axis=1)]
+            split = np.unique(first[~frozen[first]])  # edge-key order: the midpoints' numbering
+            mid = np.full(len(keys), -1, dtype=np.int64)
+            mid[split] = len(self.points) + np.arange(len(split))
+            self.points = np.concatenate([self.points, 0.5 * (self.points[a[split]] + self.points[b[split]])])
+            self.parent_rows.append(np.stack([a[split], b[split]], axis=1))
+            self._measure(mid, face_edge, band)
+            self.faces, self.part = _split_faces(self.faces, self.part, face_edge, mid, length)
+            self.faces = coplanar_flips(self.points, self.faces, self.part, flat_tol)
+        raise RuntimeError("seam refinement did not converge")
+
+    def _measure(self, mid: np.ndarray, face_edge: np.ndarray, band: Band) -> None:
+        """Field entries of this round's midpoints: exact distances from the seam vertices, for
+        the bones of the (one or two) faces around each split edge."""
+        new = mid[face_edge]  # (F, 3): midpoint on edge k of face f, or -1
+        f, _ = np.nonzero(new >= 0)
+        n_bones = int(max(self.part_bone.max(initial=0), band.home.max(initial=0))) + 1
+        key = np.unique(new[new >= 0] * n_bones + self.part_bone[self.part[f]])
+        by_bone = vertices_by_bone(key // n_bones, key % n_bones, n_bones)
+        reach = 1.5 * (band.reach * band.width).reshape(-1, 2)
+        fresh = seam_fields(self.points, self.seams, by_bone, reach, seed_points=self.sources)
+        self.fields = merge_fields(self.fields, fresh)
+
+
+def _edges(faces: np.ndarray, with_counts: bool = False):
+    """(unique edge keys, face_edge (F, 3): id of edge k = (f[k], f[k+1]), low ends, high ends[,
+    faces per edge])."""
+    nxt = np.roll(faces, -1, axis=1)
+    k = (np.minimum(faces, nxt) * _KEY + np.maximum(faces, nxt)).reshape(-1)
+    if with_counts:
+        keys, inverse, count = np.unique(k, return_inverse=True, return_counts=True)
+        return keys, inverse.reshape(-1, 3), keys // _KEY, keys % _KEY, count
+    keys, inverse = np.unique(k, return_inverse=True)
+    return keys, inverse.reshape(-1, 3), keys // _KEY, keys % _KEY
+
+
+def _argmax_rows(values: np.ndarray, ids: np.ndarray) -> np.ndarray:
+    """Column of each row's largest value; ties go to the smaller id (deterministic)."""
+    rows = np.arange(len(values))
+    best = np.zeros(len(values), dtype=np.int64)
+    for k in (1, 2):
+        v_best, i_best = values[rows, best], ids[rows, best]
+        better = (values[:, k] > v_best) | ((values[:, k] == v_best) & (ids[:, k] < i_best))
+        best[better] = k
+    return best
+
+
+def _split_faces(faces, face_part, face_edge, mid, length):
+    """Split every face with marked edges (mid >= 0) by its pattern.
+
+    Each face is rotated so its marked edges come first, as (a, b, c) with edges ab, bc, ca,
+    then one vectorized rule per pattern emits its sub-faces, corners in the parent's order.
+    """
+    m = mid[face_edge]  # (F, 3) midpoint of edge k or -1
+    marks = m >= 0
+    n_marks = marks.sum(axis=1)
+    # rotation putting the pattern in canonical position
+    #   1 mark: the marked edge is ab; 2 marks: the unmarked edge is ca; 3 or 0: unchanged
+    shift = np.zeros(len(faces), dtype=np.int64)
+    one = n_marks == 1
+    shift[one] = np.argmax(marks[one], axis=1)
+    two = n_marks == 2
+    shift[two] = (np.argmin(marks[two], axis=1) + 1) % 3  # unmarked edge k -> position 2
+    idx = (np.arange(3)[None, :] + shift[:, None]) % 3
+    rows = np.arange(len(faces))[:, None]
+    f = faces[rows, idx]
+    mm = m[rows, idx]
+    ln = length[face_edge][rows, idx]
+    a, b, c = f[:, 0], f[:, 1], f[:, 2]
+    m_ab, m_bc, m_ca = mm[:, 0], mm[:, 1], mm[:, 2]
+    out = [faces[n_marks == 0]]
+    part = [face_part[n_marks == 0]]
+
+    def emit(sel, *tris):
+        for t in tris:
+            out.append(np.stack([x[sel] for x in t], axis=1))
+            part.append(face_part[sel])
+
+    emit(one, (a, m_ab, c), (m_ab, b, c))
+    # two marks (ab, bc): cut off the corner at b, then the quad's diagonal from the midpoint
+    # of the longer marked edge (ties: ab), which is what bisecting the longer edge first gives
+    ab_long = two & (ln[:, 0] >= ln[:, 1])
+    bc_long = two & ~ab_long
+    emit(ab_long, (m_ab, b, m_bc), (a, m_ab, c), (m_ab, m_bc, c))
+    emit(bc_long, (m_ab, b, m_bc), (a, m_ab, m_bc), (a, m_bc, c))
+    three = n_marks == 3
+    emit(three, (a, m_ab, m_ca), (m_ab, b, m_bc), (m_ca, m_bc, c), (m_ab, m_bc, m_ca))
+    return np.concatenate(out), np.concatenate(part)
+
+
+def _twins(faces: np.ndarray) -> np.ndarray:
+    """(3F,) for halfedge 3f + k (from faces[f, k] to faces[f, k + 1]) the opposite halfedge,
+    -1 on a boundary (the zone's frozen rim)."""
+    u = faces.reshape(-1)
+    v = np.roll(faces, -1, axis=1).reshape(-1)
+    key = np.minimum(u, v) * _KEY + np.maximum(u, v)
+    order = np.argsort(key, kind="stable")
+    ks = key[order]
+    twin = np.full(len(u), -1, dtype=np.int64)
+    pair = np.flatnonzero(ks[1:] == ks[:-1])
+    twin[order[pair]] = order[pair + 1]
+    twin[order[pair + 1]] = order[pair]
+    return twin
+
+
+def _cot(p, q, r):
+    """Cotangent of the angle at p between q and r, rows of (n, 3)."""
+    x, y = q - p, r - p
+    c = np.cross(x, y)
+    return np.einsum("ij,ij->i", x, y) / np.maximum(np.sqrt(np.einsum("ij,ij->i", c, c)), 1e-300)
+
+
+def coplanar_flips(
+    points: np.ndarray, faces: np.ndarray, face_part: np.ndarray, tol: float, max_rounds: int = 200
+) -> np.ndarray:
+    """Delaunay edge flips between coplanar faces of one part, until none improves.
+
+    Splitting needles leaves needles and slivers, and a sliver's normal is ill-conditioned: any
+    non-affine blend turns it over. Flipping the diagonal of a planar convex quad whose two
+    opposite angles sum past 180 degrees removes them without changing the surface: only faces
+    of one part whose four corners are coplanar within `tol` are flipped, so the rest shape,
+    the parts around every vertex (its rigid joint, the seams) and the winding are kept.
+    Half-edge twins are built once and patched locally after each round; a round flips quads
+    that neither share nor touch a face, worst first, and only edges next to the last round's
+    flips are looked at again. Deterministic.
+    """
+    f = faces.copy()
+    twin = _twins(f)
+    h_all = np.arange(len(twin))
+    active = h_all[twin > h_all]  # each interior edge once
+    for _ in range(max_rounds):
+        quads = _flip_candidates(points, f, face_part, twin, active, tol)
+        if quads is None:
+            break
+        active = _flip(f, twin, *quads)
+    return f
+
+
+def _flip_candidates(points, f, face_part, twin, active, tol):
+    """The quads to flip this round (an independent set, worst first), or None."""
+    h0 = active[twin[active] > active] if len(active) else active
+    h1 = twin[h0]
+    f0, k0, f1, k1 = h0 // 3, h0 % 3, h1 // 3, h1 % 3
+    keep = face_part[f0] == face_part[f1]
+    h0, f0, k0, f1, k1 = h0[keep], f0[keep], k0[keep], f1[keep], k1[keep]
+    a, b, o0 = f[f0, k0], f[f0, (k0 + 1) % 3], f[f0, (k0 + 2) % 3]
+    o1 = f[f1, (k1 + 2) % 3]
+    pa, pb, p0, p1 = points[a], points[b], points[o0], points[o1]
+    n0 = np.cross(pb - pa, p0 - pa)
+    n0_len = np.sqrt(np.einsum("ij,ij->i", n0, n0))
+    planar = np.abs(np.einsum("ij,ij->i", n0, p1 - pa)) <= tol * n0_len
+    score = _cot(p0, pa, pb) + _cot(p1, pb, pa)  # < 0: the opposite angles sum past 180
+    # the new faces (a, o1, o0) and (b, o0, o1) must face as the old ones (a convex quad)
+    convex = (np.einsum("ij,ij->i", np.cross(p1 - pa, p0 - pa), n0) > 0) & (
+        np.einsum("ij,ij->i", np.cross(p0 - pb, p1 - pb), n0) > 0
+    )
+    cand = np.flatnonzero(planar & convex & (score < -1e-9) & (o0 != o1))
+    if len(cand) == 0:
+        return None
+    cand = cand[np.lexsort((h0[cand], score[cand]))]  # worst first; ties by halfedge
+    f0, k0, f1, k1 = f0[cand], k0[cand], f1[cand], k1[cand]
+    a, b, o0, o1 = a[cand], b[cand], o0[cand], o1[cand]
+    outer = [
+        twin[3 * f0 + (k0 + 1) % 3],
+        twin[3 * f0 + (k0 + 2) % 3],
+        twin[3 * f1 + (k1 + 1) % 3],
+        twin[3 * f1 + (k1 + 2) % 3],
+    ]
+    # independent set: a quad claims its two faces and its four neighbours
+    rank = np.arange(len(cand))
+    claim = np.full(len(f), len(cand))
+    touched = [f0, f1] + [np.where(t >= 0, t // 3, f0) for t in outer]
+    for g in touched:
+        np.minimum.at(claim, g, rank)
+    take = np.ones(len(cand), dtype=bool)
+    for g in touched:
+        take &= claim[g] == rank
+    return f0[take], f1[take], a[take], b[take], o0[take], o1[take], [t[take] for t in outer]
+
+
+def _flip(f, twin, f0, f1, a, b, o0, o1, outer) -> np.ndarray:
+    """Flip the quads in place (faces and twins); returns the edges to look at next round."""
+    t0b, t0c, t1b, t1c = outer  # twins of b->o0, o0->a (face f0) and a->o1, o1->b (face f1)
+    f[f0] = np.stack([a, o1, o0], axis=1)
+    f[f1] = np.stack([b, o0, o1], axis=1)
+    twin[3 * f0 + 1], twin[3 * f1 + 1] = 3 * f1 + 1, 3 * f0 + 1
+    for h, t in ((3 * f0, t1b), (3 * f0 + 2, t0c), (3 * f1, t0b), (3 * f1 + 2, t1c)):
+        twin[h] = t
+        ok = t >= 0
+        twin[t[ok]] = h[ok]
+    around = np.concatenate([f0, f1] + [t[t >= 0] // 3 for t in outer])
+    active = np.unique((3 * around[:, None] + np.arange(3)).reshape(-1))
+    active = np.where(twin[active] > active, active, twin[active])
+    return np.unique(active[active >= 0])

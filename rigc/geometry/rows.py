@@ -1,0 +1,82 @@
+"""Where smooth capsules and cylinders get extra rings before the union.
+
+A capsule has vertices only at its end rings, so a smooth band near its seam would cross single
+long triangles, which the refinement (rigc.geometry.refine) then has to split round by round:
+measured on the 1M-triangle bench rig, that was 60 s in the prototype and 3.2 s here at 100k.
+Giving the part builder the rows instead (rigc.geometry.parts.with_rows) lets the union carry
+them: the surface is the same, and what is left steep afterwards is the few faces the union cut
+at the seam. Only parts of smooth joints change; a rigid rig's parts are exactly as before.
+
+The rows are planned from what is known before the union: the band width from the parts' own
+thickness and the joint's dof (as rigc.geometry.seams computes it after the union, with every
+part of a bone standing in for the ones that touch the seam), and where the seam can lie, from
+the parent's parts' bounding boxes seen along the part's axis.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rigc.geometry.parts import canonical_bounds, part_matrices
+from rigc.geometry.seams import TARGET_RATIO, bend_factor, joint_bend, joint_blend
+from rigc.geometry.skeleton import Skeleton
+from rigc.model import Rig
+
+ROW_STEP = 0.9 * TARGET_RATIO  # row spacing in band widths, a little under the refinement's target
+
+
+def plan_rows(rig: Rig, skel: Skeleton, thickness: np.ndarray) -> dict[int, tuple[float, ...]]:
+    """Part index -> heights (canonical y) of the rings to add, for the capsules and cylinders of
+    smooth joints (a loop over parts; each looks at its parent bone's parts)."""
+    smooth = rig.smooth_joints()
+    part_bone = np.array([p.bone for p in rig.parts], dtype=np.int64)
+    bone_thick = np.zeros(len(rig.joints))
+    np.maximum.at(bone_thick, part_bone, thickness)
+    bend, given = joint_bend(rig), joint_blend(rig)
+    placements = part_matrices(rig.parts, skel)
+    corners = _corners(rig, skel, placements)
+    rows: dict[int, tuple[float, ...]] = {}
+    for k, part in enumerate(rig.parts):
+        bone = part.bone
+        parent = rig.joints[bone].parent
+        if part.shape not in ("capsule", "cylinder") or not smooth[bone] or parent < 0:
+            continue
+        width = given[bone]
+        if not np.isfinite(width):
+            width = 1.5 * min(bone_thick[parent], bone_thick[bone]) * float(bend_factor(bend[bone]))
+        reach = min(width, float(skel.lengths[bone]))
+        theirs = np.flatnonzero(part_bone == parent)
+        if width <= 0 or len(theirs) == 0:
+            continue
+        # the parent's material along this part's axis: its boxes' corners in this part's frame
+        local = np.linalg.inv(placements[k])
+        pts = np.concatenate([corners[j] for j in theirs]) @ local[:3, :3].T + local[:3, 3]
+        half = float(canonical_bounds(part, skel)[1, 1]) - (
+            float(part.radius) if part.shape == "capsule" else 0.0
+        )
+        lo, hi = max(-half, pts[:, 1].min() - reach), min(half, pts[:, 1].max() + reach)
+        heights = _heights(lo, hi, half, ROW_STEP * width)
+        if heights:
+            rows[k] = heights
+    return rows
+
+
+def _corners(rig: Rig, skel: Skeleton, placements: np.ndarray) -> list[np.ndarray]:
+    """(8, 3) model-space corners of each part's placed canonical bounding box."""
+    out = []
+    for k, part in enumerate(rig.parts):
+        b = canonical_bounds(part, skel)
+        c = np.array([[b[i, 0], b[j, 1], b[m, 2]] for i in (0, 1) for j in (0, 1) for m in (0, 1)])
+        out.append(c @ placements[k, :3, :3].T + placements[k, :3, 3])
+    return out
+
+
+def _heights(lo: float, hi: float, half: float, step: float) -> tuple[float, ...]:
+    """Evenly spaced heights covering [lo, hi], at most `step` apart and at least half a step
+    from the side's ends (-half, half), rounded to 1e-9 of the half length (stable keys)."""
+    if hi <= lo or step <= 0:
+        return ()
+    n = int(np.ceil((hi - lo) / step))
+    ys = lo + (hi - lo) * np.arange(n + 1) / max(n, 1)
+    ys = ys[(ys > -half + 0.5 * step) & (ys < half - 0.5 * step)]
+    return tuple(float(v) for v in np.round(ys / half, 9) * half)

@@ -1,0 +1,282 @@
+"""Seams of the unioned mesh: which joints' seams blend, where their seam vertices are, and how
+wide each joint's smooth band is.
+
+A seam vertex is shared by triangles of parts of several bones. Smooth skinning blends the two
+joints of a seam over a band around it; this module decides which seams blend (`blend_pairs`),
+and how wide each band is from the parts' own sizes (`seam_sizes`, `default_blend`).
+
+Which seams blend, and why (measured on the examples, see the README's skinning section):
+- Only along the chain: the two joints are ancestor and descendant (usually parent and child;
+  also an upper arm touching the chest past a short clavicle). Their relative motion is the
+  joint's own rotation, which a blend spreads over the band.
+- Never between siblings or cousins (two thighs, two clavicles): they move independently (in a
+  walk, oppositely), so a blend would shear the band by the sum of both motions; their seam
+  keeps the rigid rule, and each still blends with the parent they share.
+- Only if the deeper joint is smooth: its `skinning` and `blend` govern "the seams of this
+  joint", its seams with its ancestors.
+
+Everything is numpy on plain arrays; loops run over joints and seams, never over vertices.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from rigc.model import Rig
+
+TARGET_RATIO = 0.25  # largest change of band coordinate (distance / band width) along an edge
+
+
+@dataclass(frozen=True)
+class Seams:
+    """The blending seams of a mesh: pairs (P, 2) [ancestor, descendant], sorted, and their
+    seam vertices (`seed_vertex`, sorted by (pair, vertex); `seed_pair` names the pair)."""
+
+    pairs: np.ndarray  # (P, 2) int64 joint indices
+    seed_pair: np.ndarray  # (S,) int64 index into pairs
+    seed_vertex: np.ndarray  # (S,) int64 vertex index
+
+    def seeds_of(self, p: int) -> np.ndarray:
+        """The seam vertices of pair p."""
+        lo, hi = np.searchsorted(self.seed_pair, [p, p + 1])
+        return self.seed_vertex[lo:hi]
+
+
+def seam_vertex_bones(
+    faces: np.ndarray, face_bone: np.ndarray, n_vertices: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """(vertex, bone) pairs, sorted, for every vertex whose faces belong to several bones.
+
+    One min/max pass over the corners finds the seam vertices (min bone != max bone); only
+    their corners go through the unique, so the O(F log F) part is on the seams alone.
+    """
+    corners = np.asarray(faces, dtype=np.int64).reshape(-1)
+    corner_bone = np.repeat(np.asarray(face_bone, dtype=np.int64), 3)
+    lo = np.full(n_vertices, np.iinfo(np.int64).max, dtype=np.int64)
+    hi = np.full(n_vertices, -1, dtype=np.int64)
+    np.minimum.at(lo, corners, corner_bone)
+    np.maximum.at(hi, corners, corner_bone)
+    seam = (lo != hi) & (hi >= 0)
+    at_seam = seam[corners]
+    n_bones = int(corner_bone.max(initial=0)) + 1
+    key = np.unique(corners[at_seam] * n_bones + corner_bone[at_seam])
+    return key // n_bones, key % n_bones
+
+
+def is_ancestor(anc: np.ndarray, desc: np.ndarray, parents: np.ndarray, depth: np.ndarray) -> np.ndarray:
+    """Elementwise: is anc a proper ancestor of desc? (a walk up from desc, one depth level per
+    step, vectorized over the pairs: at most max-depth steps)."""
+    x = np.asarray(desc, dtype=np.int64).copy()
+    target = depth[anc]
+    for _ in range(int(depth.max(initial=0))):
+        up = depth[x] > target
+        if not up.any():
+            break
+        x[up] = parents[x[up]]
+    return (x == anc) & (depth[desc] > depth[anc])
+
+
+def _seam_bone_pairs(
+    faces: np.ndarray, face_bone: np.ndarray, n_vertices: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(bone b1, bone b2, vertex) with b1 < b2 for every two bones meeting at a seam vertex."""
+    vert, bone = seam_vertex_bones(faces, face_bone, n_vertices)
+    if len(vert) == 0:
+        empty = np.zeros(0, dtype=np.int64)
+        return empty, empty, empty
+    starts = np.flatnonzero(np.r_[True, vert[1:] != vert[:-1]])
+    ends = np.r_[starts[1:], len(vert)]
+    n_after = np.repeat(ends, ends - starts) - np.arange(len(vert)) - 1
+    first = np.repeat(np.arange(len(vert)), n_after)
+    second = first + 1 + (np.arange(len(first)) - np.repeat(np.cumsum(n_after) - n_after, n_after))
+    return bone[first], bone[second], vert[first]  # the bones of a vertex are sorted: b1 < b2
+
+
+def blend_pairs(
+    faces: np.ndarray,
+    face_bone: np.ndarray,
+    n_vertices: int,
+    parents: np.ndarray,
+    depth: np.ndarray,
+    smooth: np.ndarray,
+) -> Seams:
+    """The seams that blend (see the module's doc) and their seam vertices.
+
+    `smooth` (J,) bool says which joints' seams blend; all True gives every ancestor-descendant
+    seam (what `seam_sizes` measures)."""
+    parents = np.asarray(parents, dtype=np.int64)
+    depth = np.asarray(depth, dtype=np.int64)
+    b1, b2, v = _seam_bone_pairs(faces, face_bone, n_vertices)
+    deep = np.where(depth[b1] >= depth[b2], b1, b2)
+    shallow = np.where(depth[b1] >= depth[b2], b2, b1)
+    ok = np.asarray(smooth, dtype=bool)[deep] & is_ancestor(shallow, deep, parents, depth)
+    n_joints = len(parents)
+    keys = np.unique(shallow[ok] * n_joints + deep[ok])
+    pairs = np.stack([keys // n_joints, keys % n_joints], axis=1)
+    # the seam vertices of each pair: (b1, b2) keys looked up among the pairs' sorted keys
+    pair_key = np.minimum(pairs[:, 0], pairs[:, 1]) * n_joints + np.maximum(pairs[:, 0], pairs[:, 1])
+    order = np.argsort(pair_key)
+    query = b1 * n_joints + b2
+    where = np.searchsorted(pair_key[order], query).clip(max=max(len(pairs) - 1, 0))
+    hit = pair_key[order][where] == query if len(pairs) else np.zeros(len(v), dtype=bool)
+    seed_pair, seed_vertex = order[where[hit]], v[hit]
+    k = np.lexsort((seed_vertex, seed_pair))
+    return Seams(pairs, seed_pair[k], seed_vertex[k])
+
+
+def seam_sizes(
+    points: np.ndarray,
+    faces: np.ndarray,
+    face_part: np.ndarray,
+    part_bone: np.ndarray,
+    part_thickness: np.ndarray,
+    joint_length: np.ndarray,
+    seams: Seams,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(thickness (P, 2), span (P, 2)) of the given seams; column 0 is the ancestor's side,
+    column 1 the descendant's.
+
+    Thickness: that of the thickest of the side's bone's parts touching the seam, a part's
+    thickness being 2 x volume / surface area of its own solid (`part_thickness`): the radius of
+    the infinite cylinder with the same ratio. One formula for every shape, read off the solid,
+    so scale and mesh parts need no case of their own: a long capsule gives about its radius, a
+    sphere 2/3 r, a box about half its smallest side.
+
+    Span: how far the side's bone reaches from this seam before another of its seams begins:
+    the smallest distance from a vertex of this seam to one of the bone's other seams, or the
+    bone's length if it has none. A band must end within it: past the next seam the grandchild's
+    side knows nothing of this band, and the weight would jump there (a short clavicle carried
+    0.72 of the chest's weight onto the upper arm's seam when capped by bone length alone).
+    """
+    pts = np.asarray(points, dtype=np.float64)
+    pairs = seams.pairs
+    thickness = _touching_thickness(faces, face_part, part_bone, part_thickness, seams, len(pts))
+    span = np.asarray(joint_length, dtype=np.float64)[pairs].copy()
+    side_bone = pairs.reshape(-1)
+    order = np.argsort(side_bone, kind="stable")
+    bounds = np.flatnonzero(np.r_[True, side_bone[order][1:] != side_bone[order][:-1], True])
+    seeds = [pts[seams.seeds_of(p)] for p in range(len(pairs))]
+    for lo, hi in zip(bounds[:-1], bounds[1:], strict=True):
+        group = order[lo:hi]  # the slots (2 pair + side) of every seam of this bone
+        for i in range(len(group)):
+            for k in range(i + 1, len(group)):
+                d = nearest_gap(seeds[group[i] // 2], seeds[group[k] // 2])
+                span.flat[group[i]] = min(span.flat[group[i]], d)
+                span.flat[group[k]] = min(span.flat[group[k]], d)
+    return thickness, span
+
+
+def _touching_thickness(
+    faces: np.ndarray,
+    face_part: np.ndarray,
+    part_bone: np.ndarray,
+    part_thickness: np.ndarray,
+    seams: Seams,
+    n_vertices: int,
+) -> np.ndarray:
+    """(P, 2): per pair side, the largest thickness among the parts of that side's bone with a
+    corner at one of the pair's seam vertices."""
+    corners = np.asarray(faces, dtype=np.int64).reshape(-1)
+    corner_part = np.repeat(np.asarray(face_part, dtype=np.int64), 3)
+    is_seed = np.zeros(n_vertices, dtype=bool)
+    is_seed[seams.seed_vertex] = True
+    n_parts = len(part_bone)
+    at = is_seed[corners]
+    vp = np.unique(corners[at] * n_parts + corner_part[at])
+    vp_vertex, vp_part = vp // n_parts, vp % n_parts
+    lo = np.searchsorted(vp_vertex, seams.seed_vertex, side="left")
+    count = np.searchsorted(vp_vertex, seams.seed_vertex, side="right") - lo
+    row = np.repeat(np.arange(len(seams.seed_vertex)), count)
+    part = vp_part[np.repeat(lo, count) + (np.arange(len(row)) - np.repeat(np.cumsum(count) - count, count))]
+    pair = seams.seed_pair[row]
+    bone = np.asarray(part_bone, dtype=np.int64)[part]
+    pairs = seams.pairs
+    side = np.where(bone == pairs[pair, 1], 1, np.where(bone == pairs[pair, 0], 0, -1))
+    ok = side >= 0
+    thick = np.zeros((len(pairs), 2))
+    np.maximum.at(thick, (pair[ok], side[ok]), np.asarray(part_thickness, dtype=np.float64)[part[ok]])
+    return thick
+
+
+def nearest_gap(a: np.ndarray, b: np.ndarray, chunk: int = 2048) -> float:
+    """Smallest distance between two point sets (rows of (n, 3)), in blocks of `chunk` rows."""
+    best = np.inf
+    for s in range(0, len(a), chunk):
+        d2 = ((a[s : s + chunk, None, :] - b[None, :, :]) ** 2).sum(axis=2)
+        best = min(best, float(d2.min(initial=np.inf)))
+    return float(np.sqrt(best))
+
+
+def joint_bend(rig: Rig) -> np.ndarray:
+    """(J,) the largest bend (degrees) each joint's dof allows about an axis across its bone
+    (local x or z; y, the bone's own axis, is twist); 180 for a joint without dof."""
+    out = np.zeros(len(rig.joints))
+    for k, j in enumerate(rig.joints):
+        for lim in (j.limits[0], j.limits[2]):
+            if lim is not None:
+                out[k] = max(out[k], abs(lim[0]), abs(lim[1]))
+    return out
+
+
+def joint_blend(rig: Rig) -> np.ndarray:
+    """(J,) the spec's `blend` per joint, NaN where it leaves the width to the parts' sizes."""
+    return np.array([np.nan if j.blend is None else j.blend for j in rig.joints], dtype=np.float64)
+
+
+def bend_factor(bend_degrees: np.ndarray) -> np.ndarray:
+    """max(1, 3 tan(b / 2)): how much wider than its parts' size a band must be for a bend of b
+    degrees not to fold its inside under linear blending.
+
+    On the inner surface at distance r from the joint, the blended tangent's component along
+    the limb is (1 - t) + t cos b - t' r sin b; with the smoothstep's steepest slope t' = 1.5 / w
+    at t = 1/2 it turns back (a fold) once w < 3 r tan(b / 2). Without this factor the biped
+    got 3,769 stretched-or-inverted triangles and 1,586 intersecting pairs, rigid 224 and 495.
+    """
+    b = np.radians(np.clip(np.asarray(bend_degrees, dtype=np.float64), 0.0, 170.0))
+    return np.maximum(1.0, 3.0 * np.tan(b / 2.0))
+
+
+def default_blend(
+    pairs: np.ndarray,
+    thickness: np.ndarray,
+    span: np.ndarray,
+    n_joints: int,
+    joint_bend: np.ndarray,
+    joint_blend: np.ndarray,
+    scale: float = 1.5,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(band width (J,), parent share (J,)) per joint from its seams: NaN width for a joint
+    with no blending seam.
+
+    - Width: the joint's `blend` where the spec gives one (`joint_blend`, NaN otherwise), else
+      `scale` x the thinner side's thickness (the band lives on both parts and must not outgrow
+      the thin one) x `bend_factor` of the largest bend the joint's dof allows.
+    - Each side's reach stays within its span, so it ends by the bone's next seam, where another
+      band starts (the weight reaches exactly 0 or 1 there, with zero slope: no crease).
+    - Parent share (where the band sits): on the child, up to its span; only what does not fit
+      spills onto the parent, up to the parent's span. The parent then stays exactly rigid
+      wherever the bend allows, as in rigid mode (where the seam itself goes to the parent): a
+      big part's broad face dragged along with a thin limb (a chest box with an arm) swings into
+      the limb, and a parent shared by several children would be pulled several ways at once.
+      Measured, this beat a symmetric band everywhere but at the quadruped's 125 degree knee,
+      and the spill is what handles that one.
+    Per joint: the smallest width and share over its seams.
+    """
+    child = pairs[:, 1]
+    given = np.asarray(joint_blend, dtype=np.float64)[child]
+    width = scale * thickness.min(axis=1) * bend_factor(np.asarray(joint_bend)[child])
+    width = np.where(np.isfinite(given), given, width)
+    child_reach = np.minimum(width, span[:, 1])
+    parent_reach = np.minimum(width - child_reach, span[:, 0])
+    width = child_reach + parent_reach
+    share = np.where(width > 0, parent_reach / np.where(width > 0, width, 1.0), 0.0)
+    out_w = np.full(n_joints, np.nan)
+    out_s = np.zeros(n_joints)
+    np.fmin.at(out_w, child, width)
+    s = np.full(n_joints, np.inf)
+    np.minimum.at(s, child, share)
+    seen = np.isfinite(s)
+    out_s[seen] = s[seen]
+    return out_w, out_s

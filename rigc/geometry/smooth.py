@@ -1,0 +1,158 @@
+"""Smooth skinning near seams: the pass that turns the unioned, rigidly bound mesh into one
+whose vertices near the seams of smooth joints blend up to 4 joints.
+
+The rigid binding gives every vertex one joint, so a bent joint shears the triangles of its
+seam into long fans that cut through the body. Here, for the seams of smooth joints:
+1. which seams blend and how wide their bands are (rigc.geometry.seams);
+2. each band's distance field (rigc.geometry.fields);
+3. refinement where the weight would change steeply along an edge (rigc.geometry.refine);
+4. the rigid binding again on the refined mesh (original vertices keep their joints), and the
+   weights from the fields (rigc.geometry.weights).
+Outside every band a vertex keeps its rigid joint with weight 1.0 and poses exactly as rigid.
+Deterministic: every sort has a tie-break, every loop runs over joints, fields or rounds.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from rigc.geometry.binding import bind_rigid
+from rigc.geometry.fields import bone_vertices, seam_fields
+from rigc.geometry.refine import Band, refine_near_seams
+from rigc.geometry.seams import (
+    TARGET_RATIO,
+    Seams,
+    blend_pairs,
+    default_blend,
+    joint_bend,
+    joint_blend,
+    seam_sizes,
+    seam_vertex_bones,
+)
+from rigc.geometry.skeleton import Skeleton
+from rigc.geometry.skinning import Influences
+from rigc.geometry.weights import smooth_weights
+from rigc.model import Rig
+
+FIELD_REACH = 1.5  # fields are measured to 1.5 bands, so vertices just outside get their true z
+
+
+@dataclass(frozen=True)
+class SmoothMesh:
+    """The mesh as smooth skinning refined it, its rigid binding and its influences."""
+
+    points: np.ndarray  # (V, 3) float32
+    faces: np.ndarray  # (F, 3) int32, sorted by part
+    face_part: np.ndarray  # (F,) int32
+    joint_of_vertex: np.ndarray  # (V,) int32: the seam rule's binding of the refined mesh
+    influences: Influences
+    width: np.ndarray  # (J,) band width per joint (NaN: no blending seam)
+    share: np.ndarray  # (J,) share of the band on the parent's side
+    stats: dict = field(default_factory=dict, compare=False)  # counts and seconds per step
+
+
+def band_widths(
+    rig: Rig, skel: Skeleton, mesh: tuple[np.ndarray, np.ndarray, np.ndarray], part_thickness: np.ndarray
+) -> tuple[Seams, np.ndarray, np.ndarray]:
+    """(seams of the smooth joints, width (J,), share (J,)) of a unioned mesh.
+
+    Sizes are measured over every ancestor-descendant seam, smooth or not: a smooth joint's
+    band must end by the next seam of its bone even where that seam is rigid."""
+    points, faces, face_part = mesh
+    part_bone = np.array([p.bone for p in rig.parts], dtype=np.int64)
+    face_bone = part_bone[face_part]
+    every = blend_pairs(
+        faces, face_bone, len(points), skel.parents, skel.depth, np.ones(len(rig.joints), bool)
+    )
+    thickness, span = seam_sizes(points, faces, face_part, part_bone, part_thickness, skel.lengths, every)
+    smooth = np.array(rig.smooth_joints(), dtype=bool)
+    keep = smooth[every.pairs[:, 1]] if len(every.pairs) else np.zeros(0, dtype=bool)
+    width, share = default_blend(
+        every.pairs[keep], thickness[keep], span[keep], len(rig.joints), joint_bend(rig), joint_blend(rig)
+    )
+    renumber = np.cumsum(keep) - 1
+    on = keep[every.seed_pair] if len(every.seed_pair) else np.zeros(0, dtype=bool)
+    seams = Seams(every.pairs[keep], renumber[every.seed_pair[on]], every.seed_vertex[on])
+    return seams, width, share
+
+
+def side_radius(seams: Seams, width: np.ndarray, share: np.ndarray) -> np.ndarray:
+    """(P, 2) reach of each pair's ancestor and descendant side: its share of the band."""
+    w = width[seams.pairs[:, 1]]
+    w = np.where(np.isfinite(w) & (w > 0), w, 0.0)
+    s = share[seams.pairs[:, 1]]
+    return np.stack([s * w, (1.0 - s) * w], axis=1)
+
+
+def smooth_skinning(
+    rig: Rig,
+    skel: Skeleton,
+    mesh: tuple[np.ndarray, np.ndarray, np.ndarray],
+    part_thickness: np.ndarray,
+    rank: np.ndarray,
+) -> SmoothMesh:
+    """Refine a unioned mesh (points, faces, face_part) near the seams of smooth joints and
+    weight it. `part_thickness` (P,) is 2 volume / area of each part's solid; `rank` the seam
+    rule's bone rank (rigc.geometry.binding.bone_rank)."""
+    clock = [time.perf_counter()]
+    stats: dict = {}
+
+    def lap(name: str) -> None:
+        now = time.perf_counter()
+        stats[f"t_{name}"] = now - clock[0]
+        clock[0] = now
+
+    points = np.asarray(mesh[0], dtype=np.float64)
+    faces, face_part = np.asarray(mesh[1], dtype=np.int64), np.asarray(mesh[2], dtype=np.int64)
+    part_bone = np.array([p.bone for p in rig.parts], dtype=np.int64)
+    n_joints = len(rig.joints)
+    seams, width, share = band_widths(rig, skel, (points, faces, face_part), part_thickness)
+    radius = side_radius(seams, width, share)
+    lap("bands")
+    rigid = bind_rigid(faces, face_part, part_bone, rank, len(points)).joint_of_vertex
+    seam_v, seam_b = seam_vertex_bones(faces, part_bone[face_part], len(points))
+    fields = seam_fields(points, seams, bone_vertices(rigid, seam_v, seam_b, n_joints), FIELD_REACH * radius)
+    lap("fields")
+    band = _band(seams, width, radius)
+    refined = refine_near_seams(points, faces, face_part, part_bone, seams, fields, band)
+    lap("refine")
+    rigid = bind_rigid(refined.faces, refined.face_part, part_bone, rank, len(refined.points)).joint_of_vertex
+    fields = refined.fields.subset(refined.fields.dist < radius.reshape(-1)[refined.fields.field])
+    influences = smooth_weights(fields, seams.pairs, rigid, width, share, n_joints)
+    influences = _trim(influences)
+    lap("weights")
+    stats.update(
+        triangles_in=len(faces),
+        triangles=len(refined.faces),
+        vertices=len(refined.points),
+        blended=int((influences.weights[:, 0] < 1.0).sum()),
+        rounds=refined.rounds,
+        seams=len(seams.pairs),
+    )
+    return SmoothMesh(
+        refined.points.astype(np.float32),
+        refined.faces.astype(np.int32),
+        refined.face_part.astype(np.int32),
+        rigid.astype(np.int32),
+        influences,
+        width,
+        share,
+        stats,
+    )
+
+
+def _band(seams: Seams, width: np.ndarray, radius: np.ndarray) -> Band:
+    w = np.repeat(width[seams.pairs[:, 1]], 2)
+    w = np.where(np.isfinite(w) & (w > 0), w, 1.0)
+    return Band(seams.pairs.reshape(-1), w, radius.reshape(-1) / w, TARGET_RATIO)
+
+
+def _trim(influences: Influences) -> Influences:
+    """Only as many influence columns as some vertex uses (USD's elementSize, at most 4)."""
+    used = max(1, int((influences.weights > 0).sum(axis=1).max(initial=1)))
+    return Influences(
+        np.ascontiguousarray(influences.joints[:, :used]), np.ascontiguousarray(influences.weights[:, :used])
+    )
