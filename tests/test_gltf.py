@@ -319,9 +319,13 @@ def check_skinning(gltf: GLTF2, blob: bytes, compiled: CompiledRig) -> float:
         weights = read_accessor(gltf, blob, a.WEIGHTS_0)
         normals = read_accessor(gltf, blob, a.NORMAL)
         assert prim.indices is None and len(pos) == len(corners)
-        np.testing.assert_array_equal(joints[:, 0], compiled.joint_of_vertex[corners])
-        np.testing.assert_array_equal(joints[:, 1:], 0)
-        np.testing.assert_array_equal(weights, np.tile(np.array([1, 0, 0, 0], np.float32), (len(pos), 1)))
+        width = compiled.influences.width  # rigid: [j, 0, 0, 0] and [1, 0, 0, 0]
+        want_joints = np.zeros((len(corners), 4), dtype=np.int64)
+        want_joints[:, :width] = compiled.influences.joints[corners]
+        want_weights = np.zeros((len(corners), 4), dtype=np.float32)
+        want_weights[:, :width] = compiled.influences.weights[corners]
+        np.testing.assert_array_equal(joints, want_joints)
+        np.testing.assert_array_equal(weights, want_weights)
         np.testing.assert_allclose(pos, rest_points[corners], atol=tol)
         acc = gltf.accessors[a.POSITION]
         assert acc.min == [float(v) for v in pos.min(0)] and acc.max == [float(v) for v in pos.max(0)]

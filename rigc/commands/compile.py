@@ -18,7 +18,7 @@ from rigc.backends import EXTENSIONS, files_written, write_outputs
 from rigc.ci.batch import JobResult, default_jobs, run_jobs
 from rigc.ci.depfile import Dependencies, depfile_text
 from rigc.commands import options
-from rigc.compiler import compile_rig
+from rigc.compiler import CompiledRig, compile_rig
 from rigc.diagnostics import EXIT_INVALID, EXIT_OK, SpecError, UsageError, format_diagnostics
 from rigc.frontend import load_rig
 from rigc.model import Rig
@@ -132,11 +132,20 @@ def compile_job(job: CompileJob) -> JobResult[Dependencies]:
     if not job.quiet:
         names = ", ".join(str(p) for p in paths)
         lines.append(
-            f"rigc: {rig.name}: {len(rig.joints)} joints, {len(rig.parts)} parts, {len(compiled.faces)} triangles -> {names} ({time.perf_counter() - start:.2f} s)"
+            f"rigc: {rig.name}: {len(rig.joints)} joints, {len(rig.parts)} parts, {len(compiled.faces)} triangles{smooth_summary(compiled)} -> {names} ({time.perf_counter() - start:.2f} s)"
         )
     deps = [str(Path(job.spec)), *map(str, sorted({p.file for p in rig.parts if p.file is not None}))]
     rule = Dependencies(tuple(str(t) for t in files_written(paths)), tuple(deps))
     return JobResult(EXIT_OK, "".join(line + "\n" for line in lines), payload=rule)
+
+
+def smooth_summary(compiled: CompiledRig) -> str:
+    """', smooth: 20 joints (spine, chest, ...), 4416 of 5732 vertices blend' or '' when rigid."""
+    smooth = [j.name for j, on in zip(compiled.rig.joints, compiled.rig.smooth_joints(), strict=True) if on]
+    if not smooth:
+        return ""
+    shown = ", ".join(smooth[:4]) + (", ..." if len(smooth) > 4 else "")
+    return f", smooth: {len(smooth)} joints ({shown}), {compiled.blended_vertices} of {len(compiled.points)} vertices blend"
 
 
 def output_paths(rig: Rig, outputs: tuple[str, ...] | None) -> list[Path]:

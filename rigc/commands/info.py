@@ -6,7 +6,10 @@ import argparse
 import json
 from typing import Any
 
+import numpy as np
+
 from rigc.commands import options
+from rigc.compiler import compile_rig
 from rigc.frontend import load_rig
 from rigc.geometry.skeleton import compute_skeleton
 from rigc.model import Rig
@@ -36,6 +39,8 @@ def describe(rig: Rig) -> dict[str, Any]:
                 "dof": None
                 if not j.dof_given
                 else {a: list(lim) for a, lim in zip("xyz", j.limits, strict=True) if lim is not None},
+                "skinning": "smooth" if rig.smooth_joints()[i] else "rigid",
+                "blend": j.blend,
                 "line": j.line,
             }
         )
@@ -71,6 +76,27 @@ def describe(rig: Rig) -> dict[str, Any]:
         "joints": joints,
         "parts": parts,
         "poses": poses,
+        "skinning": rig.skinning,
+        "smooth": _smooth_facts(rig),
+    }
+
+
+def _smooth_facts(rig: Rig) -> dict[str, Any] | None:
+    """For a rig with smooth joints (it is compiled to count them): which joints blend, their
+    band widths and how many vertices blend; None for a rigid rig (nothing is compiled)."""
+    if not any(rig.smooth_joints()):
+        return None
+    compiled = compile_rig(rig)
+    widths = compiled.band_width
+    assert widths is not None
+    bands = {j.name: round(float(w), 6) for j, w in zip(rig.joints, widths, strict=True) if np.isfinite(w)}
+    return {
+        "joints": [j.name for j, on in zip(rig.joints, rig.smooth_joints(), strict=True) if on],
+        "band_width": bands,
+        "blended_vertices": compiled.blended_vertices,
+        "vertices": len(compiled.points),
+        "triangles": len(compiled.faces),
+        "max_influences": compiled.influences.width,
     }
 
 
@@ -92,12 +118,24 @@ def run(args: argparse.Namespace) -> int:
     )
     print("joints:")
     for j in info["joints"]:
-        print(f"  {'  ' * j['depth']}{j['name']}  length {j['length']:.4g}  {_fmt_limits(j)}")
+        band = ""
+        if info["smooth"] is not None and j["skinning"] == "smooth":
+            width = info["smooth"]["band_width"].get(j["name"])
+            band = f"  smooth (band {width:.4g})" if width is not None else "  smooth (no seam to blend)"
+        print(f"  {'  ' * j['depth']}{j['name']}  length {j['length']:.4g}  {_fmt_limits(j)}{band}")
     print("parts:")
     for p in info["parts"]:
         shape = p["shape"]
         params = ", ".join(f"{k} {v}" for k, v in shape.items() if k != "type")
         print(f"  {p['name']}  on {p['bone']}: {shape['type']} ({params})")
+    smooth = info["smooth"]
+    if smooth is None:
+        print("skinning: rigid (every vertex follows one joint)")
+    else:
+        print(
+            f"skinning: smooth at {len(smooth['joints'])} joints: {smooth['blended_vertices']} of {smooth['vertices']} "
+            f"vertices blend up to {smooth['max_influences']} joints ({smooth['triangles']} triangles)"
+        )
     print("poses:")
     print("  rest (time 0)")
     for pose in info["poses"]:

@@ -43,6 +43,7 @@ def check_rig(ctx: SpecContext) -> Rig | None:
         return None
     heads, tails = derive_heads_tails(joints.joints, ctx.data.get("up_axis", "Y"))
     check_lengths(ctx, joints.joints, heads, tails)
+    check_skinning(ctx, joints.joints)
     if ctx.diags:
         return None
     return Rig(
@@ -263,6 +264,48 @@ def check_lengths(ctx: SpecContext, joints: tuple[Joint, ...], heads: list, tail
             "zero-length",
             f"joint '{joint.name}' has zero length (its tail is at its head); give it a 'tail' or move its child",
         )
+
+
+TWIST_WARNING = 60.0  # degrees of twist a smooth joint may allow before the candy-wrapper warning
+
+
+def check_skinning(ctx: SpecContext, joints: tuple[Joint, ...]) -> None:
+    """Warnings, not errors: a `blend` that nothing uses, and smooth joints that may twist far.
+
+    Linear blend skinning shrinks a limb twisted by t about its own axis to cos(t / 2) of its
+    radius in the middle of the band (measured on the biped's upper arm: 0.92 at 45 degrees,
+    0.71 at 90): the "candy wrapper". The contract fixes linear blending, so the user chooses:
+    a smaller twist range, the twist spread over several joints, or `skinning: rigid`."""
+    default = ctx.data.get("skinning", "rigid")
+    for joint in joints:
+        mode = joint.skinning or default
+        base: Path_ = ("skeleton", joint.spec_index)
+        if joint.blend is not None and mode != "smooth":
+            ctx.warning(
+                (*base, "blend"),
+                "blend-unused",
+                f"joint '{joint.name}' sets blend, but its seams are rigid (skinning: {mode}); "
+                "blend applies only with skinning: smooth",
+            )
+        twist = joint.limits[1]
+        if mode != "smooth" or joint.parent < 0 or twist is None:
+            continue
+        most = max(abs(twist[0]), abs(twist[1]))
+        if most > TWIST_WARNING:
+            where: Path_ = (*base, "dof", "y") if joint.dof_given else (*base, "name")
+            allows = (
+                f"its dof allows {num(most)} degrees of twist"
+                if joint.dof_given
+                else "it has no dof, so it may twist 180 degrees"
+            )
+            ctx.warning(
+                where,
+                "smooth-twist",
+                f"joint '{joint.name}' is smooth and {allows} about its own axis; linear blending pinches a "
+                f"twisted band like a candy wrapper (to cos(t/2) of its radius: 0.71 at 90 degrees); limit "
+                f"the twist (dof y within +-{num(TWIST_WARNING)}), spread it over several joints, or make the "
+                "joint skinning: rigid",
+            )
 
 
 # ---- parts ------------------------------------------------------------------------------------

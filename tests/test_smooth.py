@@ -1,0 +1,287 @@
+"""Smooth skinning near seams (issue 14), on smooth variants of the examples.
+
+Each of the biped, quadruped and snake is compiled twice: as shipped (rigid) and with
+`skinning: smooth` on the rig. Checked: the posed-mesh quality measures summed over each
+example's poses (intersecting pairs and bad-area share no higher than rigid, stretched or
+inverted triangles at most half of rigid, zero of each on every snake pose); vertices outside
+every band pose exactly as rigid; the refined mesh is closed, manifold, outward-wound, sorted by
+part; the weights are valid; the outputs are byte-identical across processes; UsdSkel's own
+skinning and the Khronos glTF validator and reader agree with rigc's posing.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+from test_gltf import assert_clean, check_skinning, check_structure, load
+from test_gltf import validate as validate_gltf
+
+from rigc.backends import write_outputs
+from rigc.compiler import CompiledRig, compile_rig
+from rigc.frontend import load_rig
+from rigc.geometry.quality import defect_summary, signed_volume
+from rigc.geometry.skeleton import pose_skinning
+from rigc.geometry.skinning import apply_skinning, vertex_linear
+
+ROOT = Path(__file__).resolve().parent.parent
+NAMES = ("biped", "quadruped", "snake")
+
+
+@functools.cache
+def compiled(name: str, skinning: str) -> CompiledRig:
+    rig = load_rig(ROOT / "examples" / f"{name}.yaml")
+    return compile_rig(dataclasses.replace(rig, skinning=skinning))
+
+
+@functools.cache
+def quality(name: str, skinning: str) -> dict[str, dict]:
+    c = compiled(name, skinning)
+    out = {}
+    for pose in c.rig.all_poses():
+        t = pose_skinning(c.skeleton, pose)
+        out[pose.name] = defect_summary(
+            c.points, c.posed_points(pose), c.faces, vertex_linear(t, c.influences)
+        )
+    return out
+
+
+def model_size(c: CompiledRig) -> float:
+    return float(np.linalg.norm(c.points.max(0) - c.points.min(0)))
+
+
+def smooth_spec_file(tmp_path: Path, name: str) -> Path:
+    """The example's spec with `skinning: smooth` added at the top level."""
+    path = tmp_path / f"{name}_smooth.yaml"
+    path.write_text((ROOT / "examples" / f"{name}.yaml").read_text() + "\nskinning: smooth\n")
+    return path
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_smooth_beats_rigid_summed_over_poses(name):
+    rigid, smooth = quality(name, "rigid"), quality(name, "smooth")
+
+    def total(q, key):
+        return sum(row[key] for row in q.values())
+
+    assert total(smooth, "intersecting_pairs") <= total(rigid, "intersecting_pairs")
+    assert total(smooth, "bad_area_share") <= total(rigid, "bad_area_share")
+    assert total(smooth, "stretched_or_inverted") <= 0.5 * total(rigid, "stretched_or_inverted")
+    if name == "snake":
+        for pose, row in smooth.items():
+            assert (row["stretched_or_inverted"], row["intersecting_pairs"], row["bad_area_share"]) == (
+                0,
+                0,
+                0.0,
+            ), pose
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_outside_the_bands_vertices_pose_as_rigid(name):
+    """Vertices with one influence move exactly by their rigid joint's T; and every vertex
+    farther than its bands' widths from every seam vertex of its bone has one influence."""
+    c = compiled(name, "smooth")
+    single = c.influences.weights[:, 0] == 1.0
+    assert np.array_equal(c.influences.joints[single, 0], c.joint_of_vertex[single])
+    tol = 1e-9 * model_size(c)
+    for pose in c.rig.all_poses():
+        t = pose_skinning(c.skeleton, pose)
+        rigid = apply_skinning(t, c.joint_of_vertex, c.points)
+        assert np.abs(c.posed_points(pose)[single] - rigid[single]).max() <= tol, pose.name
+    seam, band = _seam_vertices(c)
+    far = np.ones(len(c.points), dtype=bool)
+    for lo in range(0, len(seam), 256):
+        d = np.linalg.norm(c.points[:, None, :] - c.points[None, seam[lo : lo + 256], :], axis=2)
+        far &= (d > band[None, lo : lo + 256]).all(axis=1)
+    assert far.any() and single[far].all()
+
+
+def _seam_vertices(c: CompiledRig) -> tuple[np.ndarray, np.ndarray]:
+    """(seam vertices, the widest band of the joints meeting there)."""
+    bone = np.array([p.bone for p in c.rig.parts])[c.face_part]
+    lo = np.full(len(c.points), 1 << 30)
+    hi = np.full(len(c.points), -1)
+    np.minimum.at(lo, c.faces.reshape(-1), np.repeat(bone, 3))
+    np.maximum.at(hi, c.faces.reshape(-1), np.repeat(bone, 3))
+    seam = np.flatnonzero(lo != hi)
+    width = np.nan_to_num(c.band_width, nan=0.0)
+    return seam, np.maximum(width[lo[seam]], width[hi[seam]])
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_refined_mesh_is_closed_sorted_and_keeps_the_surface(name):
+    rigid, c = compiled(name, "rigid"), compiled(name, "smooth")
+    mesh = trimesh.Trimesh(c.points, c.faces, process=False)
+    assert mesh.is_watertight and mesh.is_winding_consistent and mesh.volume > 0
+    v_rigid = signed_volume(rigid.points.astype(np.float64), rigid.faces)
+    assert abs(signed_volume(c.points.astype(np.float64), c.faces) - v_rigid) <= 1e-6 * v_rigid
+    assert np.all(np.diff(c.face_part) >= 0)
+    assert c.part_face_start[-1] == len(c.faces)
+    for k in range(len(c.rig.parts)):
+        assert np.all(c.face_part[c.part_faces(k)] == k)
+    area = 0.5 * np.linalg.norm(
+        np.cross(*(c.points[c.faces[:, i]] - c.points[c.faces[:, 0]] for i in (1, 2))), axis=1
+    )
+    assert area.min() > 1e-12 * model_size(c) ** 2, "a zero-area (degenerate) triangle"
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_weights_are_valid(name):
+    c = compiled(name, "smooth")
+    w, j = c.influences.weights, c.influences.joints
+    assert 2 <= c.influences.width <= 4 and w.dtype == np.float32 and j.dtype == np.int32
+    assert np.abs(w.sum(axis=1, dtype=np.float64) - 1.0).max() <= 1e-6
+    assert np.all(np.diff(w, axis=1) <= 0), "heaviest first"
+    used = w > 0
+    assert np.all(j[~used] == 0)
+    assert np.all(j >= 0) and np.all(j < len(c.rig.joints))
+    assert c.blended_vertices > 0
+
+
+def test_byte_identical_across_processes(tmp_path):
+    spec = smooth_spec_file(tmp_path, "biped")
+    outs = {}
+    for run in ("a", "b"):
+        d = tmp_path / run
+        d.mkdir()
+        files = [d / f"x{ext}" for ext in (".usda", ".usdc", ".obj", ".glb")]
+        cmd = [sys.executable, "-m", "rigc", "compile", str(spec), "-q"] + [
+            a for f in files for a in ("-o", str(f))
+        ]
+        subprocess.run(cmd, check=True)
+        outs[run] = {f.name: f.read_bytes() for f in [*files, d / "x.mtl"]}
+    for name, data in outs["a"].items():
+        assert data == outs["b"][name], f"{name} differs between two compiles"
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_usd_validators_and_usdskel_skinning(name, tmp_path):
+    from pxr import Usd, UsdSkel, UsdValidation
+
+    c = compiled(name, "smooth")
+    path = tmp_path / "asset.usda"
+    write_outputs(c, [path])
+    stage = Usd.Stage.Open(str(path))
+    ctx = UsdValidation.ValidationContext(
+        ["UsdCoreValidators", "UsdGeomValidators", "UsdSkelValidators", "UsdShadeValidators"], False
+    )
+    assert [e.GetErrorAsString() for e in ctx.Validate(stage)] == []
+    body = stage.GetPrimAtPath(f"/{c.rig.name}/Body")
+    binding = UsdSkel.BindingAPI(body)
+    assert binding.GetJointIndicesPrimvar().GetElementSize() == c.influences.width
+    np.testing.assert_array_equal(
+        np.array(binding.GetJointWeightsPrimvar().Get()), c.influences.weights.reshape(-1)
+    )
+    cache = UsdSkel.Cache()
+    root = UsdSkel.Root(stage.GetDefaultPrim())
+    cache.Populate(root, Usd.TraverseInstanceProxies())
+    (skel_binding,) = cache.ComputeSkelBindings(root, Usd.TraverseInstanceProxies())
+    query = cache.GetSkelQuery(skel_binding.GetSkeleton())
+    (target,) = skel_binding.GetSkinningTargets()
+    rest = body.GetAttribute("points").Get()
+    tol = 1e-5 * model_size(c)
+    for k, pose in enumerate(c.rig.all_poses()):
+        pts = type(rest)(rest)
+        assert target.ComputeSkinnedPoints(query.ComputeSkinningTransforms(k), pts, k)
+        np.testing.assert_allclose(np.array(pts), c.posed_points(pose), atol=tol, err_msg=f"pose {pose.name}")
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_gltf_validator_and_skinning(name, tmp_path):
+    c = compiled(name, "smooth")
+    glb = tmp_path / f"{name}.glb"
+    write_outputs(c, [glb])
+    (report,) = validate_gltf(glb)
+    assert_clean(report)
+    gltf, blob = load(glb)
+    check_structure(gltf, c)
+    check_skinning(gltf, blob, c)
+
+
+def test_obj_pose_and_render_go_through_the_blend(tmp_path):
+    from rigc.render.scene import RigScene
+
+    c = compiled("snake", "smooth")
+    obj = tmp_path / "snake.obj"
+    write_outputs(c, [obj], pose="coil")
+    verts = np.array(
+        [line.split()[1:] for line in obj.read_text().splitlines() if line.startswith("v ")], float
+    )
+    np.testing.assert_allclose(verts, c.posed_points("coil"), atol=2e-6 * model_size(c))
+    scene = RigScene.from_compiled(c)
+    np.testing.assert_array_equal(scene.posed[scene.pose_names.index("coil")], c.posed_points("coil"))
+    image = scene.render("coil", size=64)
+    assert image.shape == (64, 64, 3) and image.std() > 0
+
+
+def test_info_and_compile_summary_name_the_smooth_joints(tmp_path):
+    spec = smooth_spec_file(tmp_path, "snake")
+    run = [sys.executable, "-m", "rigc"]
+    text = subprocess.run([*run, "info", str(spec)], capture_output=True, text=True, check=True).stdout
+    assert "skinning: smooth at 11 joints" in text and "vertices blend" in text and "smooth (band " in text
+    import json
+
+    info = json.loads(
+        subprocess.run([*run, "info", str(spec), "--json"], capture_output=True, text=True, check=True).stdout
+    )
+    c = compiled("snake", "smooth")
+    assert info["smooth"]["blended_vertices"] == c.blended_vertices
+    assert info["smooth"]["joints"] == [j.name for j in c.rig.joints]
+    assert {j["skinning"] for j in info["joints"]} == {"smooth"}
+    rigid = json.loads(
+        subprocess.run(
+            [*run, "info", str(ROOT / "examples" / "snake.yaml"), "--json"],
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout
+    )
+    assert rigid["smooth"] is None and rigid["skinning"] == "rigid"
+    res = subprocess.run(
+        [*run, "compile", str(spec), "-o", str(tmp_path / "s.usda")], capture_output=True, text=True
+    )
+    assert res.returncode == 0, res.stderr
+    assert (
+        f"smooth: 11 joints (seg00, seg01, seg02, seg03, ...), {c.blended_vertices} of {len(c.points)} vertices blend"
+        in res.stderr
+    )
+
+
+def test_warnings_for_unused_blend_and_twisting_smooth_joints(tmp_path):
+    spec = tmp_path / "w.yaml"
+    spec.write_text(
+        "rigc: 1\nname: w\nskeleton:\n"
+        "  - {name: a, tail: [0, 1, 0]}\n"
+        "  - {name: b, parent: a, at: [0, 1, 0], blend: 0.1, dof: {x: [-90, 90]}}\n"
+        "  - {name: c, parent: b, at: [0, 1, 0], skinning: smooth, dof: {x: [-90, 90], y: [-90, 90]}}\n"
+        "parts:\n  - {bone: a, capsule: {radius: 0.2}}\n  - {bone: b, capsule: {radius: 0.2}}\n"
+        "  - {bone: c, capsule: {radius: 0.2}}\n"
+    )
+    res = subprocess.run(
+        [sys.executable, "-m", "rigc", "validate", str(spec)], capture_output=True, text=True
+    )
+    assert res.returncode == 0, res.stderr
+    lines = [line for line in res.stderr.splitlines() if ": warning: " in line]
+    assert len(lines) == 2, res.stderr
+    assert lines[0].startswith(f"{spec}:5:") and "joint 'b' sets blend, but its seams are rigid" in lines[0]
+    assert (
+        lines[1].startswith(f"{spec}:6:")
+        and "candy wrapper" in lines[1]
+        and "90 degrees of twist" in lines[1]
+    )
+
+
+def test_a_joint_can_stay_rigid_in_a_smooth_rig():
+    rig = load_rig(ROOT / "examples" / "snake.yaml")
+    joints = tuple(dataclasses.replace(j, skinning="rigid") if j.name == "seg05" else j for j in rig.joints)
+    c = compile_rig(dataclasses.replace(rig, skinning="smooth", joints=joints))
+    seg04, seg05 = rig.joint_index("seg04"), rig.joint_index("seg05")
+    assert not np.isfinite(c.band_width[seg05]) and np.isfinite(c.band_width[seg04])
+    mixed = np.isin(c.influences.joints, [seg04, seg05]).sum(axis=1) == 2
+    assert not (mixed & (c.influences.weights[:, 1] > 0)).any(), "seg04 and seg05 do not blend"
