@@ -53,7 +53,10 @@ BREAKDOWN = {
 TOTAL_STAGES = "load+validate + compile_rig (skeleton, parts, union, binding, warnings) + USD write (.usdc)"
 # Further sections, each a module of bench/ with measure() and report(result) -> markdown;
 # `--no-<name>` skips one.
-SECTIONS = (("sensitivity", "What `rigc check` catches (bench/sensitivity.py)"),)
+SECTIONS = (
+    ("sensitivity", "What `rigc check` catches (bench/sensitivity.py)"),
+    ("skinning", "Smooth skinning: quality and cost (bench/skinning.py)"),
+)
 TARGET_RATIO = 1.3
 TARGET_GROWTH = 12.0
 TARGET_RSS_GB = 2.5

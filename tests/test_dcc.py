@@ -7,7 +7,8 @@ Each example is compiled here (main venv), then `tests/dcc/blender_probe.py` run
 `.venv-dcc/bin/python`, imports the file into an empty Blender scene and dumps bones, vertex
 groups and the evaluated (armature-deformed) vertices per frame / per action. Checked:
   1. the armature's bones are exactly the joints (by name);
-  2. every vertex is in exactly one vertex group, with weight 1, named after its joint;
+  2. every vertex is in the vertex groups of its influences, with their weights (rigid: one
+     group, weight 1, named after its joint; smooth rigs: up to 4);
   3. USD: Blender's vertices at frame k equal UsdSkel's own skinning (usd-core) at time code k,
      and rigc's posed mesh; glTF: for every pose's action, Blender's vertices equal rigc's posed
      mesh;
@@ -23,6 +24,7 @@ child. The USD importer keeps the stage's Y-up axes in armature space, so it doe
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import os
 import subprocess
@@ -41,7 +43,11 @@ ROOT = Path(__file__).resolve().parents[1]
 DCC_PYTHON = ROOT / ".venv-dcc" / "bin" / "python"
 PROBE = ROOT / "tests" / "dcc" / "blender_probe.py"
 EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
+SMOOTH = [p for p in EXAMPLES if p.stem in ("biped", "quadruped", "snake")]  # with skinning: smooth
 REL_TOL = 1e-4  # of the model's size (rest bounding-box diagonal)
+SMOOTH_REL_TOL = 1e-5  # smooth rigs through USD: float32 noise only
+# glTF: Blender's bone rolls near -Y carry up to a few 1e-5 (see above) whatever the weights
+SMOOTH_GLTF_REL_TOL = 1e-5
 PROBE_TIMEOUT = 300
 
 # Y-up model axes -> Blender's Z-up world: +90 degrees about X, (x, y, z) -> (x, -z, y).
@@ -55,8 +61,10 @@ def to_blender(points: np.ndarray, rig) -> np.ndarray:
 
 
 @functools.cache
-def compiled_example(path: Path) -> CompiledRig:
-    return compile_rig(load_rig(path))
+def compiled_example(path: Path, skinning: str | None = None) -> CompiledRig:
+    """The example as shipped, or with the rig's `skinning` set (its smooth variant)."""
+    rig = load_rig(path)
+    return compile_rig(rig if skinning is None else dataclasses.replace(rig, skinning=skinning))
 
 
 def dcc_python() -> Path:
@@ -130,20 +138,31 @@ def check_bones_and_groups(data: dict, compiled: CompiledRig, tol: float) -> np.
 
     mapping, how = vertex_map(data["rest_points"], to_blender(compiled.points, rig), tol)
     counts = data["group_counts"]
-    bad = np.flatnonzero(counts != 1)
-    assert len(bad) == 0, (
-        f"{len(bad)} vertices are not in exactly one vertex group (e.g. vertex {bad[0]} in {counts[bad[0]]})"
-    )
-    weights = data["group_weight"]
-    assert np.allclose(weights, 1.0, atol=1e-6), f"weights other than 1: {np.unique(weights)[:10]}"
     group_names = np.array([str(g) for g in data["group_names"]])
-    got = group_names[data["group_index"]]
-    want = np.array(joints)[compiled.joint_of_vertex[mapping]]
-    wrong = np.flatnonzero(got != want)
-    assert len(wrong) == 0, (
-        f"{len(wrong)} vertices (matched by {how}) are in the wrong vertex group, e.g. Blender "
-        f"vertex {wrong[0]} in '{got[wrong[0]]}', rigc says '{want[wrong[0]]}'"
+    joint_names = np.array(joints)
+    want_j, want_w = compiled.influences.joints[mapping], compiled.influences.weights[mapping]
+    want_counts = (want_w > 0).sum(axis=1)
+    bad = np.flatnonzero(counts != want_counts)
+    assert len(bad) == 0, (
+        f"{len(bad)} vertices are in another number of vertex groups than they have influences "
+        f"(e.g. vertex {bad[0]} in {counts[bad[0]]}, rigc has {want_counts[bad[0]]})"
     )
+    # memberships per vertex, as (group name, weight) sorted by name, against rigc's influences
+    got_names = group_names[data["group_index"]]
+    vertex = np.repeat(np.arange(len(counts)), counts)
+    order = np.lexsort((got_names, vertex))
+    used = want_w > 0
+    want_names = joint_names[want_j][used]
+    want_vertex = np.repeat(np.arange(len(counts)), want_counts)
+    want_order = np.lexsort((want_names, want_vertex))
+    wrong = np.flatnonzero(got_names[order] != want_names[want_order])
+    assert len(wrong) == 0, (
+        f"{len(wrong)} vertex-group memberships (vertices matched by {how}) name other joints than rigc's, e.g. "
+        f"Blender vertex {vertex[order][wrong[0]]} in '{got_names[order][wrong[0]]}', rigc says "
+        f"'{want_names[want_order][wrong[0]]}'"
+    )
+    dev = np.abs(data["group_weight"][order] - want_w[used][want_order].astype(np.float64)).max(initial=0.0)
+    assert dev <= 1e-6, f"vertex-group weights differ from rigc's by up to {dev:.3g}"
     return mapping
 
 
@@ -179,16 +198,26 @@ def _ids(paths: list[Path]) -> list[str]:
 
 @pytest.mark.parametrize("spec", EXAMPLES, ids=_ids(EXAMPLES))
 def test_blender_usd_import(spec: Path, tmp_path: Path, record_property) -> None:
+    check_usd_import(compiled_example(spec), tmp_path, record_property, REL_TOL)
+
+
+@pytest.mark.parametrize("spec", SMOOTH, ids=_ids(SMOOTH))
+def test_blender_usd_import_smooth(spec: Path, tmp_path: Path, record_property) -> None:
+    """A smooth rig: vertex groups carry the weights, and Blender's linear blend equals rigc's."""
+    check_usd_import(compiled_example(spec, "smooth"), tmp_path, record_property, SMOOTH_REL_TOL)
+
+
+def check_usd_import(compiled: CompiledRig, tmp_path: Path, record_property, rel_tol: float) -> None:
     dcc_python()
-    compiled = compiled_example(spec)
+    spec = compiled.rig.spec_path
     rig = compiled.rig
     usd = tmp_path / f"{rig.name}.usda"
     write_outputs(compiled, [usd])
     data = run_probe("usd", usd, tmp_path / "result.npz")
 
     size = model_size(compiled)
-    tol = REL_TOL * size
-    mapping = check_bones_and_groups(data, compiled, tol)
+    tol = rel_tol * size
+    mapping = check_bones_and_groups(data, compiled, REL_TOL * size)
 
     poses = rig.all_poses()
     frames = [int(f) for f in data["frames"]]
@@ -224,16 +253,25 @@ def test_blender_usd_import(spec: Path, tmp_path: Path, record_property) -> None
 
 @pytest.mark.parametrize("spec", EXAMPLES, ids=_ids(EXAMPLES))
 def test_blender_gltf_import(spec: Path, tmp_path: Path, record_property) -> None:
+    check_gltf_import(compiled_example(spec), tmp_path, record_property, REL_TOL)
+
+
+@pytest.mark.parametrize("spec", SMOOTH, ids=_ids(SMOOTH))
+def test_blender_gltf_import_smooth(spec: Path, tmp_path: Path, record_property) -> None:
+    check_gltf_import(compiled_example(spec, "smooth"), tmp_path, record_property, SMOOTH_GLTF_REL_TOL)
+
+
+def check_gltf_import(compiled: CompiledRig, tmp_path: Path, record_property, rel_tol: float) -> None:
     dcc_python()
-    compiled = compiled_example(spec)
+    spec = compiled.rig.spec_path
     rig = compiled.rig
     glb = tmp_path / f"{rig.name}.glb"
     write_outputs(compiled, [glb])
     data = run_probe("glb", glb, tmp_path / "result.npz")
 
     size = model_size(compiled)
-    tol = REL_TOL * size
-    mapping = check_bones_and_groups(data, compiled, tol)
+    tol = rel_tol * size
+    mapping = check_bones_and_groups(data, compiled, REL_TOL * size)
 
     labels = [str(a) for a in data["labels"]]
     report = []

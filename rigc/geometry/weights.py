@@ -22,7 +22,8 @@ from rigc.geometry.fields import Fields
 from rigc.geometry.skinning import Influences
 
 MAX_INFLUENCES = 4
-MIN_WEIGHT = 1e-6  # a smaller weight moves a vertex by less than 1e-6 of its joint's motion
+MIN_WEIGHT = 1e-5  # a smaller weight moves a vertex by less than 1e-5 of its joint's motion; Blender
+# 5.0's USD importer skips such weights (seen: 2.5e-6 on the biped), so every output agrees
 
 
 def smoothstep(u: np.ndarray) -> np.ndarray:
