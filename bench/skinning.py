@@ -38,7 +38,7 @@ from rigc.geometry.skinning import vertex_linear  # noqa: E402
 
 EXAMPLES = ("biped", "quadruped", "snake")
 MEASURES = ("stretched_or_inverted", "intersecting_pairs", "bad_area_share")
-STEPS = ("t_bands", "t_fields", "t_refine", "t_weights")
+STEPS = ("t_rows", "t_bands", "t_fields", "t_refine", "t_weights")
 
 
 def compiled_pair(name: str):
@@ -86,8 +86,10 @@ def timings(reps: int, out: Path) -> dict:
             r = compile_rig(load_rig(path))
             runs["rigid_rest"].append(r.timings["parts"] + r.timings["union"] + r.timings["binding"])
             s = compile_rig(load_rig(smooth_path))
-            runs["smooth_rest"].append(s.timings["parts"] + s.timings["union"] + s.timings["binding"])
-            runs["smooth_steps"].append(s.timings["smooth"])
+            runs["smooth_rest"].append(
+                s.timings["parts"] - s.timings["t_rows"] + s.timings["union"] + s.timings["binding"]
+            )
+            runs["smooth_steps"].append(s.timings["smooth"] + s.timings["t_rows"])
             for k in STEPS:
                 runs[k].append(s.timings[k])
             facts = {
@@ -131,7 +133,7 @@ def _quality_table(q: dict) -> list[str]:
 def _timing_table(t: dict) -> list[str]:
     lines = [
         "| rig | triangles rigid -> smooth | blended vertices | rest of compile, rigid | rest of compile, smooth rig | "
-        "smooth steps (bands / fields / refine / weights) | smooth steps / rest (target <= 0.5) |",
+        "smooth steps (rows / bands / fields / refine / weights) | smooth steps / rest (target <= 0.5) |",
         "|---|---:|---:|---:|---:|---:|---:|",
     ]
     for size, row in t.items():
@@ -160,7 +162,8 @@ def report(result: dict) -> str:
         *_quality_table(result["quality"]),
         "",
         "Cost on the bench centipedes: the rest of the compile is parts + union + binding; the smooth rig's union carries",
-        "the rows added to smooth capsules. The smooth steps run after the union.",
+        "the rows added to smooth capsules. The smooth steps: planning and building those rows (before the union), then",
+        "band widths, distance fields, refinement and weights (after it).",
         "",
         *_timing_table(result["timings"]),
     ]

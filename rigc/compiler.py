@@ -64,9 +64,11 @@ def compile_rig(rig: Rig) -> CompiledRig:
     parts = build_part_instances(rig, skel)
     smooth_rig = any(rig.smooth_joints())
     if smooth_rig:
+        t_rows = time.perf_counter()
         thickness = part_thickness(parts)
         rows = plan_rows(rig, skel, thickness)
         parts = with_rows(parts, rig, skel, rows) if rows else parts
+        timings["t_rows"] = time.perf_counter() - t_rows  # inside `parts`: smooth work before the union
     t1 = time.perf_counter()
     union = union_with_provenance(parts)
     t2 = time.perf_counter()

@@ -10,8 +10,10 @@ another bone (only the side bone's own vertices are measured), and it is exact a
 field, a bounding-box cut of the bone's vertices, then a brute force against the seam's few
 hundred vertices by one matrix product per block. The prototype propagated the same distance
 along the mesh by a multi-source relaxation (about 50 rounds of merges over the band): measured
-on the 1M-triangle bench rig, 3.85 s there against 0.25 s here; on the examples the two differ
-only where a part folds back towards its own seam, which no example has (same quality table).
+on the 1M-triangle bench rig, 3.85 s for its weights there against 0.47 s for these fields here
+(bench/skinning.py); on the biped's union the two agree on every entry within 3% of a band
+width (the prototype's fields were exact along the mesh; this differs only where a part folds
+back towards its own seam, which no example has).
 """
 
 from __future__ import annotations

@@ -2,10 +2,12 @@
 
 A capsule has vertices only at its end rings, so a smooth band near its seam would cross single
 long triangles, which the refinement (rigc.geometry.refine) then has to split round by round:
-measured on the 1M-triangle bench rig, that was 60 s in the prototype and 3.2 s here at 100k.
-Giving the part builder the rows instead (rigc.geometry.parts.with_rows) lets the union carry
-them: the surface is the same, and what is left steep afterwards is the few faces the union cut
-at the seam. Only parts of smooth joints change; a rigid rig's parts are exactly as before.
+60 s on the 1M-triangle bench rig in the prototype, 3.2 s at 100k here without rows. Giving the
+part builder the rows instead (rigc.geometry.parts.with_rows) lets the union carry them: the
+surface is the same, and what is left steep afterwards is the few faces the union cut at the
+seam (refinement then 0.12 s at 100k, 0.10 s at 1M; the union of the smooth rig is slower
+instead, see bench/RESULTS.md). Only parts of smooth joints change; a rigid rig's parts are
+exactly as before.
 
 The rows are planned from what is known before the union: the band width from the parts' own
 thickness and the joint's dof (as rigc.geometry.seams computes it after the union, with every
@@ -72,11 +74,16 @@ def _corners(rig: Rig, skel: Skeleton, placements: np.ndarray) -> list[np.ndarra
 
 
 def _heights(lo: float, hi: float, half: float, step: float) -> tuple[float, ...]:
-    """Evenly spaced heights covering [lo, hi], at most `step` apart and at least half a step
-    from the side's ends (-half, half), rounded to 1e-9 of the half length (stable keys)."""
+    """Heights covering [lo, hi] on a grid of `step` from the side's lower end (-half), at least
+    half a step from both ends, rounded to 1e-9 of the half length.
+
+    On the grid, parts of equal shape and band get equal rows whatever small differences in
+    their parents' bounds (the bench's capsules are each turned differently), so they share one
+    built solid: 600 distinct laddered solids took 1.07 s on the 1M bench rig, shared ones 0.1 s."""
     if hi <= lo or step <= 0:
         return ()
-    n = int(np.ceil((hi - lo) / step))
-    ys = lo + (hi - lo) * np.arange(n + 1) / max(n, 1)
-    ys = ys[(ys > -half + 0.5 * step) & (ys < half - 0.5 * step)]
+    first = max(1, int(np.floor((lo + half) / step)))
+    last = int(np.ceil((hi + half) / step))
+    ys = -half + step * np.arange(first, last + 1)
+    ys = ys[ys < half - 0.5 * step]
     return tuple(float(v) for v in np.round(ys / half, 9) * half)
