@@ -88,18 +88,18 @@ def test_outside_the_bands_vertices_pose_as_rigid(name):
     farther than its bands' widths from every seam vertex of its bone has one influence."""
     c = compiled(name, "smooth")
     single = c.influences.weights[:, 0] == 1.0
-    assert np.array_equal(c.influences.joints[single, 0], c.joint_of_vertex[single])
+    own = c.influences.joints[:, 0] == c.joint_of_vertex  # (inside a band a vertex may follow the other joint)
     tol = 1e-9 * model_size(c)
     for pose in c.rig.all_poses():
         t = pose_skinning(c.skeleton, pose)
-        rigid = apply_skinning(t, c.joint_of_vertex, c.points)
+        rigid = apply_skinning(t, c.influences.joints[:, 0], c.points)
         assert np.abs(c.posed_points(pose)[single] - rigid[single]).max() <= tol, pose.name
     seam, band = _seam_vertices(c)
     far = np.ones(len(c.points), dtype=bool)
     for lo in range(0, len(seam), 256):
         d = np.linalg.norm(c.points[:, None, :] - c.points[None, seam[lo : lo + 256], :], axis=2)
         far &= (d > band[None, lo : lo + 256]).all(axis=1)
-    assert far.any() and single[far].all()
+    assert far.any() and (single & own)[far].all()
 
 
 def _seam_vertices(c: CompiledRig) -> tuple[np.ndarray, np.ndarray]:
