@@ -88,7 +88,9 @@ def test_outside_the_bands_vertices_pose_as_rigid(name):
     farther than its bands' widths from every seam vertex of its bone has one influence."""
     c = compiled(name, "smooth")
     single = c.influences.weights[:, 0] == 1.0
-    own = c.influences.joints[:, 0] == c.joint_of_vertex  # (inside a band a vertex may follow the other joint)
+    own = (
+        c.influences.joints[:, 0] == c.joint_of_vertex
+    )  # (inside a band a vertex may follow the other joint)
     tol = 1e-9 * model_size(c)
     for pose in c.rig.all_poses():
         t = pose_skinning(c.skeleton, pose)
