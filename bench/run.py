@@ -58,6 +58,7 @@ TOTAL_STAGES = "load+validate + compile_rig (skeleton, parts, union, binding, wa
 SECTIONS = (
     ("sensitivity", "What `rigc check` catches (bench/sensitivity.py)"),
     ("view_latency", "Edit to view in `rigc view` (bench/view_latency.py)"),
+    ("skinning", "Smooth skinning: quality and cost (bench/skinning.py)"),
 )
 TARGET_RATIO = 1.3
 TARGET_GROWTH = 12.0
