@@ -158,6 +158,19 @@ def test_blended_influences_reach_viser(compiled_examples, serve):
         assert _worst(poser, blended.posed_points(name)) <= 1e-6 * model_size(compiled), name
 
 
+@pytest.mark.parametrize("example", ["biped", "snake"])
+def test_a_smooth_rig_poses_in_viser_like_rigc(example, tmp_path, serve):
+    """The real smooth weights (rigc.geometry.weights), not made-up ones."""
+    spec = tmp_path / f"{example}.yaml"
+    spec.write_text("skinning: smooth\n" + (ROOT / "examples" / f"{example}.yaml").read_text())
+    compiled = compile_rig(load_rig(spec))
+    assert compiled.influences.width > 1
+    poser = serve(compiled)
+    for name in compiled.rig.pose_names():
+        poser.apply_pose(name)
+        assert _worst(poser, compiled.posed_points(name)) <= 1e-6 * model_size(compiled), name
+
+
 def test_a_rig_far_from_the_origin_still_gets_tiny_bone_moves(compiled_examples, serve):
     """viser's bone setters drop values np.allclose to the current ones (rtol 1e-5): the scene
     must still send a small move of a bone whose position is large."""
