@@ -86,7 +86,8 @@ def compile_rig(rig: Rig) -> CompiledRig:
         raise RuntimeError("the union's faces are not sorted by part")
     warnings = (*rig.warnings, *_union_warnings(rig, union, binding.present, binding.touching))
     if smooth_rig:
-        smooth = smooth_skinning(rig, skel, (union.points, union.faces, union.face_part), thickness, rank)
+        mesh = (union.points, union.faces, union.face_part)
+        smooth = smooth_skinning(rig, skel, mesh, thickness, rank, binding.joint_of_vertex)
         timings["smooth"] = time.perf_counter() - t3
         timings.update({k: v for k, v in smooth.stats.items() if k.startswith("t_")})
         return _compiled(rig, skel, smooth, warnings, timings)

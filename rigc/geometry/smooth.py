@@ -55,18 +55,20 @@ class SmoothMesh:
 
 
 def band_widths(
-    rig: Rig, skel: Skeleton, mesh: tuple[np.ndarray, np.ndarray, np.ndarray], part_thickness: np.ndarray
+    rig: Rig,
+    skel: Skeleton,
+    mesh: tuple[np.ndarray, np.ndarray, np.ndarray],
+    part_thickness: np.ndarray,
+    seam_table: tuple[np.ndarray, np.ndarray],
 ) -> tuple[Seams, np.ndarray, np.ndarray]:
-    """(seams of the smooth joints, width (J,), share (J,)) of a unioned mesh.
+    """(seams of the smooth joints, width (J,), share (J,)) of a unioned mesh whose (vertex,
+    bone) seam table is `seam_table`.
 
     Sizes are measured over every ancestor-descendant seam, smooth or not: a smooth joint's
     band must end by the next seam of its bone even where that seam is rigid."""
     points, faces, face_part = mesh
     part_bone = np.array([p.bone for p in rig.parts], dtype=np.int64)
-    face_bone = part_bone[face_part]
-    every = blend_pairs(
-        faces, face_bone, len(points), skel.parents, skel.depth, np.ones(len(rig.joints), bool)
-    )
+    every = blend_pairs(seam_table, skel.parents, skel.depth, np.ones(len(rig.joints), bool))
     thickness, span = seam_sizes(points, faces, face_part, part_bone, part_thickness, skel.lengths, every)
     smooth = np.array(rig.smooth_joints(), dtype=bool)
     keep = smooth[every.pairs[:, 1]] if len(every.pairs) else np.zeros(0, dtype=bool)
@@ -93,10 +95,11 @@ def smooth_skinning(
     mesh: tuple[np.ndarray, np.ndarray, np.ndarray],
     part_thickness: np.ndarray,
     rank: np.ndarray,
+    rigid: np.ndarray,
 ) -> SmoothMesh:
     """Refine a unioned mesh (points, faces, face_part) near the seams of smooth joints and
     weight it. `part_thickness` (P,) is 2 volume / area of each part's solid; `rank` the seam
-    rule's bone rank (rigc.geometry.binding.bone_rank)."""
+    rule's bone rank (rigc.geometry.binding.bone_rank); `rigid` (V,) the mesh's rigid binding."""
     clock = [time.perf_counter()]
     stats: dict = {}
 
@@ -109,12 +112,11 @@ def smooth_skinning(
     faces, face_part = np.asarray(mesh[1], dtype=np.int64), np.asarray(mesh[2], dtype=np.int64)
     part_bone = np.array([p.bone for p in rig.parts], dtype=np.int64)
     n_joints = len(rig.joints)
-    seams, width, share = band_widths(rig, skel, (points, faces, face_part), part_thickness)
+    seam_table = seam_vertex_bones(faces, part_bone[face_part], len(points))
+    seams, width, share = band_widths(rig, skel, (points, faces, face_part), part_thickness, seam_table)
     radius = side_radius(seams, width, share)
     lap("bands")
-    rigid = bind_rigid(faces, face_part, part_bone, rank, len(points)).joint_of_vertex
-    seam_v, seam_b = seam_vertex_bones(faces, part_bone[face_part], len(points))
-    fields = seam_fields(points, seams, bone_vertices(rigid, seam_v, seam_b, n_joints), FIELD_REACH * radius)
+    fields = seam_fields(points, seams, bone_vertices(rigid, *seam_table, n_joints), FIELD_REACH * radius)
     lap("fields")
     band = _band(seams, width, radius)
     refined = refine_near_seams(points, faces, face_part, part_bone, seams, fields, band)
