@@ -42,7 +42,7 @@ def run_batch(specs: list[Path], out: Path, jobs: int) -> float:
         *map(str, specs),
         "--out-dir",
         str(out),
-        "--format",
+        "--out-format",
         "usdc,obj",
         "-j",
         str(jobs),
