@@ -13,6 +13,7 @@ import trimesh
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from usd_support import usdskel_posed
 
 from rigc.backends import write_outputs
 from rigc.compiler import compile_rig
@@ -128,21 +129,9 @@ def test_usd_validators_and_skinning(compiled, tmp_path):
         rig.parts[k].name for k in np.unique(compiled.face_part)
     }
 
-    cache = UsdSkel.Cache()
-    root = UsdSkel.Root(stage.GetDefaultPrim())
-    cache.Populate(root, Usd.TraverseInstanceProxies())
-    (skel_binding,) = cache.ComputeSkelBindings(root, Usd.TraverseInstanceProxies())
-    query = cache.GetSkelQuery(skel_binding.GetSkeleton())
-    (target,) = skel_binding.GetSkinningTargets()
-    rest = body.GetAttribute("points").Get()
     tol = 1e-5 * model_size(compiled)
-    for k, pose in enumerate(rig.all_poses()):
-        xforms = query.ComputeSkinningTransforms(k)
-        pts = type(rest)(rest)
-        assert target.ComputeSkinnedPoints(xforms, pts, k)
-        np.testing.assert_allclose(
-            np.array(pts), compiled.posed_points(pose), atol=tol, err_msg=f"pose {pose.name}"
-        )
+    for pose, pts in zip(rig.all_poses(), usdskel_posed(path, rig.name, len(rig.all_poses())), strict=True):
+        np.testing.assert_allclose(pts, compiled.posed_points(pose), atol=tol, err_msg=f"pose {pose.name}")
 
 
 def test_obj_output_groups_and_pose(compiled, tmp_path):

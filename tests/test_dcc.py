@@ -32,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from usd_support import usdskel_posed
 
 from rigc.backends import write_outputs
 from rigc.compiler import CompiledRig, compile_rig
@@ -169,27 +170,6 @@ def check_bones_and_groups(data: dict, compiled: CompiledRig, tol: float) -> np.
 def model_size(compiled: CompiledRig) -> float:
     p = to_blender(compiled.points, compiled.rig)
     return float(np.linalg.norm(p.max(axis=0) - p.min(axis=0)))
-
-
-def usdskel_posed(usd_path: Path, name: str, n_times: int) -> list[np.ndarray]:
-    """UsdSkel's own skinning of /<name>/Body at time codes 0..n_times-1 (skeleton space)."""
-    from pxr import Usd, UsdSkel, Vt
-
-    stage = Usd.Stage.Open(str(usd_path))
-    root = stage.GetPrimAtPath(f"/{name}")
-    cache = UsdSkel.Cache()
-    cache.Populate(UsdSkel.Root(root), Usd.TraverseInstanceProxies())
-    skel_query = cache.GetSkelQuery(UsdSkel.Skeleton(stage.GetPrimAtPath(f"/{name}/Skeleton")))
-    body = stage.GetPrimAtPath(f"/{name}/Body")
-    skinning = cache.GetSkinningQuery(body)
-    rest = body.GetAttribute("points").Get()
-    out = []
-    for t in range(n_times):
-        xforms = skel_query.ComputeSkinningTransforms(Usd.TimeCode(t))
-        points = Vt.Vec3fArray(rest)
-        assert skinning.ComputeSkinnedPoints(xforms, points, Usd.TimeCode(t)), f"skinning failed at {t}"
-        out.append(np.array(points, dtype=np.float64))
-    return out
 
 
 def _ids(paths: list[Path]) -> list[str]:

@@ -22,6 +22,7 @@ import pytest
 import trimesh
 from test_gltf import assert_clean, check_skinning, check_structure, load
 from test_gltf import validate as validate_gltf
+from usd_support import usdskel_posed
 
 from rigc.backends import write_outputs
 from rigc.compiler import CompiledRig, compile_rig
@@ -180,18 +181,10 @@ def test_usd_validators_and_usdskel_skinning(name, tmp_path):
     np.testing.assert_array_equal(
         np.array(binding.GetJointWeightsPrimvar().Get()), c.influences.weights.reshape(-1)
     )
-    cache = UsdSkel.Cache()
-    root = UsdSkel.Root(stage.GetDefaultPrim())
-    cache.Populate(root, Usd.TraverseInstanceProxies())
-    (skel_binding,) = cache.ComputeSkelBindings(root, Usd.TraverseInstanceProxies())
-    query = cache.GetSkelQuery(skel_binding.GetSkeleton())
-    (target,) = skel_binding.GetSkinningTargets()
-    rest = body.GetAttribute("points").Get()
     tol = 1e-5 * model_size(c)
-    for k, pose in enumerate(c.rig.all_poses()):
-        pts = type(rest)(rest)
-        assert target.ComputeSkinnedPoints(query.ComputeSkinningTransforms(k), pts, k)
-        np.testing.assert_allclose(np.array(pts), c.posed_points(pose), atol=tol, err_msg=f"pose {pose.name}")
+    poses = c.rig.all_poses()
+    for pose, pts in zip(poses, usdskel_posed(path, c.rig.name, len(poses)), strict=True):
+        np.testing.assert_allclose(pts, c.posed_points(pose), atol=tol, err_msg=f"pose {pose.name}")
 
 
 @pytest.mark.parametrize("name", NAMES)
