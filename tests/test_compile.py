@@ -13,7 +13,7 @@ import trimesh
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from usd_support import usdskel_posed
+from support import assert_same_bytes_in_two_processes, usdskel_posed
 
 from rigc.backends import write_outputs
 from rigc.compiler import compile_rig
@@ -152,18 +152,7 @@ def test_obj_output_groups_and_pose(compiled, tmp_path):
     "spec", [p for p in EXAMPLES if p.stem in ("biped", "obj_parts")], ids=lambda p: p.stem
 )
 def test_byte_identical_across_processes(spec, tmp_path):
-    outs = {}
-    for run in ("a", "b"):
-        d = tmp_path / run
-        d.mkdir()
-        files = [d / f"x{ext}" for ext in (".usda", ".usdc", ".obj")]
-        cmd = [sys.executable, "-m", "rigc", "compile", str(spec), "-q"] + [
-            a for f in files for a in ("-o", str(f))
-        ]
-        subprocess.run(cmd, check=True)
-        outs[run] = {f.name: f.read_bytes() for f in [*files, d / "x.mtl"]}
-    for name, data in outs["a"].items():
-        assert data == outs["b"][name], f"{name} differs between two compiles"
+    assert_same_bytes_in_two_processes(spec, tmp_path, (".usda", ".usdc", ".obj"))
 
 
 def test_compile_cli_summary_and_default_output(tmp_path):

@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from usd_support import usdskel_posed
+from support import usdskel_posed
 
 from rigc.backends import write_outputs
 from rigc.compiler import CompiledRig, compile_rig

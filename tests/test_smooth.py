@@ -20,9 +20,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
+from support import assert_same_bytes_in_two_processes, usdskel_posed
 from test_gltf import assert_clean, check_skinning, check_structure, load
 from test_gltf import validate as validate_gltf
-from usd_support import usdskel_posed
 
 from rigc.backends import write_outputs
 from rigc.compiler import CompiledRig, compile_rig
@@ -149,18 +149,7 @@ def test_weights_are_valid(name):
 
 def test_byte_identical_across_processes(tmp_path):
     spec = smooth_spec_file(tmp_path, "biped")
-    outs = {}
-    for run in ("a", "b"):
-        d = tmp_path / run
-        d.mkdir()
-        files = [d / f"x{ext}" for ext in (".usda", ".usdc", ".obj", ".glb")]
-        cmd = [sys.executable, "-m", "rigc", "compile", str(spec), "-q"] + [
-            a for f in files for a in ("-o", str(f))
-        ]
-        subprocess.run(cmd, check=True)
-        outs[run] = {f.name: f.read_bytes() for f in [*files, d / "x.mtl"]}
-    for name, data in outs["a"].items():
-        assert data == outs["b"][name], f"{name} differs between two compiles"
+    assert_same_bytes_in_two_processes(spec, tmp_path, (".usda", ".usdc", ".obj", ".glb"))
 
 
 @pytest.mark.parametrize("name", NAMES)

@@ -1,7 +1,9 @@
-"""UsdSkel's own skinning of a written asset: the reference rigc's posing is tested against."""
+"""Helpers several test files share: UsdSkel's reference skinning, compiling in fresh processes."""
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -27,3 +29,21 @@ def usdskel_posed(usd_path: Path, name: str, n_times: int) -> list[np.ndarray]:
         assert skinning.ComputeSkinnedPoints(xforms, points, Usd.TimeCode(t)), f"skinning failed at {t}"
         out.append(np.array(points, dtype=np.float64))
     return out
+
+
+def assert_same_bytes_in_two_processes(spec: Path, folder: Path, extensions: tuple[str, ...]) -> None:
+    """`rigc compile` of `spec` in two fresh processes writes byte-identical files (the .mtl of
+    an OBJ too)."""
+    outs = {}
+    for run in ("a", "b"):
+        d = folder / run
+        d.mkdir()
+        files = [d / f"x{ext}" for ext in extensions]
+        cmd = [sys.executable, "-m", "rigc", "compile", str(spec), "-q"] + [
+            a for f in files for a in ("-o", str(f))
+        ]
+        subprocess.run(cmd, check=True)
+        companions = [d / "x.mtl"] if ".obj" in extensions else []
+        outs[run] = {f.name: f.read_bytes() for f in [*files, *companions]}
+    for name, data in outs["a"].items():
+        assert data == outs["b"][name], f"{name} differs between two compiles"
