@@ -1,4 +1,5 @@
-"""Helpers several test files share: UsdSkel's reference skinning, compiling in fresh processes."""
+"""Helpers several test files share: the CLI in a fresh process (`run_rigc`), UsdSkel's reference
+skinning, compiling in fresh processes."""
 
 from __future__ import annotations
 
@@ -7,6 +8,15 @@ import sys
 from pathlib import Path
 
 import numpy as np
+
+RIGC = (sys.executable, "-m", "rigc")  # the CLI in a fresh process, from this checkout's package
+
+
+def run_rigc(
+    *args: object, cwd: Path | str | None = None, check: bool = False
+) -> subprocess.CompletedProcess:
+    """`rigc ARGS...` in a fresh process, its text output captured (the one way tests run the CLI)."""
+    return subprocess.run([*RIGC, *map(str, args)], capture_output=True, text=True, cwd=cwd, check=check)
 
 
 def usdskel_posed(usd_path: Path, name: str, n_times: int) -> list[np.ndarray]:
