@@ -154,3 +154,27 @@ def test_validate_reads_meshes_without_pxr_or_manifold3d():
 
 def test_validate_without_mesh_parts_loads_no_mesh_reader():
     assert _imported_by_validate(ROOT / "examples" / "biped.yaml") == ["0", "[]\n"]
+
+
+@pytest.mark.parametrize("scale", [[-1, 1, 1], [1, -1.5, 1], [-1, -1, -2]])
+def test_negative_scale_mirrors_a_mesh_part_with_faces_outward(tmp_path: Path, scale: list[float]):
+    """A negative factor mirrors the part: the compiled solid is the reflection of the unmirrored
+    one (same volume, positive signed volume), never an inside-out shell."""
+    meshes = Path(__file__).resolve().parent.parent / "examples" / "meshes"
+
+    def compiled(s: list[float]):
+        spec = tmp_path / f"m{len(list(tmp_path.iterdir()))}.yaml"
+        spec.write_text(
+            "rigc: 1\nname: mirror\nskeleton:\n  - {name: a, tail: [0, 1, 0]}\n"
+            f"parts:\n  - {{bone: a, mesh: {{file: {meshes / 'foot.obj'}}}, scale: {s}}}\n"
+        )
+        return compile_rig(load_rig(spec, root="/"))
+
+    plain, mirrored = compiled([abs(v) for v in scale]), compiled(scale)
+    flip = np.sign(np.array(scale, dtype=np.float64))
+    assert signed_volume(mirrored.points, mirrored.faces) > 0
+    assert signed_volume(mirrored.points, mirrored.faces) == pytest.approx(
+        signed_volume(plain.points, plain.faces), rel=1e-6
+    )
+    want = np.unique(np.round(plain.points.astype(np.float64) * flip, 5), axis=0)
+    assert np.array_equal(np.unique(np.round(mirrored.points.astype(np.float64), 5), axis=0), want)

@@ -84,7 +84,7 @@ def _full_validator() -> tuple[Any, dict[int, str]]:
 EXPECTED = {
     "#/$defs/vec3": "[x, y, z] (three numbers)",
     "#/$defs/part/properties/color": '"#rrggbb" or [r, g, b] in 0..1',
-    "#/$defs/part/properties/scale": "a positive number or [x, y, z]",
+    "#/$defs/part/properties/scale": "a non-zero number or [x, y, z] (negative mirrors)",
     "#/$defs/pose/additionalProperties": "[x, y, z] degrees or {x, y, z, translate}",
 }
 _TYPE_NAMES = {
@@ -121,6 +121,10 @@ MESSAGES = {
     ("#/$defs/part/properties/segments", "maximum"): (
         "segments",
         "{what}: segments must be in 3..512, got {value}",
+    ),
+    ("#/$defs/nonzero", "not"): (
+        "zero-scale",
+        "{what} must not be 0; use a positive factor, or a negative one to mirror the part",
     ),
     (f"{_COLOR}/anyOf/0", "pattern"): (
         "color",
