@@ -45,11 +45,11 @@ class _Timed:
 
     def __init__(self, reload: live.LiveReload):
         self.marks: dict[str, float] = {}
-        compile_spec, load = live.compile_spec, reload.poser.load
+        build, load = live.build, reload.poser.load
 
-        def timed_compile(*args):
+        def timed_compile(*args, **kwargs):
             self.marks["poll"] = time.perf_counter()
-            result = compile_spec(*args)
+            result = build(*args, **kwargs)
             self.marks["compiled"] = time.perf_counter()
             return result
 
@@ -57,7 +57,7 @@ class _Timed:
             load(*args)
             self.marks["shown"] = time.perf_counter()
 
-        live.compile_spec = timed_compile
+        live.build = timed_compile
         reload.poser.load = timed_load
 
 

@@ -13,7 +13,7 @@ import trimesh
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from support import assert_same_bytes_in_two_processes, usdskel_posed
+from support import assert_same_bytes_in_two_processes, run_rigc, usdskel_posed
 
 from rigc.backends import write_outputs
 from rigc.compiler import compile_rig
@@ -459,3 +459,23 @@ parts:
     assert near, c.warnings
     assert all(9 <= w.line <= 13 for w in near)  # each names a part's line in the spec
     np.testing.assert_array_equal(c.joint_of_vertex, expected_binding(c))
+
+
+def test_a_failed_compile_removes_the_default_output(tmp_path: Path):
+    """`rigc compile spec.yaml` (no -o) after a failed edit must not leave the old ./<name>.usda
+    behind, as the -o path never did."""
+    spec = tmp_path / "snake.yaml"
+    good = (ROOT / "examples" / "snake.yaml").read_text()
+    spec.write_text(good)
+    assert run_rigc("compile", spec, "-q", cwd=tmp_path).returncode == 0
+    default = tmp_path / "snake.usda"
+    assert default.is_file()
+    spec.write_text(good.replace("radius: 0.055", "radius: -0.055", 1))
+    res = run_rigc("compile", spec, cwd=tmp_path)
+    assert res.returncode == 2 and "must be positive" in res.stderr, res.stderr
+    assert not default.exists()
+    spec.write_text(good)
+    assert run_rigc("compile", spec, "-q", cwd=tmp_path).returncode == 0
+    res = run_rigc("compile", spec, "--pose", "nosuchpose", cwd=tmp_path)
+    assert res.returncode == 2 and "no pose 'nosuchpose'" in res.stderr
+    assert not default.exists()

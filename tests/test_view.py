@@ -430,6 +430,78 @@ def test_an_invalid_spec_shows_its_diagnostics_and_keeps_the_last_mesh(biped_cop
     assert ": error:" not in poser.problems.content and not poser.problems.visible
 
 
+def test_a_bug_during_live_reload_shows_its_traceback_and_the_viewer_keeps_serving(
+    biped_copy, serve, monkeypatch
+):
+    """A RuntimeError inside the compiler (as union.py or binding.py raise) used to escape
+    LiveReload.step and end the viewer; now the page and the terminal show it, the last good
+    rig stays, and the next good save reloads."""
+    from rigc import compiler
+
+    poser = serve(compile_rig(load_rig(biped_copy)))
+    reload, printed = _reloader(poser, biped_copy)
+    meshes = list(poser.scene.meshes)
+
+    def broken(*_args):
+        raise RuntimeError("the union's faces are not sorted by part")
+
+    monkeypatch.setattr(compiler, "bind_rigid", broken)
+    good = biped_copy.read_text()
+    _save(biped_copy, good + "\n")
+    assert reload.step()
+    assert "RuntimeError: the union's faces" in poser.problems.content
+    assert "Traceback (most recent call last)" in poser.problems.content and poser.problems.visible
+    assert "last good rig" in poser.problems.content
+    assert any("Traceback (most recent call last)" in line for line in printed)
+    assert any("RuntimeError: the union's faces are not sorted by part" in line for line in printed)
+    assert poser.scene.meshes == meshes
+    monkeypatch.undo()
+    _save(biped_copy, good)
+    assert reload.step()
+    assert not poser.problems.visible and poser.compiled.rig.name == "biped"
+
+
+def test_page_events_during_start_up_are_handled(compiled_examples, monkeypatch):
+    """The server listens before the Poser has built its page: a slider or dropdown event that
+    arrives while the GUI is being built (viser runs it on its own thread) must neither raise nor
+    be lost. Here every event handler registered fires at once from another thread, as a fast
+    page would."""
+    import viser
+
+    compiled = compiled_examples["biped"]
+    errors: list[BaseException] = []
+    fired: list[threading.Thread] = []
+    real_on_update = viser.GuiInputHandle.on_update
+
+    def on_update_and_fire(handle, func):
+        result = real_on_update(handle, func)
+
+        def event():
+            try:
+                func(viser.GuiEvent(None, None, handle))
+            except BaseException as exc:  # what viser's thread pool would swallow and log
+                errors.append(exc)
+
+        thread = threading.Thread(target=event)
+        thread.start()
+        fired.append(thread)
+        return result
+
+    monkeypatch.setattr(viser.GuiInputHandle, "on_update", on_update_and_fire)
+    server = start_server("127.0.0.1", 0)
+    poser = None
+    try:
+        poser = Poser(server, compiled, echo=lambda _text: None)
+        for thread in fired:
+            thread.join(timeout=10)
+        assert len(fired) > 10 and not errors, errors
+        assert poser.settle()
+    finally:
+        if poser is not None:
+            poser.stop()
+        stop_server(server)
+
+
 def test_live_reload_watches_the_mesh_files_a_spec_reads(tmp_path, serve):
     shutil.copytree(ROOT / "examples", tmp_path / "examples")
     spec = tmp_path / "examples" / "obj_parts.yaml"

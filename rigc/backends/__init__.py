@@ -35,10 +35,7 @@ BACKENDS = {
     ".gltf": Backend(gltf.write_gltf),
 }
 EXTENSIONS = tuple(BACKENDS)
-
-
-def backend_for(path: Path) -> Backend | None:
-    return BACKENDS.get(path.suffix.lower())
+DEFAULT_FORMAT = "usda"  # what `rigc compile` writes without -o or --out-format
 
 
 def files_written(targets: list[Path]) -> list[Path]:

@@ -21,15 +21,14 @@ from pathlib import Path
 from rigc.ci.batch import JobResult, default_jobs, run_jobs
 from rigc.ci.junit import Case, Suite, write_junit
 from rigc.commands import options
-from rigc.compiler import compile_rig
-from rigc.diagnostics import EXIT_INVALID, EXIT_MISMATCH, EXIT_OK, SpecError, UsageError, format_diagnostics
-from rigc.frontend import load_rig
+from rigc.diagnostics import EXIT_INVALID, EXIT_MISMATCH, EXIT_OK, UsageError, format_diagnostics
 from rigc.golden import images, poses
 from rigc.golden.fingerprint import DEFAULT_GEOMETRY_TOLERANCE
 from rigc.golden.images import Tolerance
 from rigc.golden.poses import PoseResult
 from rigc.golden.report import image_files, write_report
 from rigc.model import Rig
+from rigc.pipeline import build
 from rigc.render.camera import VIEWS
 from rigc.render.scene import COLOR_BY
 
@@ -169,14 +168,13 @@ def _jobs(args: argparse.Namespace) -> list[CheckJob]:
 def check_job(job: CheckJob) -> JobResult[Suite]:
     """Check (or update) one spec's goldens; prints nothing, returns its text and JUnit cases."""
     start = time.perf_counter()
-    try:
-        rig = load_rig(job.spec, root=job.root)
-        compiled = compile_rig(rig)
-    except SpecError as exc:
-        text = format_diagnostics(exc.diagnostics, job.fmt)
+    built = build(job.spec, job.root)
+    if built.compiled is None:
+        text = format_diagnostics(built.diagnostics, job.fmt)
         first = text.splitlines()[0] if text else "invalid spec"
         case = Case(job.spec, "compile", False, first, detail=text, invalid_spec=True)
         return JobResult(EXIT_INVALID, text + "\n", payload=Suite(Path(job.spec).stem, (case,)))
+    compiled, rig = built.compiled, built.compiled.rig
     err = [format_diagnostics(compiled.warnings, job.fmt)] if compiled.warnings else []
     golden_dir = Path(job.golden)
     results = poses.check_compiled(

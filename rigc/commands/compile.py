@@ -10,18 +10,20 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 from rigc.atomic import write_atomic
-from rigc.backends import EXTENSIONS, files_written, write_outputs
+from rigc.backends import DEFAULT_FORMAT, EXTENSIONS, files_written, write_outputs
 from rigc.ci.batch import JobResult, default_jobs, run_jobs
 from rigc.ci.depfile import Dependencies, depfile_text
 from rigc.commands import options
-from rigc.compiler import CompiledRig, compile_rig
-from rigc.diagnostics import EXIT_INVALID, EXIT_OK, SpecError, UsageError, format_diagnostics
-from rigc.frontend import load_rig
+from rigc.compiler import CompiledRig
+from rigc.diagnostics import EXIT_INVALID, EXIT_OK, UsageError, format_diagnostics
+from rigc.frontend import spec_name
 from rigc.model import Rig
+from rigc.pipeline import build
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -34,7 +36,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--output",
         action="append",
         metavar="OUT",
-        help=f"output file of a single spec; the extension picks the format: {' '.join(EXTENSIONS)} (repeatable; default ./<name>.usda)",
+        help=f"output file of a single spec; the extension picks the format: {' '.join(EXTENSIONS)} (repeatable; default ./<name>.{DEFAULT_FORMAT})",
     )
     parser.add_argument(
         "--out-dir", metavar="DIR", help="batch mode: write DIR/<spec file stem>.<format> for every spec"
@@ -42,7 +44,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--out-format",
         metavar="LIST",
-        help="batch mode: comma-separated output formats, e.g. usda,obj,glb (default usda)",
+        help=f"batch mode: comma-separated output formats, e.g. usda,obj,glb (default {DEFAULT_FORMAT})",
     )
     parser.add_argument("--pose", metavar="NAME", help="pose written by OBJ output (default rest)")
     options.add_root(parser)
@@ -105,29 +107,28 @@ def _outputs(args: argparse.Namespace) -> list[tuple[str, tuple[str, ...] | None
     # Batch outputs are named after the spec file, which build systems know up front.
     out_dir = Path(args.out_dir or ".")
     return [
-        (spec, tuple(str(out_dir / f"{Path(spec).stem}.{f}") for f in (formats or ["usda"])))
+        (spec, tuple(str(out_dir / f"{Path(spec).stem}.{f}") for f in (formats or [DEFAULT_FORMAT])))
         for spec in args.specs
     ]
 
 
 def compile_job(job: CompileJob) -> JobResult[Dependencies]:
-    """Compile one spec: validate, build, write. Bad input becomes exit 2 with diagnostics."""
+    """Compile one spec: validate, build, write. Bad input becomes exit 2 with diagnostics, and
+    the outputs this compile would have written (the default ./<name>.usda too) are removed."""
     start = time.perf_counter()
     try:
-        rig = load_rig(job.spec, root=job.root)
-        paths = output_paths(rig, job.outputs)
-        if job.pose is not None and job.pose not in rig.pose_names():
-            raise UsageError(
-                f"rigc compile: no pose '{job.pose}' in {job.spec}; poses: {', '.join(rig.pose_names())}"
-            )
-        compiled = compile_rig(rig)
-        write_outputs(compiled, paths, pose=job.pose)
-    except SpecError as exc:
-        _remove_stale(job.outputs)
-        return JobResult(EXIT_INVALID, format_diagnostics(exc.diagnostics, job.fmt) + "\n")
+        if job.outputs:
+            output_paths(job.outputs)  # a bad -o is refused before any work
+        built = build(job.spec, job.root, check=lambda rig: _check_pose(job, rig))
     except UsageError as exc:
-        _remove_stale(job.outputs)
+        _remove_stale(_targets(job.outputs, spec_name(job.spec)))
         return JobResult(EXIT_INVALID, f"error: {exc}\n")
+    if built.compiled is None:
+        _remove_stale(_targets(job.outputs, built.name))
+        return JobResult(EXIT_INVALID, format_diagnostics(built.diagnostics, job.fmt) + "\n")
+    compiled, rig = built.compiled, built.compiled.rig
+    paths = output_paths(_targets(job.outputs, rig.name))
+    write_outputs(compiled, paths, pose=job.pose)
     lines = [format_diagnostics(compiled.warnings, job.fmt)] if compiled.warnings else []
     if not job.quiet:
         names = ", ".join(str(p) for p in paths)
@@ -139,6 +140,13 @@ def compile_job(job: CompileJob) -> JobResult[Dependencies]:
     return JobResult(EXIT_OK, "".join(line + "\n" for line in lines), payload=rule)
 
 
+def _check_pose(job: CompileJob, rig: Rig) -> None:
+    if job.pose is not None and job.pose not in rig.pose_names():
+        raise UsageError(
+            f"rigc compile: no pose '{job.pose}' in {job.spec}; poses: {', '.join(rig.pose_names())}"
+        )
+
+
 def smooth_summary(compiled: CompiledRig) -> str:
     """', smooth: 20 joints (spine, chest, ...), 4416 of 5732 vertices blend' or '' when rigid."""
     smooth = [j.name for j, on in zip(compiled.rig.joints, compiled.rig.smooth_joints(), strict=True) if on]
@@ -148,9 +156,22 @@ def smooth_summary(compiled: CompiledRig) -> str:
     return f", smooth: {len(smooth)} joints ({shown}), {compiled.blended_vertices} of {len(compiled.points)} vertices blend"
 
 
-def output_paths(rig: Rig, outputs: tuple[str, ...] | None) -> list[Path]:
+def default_output(name: str) -> str:
+    """Where a compile without -o writes: ./<name>.<DEFAULT_FORMAT>."""
+    return f"{name}.{DEFAULT_FORMAT}"
+
+
+def _targets(outputs: tuple[str, ...] | None, name: str | None) -> list[str]:
+    """The files a compile writes: -o's, else the default named after the rig (none if the
+    name cannot be read)."""
+    if outputs:
+        return list(outputs)
+    return [default_output(name)] if name is not None else []
+
+
+def output_paths(outputs: Sequence[str]) -> list[Path]:
     """The output files, checked for a known extension and an existing folder (usage errors)."""
-    paths = [Path(o) for o in outputs] if outputs else [Path(f"{rig.name}.usda")]
+    paths = [Path(o) for o in outputs]
     for path in paths:
         if path.suffix.lower() not in EXTENSIONS:
             raise UsageError(
@@ -161,9 +182,9 @@ def output_paths(rig: Rig, outputs: tuple[str, ...] | None) -> list[Path]:
     return paths
 
 
-def _remove_stale(outputs: tuple[str, ...] | None) -> None:
+def _remove_stale(outputs: Sequence[str]) -> None:
     """A failed compile leaves no stale output behind (like a C compiler), companions included."""
-    paths = [Path(o) for o in outputs or [] if Path(o).suffix.lower() in EXTENSIONS]
+    paths = [Path(o) for o in outputs if Path(o).suffix.lower() in EXTENSIONS]
     for path in files_written(paths):
         if path.is_file():
             path.unlink()

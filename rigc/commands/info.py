@@ -10,6 +10,7 @@ import numpy as np
 
 from rigc.commands import options
 from rigc.compiler import compile_rig
+from rigc.diagnostics import EXIT_OK
 from rigc.frontend import load_rig
 from rigc.geometry.skeleton import compute_skeleton
 from rigc.model import Rig
@@ -112,7 +113,7 @@ def run(args: argparse.Namespace) -> int:
     info = describe(load_rig(args.spec, root=args.root))
     if args.json:
         print(json.dumps(info, indent=2, sort_keys=False))
-        return 0
+        return EXIT_OK
     print(
         f"{info['name']}: up {info['up_axis']}, {info['meters_per_unit']:g} m/unit, {len(info['joints'])} joints, {len(info['parts'])} parts, {len(info['poses'])} poses"
     )
@@ -141,4 +142,4 @@ def run(args: argparse.Namespace) -> int:
     for pose in info["poses"]:
         moved = ", ".join(pose["rotations"]) or "nothing"
         print(f"  {pose['name']} (time {pose['time_code']}): moves {moved}")
-    return 0
+    return EXIT_OK

@@ -14,11 +14,10 @@ from pathlib import Path
 
 from rigc.atomic import staged_outputs
 from rigc.commands import options
-from rigc.compiler import compile_rig
-from rigc.diagnostics import UsageError, print_diagnostics
-from rigc.frontend import load_rig
+from rigc.diagnostics import EXIT_OK, UsageError, print_diagnostics
 from rigc.frontend.values import hex_color
 from rigc.model import Rig
+from rigc.pipeline import build
 from rigc.render.camera import VIEWS
 from rigc.render.images import contact_sheet, image_metadata, write_png
 from rigc.render.scene import COLOR_BY, RigScene
@@ -67,13 +66,17 @@ def run(args: argparse.Namespace) -> int:
         background = hex_color(args.background)
     except ValueError as exc:
         raise UsageError(f"rigc render: --background: {exc}") from None
-    rig = load_rig(args.spec, root=args.root)
-    names = rig.pose_names()
-    if args.pose is not None and args.pose not in names:
-        raise UsageError(f"rigc render: no pose '{args.pose}' in {args.spec}; poses: {', '.join(names)}")
-    targets, shown = _targets(args, rig)
+    planned: list[tuple[list[Path], str]] = []
 
-    compiled = compile_rig(rig)
+    def usable(rig: Rig) -> None:  # usage errors before the compile
+        names = rig.pose_names()
+        if args.pose is not None and args.pose not in names:
+            raise UsageError(f"rigc render: no pose '{args.pose}' in {args.spec}; poses: {', '.join(names)}")
+        planned.append(_targets(args, rig))
+
+    compiled = build(args.spec, args.root, check=usable).require()
+    rig, names = compiled.rig, compiled.rig.pose_names()
+    targets, shown = planned[0]
     print_diagnostics(compiled.warnings, args.format)
     scene = RigScene.from_compiled(compiled)
     camera = scene.camera(args.view)
@@ -102,7 +105,7 @@ def run(args: argparse.Namespace) -> int:
             f"rigc: {rig.name}: {what}{n} pose{'s' if n != 1 else ''}, {args.view} view, {w}x{h}, colour by {args.color_by} -> {shown} ({time.perf_counter() - start:.2f} s)",
             file=sys.stderr,
         )
-    return 0
+    return EXIT_OK
 
 
 def _targets(args: argparse.Namespace, rig: Rig) -> tuple[list[Path], str]:

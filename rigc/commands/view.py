@@ -12,9 +12,9 @@ import argparse
 import sys
 
 from rigc.commands import options
-from rigc.compiler import compile_rig
-from rigc.diagnostics import UsageError, print_diagnostics
-from rigc.frontend import load_rig
+from rigc.diagnostics import EXIT_OK, UsageError, print_diagnostics
+from rigc.model import Rig
+from rigc.pipeline import build
 from rigc.render.scene import COLOR_BY
 from rigc.view.controls import FOLDER_JOINTS_MAX
 from rigc.view.poser import Poser
@@ -60,15 +60,17 @@ def run(args: argparse.Namespace) -> int:
     try:
         return _serve(args)
     except KeyboardInterrupt:  # Ctrl-C is how the viewer ends: not an error, no traceback
-        return 0
+        return EXIT_OK
 
 
 def _serve(args: argparse.Namespace) -> int:
-    rig = load_rig(args.spec, root=args.root)
-    names = rig.pose_names()
-    if args.pose is not None and args.pose not in names:
-        raise UsageError(f"rigc view: no pose '{args.pose}' in {args.spec}; poses: {', '.join(names)}")
-    compiled = compile_rig(rig)
+    def usable(rig: Rig) -> None:
+        names = rig.pose_names()
+        if args.pose is not None and args.pose not in names:
+            raise UsageError(f"rigc view: no pose '{args.pose}' in {args.spec}; poses: {', '.join(names)}")
+
+    compiled = build(args.spec, args.root, check=usable).require()
+    rig = compiled.rig
     print_diagnostics(compiled.warnings, args.format)
     server = start_server(args.host, args.port)
     poser = None
@@ -89,7 +91,7 @@ def _serve(args: argparse.Namespace) -> int:
         if poser is not None:
             poser.stop()
         stop_server(server)
-    return 0
+    return EXIT_OK
 
 
 def _to_stderr(text: str) -> None:

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from rigc.diagnostics import SpecError
 from rigc.frontend.context import SpecContext
-from rigc.frontend.schema import check_schema
+from rigc.frontend.schema import check_schema, identifier_pattern
 from rigc.frontend.semantics import check_rig
 from rigc.frontend.yaml_source import load_yaml, paused_gc
 from rigc.model import Rig
@@ -36,3 +36,14 @@ def load_rig(path: str | Path, root: str | Path | None = None, display_path: str
         raise SpecError(list(dict.fromkeys(ctx.diags)))  # each message once, first order kept
     assert rig is not None
     return rig
+
+
+def spec_name(path: str | Path) -> str | None:
+    """The rig's `name` as far as an invalid spec still gives it (the YAML loads and `name` is
+    an identifier), else None: what a failed compile's default output ./<name>.usda is called."""
+    try:
+        data, _ = load_yaml(Path(path).absolute(), str(path))
+    except (SpecError, OSError):
+        return None
+    name = data.get("name") if isinstance(data, dict) else None
+    return name if isinstance(name, str) and identifier_pattern().search(name) else None

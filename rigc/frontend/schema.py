@@ -15,6 +15,7 @@ from __future__ import annotations
 import difflib
 import json
 import math
+import re
 from functools import cache
 from pathlib import Path
 from typing import Any
@@ -231,3 +232,10 @@ def _report(ctx: SpecContext, err: Any, pointers: dict[int, str]) -> None:
         ctx.error(path, code, template.format(what=what, value=show(inst), n=n))
     else:
         ctx.error(path, kind, f"{what}: {err.message}")
+
+
+@cache
+def identifier_pattern() -> re.Pattern[str]:
+    """The schema's rule for names (`$defs/identifier`), for checks made outside the schema."""
+    schema = json.loads(schema_path().read_text(encoding="utf-8"))
+    return re.compile(schema["$defs"]["identifier"]["pattern"])

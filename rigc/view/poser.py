@@ -40,24 +40,28 @@ class Poser:
         echo: Callable[[str], None] = print,
     ):
         self.server, self.layout, self.color_by, self.echo = server, layout, color_by, echo
+        # The server is already listening: a page event may arrive while the GUI is being built.
+        # Everything a callback touches exists before the first callback is registered, and
+        # callbacks take the lock, held here until the page is complete.
         self.lock = threading.RLock()
-        self.compiled = compiled
-        self.state = PoseState.at_rest(compiled.rig, compiled.skeleton)
-        self.state.set_pose(compiled.rig.pose(pose))
-        self.pose_name = pose
-        self.guard = EchoGuard()
-        self.framing: Framing = frame_all_poses(compiled)
-        self.scene = ViewScene(server)
-        self._build_top(compiled)
-        self.controls: FolderControls | SelectorControls = make_controls(
-            server, self.state, self.lock, self.request_refresh, layout
-        )
-        self.scene.show(compiled, color_by, self.state.world(compiled.skeleton))
-        self.scene.frame(self.framing, clients=True)
-        self._show_status(compiled, compiled.warnings, "")
         self._wake = threading.Condition()
         self._requested = self._served = 0
         self._stopped = False
+        with self.lock:
+            self.compiled = compiled
+            self.state = PoseState.at_rest(compiled.rig, compiled.skeleton)
+            self.state.set_pose(compiled.rig.pose(pose))
+            self.pose_name = pose
+            self.guard = EchoGuard()
+            self.framing: Framing = frame_all_poses(compiled)
+            self.scene = ViewScene(server)
+            self._build_top(compiled)
+            self.controls: FolderControls | SelectorControls = make_controls(
+                server, self.state, self.lock, self.request_refresh, layout
+            )
+            self.scene.show(compiled, color_by, self.state.world(compiled.skeleton))
+            self.scene.frame(self.framing, clients=True)
+            self._show_status(compiled, compiled.warnings, "")
         self._worker = threading.Thread(target=self._refresh_loop, name="rigc-view-refresh", daemon=True)
         self._worker.start()
 
@@ -196,6 +200,13 @@ class Poser:
         with self.lock:
             self._show_status(self.compiled, diagnostics, "")
 
+    def show_bug(self, trace: str) -> None:
+        """A bug in rigc while recompiling: its traceback in the page; the last good rig stays."""
+        with self.lock:
+            self._show_status(self.compiled, (), "")
+            self.problems.content = _bug_html(trace)
+            self.problems.visible = True
+
     def _show_status(self, compiled: CompiledRig, problems: Sequence[Diagnostic], note: str) -> None:
         rig = compiled.rig
         text = (
@@ -214,6 +225,22 @@ def _moved(old: Framing, new: Framing) -> bool:
     return shift > 0.25 * old.radius or not 0.8 <= new.radius / old.radius <= 1.25
 
 
+def _panel_html(head: str, text: str, color: str) -> str:
+    """A titled, timestamped block of preformatted lines wrapped to the panel's width (a markdown
+    code block would cut them off at its edge)."""
+    lines = html.escape(text, quote=False)
+    return (
+        f'<div style="font-size: 0.85em; padding: 0 0.75em"><b>{head}</b> ({time.strftime("%H:%M:%S")})'
+        f'<pre style="white-space: pre-wrap; overflow-wrap: anywhere; color: {color}; margin: 0.3em 0">'
+        f"{lines}</pre></div>"
+    )
+
+
+def _bug_html(trace: str) -> str:
+    head = "A bug in rigc stopped the recompile (please report it); the page keeps the last good rig."
+    return _panel_html(head, trace.rstrip("\n"), "#b00020")
+
+
 def _problems_html(problems: Sequence[Diagnostic]) -> str:
     """A failing spec's diagnostics (or a good one's warnings), the same PATH:LINE:COL lines as
     on the terminal, wrapped to the panel's width (a markdown code block would cut them off)."""
@@ -221,10 +248,5 @@ def _problems_html(problems: Sequence[Diagnostic]) -> str:
         return ""
     failed = any(d.severity == "error" for d in problems)
     head = "The spec does not compile; the page keeps the last good rig." if failed else "Warnings:"
-    lines = html.escape("\n".join(d.format_text() for d in problems), quote=False)
-    color = "#b00020" if failed else "#8a5a00"
-    return (
-        f'<div style="font-size: 0.85em; padding: 0 0.75em"><b>{head}</b> ({time.strftime("%H:%M:%S")})'
-        f'<pre style="white-space: pre-wrap; overflow-wrap: anywhere; color: {color}; margin: 0.3em 0">'
-        f"{lines}</pre></div>"
-    )
+    text = "\n".join(d.format_text() for d in problems)
+    return _panel_html(head, text, "#b00020" if failed else "#8a5a00")

@@ -4,7 +4,9 @@ Polling file signatures (mtime, size, inode) 20 times a second needs no new depe
 works on every file system, and sees editors that save by writing a new file and renaming it
 over the old one. While the spec fails, its folder and the asset root are watched too, so
 creating a missing mesh file also triggers a retry. A failed compile keeps the last good rig
-on the page and shows the diagnostics, the same PATH:LINE:COL lines as `rigc validate`.
+on the page and shows the diagnostics, the same PATH:LINE:COL lines as `rigc validate`; a bug in
+rigc while recompiling shows its traceback there and on the terminal, and the viewer keeps serving
+the last good rig.
 """
 
 from __future__ import annotations
@@ -15,31 +17,12 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from rigc.compiler import CompiledRig, compile_rig
-from rigc.diagnostics import Diagnostic, SpecError, format_diagnostics
-from rigc.frontend import load_rig
+from rigc.compiler import CompiledRig
+from rigc.diagnostics import Diagnostic, format_diagnostics
+from rigc.pipeline import build
 from rigc.view.poser import Poser
 
 POLL_SECONDS = 0.05  # a stat() of a few files 20 times a second costs nothing measurable
-
-
-@dataclass(frozen=True)
-class Compiled:
-    """One attempt: the rig, or the diagnostics that stopped it; and how long it took."""
-
-    compiled: CompiledRig | None
-    diagnostics: tuple[Diagnostic, ...]
-    seconds: float
-
-
-def compile_spec(spec: str, root: str | None) -> Compiled:
-    """load_rig + compile_rig, with a SpecError turned into its diagnostics."""
-    start = time.perf_counter()
-    try:
-        compiled = compile_rig(load_rig(spec, root=root))
-    except SpecError as exc:
-        return Compiled(None, tuple(exc.diagnostics), time.perf_counter() - start)
-    return Compiled(compiled, compiled.warnings, time.perf_counter() - start)
 
 
 def _signature(path: Path) -> tuple[int, int, int] | None:
@@ -106,15 +89,21 @@ class LiveReload:
         """Reload if something changed since the last step; True if it did."""
         if not self.watch.changed():
             return False
-        result = compile_spec(self.spec, self.root)
-        if result.compiled is not None:
+        result = build(self.spec, self.root, catch_bugs=True)
+        if result.bug is not None:
+            self.poser.show_bug(result.bug)
+            self.report(result.bug.rstrip("\n"))
+            self.report(
+                f"rigc: {self.spec}: a bug in rigc stopped the recompile; the page keeps the last good rig"
+            )
+        elif result.compiled is not None:
             note = f"reloaded {time.strftime('%H:%M:%S')} in {result.seconds:.2f} s"
             self.poser.load(result.compiled, note)
             if not self.quiet:
                 self.report(f"rigc: {self.spec}: {note}")
         else:
             self.poser.show_problems(result.diagnostics)
-        if result.diagnostics != self.last_problems and result.diagnostics:
+        if result.diagnostics != self.last_problems and result.diagnostics and result.bug is None:
             self.report(format_diagnostics(result.diagnostics, self.fmt))
             if result.compiled is None:
                 self.report(f"rigc: {self.spec}: the spec does not compile; the page keeps the last good rig")
