@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import base64
 import json
+import math
 import struct
 from pathlib import Path
 
@@ -80,7 +81,7 @@ def icosphere(subdiv=2, radius=1.0):
             [9, 8, 1],
         ]
     )
-    v /= np.linalg.norm(v, axis=1)[:, None]
+    v /= np.array([_length(p) for p in v])[:, None]
     for _ in range(subdiv):
         verts = [tuple(p) for p in v]
         cache: dict = {}
@@ -92,12 +93,19 @@ def icosphere(subdiv=2, radius=1.0):
     return v * radius, f
 
 
+def _length(p) -> float:
+    """|p| in plain IEEE operations in a fixed order: np.linalg.norm's last bits changed between
+    numpy versions, and these files must come out byte-identical anywhere."""
+    x, y, z = (float(c) for c in p)
+    return math.sqrt(x * x + y * y + z * z)
+
+
 def _midpoint(verts: list, cache: dict, a: int, b: int) -> int:
     """Index of the (new or cached) vertex halfway between a and b, pushed onto the sphere."""
     key = (min(a, b), max(a, b))
     if key not in cache:
         m = (np.array(verts[a]) + np.array(verts[b])) / 2
-        m /= np.linalg.norm(m)
+        m /= _length(m)
         cache[key] = len(verts)
         verts.append(tuple(m))
     return cache[key]
