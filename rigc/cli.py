@@ -11,9 +11,22 @@ import argparse
 import importlib
 import os
 import sys
+from typing import TYPE_CHECKING
 
 from rigc import __version__
-from rigc.diagnostics import EXIT_INTERRUPTED, EXIT_INVALID, EXIT_OK, SpecError, UsageError, print_diagnostics
+from rigc.diagnostics import (
+    EXIT_BUG,
+    EXIT_INTERRUPTED,
+    EXIT_INVALID,
+    EXIT_MISMATCH,
+    EXIT_OK,
+    SpecError,
+    UsageError,
+    print_diagnostics,
+)
+
+if TYPE_CHECKING:  # every command this CLI loads by name, so import-linter sees the top layer's edges
+    from rigc.commands import check, compile, info, render, validate, view  # noqa: F401
 
 COMMANDS = {
     "validate": "check specs for errors (exit 0 valid, 2 invalid)",
@@ -30,7 +43,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="rigc",
         description="rigc: a declarative rig compiler (YAML skeleton + parts -> UsdSkel, OBJ, glTF).",
-        epilog="Exit codes: 0 success, 1 golden mismatch, 2 invalid spec, bad usage or unreadable input.",
+        epilog=f"Exit codes: {EXIT_OK} success, {EXIT_MISMATCH} golden mismatch, {EXIT_INVALID} invalid spec, bad usage or unreadable input; anything else is a bug in rigc ({EXIT_BUG} for one spec of a batch).",
     )
     parser.add_argument("--version", action="version", version=f"rigc {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)

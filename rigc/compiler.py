@@ -82,8 +82,6 @@ def compile_rig(rig: Rig) -> CompiledRig:
         raise SpecError(
             [Diagnostic.error(rig.display_path, 1, 1, "empty-mesh", "the union of all parts is empty")]
         )
-    if np.any(np.diff(union.face_part) < 0):
-        raise RuntimeError("the union's faces are not sorted by part")
     warnings = (*rig.warnings, *_union_warnings(rig, union, binding.present, binding.touching))
     if smooth_rig:
         mesh = (union.points, union.faces, union.face_part)

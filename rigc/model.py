@@ -20,6 +20,7 @@ Vec3 = tuple[float, float, float]
 Limit = tuple[float, float]
 
 AXES = ("x", "y", "z")
+REST = "rest"  # the implicit pose of every rig: every joint at 0, time code 0
 SHAPES = ("capsule", "cylinder", "box", "sphere", "mesh")
 
 
@@ -119,14 +120,14 @@ class Rig:
 
     def pose_names(self) -> list[str]:
         """'rest' first, then the named poses in spec order: index k is time code k."""
-        return ["rest", *(p.name for p in self.poses)]
+        return [REST, *(p.name for p in self.poses)]
 
     def pose(self, name: str) -> Pose:
         """A pose by name; 'rest' is the implicit all-zero pose."""
-        if name == "rest":
-            return Pose("rest", tuple((0.0, 0.0, 0.0) for _ in self.joints), (0.0, 0.0, 0.0), 0)
+        if name == REST:
+            return Pose(REST, tuple((0.0, 0.0, 0.0) for _ in self.joints), (0.0, 0.0, 0.0), 0)
         return next(p for p in self.poses if p.name == name)
 
     def all_poses(self) -> tuple[Pose, ...]:
         """rest first, then the named poses: index k is time code k."""
-        return (self.pose("rest"), *self.poses)
+        return (self.pose(REST), *self.poses)

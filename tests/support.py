@@ -13,10 +13,22 @@ RIGC = (sys.executable, "-m", "rigc")  # the CLI in a fresh process, from this c
 
 
 def run_rigc(
-    *args: object, cwd: Path | str | None = None, check: bool = False
+    *args: object,
+    cwd: Path | str | None = None,
+    check: bool = False,
+    timeout: float | None = None,
+    env: dict[str, str] | None = None,
 ) -> subprocess.CompletedProcess:
     """`rigc ARGS...` in a fresh process, its text output captured (the one way tests run the CLI)."""
-    return subprocess.run([*RIGC, *map(str, args)], capture_output=True, text=True, cwd=cwd, check=check)
+    return subprocess.run(
+        [*RIGC, *map(str, args)],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        check=check,
+        timeout=timeout,
+        env=env,
+    )
 
 
 def usdskel_posed(usd_path: Path, name: str, n_times: int) -> list[np.ndarray]:
@@ -49,10 +61,7 @@ def assert_same_bytes_in_two_processes(spec: Path, folder: Path, extensions: tup
         d = folder / run
         d.mkdir()
         files = [d / f"x{ext}" for ext in extensions]
-        cmd = [sys.executable, "-m", "rigc", "compile", str(spec), "-q"] + [
-            a for f in files for a in ("-o", str(f))
-        ]
-        subprocess.run(cmd, check=True)
+        run_rigc("compile", spec, "-q", *[a for f in files for a in ("-o", f)], check=True)
         companions = [d / "x.mtl"] if ".obj" in extensions else []
         outs[run] = {f.name: f.read_bytes() for f in [*files, *companions]}
     for name, data in outs["a"].items():

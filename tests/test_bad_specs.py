@@ -15,10 +15,10 @@ import json
 import os
 import re
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from support import run_rigc
 
 ROOT = Path(__file__).resolve().parent.parent
 SPECS = Path(__file__).resolve().parent / "specs"
@@ -40,14 +40,7 @@ def expectations(path: Path) -> list[tuple[int, int | None, str]]:
 
 def validate(*args: str) -> subprocess.CompletedProcess[str]:
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
-    return subprocess.run(
-        [sys.executable, "-m", "rigc", "validate", *args],
-        capture_output=True,
-        text=True,
-        timeout=10,
-        cwd=ROOT,
-        env=env,
-    )
+    return run_rigc("validate", *args, timeout=10, cwd=ROOT, env=env)
 
 
 def matches(line: str, path: str, expected: tuple[int, int | None, str]) -> bool:
@@ -163,6 +156,7 @@ def test_fast_schema_validator_agrees_with_jsonschema():
     on every example and bad spec: a spec it passes never reaches jsonschema's messages."""
     import jsonschema
 
+    from rigc.diagnostics import SpecError
     from rigc.frontend.schema import schema_accepts, schema_path
     from rigc.frontend.yaml_source import load_yaml
 
@@ -173,8 +167,8 @@ def test_fast_schema_validator_agrees_with_jsonschema():
     for spec in specs:
         try:
             data, _ = load_yaml(spec, str(spec))
-        except Exception:
-            continue  # YAML-level errors never reach the schema
+        except SpecError:
+            continue  # YAML-level errors (bad syntax, tags, duplicate keys) never reach the schema
         if not isinstance(data, dict):
             continue
         assert schema_accepts(data) == full.is_valid(data), spec.name

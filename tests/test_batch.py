@@ -9,8 +9,9 @@ import sys
 import time
 from pathlib import Path
 
+from support import run_rigc
+
 ROOT = Path(__file__).resolve().parent.parent
-RIGC = [sys.executable, "-m", "rigc"]
 
 
 def chain_spec(i: int) -> str:
@@ -31,29 +32,12 @@ def test_parallel_batch_matches_serial(tmp_path):
         specs.append(str(path))
     (tmp_path / "par").mkdir()
     (tmp_path / "ser").mkdir()
-    par = subprocess.run(
-        [
-            *RIGC,
-            "compile",
-            *specs,
-            "--out-dir",
-            str(tmp_path / "par"),
-            "--out-format",
-            "usda,obj",
-            "-j",
-            "2",
-            "-q",
-        ],
-        capture_output=True,
-        text=True,
+    par = run_rigc(
+        "compile", *specs, "--out-dir", str(tmp_path / "par"), "--out-format", "usda,obj", "-j", "2", "-q"
     )
     assert par.returncode == 0, par.stderr
     for spec in specs:
-        one = subprocess.run(
-            [*RIGC, "compile", spec, "--out-dir", str(tmp_path / "ser"), "--out-format", "usda,obj", "-q"],
-            capture_output=True,
-            text=True,
-        )
+        one = run_rigc("compile", spec, "--out-dir", str(tmp_path / "ser"), "--out-format", "usda,obj", "-q")
         assert one.returncode == 0, one.stderr
     names = sorted(p.name for p in (tmp_path / "ser").iterdir())
     assert len(names) == 60  # usda, obj, mtl per spec
@@ -69,11 +53,7 @@ def test_batch_failure_does_not_stop_others(tmp_path):
     bad.write_text(
         "rigc: 1\nname: bad\nskeleton:\n  - {name: a}\nparts:\n  - {bone: zz, sphere: {radius: 1}}\n"
     )
-    res = subprocess.run(
-        [*RIGC, "compile", str(bad), str(good), "--out-dir", str(tmp_path), "-j", "2"],
-        capture_output=True,
-        text=True,
-    )
+    res = run_rigc("compile", str(bad), str(good), "--out-dir", str(tmp_path), "-j", "2")
     assert res.returncode == 2
     assert (tmp_path / "good.usda").is_file() and not (tmp_path / "bad.usda").exists()
     assert f"{bad}:6:12: error: part #1: bone 'zz' is not a joint" in res.stderr
@@ -81,9 +61,7 @@ def test_batch_failure_does_not_stop_others(tmp_path):
 
 
 def test_batch_rejects_single_output_flag(tmp_path):
-    res = subprocess.run(
-        [*RIGC, "compile", "a.yaml", "b.yaml", "-o", "x.usda"], capture_output=True, text=True, cwd=tmp_path
-    )
+    res = run_rigc("compile", "a.yaml", "b.yaml", "-o", "x.usda", cwd=tmp_path)
     assert res.returncode == 2 and "--out-dir" in res.stderr
 
 
@@ -94,9 +72,7 @@ def test_json_diagnostics_carry_fields(tmp_path):
     bad.write_text(
         "rigc: 1\nname: bad\nskeleton:\n  - {name: a}\nparts:\n  - {bone: a, sphere: {radius: -1}}\n"
     )
-    res = subprocess.run(
-        [*RIGC, "compile", str(bad), "--format", "json"], capture_output=True, text=True, cwd=tmp_path
-    )
+    res = run_rigc("compile", str(bad), "--format", "json", cwd=tmp_path)
     assert res.returncode == 2
     (record,) = [json.loads(line) for line in res.stderr.splitlines()]
     assert record == {
@@ -114,11 +90,8 @@ def test_json_diagnostics_carry_fields(tmp_path):
 def test_depfile_lists_spec_and_meshes(tmp_path):
     spec = ROOT / "examples" / "obj_parts.yaml"
     dep = tmp_path / "x.d"
-    res = subprocess.run(
-        [*RIGC, "compile", str(spec), "-o", str(tmp_path / "x.usda"), "--depfile", str(dep), "-q"],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
+    res = run_rigc(
+        "compile", str(spec), "-o", str(tmp_path / "x.usda"), "--depfile", str(dep), "-q", cwd=ROOT
     )
     assert res.returncode == 0, res.stderr
     first, *phony = dep.read_text().splitlines()
@@ -183,11 +156,7 @@ def test_batch_check_junit_passes_then_fails_on_perturbed_golden(tmp_path):
     for spec in specs:
         shutil.copytree(ROOT / "tests" / "golden" / spec.stem, golden / spec.stem)
     junit = tmp_path / "check.xml"
-    ok = subprocess.run(
-        [*RIGC, "check", *map(str, specs), "--golden", str(golden), "--junit", str(junit), "-j", "2"],
-        capture_output=True,
-        text=True,
-    )
+    ok = run_rigc("check", *map(str, specs), "--golden", str(golden), "--junit", str(junit), "-j", "2")
     assert ok.returncode == 0, ok.stdout + ok.stderr
     xml = JUnitXml.fromfile(str(junit))
     cases = [case for suite in xml for case in suite]
@@ -195,20 +164,15 @@ def test_batch_check_junit_passes_then_fails_on_perturbed_golden(tmp_path):
     assert len(cases) == n_poses and all(case.is_passed for case in cases)
 
     _perturb_png(golden / "robot_arm" / "reach-front.png")
-    bad = subprocess.run(
-        [
-            *RIGC,
-            "check",
-            *map(str, specs),
-            "--golden",
-            str(golden),
-            "--junit",
-            str(junit),
-            "--report",
-            str(tmp_path / "report"),
-        ],
-        capture_output=True,
-        text=True,
+    bad = run_rigc(
+        "check",
+        *map(str, specs),
+        "--golden",
+        str(golden),
+        "--junit",
+        str(junit),
+        "--report",
+        str(tmp_path / "report"),
     )
     assert bad.returncode == 1
     assert "FAIL  reach: images differ: front (" in bad.stdout
@@ -230,11 +194,7 @@ def test_check_invalid_spec_is_a_junit_error(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("rigc: 1\nname: bad\nskeleton:\n  - {name: a}\nparts: []\n")
     junit = tmp_path / "check.xml"
-    res = subprocess.run(
-        [*RIGC, "check", str(bad), "--golden", str(tmp_path / "g"), "--junit", str(junit)],
-        capture_output=True,
-        text=True,
-    )
+    res = run_rigc("check", str(bad), "--golden", str(tmp_path / "g"), "--junit", str(junit))
     assert res.returncode == 2 and "Traceback" not in res.stderr
     (case,) = [c for s in JUnitXml.fromfile(str(junit)) for c in s]
     assert isinstance(case.result[0], Error)

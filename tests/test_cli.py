@@ -8,14 +8,14 @@ import sys
 from pathlib import Path
 
 import pytest
+from support import run_rigc
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
-RIGC = [sys.executable, "-m", "rigc"]
 
 
 def run(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess:
-    return subprocess.run([*RIGC, *args], capture_output=True, text=True, cwd=cwd)
+    return run_rigc(*args, cwd=cwd)
 
 
 def test_help_lists_commands_and_exit_codes():

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import signal
-import subprocess
 import sys
 from pathlib import Path
 
@@ -19,6 +18,7 @@ from rigc.backends import write_outputs
 from rigc.compiler import compile_rig
 from rigc.frontend import load_rig
 from rigc.geometry.parts import build_part_solids
+from rigc.golden.fingerprint import model_size
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
@@ -27,10 +27,6 @@ EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
 @pytest.fixture(scope="module", params=EXAMPLES, ids=lambda p: p.stem)
 def compiled(request):
     return compile_rig(load_rig(request.param))
-
-
-def model_size(c) -> float:
-    return float(np.linalg.norm(c.points.max(0) - c.points.min(0)))
 
 
 def union_volume(rig) -> float:
@@ -157,18 +153,11 @@ def test_byte_identical_across_processes(spec, tmp_path):
 
 def test_compile_cli_summary_and_default_output(tmp_path):
     spec = ROOT / "examples" / "snake.yaml"
-    res = subprocess.run(
-        [sys.executable, "-m", "rigc", "compile", str(spec)], cwd=tmp_path, capture_output=True, text=True
-    )
+    res = run_rigc("compile", str(spec), cwd=tmp_path)
     assert res.returncode == 0, res.stderr
     assert (tmp_path / "snake.usda").is_file()
     assert "joints" in res.stderr and "triangles" in res.stderr and "snake.usda" in res.stderr
-    quiet = subprocess.run(
-        [sys.executable, "-m", "rigc", "compile", str(spec), "-q"],
-        cwd=tmp_path,
-        capture_output=True,
-        text=True,
-    )
+    quiet = run_rigc("compile", str(spec), "-q", cwd=tmp_path)
     assert quiet.returncode == 0 and quiet.stderr == ""
 
 
@@ -177,46 +166,20 @@ def test_failed_compile_leaves_no_output(tmp_path):
     good.write_text("stale")
     bad = tmp_path / "bad.yaml"
     bad.write_text("rigc: 1\nname: x\nskeleton:\n  - name: a\nparts:\n  - bone: b\n    sphere: {radius: 1}\n")
-    res = subprocess.run(
-        [sys.executable, "-m", "rigc", "compile", str(bad), "-o", str(good)], capture_output=True, text=True
-    )
+    res = run_rigc("compile", str(bad), "-o", str(good))
     assert res.returncode == 2 and "Traceback" not in res.stderr
     assert not good.exists()
     assert list(tmp_path.iterdir()) == [bad]
 
 
 def test_bad_output_extension_is_usage_error(tmp_path):
-    res = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "rigc",
-            "compile",
-            str(ROOT / "examples" / "snake.yaml"),
-            "-o",
-            str(tmp_path / "x.fbx"),
-        ],
-        capture_output=True,
-        text=True,
-    )
+    res = run_rigc("compile", str(ROOT / "examples" / "snake.yaml"), "-o", str(tmp_path / "x.fbx"))
     assert res.returncode == 2 and "unknown extension" in res.stderr and "Traceback" not in res.stderr
 
 
 def test_unknown_pose_is_usage_error(tmp_path):
-    res = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "rigc",
-            "compile",
-            str(ROOT / "examples" / "snake.yaml"),
-            "--pose",
-            "nope",
-            "-o",
-            str(tmp_path / "x.obj"),
-        ],
-        capture_output=True,
-        text=True,
+    res = run_rigc(
+        "compile", str(ROOT / "examples" / "snake.yaml"), "--pose", "nope", "-o", str(tmp_path / "x.obj")
     )
     assert res.returncode == 2 and "no pose 'nope'" in res.stderr
 
@@ -244,11 +207,7 @@ parts:
 def test_floating_and_hidden_parts_warn(tmp_path):
     path = tmp_path / "spec.yaml"
     path.write_text(FLOATING)
-    res = subprocess.run(
-        [sys.executable, "-m", "rigc", "compile", str(path), "-o", str(tmp_path / "w.usda")],
-        capture_output=True,
-        text=True,
-    )
+    res = run_rigc("compile", str(path), "-o", str(tmp_path / "w.usda"))
     assert res.returncode == 0, res.stderr
     lines = [line for line in res.stderr.splitlines() if ": warning: " in line]
     assert len(lines) == 2, lines
@@ -265,11 +224,7 @@ def test_obj_part_open_mesh_is_clear_error(tmp_path):
         "parts": [{"bone": "a", "mesh": {"file": "open.obj"}}],
     }
     path = write_spec(tmp_path, spec)
-    res = subprocess.run(
-        [sys.executable, "-m", "rigc", "compile", str(path), "-o", str(tmp_path / "o.usda")],
-        capture_output=True,
-        text=True,
-    )
+    res = run_rigc("compile", str(path), "-o", str(tmp_path / "o.usda"))
     assert res.returncode == 2 and "Traceback" not in res.stderr
     assert "open.obj" in res.stderr and "3 boundary edges" in res.stderr
     assert not (tmp_path / "o.usda").exists()

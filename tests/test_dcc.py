@@ -37,6 +37,7 @@ from support import usdskel_posed
 from rigc.backends import write_outputs
 from rigc.compiler import CompiledRig, compile_rig
 from rigc.frontend import load_rig
+from rigc.golden.fingerprint import model_size
 
 pytestmark = pytest.mark.dcc
 
@@ -167,9 +168,15 @@ def check_bones_and_groups(data: dict, compiled: CompiledRig, tol: float) -> np.
     return mapping
 
 
-def model_size(compiled: CompiledRig) -> float:
-    p = to_blender(compiled.points, compiled.rig)
-    return float(np.linalg.norm(p.max(axis=0) - p.min(axis=0)))
+def blender_import(compiled: CompiledRig, tmp_path: Path, ext: str) -> tuple[dict, float, np.ndarray, Path]:
+    """Write the asset, import it into Blender: (the probe's data, the model size in metres,
+    Blender's vertex of each rigc vertex, the asset), bones and vertex groups already checked."""
+    dcc_python()
+    asset = tmp_path / f"{compiled.rig.name}{ext}"
+    write_outputs(compiled, [asset])
+    data = run_probe("usd" if ext.startswith(".usd") else "glb", asset, tmp_path / "result.npz")
+    size = model_size(compiled) * compiled.rig.meters_per_unit  # Blender turns axes: the diagonal stays
+    return data, size, check_bones_and_groups(data, compiled, REL_TOL * size), asset
 
 
 def _ids(paths: list[Path]) -> list[str]:
@@ -188,16 +195,9 @@ def test_blender_usd_import_smooth(spec: Path, tmp_path: Path, record_property) 
 
 
 def check_usd_import(compiled: CompiledRig, tmp_path: Path, record_property, rel_tol: float) -> None:
-    dcc_python()
-    spec = compiled.rig.spec_path
-    rig = compiled.rig
-    usd = tmp_path / f"{rig.name}.usda"
-    write_outputs(compiled, [usd])
-    data = run_probe("usd", usd, tmp_path / "result.npz")
-
-    size = model_size(compiled)
+    spec, rig = compiled.rig.spec_path, compiled.rig
+    data, size, mapping, usd = blender_import(compiled, tmp_path, ".usda")
     tol = rel_tol * size
-    mapping = check_bones_and_groups(data, compiled, REL_TOL * size)
 
     poses = rig.all_poses()
     frames = [int(f) for f in data["frames"]]
@@ -242,16 +242,9 @@ def test_blender_gltf_import_smooth(spec: Path, tmp_path: Path, record_property)
 
 
 def check_gltf_import(compiled: CompiledRig, tmp_path: Path, record_property, rel_tol: float) -> None:
-    dcc_python()
-    spec = compiled.rig.spec_path
-    rig = compiled.rig
-    glb = tmp_path / f"{rig.name}.glb"
-    write_outputs(compiled, [glb])
-    data = run_probe("glb", glb, tmp_path / "result.npz")
-
-    size = model_size(compiled)
+    spec, rig = compiled.rig.spec_path, compiled.rig
+    data, size, mapping, _ = blender_import(compiled, tmp_path, ".glb")
     tol = rel_tol * size
-    mapping = check_bones_and_groups(data, compiled, REL_TOL * size)
 
     labels = [str(a) for a in data["labels"]]
     report = []

@@ -14,13 +14,13 @@ import functools
 import json
 import shutil
 import subprocess
-import sys
 import textwrap
 from pathlib import Path
 
 import numpy as np
 import pytest
 from pygltflib import GLTF2
+from support import run_rigc
 
 from rigc.backends import write_outputs
 from rigc.compiler import CompiledRig, compile_rig
@@ -458,13 +458,7 @@ def test_joints_unsigned_byte_up_to_256_joints(tmp_path: Path):
 def test_cli_compile_glb(tmp_path: Path):
     spec = ROOT / "examples" / "snake.yaml"
     glb, gltf_file = tmp_path / "x.glb", tmp_path / "x.gltf"
-    proc = subprocess.run(
-        [sys.executable, "-m", "rigc", "compile", str(spec), "-o", str(glb), "-o", str(gltf_file)],
-        capture_output=True,
-        text=True,
-        cwd=tmp_path,
-        timeout=600,
-    )
+    proc = run_rigc("compile", str(spec), "-o", str(glb), "-o", str(gltf_file), cwd=tmp_path, timeout=600)
     assert proc.returncode == 0, proc.stderr
     assert "rigc: snake:" in proc.stderr and "triangles ->" in proc.stderr and str(glb) in proc.stderr, (
         proc.stderr

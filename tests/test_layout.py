@@ -54,6 +54,7 @@ def test_import_contracts_are_kept():
         ("model.py", "import rigc.cli", "rigc's stages import downwards only"),  # upwards
         ("geometry/parts.py", "import rigc.geometry.union", "no import cycles"),  # a cycle in a layer
         ("backends/obj.py", "import rigc.render.scene", "rigc's stages import downwards only"),  # siblings
+        ("commands/info.py", "import rigc.cli", "no import cycles"),  # cli <-> a command it loads by name
     ],
 )
 def test_import_contracts_catch_a_bad_import(tmp_path, module, line, broken):
@@ -63,6 +64,20 @@ def test_import_contracts_catch_a_bad_import(tmp_path, module, line, broken):
     res = lint_imports(tmp_path)
     assert res.returncode != 0, res.stdout
     assert f"{broken}" in res.stdout and "BROKEN" in res.stdout, res.stdout
+
+
+def test_the_contracts_see_every_command_the_cli_loads_by_name():
+    """The CLI imports a command's module by name at run time (start-up stays light); its
+    TYPE_CHECKING imports give import-linter the same edges, one per command."""
+    import grimp
+
+    from rigc.cli import COMMANDS
+
+    graph = grimp.build_graph("rigc")
+    loaded = {
+        m for m in graph.find_modules_directly_imported_by("rigc.cli") if m.startswith("rigc.commands.")
+    }
+    assert loaded == {f"rigc.commands.{name}" for name in COMMANDS}
 
 
 # A fact the code needs in several places, and the one line that may define it.
@@ -75,6 +90,9 @@ DEFINED_ONCE = {
     "the joint-limits record": r'"free": not ',
     "quaternions from matrices": r"^def quaternions_from_matrices",
     "the display path's default": r"display_path or str\(",
+    "the implicit pose's name": r"\"rest\"",
+    "the default output format": r"\"usda\"(?!:)",
+    "a pose image's file name": r"-\{view\}\.png",
 }
 NEVER = {
     "faces regrouped by part (the compiled rig has part face ranges)": r"argsort\(compiled\.face_part",

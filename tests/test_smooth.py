@@ -13,14 +13,12 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 import trimesh
-from support import assert_same_bytes_in_two_processes, usdskel_posed
+from support import assert_same_bytes_in_two_processes, run_rigc, usdskel_posed
 from test_gltf import assert_clean, check_skinning, check_structure, load
 from test_gltf import validate as validate_gltf
 
@@ -30,6 +28,7 @@ from rigc.frontend import load_rig
 from rigc.geometry.quality import defect_summary, signed_volume
 from rigc.geometry.skeleton import pose_skinning
 from rigc.geometry.skinning import apply_skinning, vertex_linear
+from rigc.golden.fingerprint import model_size
 
 ROOT = Path(__file__).resolve().parent.parent
 NAMES = ("biped", "quadruped", "snake")
@@ -51,10 +50,6 @@ def quality(name: str, skinning: str) -> dict[str, dict]:
             c.points, c.posed_points(pose), c.faces, vertex_linear(t, c.influences)
         )
     return out
-
-
-def model_size(c: CompiledRig) -> float:
-    return float(np.linalg.norm(c.points.max(0) - c.points.min(0)))
 
 
 def smooth_spec_file(tmp_path: Path, name: str) -> Path:
@@ -206,30 +201,18 @@ def test_obj_pose_and_render_go_through_the_blend(tmp_path):
 
 def test_info_and_compile_summary_name_the_smooth_joints(tmp_path):
     spec = smooth_spec_file(tmp_path, "snake")
-    run = [sys.executable, "-m", "rigc"]
-    text = subprocess.run([*run, "info", str(spec)], capture_output=True, text=True, check=True).stdout
+    text = run_rigc("info", spec, check=True).stdout
     assert "skinning: smooth at 11 joints" in text and "vertices blend" in text and "smooth (band " in text
     import json
 
-    info = json.loads(
-        subprocess.run([*run, "info", str(spec), "--json"], capture_output=True, text=True, check=True).stdout
-    )
+    info = json.loads(run_rigc("info", spec, "--json", check=True).stdout)
     c = compiled("snake", "smooth")
     assert info["smooth"]["blended_vertices"] == c.blended_vertices
     assert info["smooth"]["joints"] == [j.name for j in c.rig.joints]
     assert {j["skinning"] for j in info["joints"]} == {"smooth"}
-    rigid = json.loads(
-        subprocess.run(
-            [*run, "info", str(ROOT / "examples" / "snake.yaml"), "--json"],
-            capture_output=True,
-            text=True,
-            check=True,
-        ).stdout
-    )
+    rigid = json.loads(run_rigc("info", ROOT / "examples" / "snake.yaml", "--json", check=True).stdout)
     assert rigid["smooth"] is None and rigid["skinning"] == "rigid"
-    res = subprocess.run(
-        [*run, "compile", str(spec), "-o", str(tmp_path / "s.usda")], capture_output=True, text=True
-    )
+    res = run_rigc("compile", spec, "-o", tmp_path / "s.usda")
     assert res.returncode == 0, res.stderr
     assert (
         f"smooth: 11 joints (seg00, seg01, seg02, seg03, ...), {c.blended_vertices} of {len(c.points)} vertices blend"
@@ -247,9 +230,7 @@ def test_warnings_for_unused_blend_and_twisting_smooth_joints(tmp_path):
         "parts:\n  - {bone: a, capsule: {radius: 0.2}}\n  - {bone: b, capsule: {radius: 0.2}}\n"
         "  - {bone: c, capsule: {radius: 0.2}}\n"
     )
-    res = subprocess.run(
-        [sys.executable, "-m", "rigc", "validate", str(spec)], capture_output=True, text=True
-    )
+    res = run_rigc("validate", str(spec))
     assert res.returncode == 0, res.stderr
     lines = [line for line in res.stderr.splitlines() if ": warning: " in line]
     assert len(lines) == 2, res.stderr

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from support import RIGC
 
 from rigc.compiler import compile_rig
 from rigc.frontend import load_rig
@@ -562,7 +563,7 @@ def test_other_commands_never_load_viser(tmp_path):
 
 def test_rigc_view_serves_prints_the_url_reloads_on_save_and_ctrl_c_exits_0(biped_copy):
     proc = subprocess.Popen(
-        [sys.executable, "-m", "rigc", "view", str(biped_copy), "--port", "0", "--pose", "walk"],
+        [*RIGC, "view", str(biped_copy), "--port", "0", "--pose", "walk"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,

@@ -12,6 +12,7 @@ import numpy as np
 from rigc import __version__
 from rigc.backends.output import Output
 from rigc.compiler import CompiledRig
+from rigc.model import REST
 
 
 def _block(fmt: str, rows: np.ndarray, chunk: int = 1 << 15) -> str:
@@ -29,9 +30,9 @@ def _block(fmt: str, rows: np.ndarray, chunk: int = 1 << 15) -> str:
 def obj_text(compiled: CompiledRig, mtl_name: str, pose: str | None = None) -> str:
     """The OBJ file's text, rest pose unless `pose` names one."""
     rig = compiled.rig
-    points = compiled.points if pose in (None, "rest") else compiled.posed_points(pose)
+    points = compiled.points if pose in (None, REST) else compiled.posed_points(pose)
     out = [
-        f"# rigc {__version__}: {rig.name}, pose {pose or 'rest'}, {len(points)} vertices, {len(compiled.faces)} triangles\n",
+        f"# rigc {__version__}: {rig.name}, pose {pose or REST}, {len(points)} vertices, {len(compiled.faces)} triangles\n",
         f"mtllib {mtl_name}\n",
         f"o {rig.name}\n",
         _block("v %.6f %.6f %.6f\n", np.asarray(points, dtype=np.float64)),

@@ -241,12 +241,7 @@ def _stale_golden_notes(job: CheckJob, rig: Rig, golden_dir: Path) -> list[str]:
     """Golden files that match no pose (a renamed or removed pose)."""
     if not golden_dir.is_dir():
         return []
-    names = set(rig.pose_names())
-    stale = [p for p in sorted(golden_dir.glob("*.json")) if p.stem not in names]
-    for path in sorted(golden_dir.glob("*.png")):
-        view = next((v for v in VIEWS if path.stem.endswith(f"-{v}")), None)
-        if view in job.views and path.stem[: -len(view) - 1] not in names:
-            stale.append(path)
+    stale = poses.stale_goldens(golden_dir, rig.pose_names(), job.views)
     return [f"note: {path} matches no pose of {job.spec}; delete it if the pose is gone" for path in stale]
 
 

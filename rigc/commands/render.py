@@ -16,10 +16,10 @@ from rigc.atomic import staged_outputs
 from rigc.commands import options
 from rigc.diagnostics import EXIT_OK, UsageError, print_diagnostics
 from rigc.frontend.values import hex_color
-from rigc.model import Rig
+from rigc.model import REST, Rig
 from rigc.pipeline import build
 from rigc.render.camera import VIEWS
-from rigc.render.images import contact_sheet, image_metadata, write_png
+from rigc.render.images import contact_sheet, image_metadata, pose_image_name, write_png
 from rigc.render.scene import COLOR_BY, RigScene
 
 
@@ -88,7 +88,7 @@ def run(args: argparse.Namespace) -> int:
         images = [contact_sheet([render(p) for p in names], names, background)]
         metas = [image_metadata(rig.name, "all", args.view, args.color_by, **{"rigc:poses": ",".join(names)})]
     else:
-        poses = names if args.all else [args.pose or "rest"]
+        poses = names if args.all else [args.pose or REST]
         images = [render(p) for p in poses]
         metas = [image_metadata(rig.name, p, args.view, args.color_by) for p in poses]
     if args.all:
@@ -114,11 +114,11 @@ def _targets(args: argparse.Namespace, rig: Rig) -> tuple[list[Path], str]:
         folder = Path(args.output or f"{rig.name}-renders")
         if folder.exists() and not folder.is_dir():
             raise UsageError(f"rigc render: --all writes a folder, but '{folder}' is a file")
-        return [folder / f"{pose}-{args.view}.png" for pose in rig.pose_names()], f"{folder}/"
+        return [folder / pose_image_name(pose, args.view) for pose in rig.pose_names()], f"{folder}/"
     default = (
         f"{rig.name}-sheet-{args.view}.png"
         if args.sheet
-        else f"{rig.name}-{args.pose or 'rest'}-{args.view}.png"
+        else f"{rig.name}-{args.pose or REST}-{args.view}.png"
     )
     out = Path(args.output or default)
     if out.suffix.lower() != ".png":

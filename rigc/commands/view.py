@@ -13,7 +13,7 @@ import sys
 
 from rigc.commands import options
 from rigc.diagnostics import EXIT_OK, UsageError, print_diagnostics
-from rigc.model import Rig
+from rigc.model import REST, Rig
 from rigc.pipeline import build
 from rigc.render.scene import COLOR_BY
 from rigc.view.controls import FOLDER_JOINTS_MAX
@@ -78,7 +78,7 @@ def _serve(args: argparse.Namespace) -> int:
         poser = Poser(
             server,
             compiled,
-            pose=args.pose or "rest",
+            pose=args.pose or REST,
             color_by=args.color_by,
             layout=args.layout,
             echo=lambda text: print(text, flush=True),

@@ -20,7 +20,7 @@ from rigc.frontend.bones import bone_lengths, derive_heads_tails
 from rigc.frontend.context import SpecContext
 from rigc.frontend.values import PALETTE, color, is_number, num, scale3, show, vec3
 from rigc.frontend.yaml_source import Path_
-from rigc.model import AXES, SHAPES, Joint, Part, Pose, Rig
+from rigc.model import AXES, REST, SHAPES, Joint, Part, Pose, Rig
 
 
 @dataclass(frozen=True)
@@ -491,11 +491,11 @@ def check_poses(ctx: SpecContext, joints: Joints | None) -> list[Pose]:
     poses: list[Pose] = []
     for pose_name, body in poses_data.items():
         base: Path_ = ("poses", pose_name)
-        if pose_name == "rest":
+        if pose_name == REST:
             ctx.error(
                 base,
                 "rest-redefined",
-                "pose 'rest' is implicit (every joint at 0) and may not be redefined; rename this pose",
+                f"pose '{REST}' is implicit (every joint at 0) and may not be redefined; rename this pose",
                 at_key=True,
             )
             continue

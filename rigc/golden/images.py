@@ -16,13 +16,14 @@ The per-pixel test is OpenImageIO's `ImageBufAlgo.compare`.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from rigc.atomic import write_atomic
-from rigc.render.images import image_metadata, read_png, write_png
+from rigc.render.images import image_metadata, pose_image_name, read_png, write_png
 
 DEFAULT_FAIL_THRESHOLD = 0.006  # per channel, 0..1: 2 of 255 fail, 1 of 255 passes
 DEFAULT_FAIL_PERCENT = 0.025  # of the pixels: 16 of 65,536 may fail at 256 px
@@ -31,13 +32,13 @@ DEFAULT_CHECK_SIZE = 256
 DEFAULT_VIEWS = ("front", "three-quarter")
 DIFF_GAIN = 10.0  # the report's difference image: |actual - golden| x 10, clamped
 TOLERANCE_HELP = f"""defaults, measured on 1,101 one-joint 5-degree changes of 10 rigs: views {" and ".join(DEFAULT_VIEWS)} at
-{DEFAULT_CHECK_SIZE} px; a pixel fails when a channel differs by more than --fail-threshold {DEFAULT_FAIL_THRESHOLD:g} (2 of 255), an
-image fails when more than --fail-percent {DEFAULT_FAIL_PERCENT:g}% of its pixels fail (16 at 256 px). They catch every change
+{DEFAULT_CHECK_SIZE} px; a pixel fails when a channel differs by more than --fail-threshold {DEFAULT_FAIL_THRESHOLD:g} ({math.floor(DEFAULT_FAIL_THRESHOLD * 255) + 1} of 255), an
+image fails when more than --fail-percent {DEFAULT_FAIL_PERCENT:g}% of its pixels fail ({int(DEFAULT_FAIL_PERCENT / 100 * DEFAULT_CHECK_SIZE**2)} at {DEFAULT_CHECK_SIZE} px). They catch every change
 that moves a silhouette by more than a pixel, and pass renders whose vertices moved by 1e-7 of the
 model size. Blender's render tests use 0.016 and 1% (made for noisy path-traced renders). Before
 the images, each pose's fingerprint (<pose>.json: joint matrices, part bounds, vertex counts) must
 match within --geometry-tolerance (relative to the model size); it names the joint that changed.
-Goldens: DIR/<pose>.json and DIR/<pose>-<view>.png; create or refresh them with --update."""
+Goldens: DIR/<pose>.json and DIR/{pose_image_name("<pose>", "<view>")}; create or refresh them with --update."""
 
 
 @dataclass(frozen=True)
@@ -122,7 +123,7 @@ class ImageResult:
 
 
 def golden_file(golden_dir: Path, pose: str, view: str) -> Path:
-    return Path(golden_dir) / f"{pose}-{view}.png"
+    return Path(golden_dir) / pose_image_name(pose, view)
 
 
 def compare_images(

@@ -8,7 +8,7 @@ written by an older rigc have images only: they still check (the images alone de
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -17,12 +17,27 @@ from rigc.atomic import write_atomic
 from rigc.compiler import CompiledRig
 from rigc.golden import fingerprint as fp
 from rigc.golden.images import ImageResult, Tolerance, compare_with_golden, golden_file, update_image
+from rigc.render.images import pose_of_image
 from rigc.render.raster import DEFAULT_BACKGROUND
 from rigc.render.scene import RigScene
 
+FINGERPRINT_SUFFIX = ".json"  # DIR/<pose>.json
+
 
 def fingerprint_file(golden_dir: Path, pose: str) -> Path:
-    return Path(golden_dir) / f"{pose}.json"
+    return Path(golden_dir) / f"{pose}{FINGERPRINT_SUFFIX}"
+
+
+def stale_goldens(golden_dir: Path, poses: Sequence[str], views: Sequence[str]) -> list[Path]:
+    """Golden files in `golden_dir` that match none of `poses` (a renamed or removed pose): its
+    fingerprints, and its images in `views`."""
+    names = set(poses)
+    stale = [p for p in sorted(golden_dir.glob(f"*{FINGERPRINT_SUFFIX}")) if p.stem not in names]
+    for path in sorted(golden_dir.glob("*.png")):
+        named = pose_of_image(path.name, views)
+        if named is not None and named[0] not in names:
+            stale.append(path)
+    return stale
 
 
 @dataclass

@@ -4,12 +4,27 @@ contact sheets of several renders."""
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
 from rigc import __version__
 from rigc.render.raster import DEFAULT_BACKGROUND
+
+
+def pose_image_name(pose: str, view: str) -> str:
+    """`<pose>-<view>.png`: a pose's render, as `rigc render --all` and the goldens name it."""
+    return f"{pose}-{view}.png"
+
+
+def pose_of_image(filename: str, views: Sequence[str]) -> tuple[str, str] | None:
+    """(pose, view) of a file named by `pose_image_name` with one of `views`, else None."""
+    stem = filename.removesuffix(".png")
+    if stem == filename:
+        return None
+    view = next((v for v in views if stem.endswith(f"-{v}")), None)
+    return (stem[: -len(view) - 1], view) if view is not None else None
 
 
 def contact_sheet(

@@ -20,6 +20,7 @@ from typing import Any
 
 from rigc.compiler import CompiledRig
 from rigc.diagnostics import Diagnostic
+from rigc.model import REST
 from rigc.view.controls import EchoGuard, FolderControls, SelectorControls, make_controls
 from rigc.view.layout import COLOR_BY, Framing, frame_all_poses
 from rigc.view.pose import PoseState
@@ -34,7 +35,7 @@ class Poser:
         server: Any,
         compiled: CompiledRig,
         *,
-        pose: str = "rest",
+        pose: str = REST,
         color_by: str = "part",
         layout: str = "auto",
         echo: Callable[[str], None] = print,
@@ -78,7 +79,7 @@ class Poser:
         self.pose_dropdown.on_update(
             lambda _e: None if self.guard.active else self.apply_pose(self.pose_dropdown.value)
         )
-        self.reset_button.on_click(lambda _e: self.apply_pose("rest"))
+        self.reset_button.on_click(lambda _e: self.apply_pose(REST))
         self.color_dropdown.on_update(lambda _e: self.set_color_by(self.color_dropdown.value))
         self.skeleton_checkbox.on_update(lambda _e: self.show_skeleton(self.skeleton_checkbox.value))
         self.copy_button.on_click(lambda _e: self.copy_pose())
@@ -99,7 +100,7 @@ class Poser:
     def _set_dropdown(self, name: str, options: Sequence[str] | None = None) -> None:
         with self.guard.writing():
             if options is not None:
-                self.pose_dropdown.value = "rest"
+                self.pose_dropdown.value = REST
                 self.pose_dropdown.options = list(options)
             if self.pose_dropdown.value != name:
                 self.pose_dropdown.value = name
@@ -179,7 +180,7 @@ class Poser:
             state = self.state.carried_to(compiled.rig, compiled.skeleton)
             if follow:
                 state.set_pose(compiled.rig.pose(self.pose_name))
-            self.pose_name = self.pose_name if self.pose_name in names else "rest"
+            self.pose_name = self.pose_name if self.pose_name in names else REST
             self.compiled, self.state = compiled, state
             self._set_dropdown(self.pose_name, names)
             if self.controls.fits(state):
