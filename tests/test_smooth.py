@@ -27,7 +27,7 @@ from rigc.compiler import CompiledRig, compile_rig
 from rigc.frontend import load_rig
 from rigc.geometry.quality import defect_summary, signed_volume
 from rigc.geometry.skeleton import pose_skinning
-from rigc.geometry.skinning import apply_skinning, vertex_linear
+from rigc.geometry.skinning import Influences, apply_skinning, skin_points, vertex_linear
 from rigc.golden.fingerprint import model_size
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -250,3 +250,29 @@ def test_a_joint_can_stay_rigid_in_a_smooth_rig():
     assert not np.isfinite(c.band_width[seg05]) and np.isfinite(c.band_width[seg04])
     mixed = np.isin(c.influences.joints, [seg04, seg05]).sum(axis=1) == 2
     assert not (mixed & (c.influences.weights[:, 1] > 0)).any(), "seg04 and seg05 do not blend"
+
+
+def test_a_box_parent_keeps_its_flat_faces_when_a_short_child_bends():
+    """A short finger capsule at a palm box's corner: the band does not fit on the finger, and
+    used to spill onto the box, denting its corner (4% of the size in `bend`). A band spills only
+    onto a round parent: every vertex of the box poses exactly as rigid, and no pose is worse
+    than rigid on any measure."""
+    spec = ROOT / "tests" / "specs" / "smooth" / "palm_corner_finger.yaml"
+    rig = load_rig(spec)
+    smooth, rigid = compile_rig(rig), compile_rig(dataclasses.replace(rig, skinning="rigid"))
+    assert smooth.blended_vertices > 0
+    box = np.unique(smooth.faces[smooth.part_faces(0)])
+    tol = 1e-9 * model_size(smooth)
+    as_rigid = Influences.rigid(smooth.joint_of_vertex)
+    for pose in rig.all_poses():
+        want = skin_points(pose_skinning(smooth.skeleton, pose), as_rigid, smooth.points)
+        dent = np.linalg.norm(smooth.posed_points(pose)[box] - want[box], axis=1).max()
+        assert dent <= tol, f"pose '{pose.name}': the box moved {dent:.3g} off rigid"
+        measures = []
+        for c in (rigid, smooth):
+            t = pose_skinning(c.skeleton, pose)
+            summary = defect_summary(c.points, c.posed_points(pose), c.faces, vertex_linear(t, c.influences))
+            measures.append(
+                [summary[k] for k in ("stretched_or_inverted", "intersecting_pairs", "bad_area_share")]
+            )
+        assert all(s <= r for r, s in zip(*measures, strict=True)), (pose.name, measures)

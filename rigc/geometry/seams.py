@@ -126,11 +126,12 @@ def seam_sizes(
     face_part: np.ndarray,
     part_bone: np.ndarray,
     part_thickness: np.ndarray,
+    part_round: np.ndarray,
     joint_length: np.ndarray,
     seams: Seams,
-) -> tuple[np.ndarray, np.ndarray]:
-    """(thickness (P, 2), span (P, 2)) of the given seams; column 0 is the ancestor's side,
-    column 1 the descendant's.
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(thickness (P, 2), span (P, 2), round (P, 2)) of the given seams; column 0 is the
+    ancestor's side, column 1 the descendant's.
 
     Thickness: that of the thickest of the side's bone's parts touching the seam, a part's
     thickness being 2 x volume / surface area of its own solid (`part_thickness`): the radius of
@@ -143,10 +144,13 @@ def seam_sizes(
     bone's length if it has none. A band must end within it: past the next seam the grandchild's
     side knows nothing of this band, and the weight would jump there (a short clavicle carried
     0.72 of the chest's weight onto the upper arm's seam when capped by bone length alone).
+
+    Round: every part of the side's bone touching the seam is round (`part_round`: a capsule,
+    cylinder or sphere), so a blend may bend it without denting a flat face.
     """
     pts = np.asarray(points, dtype=np.float64)
     pairs = seams.pairs
-    thickness = _touching_thickness(faces, face_part, part_bone, part_thickness, seams, len(pts))
+    thickness, round_ = _touching_sizes(faces, face_part, part_bone, part_thickness, part_round, seams, len(pts))
     span = np.asarray(joint_length, dtype=np.float64)[pairs].copy()
     side_bone = pairs.reshape(-1)
     order = np.argsort(side_bone, kind="stable")
@@ -157,19 +161,20 @@ def seam_sizes(
         if len(group) > 1:
             gaps = seam_gaps([seeds[g // 2] for g in group])
             span.flat[group] = np.minimum(span.flat[group], gaps.min(axis=1))
-    return thickness, span
+    return thickness, span, round_
 
 
-def _touching_thickness(
+def _touching_sizes(
     faces: np.ndarray,
     face_part: np.ndarray,
     part_bone: np.ndarray,
     part_thickness: np.ndarray,
+    part_round: np.ndarray,
     seams: Seams,
     n_vertices: int,
-) -> np.ndarray:
-    """(P, 2): per pair side, the largest thickness among the parts of that side's bone with a
-    corner at one of the pair's seam vertices."""
+) -> tuple[np.ndarray, np.ndarray]:
+    """(P, 2) each: per pair side, the largest thickness among the parts of that side's bone
+    with a corner at one of the pair's seam vertices, and whether all those parts are round."""
     corners = np.asarray(faces, dtype=np.int64).reshape(-1)
     corner_part = np.repeat(np.asarray(face_part, dtype=np.int64), 3)
     is_seed = np.zeros(n_vertices, dtype=bool)
@@ -189,7 +194,9 @@ def _touching_thickness(
     ok = side >= 0
     thick = np.zeros((len(pairs), 2))
     np.maximum.at(thick, (pair[ok], side[ok]), np.asarray(part_thickness, dtype=np.float64)[part[ok]])
-    return thick
+    round_ = np.ones((len(pairs), 2), dtype=bool)
+    np.logical_and.at(round_, (pair[ok], side[ok]), np.asarray(part_round, dtype=bool)[part[ok]])
+    return thick, round_
 
 
 def seam_gaps(sets: list[np.ndarray]) -> np.ndarray:
@@ -250,6 +257,7 @@ def default_blend(
     pairs: np.ndarray,
     thickness: np.ndarray,
     span: np.ndarray,
+    parent_round: np.ndarray,
     n_joints: int,
     joint_bend: np.ndarray,
     joint_blend: np.ndarray,
@@ -269,7 +277,11 @@ def default_blend(
       big part's broad face dragged along with a thin limb (a chest box with an arm) swings into
       the limb, and a parent shared by several children would be pulled several ways at once.
       Measured, this beat a symmetric band everywhere but at the quadruped's 125 degree knee,
-      and the spill is what handles that one.
+      and the spill is what handles that one. It spills only onto a round parent
+      (`parent_round` (P,)): a blend bends the parent's surface near the seam, which a tube
+      takes as a bend but a box's flat face or corner takes as a dent (a palm box with a short
+      finger at its corner, bent 40 degrees, had its corner pulled in by 4% of the model's
+      size); there the band stays on the child, however short.
     Per joint: the smallest width and share over its seams.
     """
     child = pairs[:, 1]
@@ -277,7 +289,7 @@ def default_blend(
     width = scale * thickness.min(axis=1) * bend_factor(np.asarray(joint_bend)[child])
     width = np.where(np.isfinite(given), given, width)
     child_reach = np.minimum(width, span[:, 1])
-    parent_reach = np.minimum(width - child_reach, span[:, 0])
+    parent_reach = np.where(parent_round, np.minimum(width - child_reach, span[:, 0]), 0.0)
     width = child_reach + parent_reach
     share = np.where(width > 0, parent_reach / np.where(width > 0, width, 1.0), 0.0)
     out_w = np.full(n_joints, np.nan)

@@ -37,6 +37,7 @@ from rigc.geometry.skinning import Influences
 from rigc.geometry.weights import smooth_weights
 from rigc.model import Rig
 
+ROUND_SHAPES = ("capsule", "cylinder", "sphere")  # what a band may bend without denting a flat face
 FIELD_REACH = 1.5  # fields are measured to 1.5 bands, so vertices just outside get their true z
 
 
@@ -69,11 +70,20 @@ def band_widths(
     points, faces, face_part = mesh
     part_bone = np.array([p.bone for p in rig.parts], dtype=np.int64)
     every = blend_pairs(seam_table, skel.parents, skel.depth, np.ones(len(rig.joints), bool))
-    thickness, span = seam_sizes(points, faces, face_part, part_bone, part_thickness, skel.lengths, every)
+    part_round = np.array([p.shape in ROUND_SHAPES for p in rig.parts], dtype=bool)
+    thickness, span, round_ = seam_sizes(
+        points, faces, face_part, part_bone, part_thickness, part_round, skel.lengths, every
+    )
     smooth = np.array(rig.smooth_joints(), dtype=bool)
     keep = smooth[every.pairs[:, 1]] if len(every.pairs) else np.zeros(0, dtype=bool)
     width, share = default_blend(
-        every.pairs[keep], thickness[keep], span[keep], len(rig.joints), joint_bend(rig), joint_blend(rig)
+        every.pairs[keep],
+        thickness[keep],
+        span[keep],
+        round_[keep, 0],
+        len(rig.joints),
+        joint_bend(rig),
+        joint_blend(rig),
     )
     renumber = np.cumsum(keep) - 1
     on = keep[every.seed_pair] if len(every.seed_pair) else np.zeros(0, dtype=bool)
