@@ -183,15 +183,18 @@ def _ids(paths: list[Path]) -> list[str]:
     return [p.stem for p in paths]
 
 
-@pytest.mark.parametrize("spec", EXAMPLES, ids=_ids(EXAMPLES))
-def test_blender_usd_import(spec: Path, tmp_path: Path, record_property) -> None:
-    check_usd_import(compiled_example(spec), tmp_path, record_property, REL_TOL)
+# (spec, the rig's skinning or None as shipped): every example, and the smooth variants
+CASES = [(spec, None) for spec in EXAMPLES] + [(spec, "smooth") for spec in SMOOTH]
 
 
-@pytest.mark.parametrize("spec", SMOOTH, ids=_ids(SMOOTH))
-def test_blender_usd_import_smooth(spec: Path, tmp_path: Path, record_property) -> None:
-    """A smooth rig: vertex groups carry the weights, and Blender's linear blend equals rigc's."""
-    check_usd_import(compiled_example(spec, "smooth"), tmp_path, record_property, SMOOTH_REL_TOL)
+@pytest.mark.parametrize("fmt", ["usd", "gltf"])
+@pytest.mark.parametrize("spec, skinning", CASES, ids=[f"{p.stem}-{k or 'shipped'}" for p, k in CASES])
+def test_blender_import(fmt: str, spec: Path, skinning: str | None, tmp_path: Path, record_property) -> None:
+    """Blender's USD or glTF import of the asset poses like rigc in every pose; for a smooth rig
+    the vertex groups carry the weights and Blender's linear blend equals rigc's."""
+    tol = {"usd": SMOOTH_REL_TOL, "gltf": SMOOTH_GLTF_REL_TOL}[fmt] if skinning else REL_TOL
+    check = check_usd_import if fmt == "usd" else check_gltf_import
+    check(compiled_example(spec, skinning), tmp_path, record_property, tol)
 
 
 def check_usd_import(compiled: CompiledRig, tmp_path: Path, record_property, rel_tol: float) -> None:
@@ -229,16 +232,6 @@ def check_usd_import(compiled: CompiledRig, tmp_path: Path, record_property, rel
     assert not bad, "Blender agrees with UsdSkel, but not with rigc's posed mesh: " + "; ".join(
         f"pose '{n}' (frame {k}): max {r:.3g} m = {r / size:.2e} of size" for n, k, r in bad
     )
-
-
-@pytest.mark.parametrize("spec", EXAMPLES, ids=_ids(EXAMPLES))
-def test_blender_gltf_import(spec: Path, tmp_path: Path, record_property) -> None:
-    check_gltf_import(compiled_example(spec), tmp_path, record_property, REL_TOL)
-
-
-@pytest.mark.parametrize("spec", SMOOTH, ids=_ids(SMOOTH))
-def test_blender_gltf_import_smooth(spec: Path, tmp_path: Path, record_property) -> None:
-    check_gltf_import(compiled_example(spec, "smooth"), tmp_path, record_property, SMOOTH_GLTF_REL_TOL)
 
 
 def check_gltf_import(compiled: CompiledRig, tmp_path: Path, record_property, rel_tol: float) -> None:
