@@ -17,6 +17,7 @@ from rigc.diagnostics import Diagnostic, SpecError
 from rigc.geometry.binding import bind_rigid, bone_rank
 from rigc.geometry.parts import build_part_instances, part_thickness, with_rows
 from rigc.geometry.rows import plan_rows
+from rigc.geometry.shells import seam_part_pairs, union_with_shells
 from rigc.geometry.skeleton import Skeleton, compute_skeleton, pose_skinning
 from rigc.geometry.skinning import Influences, skin_points
 from rigc.geometry.smooth import SmoothMesh, smooth_skinning
@@ -70,7 +71,8 @@ def compile_rig(rig: Rig) -> CompiledRig:
         parts = with_rows(parts, rig, skel, rows) if rows else parts
         timings["t_rows"] = time.perf_counter() - t_rows  # inside `parts`: smooth work before the union
     t1 = time.perf_counter()
-    union = union_with_provenance(parts)
+    unite = np.array([p.union for p in rig.parts], dtype=bool)
+    union = union_with_provenance(parts) if unite.all() else union_with_shells(parts, unite)
     t2 = time.perf_counter()
     part_bone = np.array([p.bone for p in rig.parts], dtype=np.int64)
     spec_index = np.array([j.spec_index for j in rig.joints], dtype=np.int64)
@@ -84,7 +86,11 @@ def compile_rig(rig: Rig) -> CompiledRig:
         )
     if np.any(np.diff(union.face_part) < 0):
         raise RuntimeError("the union's faces are not sorted by part")
-    warnings = (*rig.warnings, *_union_warnings(rig, union, binding.present, binding.touching))
+    warnings = (
+        *rig.warnings,
+        *_union_warnings(rig, union, binding.present, binding.touching | ~unite),
+        *_overlap_warnings(rig, union),
+    )
     if smooth_rig:
         mesh = (union.points, union.faces, union.face_part)
         smooth = smooth_skinning(rig, skel, mesh, thickness, rank, binding.joint_of_vertex)
@@ -156,6 +162,30 @@ def _union_warnings(
                 f"part '{part.name}' meets another part almost exactly flush (surfaces within ~1e-10 of the "
                 "model size), which leaves near-zero-area triangles in the mesh; make the parts overlap "
                 "clearly or meet exactly",
+            )
+        )
+    return out
+
+
+def _overlap_warnings(rig: Rig, union: UnionMesh) -> list[Diagnostic]:
+    """Parts of two bones that are neither one bone nor parent and child, welded at rest (they
+    overlap or touch): the vertices where they meet bind to one bone (the seam rule) and stretch
+    when the other moves, as a gripper welded inside a forearm does. One warning per pair."""
+    out = []
+    for a, b in seam_part_pairs(union.faces, union.face_part).tolist():
+        pa, pb = rig.parts[a], rig.parts[b]
+        ja, jb = rig.joints[pa.bone], rig.joints[pb.bone]
+        if pa.bone == pb.bone or ja.parent == pb.bone or jb.parent == pa.bone:
+            continue
+        out.append(
+            Diagnostic.warning(
+                rig.display_path,
+                pb.line,
+                pb.column,
+                "parts-overlap",
+                f"part '{pb.name}' (bone '{jb.name}') overlaps part '{pa.name}' (bone '{ja.name}') at rest, "
+                "and their bones are not parent and child: the union welds them, so their vertices may bind "
+                f"to the wrong bone and stretch when one moves; give one of them 'union: false'",
             )
         )
     return out

@@ -20,6 +20,7 @@ Vec3 = tuple[float, float, float]
 Limit = tuple[float, float]
 
 AXES = ("x", "y", "z")
+SLIDES = ("tx", "ty", "tz")  # sliding axes: translation along the bone's local X, Y, Z
 SHAPES = ("capsule", "cylinder", "box", "sphere", "mesh")
 
 
@@ -37,6 +38,16 @@ class Joint:
     column: int
     skinning: str | None = None  # "rigid" or "smooth" for this joint's seams; None = the rig's
     blend: float | None = None  # smooth band width, model units; None = from the parts' sizes
+    # Robot joints (additive: rigs without them keep these defaults).
+    slides: tuple[Limit | None, Limit | None, Limit | None] = (None, None, None)  # model units per
+    # local axis (tx, ty, tz); None = locked (the default: a joint does not slide)
+    frame: tuple[Vec3, Vec3] | None = None  # explicit rest frame: unit local +X, +Y in model axes;
+    # None = derived from head, tail and roll
+
+    @property
+    def slides_any(self) -> bool:
+        """Whether some local axis of this joint slides."""
+        return any(lim is not None for lim in self.slides)
 
     def limits_record(self) -> dict:
         """The spec's limits as the assets carry them (USD customData and glTF extras
@@ -45,6 +56,9 @@ class Joint:
         entry: dict = {"roll": float(self.roll), "free": not self.dof_given}
         for axis, lim in zip(AXES, self.limits, strict=True):
             entry[axis] = [float(lim[0]), float(lim[1])] if lim is not None else "locked"
+        for axis, lim in zip(SLIDES, self.slides, strict=True):
+            if lim is not None:  # only sliding axes appear: older assets' records stay as they were
+                entry[axis] = [float(lim[0]), float(lim[1])]
         return entry
 
 
@@ -77,6 +91,7 @@ class Part:
     line: int  # of the part's entry in the spec (1-based)
     column: int
     mesh: MeshData | None = field(default=None, compare=False)  # mesh parts: the file's geometry
+    union: bool = True  # False: kept as its own closed shell(s), not unioned with the other parts
 
 
 @dataclass(frozen=True)
@@ -85,6 +100,12 @@ class Pose:
     rotations: tuple[Vec3, ...]  # degrees per joint (parents-first), X then Y then Z
     translate: Vec3  # root translation, model axes
     line: int  # of the pose's key in the spec; 0 for the implicit rest pose
+    slides: tuple[Vec3, ...] = ()  # model units per joint (parents-first) along local X, Y, Z
+    # (tx, ty, tz); () = no joint slides in this pose
+
+    def slide_of(self, joint: int) -> Vec3:
+        """The joint's sliding offsets (model units along its local X, Y, Z); zeros if none."""
+        return self.slides[joint] if self.slides else (0.0, 0.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -102,6 +123,14 @@ class Rig:
     display_path: str  # the spec path as the user wrote it, for diagnostics
     skinning: str = "rigid"  # the rig's default: "rigid" or "smooth"
     warnings: tuple[Diagnostic, ...] = field(default=(), compare=False)  # the front end's
+    facing: Vec3 | None = None  # unit model-space direction the rig faces; None = the up axis's
+    # default (+Z for Y-up, -Y for Z-up), which the render views are named after
+
+    def facing_direction(self) -> Vec3:
+        """The direction the rig faces (model axes, unit): `facing`, else the up axis's default."""
+        if self.facing is not None:
+            return self.facing
+        return (0.0, -1.0, 0.0) if self.up_axis == "Z" else (0.0, 0.0, 1.0)
 
     def joint_index(self, name: str) -> int:
         return next(i for i, j in enumerate(self.joints) if j.name == name)

@@ -85,7 +85,7 @@ EXPECTED = {
     "#/$defs/vec3": "[x, y, z] (three numbers)",
     "#/$defs/part/properties/color": '"#rrggbb" or [r, g, b] in 0..1',
     "#/$defs/part/properties/scale": "a non-zero number or [x, y, z] (negative mirrors)",
-    "#/$defs/pose/additionalProperties": "[x, y, z] degrees or {x, y, z, translate}",
+    "#/$defs/pose/additionalProperties": "[x, y, z] degrees or {x, y, z, tx, ty, tz, translate}",
 }
 _TYPE_NAMES = {
     "object": "a mapping",
@@ -106,14 +106,8 @@ MESSAGES = {
     ("#/properties/parts", "minItems"): ("empty", "parts is empty; it needs at least one part"),
     ("#/$defs/limit", "minItems"): ("length", "{what}: expected 2 numbers, got {n}"),
     ("#/$defs/limit", "maxItems"): ("length", "{what}: expected 2 numbers, got {n}"),
-    ("#/$defs/limit/items", "minimum"): (
-        "limit-range",
-        "{what}: limit {value} is outside [-180, 180] degrees",
-    ),
-    ("#/$defs/limit/items", "maximum"): (
-        "limit-range",
-        "{what}: limit {value} is outside [-180, 180] degrees",
-    ),
+    ("#/$defs/slide", "minItems"): ("length", "{what}: expected 2 numbers, got {n}"),
+    ("#/$defs/slide", "maxItems"): ("length", "{what}: expected 2 numbers, got {n}"),
     ("#/$defs/part/properties/segments", "minimum"): (
         "segments",
         "{what}: segments must be in 3..512, got {value}",

@@ -18,9 +18,16 @@ from rigc.diagnostics import did_you_mean
 from rigc.frontend import meshes
 from rigc.frontend.bones import bone_lengths, derive_heads_tails
 from rigc.frontend.context import SpecContext
+from rigc.frontend.robot import (
+    check_facing,
+    check_frame,
+    check_slide_value,
+    joint_slides,
+    warn_rest_outside_limits,
+)
 from rigc.frontend.values import PALETTE, color, is_number, num, scale3, show, vec3
 from rigc.frontend.yaml_source import Path_
-from rigc.model import AXES, SHAPES, Joint, Part, Pose, Rig
+from rigc.model import AXES, SHAPES, SLIDES, Joint, Part, Pose, Rig, Vec3
 
 
 @dataclass(frozen=True)
@@ -39,6 +46,7 @@ def check_rig(ctx: SpecContext) -> Rig | None:
     joints = check_skeleton(ctx)
     parts = check_parts(ctx, joints)
     poses = check_poses(ctx, joints)
+    facing = check_facing(ctx)
     if ctx.diags or joints is None:
         return None
     heads, tails = derive_heads_tails(joints.joints, ctx.data.get("up_axis", "Y"))
@@ -60,6 +68,7 @@ def check_rig(ctx: SpecContext) -> Rig | None:
         display_path=ctx.shown,
         skinning=ctx.data.get("skinning", "rigid"),
         warnings=tuple(ctx.warnings),
+        facing=facing,
     )
 
 
@@ -88,6 +97,8 @@ def check_skeleton(ctx: SpecContext) -> Joints | None:
     parents_ok = _check_parents(ctx, entries, by_name)
     for i, item in entries:
         _check_dof_order(ctx, i, item)
+        check_frame(ctx, i, item)
+        warn_rest_outside_limits(ctx, i, item)
     if not parents_ok or len(roots) != 1 or len(by_name) != len(entries) or not entries:
         return None
     if any(not isinstance(item.get("name"), str) for _, item in entries):
@@ -198,7 +209,7 @@ def _check_dof_order(ctx: SpecContext, i: int, item: dict) -> None:
     dof = item.get("dof")
     if not isinstance(dof, dict):
         return
-    for axis in AXES:
+    for axis in (*AXES, *SLIDES):
         lim = dof.get(axis)
         if isinstance(lim, list) and len(lim) == 2 and all(is_number(v) for v in lim) and lim[0] > lim[1]:
             ctx.error(
@@ -245,6 +256,8 @@ def _build_joints(ctx: SpecContext, entries: list[tuple[int, dict]], root: int) 
                 column=col,
                 skinning=item.get("skinning"),
                 blend=float(item["blend"]) if "blend" in item else None,
+                slides=joint_slides(dof),
+                frame=check_frame(ctx, i, item),  # checked in check_skeleton: no new errors here
             )
         )
     return Joints(tuple(joints), index_of)
@@ -474,6 +487,7 @@ def _build_part(
         line=line,
         column=col,
         mesh=mesh.data if mesh else None,
+        union=item.get("union", True),
     )
 
 
@@ -501,20 +515,26 @@ def check_poses(ctx: SpecContext, joints: Joints | None) -> list[Pose]:
             continue
         if not isinstance(body, dict):
             continue
-        rotations, translate = _pose_values(ctx, pose_name, body, by_name)
+        rotations, translate, slid = _pose_values(ctx, pose_name, body, by_name)
         if joints is not None:
             rot = [(0.0, 0.0, 0.0)] * len(joints.joints)
             for joint_name, angles in rotations.items():
                 rot[joints.index_of[joint_name]] = angles
-            poses.append(Pose(pose_name, tuple(rot), translate, ctx.positions.key(base)[0]))
+            slides = [(0.0, 0.0, 0.0)] * len(joints.joints) if slid else []
+            for joint_name, offsets in slid.items():
+                slides[joints.index_of[joint_name]] = offsets
+            line = ctx.positions.key(base)[0]
+            poses.append(Pose(pose_name, tuple(rot), translate, line, tuple(slides)))
     return poses
 
 
 def _pose_values(
     ctx: SpecContext, pose: str, body: dict, by_name: dict[str, dict]
-) -> tuple[dict[str, tuple[float, float, float]], tuple[float, float, float]]:
-    """(rotations by joint name, root translate) of one pose, checking every value."""
-    rotations: dict[str, tuple[float, float, float]] = {}
+) -> tuple[dict[str, Vec3], Vec3, dict[str, Vec3]]:
+    """(rotations by joint name, root translate, non-zero slides by joint name) of one pose,
+    checking every value."""
+    rotations: dict[str, Vec3] = {}
+    slides: dict[str, Vec3] = {}
     translate = (0.0, 0.0, 0.0)
     for joint_name, value in body.items():
         path: Path_ = ("poses", pose, joint_name)
@@ -533,6 +553,9 @@ def _pose_values(
             angles = {axis: (float(value[k]), (*path, k)) for k, axis in enumerate(AXES)}
         elif isinstance(value, dict):
             angles = {a: (float(value[a]), (*path, a)) for a in AXES if is_number(value.get(a))}
+            slid = _slide_values(ctx, pose, joint_name, joint, value, path)
+            if any(slid):
+                slides[joint_name] = slid
             if "translate" in value:
                 if "parent" in joint:
                     ctx.error(
@@ -547,7 +570,20 @@ def _pose_values(
             continue
         _check_pose_limits(ctx, pose, joint_name, joint, angles)
         rotations[joint_name] = tuple(angles[a][0] if a in angles else 0.0 for a in AXES)  # type: ignore[assignment]
-    return rotations, translate
+    return rotations, translate, slides
+
+
+def _slide_values(
+    ctx: SpecContext, pose: str, joint_name: str, joint: dict, value: dict, path: Path_
+) -> Vec3:
+    """A pose entry's sliding values (tx, ty, tz; 0 where absent), each checked."""
+    out = []
+    for axis in SLIDES:
+        v = float(value[axis]) if is_number(value.get(axis)) else 0.0
+        if is_number(value.get(axis)):
+            check_slide_value(ctx, pose, joint_name, joint, axis, v, (*path, axis))
+        out.append(v)
+    return (out[0], out[1], out[2])
 
 
 def _is_vec3(v: Any) -> bool:

@@ -2,8 +2,9 @@
 
 - W_i = OC_i: rest world transform of bone i (rotation = its frame, translation = its head).
 - O_i = W_parent^-1 * W_i: the offset matrix (local rest transform).
-- Posed local = O_i * S_i with S_i = Rz(z) * Ry(y) * Rx(x); the root also gets its translate on
-  the left, in model axes. SC_i = SC_parent * O_i * S_i, and a vertex bound to i moves by
+- Posed local = O_i * S_i with S_i = Tr(tx, ty, tz) * Rz(z) * Ry(y) * Rx(x) (a sliding joint's
+  translation along its own local axes; zero for every other joint); the root also gets its
+  translate on the left, in model axes. SC_i = SC_parent * O_i * S_i, and a vertex bound to i moves by
   T_i = SC_i * OC_i^-1 (the paper's formula).
 
 Loops here run over joints (hundreds), never over vertices; applying transforms to points is
@@ -69,6 +70,7 @@ def compute_skeleton(rig: Rig) -> Skeleton:
             p = parents[idx]
             unrolled = shortest_arcs(dirs[p], dirs[idx], frames[p][:, :, 0]) @ frames[p]
         frames[idx] = unrolled @ rolls[idx]
+        _explicit_frames(rig, idx, frames)
     rest_world = np.zeros((n, 4, 4))
     rest_world[:, :3, :3] = frames
     rest_world[:, :3, 3] = heads
@@ -79,13 +81,29 @@ def compute_skeleton(rig: Rig) -> Skeleton:
     return Skeleton(parents, heads, tails, lengths, rest_world, offsets, depth)
 
 
-def pose_arrays(pose: Pose) -> tuple[np.ndarray, np.ndarray]:
-    """(rotations in degrees (J, 3), root translate (3,)) of a pose."""
-    return np.array(pose.rotations, dtype=np.float64).reshape(-1, 3), np.array(pose.translate)
+def _explicit_frames(rig: Rig, idx: np.ndarray, frames: np.ndarray) -> None:
+    """Replace the derived frames of the joints in `idx` that give `frame: {x, y}` (unit model
+    directions, checked orthogonal by the front end): columns x, y, x cross y. Their children
+    derive from these frames by the usual shortest arc (they are computed a level later)."""
+    for i in idx.tolist():
+        given = rig.joints[i].frame
+        if given is not None:
+            x, y = np.array(given[0], dtype=np.float64), np.array(given[1], dtype=np.float64)
+            frames[i] = np.column_stack([x, y, np.cross(x, y)])
 
 
-def posed_local(skel: Skeleton, rotations_deg: np.ndarray, translate: np.ndarray) -> np.ndarray:
-    """Joint-local posed transforms O_i * S_i (root: Tr(t) * O_0 * S_0), (J, 4, 4).
+def pose_arrays(pose: Pose) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """(rotations in degrees (J, 3), root translate (3,), slides (J, 3) model units along each
+    joint's local axes or None when no joint slides) of a pose."""
+    slides = np.array(pose.slides, dtype=np.float64).reshape(-1, 3) if pose.slides else None
+    return np.array(pose.rotations, dtype=np.float64).reshape(-1, 3), np.array(pose.translate), slides
+
+
+def posed_local(
+    skel: Skeleton, rotations_deg: np.ndarray, translate: np.ndarray, slides: np.ndarray | None = None
+) -> np.ndarray:
+    """Joint-local posed transforms O_i * S_i (root: Tr(t) * O_0 * S_0), (J, 4, 4), with
+    S_i = Tr(slides_i) * R_i (`slides`: (J, 3) model units along local X, Y, Z, or None).
 
     These are what a SkelAnimation authors: full local transforms replacing the rest pose.
     """
@@ -93,27 +111,32 @@ def posed_local(skel: Skeleton, rotations_deg: np.ndarray, translate: np.ndarray
     s = np.zeros((n, 4, 4))
     s[:, :3, :3] = rotation_xyz(rotations_deg)
     s[:, 3, 3] = 1.0
+    if slides is not None:
+        s[:, :3, 3] = slides
     local = skel.offsets @ s
     roots = skel.parents < 0
     local[roots, :3, 3] += translate
     return local
 
 
-def posed_world(skel: Skeleton, rotations_deg: np.ndarray, translate: np.ndarray) -> np.ndarray:
+def posed_world(
+    skel: Skeleton, rotations_deg: np.ndarray, translate: np.ndarray, slides: np.ndarray | None = None
+) -> np.ndarray:
     """SC_i = SC_parent * O_i * S_i for every joint, (J, 4, 4)."""
-    local = posed_local(skel, rotations_deg, translate)
+    local = posed_local(skel, rotations_deg, translate, slides)
     world = np.empty_like(local)
     for i, p in enumerate(skel.parents):  # parents first
         world[i] = local[i] if p < 0 else world[p] @ local[i]
     return world
 
 
-def skinning_transforms(skel: Skeleton, rotations_deg: np.ndarray, translate: np.ndarray) -> np.ndarray:
+def skinning_transforms(
+    skel: Skeleton, rotations_deg: np.ndarray, translate: np.ndarray, slides: np.ndarray | None = None
+) -> np.ndarray:
     """T_i = SC_i * OC_i^-1, (J, 4, 4): the matrix moving a rest vertex bound to joint i."""
-    return posed_world(skel, rotations_deg, translate) @ rigid_inverse(skel.rest_world)
+    return posed_world(skel, rotations_deg, translate, slides) @ rigid_inverse(skel.rest_world)
 
 
 def pose_skinning(skel: Skeleton, pose: Pose) -> np.ndarray:
     """Skinning transforms T_i of a pose."""
-    rot, trans = pose_arrays(pose)
-    return skinning_transforms(skel, rot, trans)
+    return skinning_transforms(skel, *pose_arrays(pose))

@@ -1,0 +1,63 @@
+"""Parts kept out of the union (`union: false`) and the part pairs that meet in it.
+
+A robot's links are separate rigid bodies: welding a gripper to the forearm it sits inside binds
+the gripper's seam vertices to the forearm, and every pose then stretches triangles across the
+robot. A `union: false` part skips the boolean: its placed solid's own closed mesh joins the
+union's mesh as further shells, every vertex on its bone (no seam can form, since no vertex is
+shared). The combined arrays go through the union's canonical order, so the bytes do not depend
+on manifold3d's scheduling.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rigc.geometry.parts import PartInstances
+from rigc.geometry.union import UnionMesh, canonical_order, union_with_provenance
+
+
+def union_with_shells(parts: PartInstances, unite: np.ndarray) -> UnionMesh:
+    """The union of the parts with `unite[k]` True, plus every other part as its own shell(s).
+
+    `face_part` indexes all parts (spec order). The unioned subset runs through
+    `union_with_provenance` unchanged; the separate parts' meshes are appended as they are
+    (float32, as manifold3d writes every mesh)."""
+    kept = np.flatnonzero(unite)
+    chunks: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+    slivers: tuple[int, ...] = ()
+    if len(kept):
+        sub = PartInstances([parts.solids[k] for k in kept], parts.shape_ids[kept], parts.placements[kept])
+        union = union_with_provenance(sub)
+        chunks.append((union.points, union.faces.astype(np.int64), kept[union.face_part]))
+        slivers = tuple(int(kept[k]) for k in union.sliver_parts)
+    for k in np.flatnonzero(~np.asarray(unite, dtype=bool)).tolist():
+        mesh = parts.solids[k].to_mesh()
+        faces = np.asarray(mesh.tri_verts, dtype=np.int64).reshape(-1, 3)
+        points = np.asarray(mesh.vert_properties, dtype=np.float32)[:, :3]
+        chunks.append((points, faces, np.full(len(faces), k, dtype=np.int64)))
+    offsets = np.cumsum([0] + [len(c[0]) for c in chunks])
+    points = np.concatenate([c[0] for c in chunks]).astype(np.float32)
+    faces = np.concatenate([c[1] + offsets[n] for n, c in enumerate(chunks)])
+    face_part = np.concatenate([c[2] for c in chunks])
+    return UnionMesh(*canonical_order(points, faces, face_part), slivers)
+
+
+def seam_part_pairs(faces: np.ndarray, face_part: np.ndarray) -> np.ndarray:
+    """(K, 2) sorted unique pairs of parts that share a vertex of the mesh (where the union
+    welded them: they overlap or touch). Vectorised over the (vertex, part) incidences: each
+    vertex's distinct parts are a run of the sorted incidences, and pairs within a run are
+    taken at every distance d up to the longest run (a vertex has a handful of parts)."""
+    corners = faces.reshape(-1).astype(np.int64)
+    parts = np.repeat(np.asarray(face_part, dtype=np.int64), 3)
+    n_parts = int(parts.max(initial=0)) + 1
+    incid = np.unique(corners * n_parts + parts)
+    vertex, part = incid // n_parts, incid % n_parts
+    out = []
+    for d in range(1, len(incid)):
+        same = vertex[d:] == vertex[:-d]
+        if not same.any():
+            break
+        out.append(np.stack([part[:-d][same], part[d:][same]], axis=1))
+    if not out:
+        return np.zeros((0, 2), dtype=np.int64)
+    return np.unique(np.concatenate(out), axis=0)
