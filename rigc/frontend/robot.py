@@ -46,7 +46,7 @@ def check_frame(ctx: SpecContext, i: int, item: dict) -> tuple[Vec3, Vec3] | Non
         return None
     base: Path_ = ("skeleton", i, "frame")
     name = item.get("name")
-    if "roll" in item:
+    if is_number(item.get("roll")) and item["roll"] != 0:  # (the schema's default fills in roll: 0)
         ctx.error(
             ("skeleton", i, "roll"),
             "frame-roll",

@@ -36,7 +36,7 @@ from rigc import __version__
 from rigc.compiler import CompiledRig
 from rigc.geometry.skeleton import pose_arrays, posed_world
 from rigc.geometry.transforms import column_bounds
-from rigc.model import AXES, Pose
+from rigc.model import AXES, SLIDES, Pose
 
 FORMAT = "rigc-pose-fingerprint/1"
 DEFAULT_GEOMETRY_TOLERANCE = 1e-6  # relative to the model size (rest bounding-box diagonal)
@@ -64,6 +64,8 @@ def fingerprint(compiled: CompiledRig, pose: Pose | str, posed: np.ndarray | Non
         own = {a: _round(v, _ANGLE_DECIMALS) for a, v in zip(AXES, pose.rotations[i], strict=True)}
         if joint.parent < 0:
             own["translate"] = [length(v) for v in pose.translate]
+        if joint.slides_any:  # only sliding joints carry these: other rigs' goldens stay as they were
+            own.update({a: length(v) for a, v in zip(SLIDES, pose.slide_of(i), strict=True)})
         joints[joint.name] = {
             "parent": rig.joints[joint.parent].name if joint.parent >= 0 else None,
             "pose": own,
@@ -240,6 +242,10 @@ def _cause(old: dict, new: dict, lengths: float, tolerance: float) -> str:
         a, b = float(old["pose"].get(axis, 0.0)), float(new["pose"].get(axis, 0.0))
         if abs(b - a) > math.degrees(tolerance):
             bits.append(f"turned {_num(b - a)} degrees about {axis} ({_num(a)} -> {_num(b)})")
+    for axis in SLIDES:
+        a, b = float(old["pose"].get(axis, 0.0)), float(new["pose"].get(axis, 0.0))
+        if abs(b - a) > lengths:
+            bits.append(f"slid {_num(b - a)} model units along {axis} ({_num(a)} -> {_num(b)})")
     moved = _distance(old["pose"].get("translate", [0, 0, 0]), new["pose"].get("translate", [0, 0, 0]))
     if moved > lengths:
         bits.append(f"is translated {_num(moved)} model units elsewhere")

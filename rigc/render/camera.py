@@ -2,6 +2,8 @@
 
 Views are defined in Y-up axes (front looks along -Z, as Blender's front view does); a Z-up
 rig's axes are first turned Y-up, so its +Z is image-up and the front view looks along +Y.
+A rig with `facing` is first turned about its up axis so that its face points where the default
+facing does (+Z Y-up, -Y Z-up): `front` then looks at the rig's face (a ROS robot faces +X).
 """
 
 from __future__ import annotations
@@ -35,9 +37,20 @@ def _view_basis(view: str) -> np.ndarray:
     raise ValueError(f"unknown view '{view}'; use one of {', '.join(VIEWS)}")
 
 
-def view_rotation(view: str, up_axis: str = "Y") -> np.ndarray:
-    """The 3x3 rotation from rig (model) axes to camera axes (x right, y up, z to the viewer)."""
-    return _view_basis(view) @ to_y_up(up_axis)
+def view_rotation(view: str, up_axis: str = "Y", facing=None) -> np.ndarray:
+    """The 3x3 rotation from rig (model) axes to camera axes (x right, y up, z to the viewer);
+    `facing`: the rig's face direction (model axes, perpendicular to up), None = the default."""
+    if facing is None:
+        return _view_basis(view) @ to_y_up(up_axis)
+    return _view_basis(view) @ facing_turn(up_axis, facing) @ to_y_up(up_axis)
+
+
+def facing_turn(up_axis: str, facing) -> np.ndarray:
+    """The turn about canonical +Y (Y-up axes) taking the rig's facing to +Z."""
+    f = to_y_up(up_axis) @ np.asarray(facing, dtype=np.float64)
+    yaw = math.atan2(f[0], f[2])  # the facing's angle from +Z towards +X
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])
 
 
 def rotate_points(points: np.ndarray, rotation: np.ndarray) -> np.ndarray:
@@ -61,9 +74,9 @@ class Camera:
     extent: float  # model units spanned by the image width (= height)
 
 
-def frame_camera(point_sets: list[np.ndarray], view: str, up_axis: str = "Y") -> Camera:
+def frame_camera(point_sets: list[np.ndarray], view: str, up_axis: str = "Y", facing=None) -> Camera:
     """A camera whose square image holds every point of every set (all poses), with a margin."""
-    rot = view_rotation(view, up_axis)
+    rot = view_rotation(view, up_axis, facing)
     lo = np.full(2, np.inf)
     hi = np.full(2, -np.inf)
     for pts in point_sets:

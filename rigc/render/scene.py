@@ -48,7 +48,8 @@ class RigScene:
 
     def camera(self, view: str) -> Camera:
         """The shared camera of a view: it frames every pose of the spec."""
-        return frame_camera(list(self.posed), view, self.compiled.rig.up_axis)
+        rig = self.compiled.rig
+        return frame_camera(list(self.posed), view, rig.up_axis, rig.facing)
 
     def render(
         self,

@@ -24,8 +24,8 @@ import threading
 from collections.abc import Callable, Iterator
 from typing import Any
 
-from rigc.model import AXES
-from rigc.view.pose import ROTATION_STEP, PoseState, translate_step
+from rigc.model import AXES, SLIDES
+from rigc.view.pose import ROTATION_STEP, PoseState, slide_step, translate_step
 
 FOLDER_JOINTS_MAX = 50
 TRANSLATE = tuple(f"translate {axis}" for axis in AXES)
@@ -83,7 +83,9 @@ class _Controls:
         return [
             i
             for i, joint in enumerate(rig.joints)
-            if joint.parent < 0 or any(self.state.limits(i, a) is not None for a in range(3))
+            if joint.parent < 0
+            or any(self.state.limits(i, a) is not None for a in range(3))
+            or joint.slides_any
         ]
 
     def _slider(self, label: str, lo: float, hi: float, step: float, value: float) -> Any:
@@ -136,6 +138,13 @@ class FolderControls(_Controls):
                                 axis, lim[0], lim[1], ROTATION_STEP, state.rotations[i, a]
                             )
                             own[axis].on_update(self._rotation_callback(i, a))
+                    for a, axis in enumerate(SLIDES):
+                        lim = state.slide_limits(i, a)
+                        if lim is not None:
+                            own[axis] = self._slider(
+                                axis, lim[0], lim[1], slide_step(lim), state.slides[i, a]
+                            )
+                            own[axis].on_update(self._slide_callback(i, a))
                     if joint.parent < 0:
                         for a, label in enumerate(TRANSLATE):
                             own[label] = self._slider(
@@ -146,6 +155,9 @@ class FolderControls(_Controls):
 
     def _rotation_callback(self, joint: int, axis: int) -> Callable[[Any], None]:
         return lambda event: self._changed(event.target, lambda v: self.state.set_rotation(joint, axis, v))
+
+    def _slide_callback(self, joint: int, axis: int) -> Callable[[Any], None]:
+        return lambda event: self._changed(event.target, lambda v: self.state.set_slide(joint, axis, v))
 
     def _translate_callback(self, axis: int) -> Callable[[Any], None]:
         return lambda event: self._changed(event.target, lambda v: self.state.set_translate(axis, v))
@@ -166,6 +178,8 @@ class FolderControls(_Controls):
     def _state_value(self, joint: int, label: str) -> float:
         if label in TRANSLATE:
             return float(self.state.translate[TRANSLATE.index(label)])
+        if label in SLIDES:
+            return float(self.state.slides[joint, SLIDES.index(label)])
         return float(self.state.rotations[joint, AXES.index(label)])
 
 
@@ -185,9 +199,16 @@ class SelectorControls(_Controls):
         self.translation = [
             self._slider(label, -span, span, translate_step(span), 0.0) for label in TRANSLATE
         ]
-        self.handles += [*self.rotation, *self.translation]
+        self.sliding = [self._slider(axis, -1.0, 1.0, 1e-3, 0.0) for axis in SLIDES]
+        self.handles += [*self.rotation, *self.translation, *self.sliding]
         for a, handle in enumerate(self.rotation):
             handle.on_update(lambda event, a=a: self._changed(event.target, self._rotation_store(a)))
+        for a, handle in enumerate(self.sliding):
+            handle.on_update(
+                lambda event, a=a: self._changed(
+                    event.target, lambda v: self.state.set_slide(self.current, a, v)
+                )
+            )
         for a, handle in enumerate(self.translation):
             handle.on_update(lambda event, a=a: self._changed(event.target, self._translate_store(a)))
         self.dropdown.on_update(lambda _event: self._chosen())
@@ -216,6 +237,7 @@ class SelectorControls(_Controls):
         self.select(joint)
         shown = {axis: h for axis, h in zip(AXES, self.rotation, strict=True) if h.visible}
         shown.update({label: h for label, h in zip(TRANSLATE, self.translation, strict=True) if h.visible})
+        shown.update({axis: h for axis, h in zip(SLIDES, self.sliding, strict=True) if h.visible})
         return shown
 
     def sync(self) -> None:
@@ -228,6 +250,12 @@ class SelectorControls(_Controls):
                 handle.visible = lim is not None
                 if lim is not None:
                     self._range(handle, lim[0], lim[1], float(self.state.rotations[i, a]))
+            for a, handle in enumerate(self.sliding):
+                lim = self.state.slide_limits(i, a)
+                handle.visible = lim is not None
+                if lim is not None:
+                    handle.step = slide_step(lim)
+                    self._range(handle, lim[0], lim[1], float(self.state.slides[i, a]))
             root = self.state.rig.joints[i].parent < 0
             for a, handle in enumerate(self.translation):
                 handle.visible = root
@@ -249,7 +277,7 @@ def _shown(value: float, lo: float, hi: float) -> float:
 
 
 def _shape(state: PoseState) -> tuple:
-    return (tuple((j.name, j.parent, j.limits) for j in state.rig.joints), state.span)
+    return (tuple((j.name, j.parent, j.limits, j.slides) for j in state.rig.joints), state.span)
 
 
 def make_controls(

@@ -9,12 +9,12 @@ live reload carries the state over to the recompiled rig by joint name.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from rigc.geometry.skeleton import Skeleton, posed_world
-from rigc.model import AXES, Limit, Pose, Rig
+from rigc.model import AXES, SLIDES, Limit, Pose, Rig
 
 ROTATION_STEP = 0.1  # degrees: the slider step, and the rounding of "Copy pose as YAML"
 
@@ -33,14 +33,26 @@ def translate_step(span: float) -> float:
     return 10.0 ** (math.floor(math.log10(span)) - 3)
 
 
+def slide_step(lim: Limit) -> float:
+    """A sliding axis's slider step: a power of ten about a thousandth of its range (0.01 mm on
+    a 4 cm gripper travel)."""
+    return translate_step(max(lim[1] - lim[0], 1e-9))
+
+
 @dataclass
 class PoseState:
-    """Degrees per joint and axis (J, 3) and the root translate (3,) in model units."""
+    """Degrees per joint and axis (J, 3), the root translate (3,) and the sliding offsets per
+    joint and local axis (J, 3), both in model units."""
 
     rig: Rig
     rotations: np.ndarray
     translate: np.ndarray
     span: float  # translate values stay in [-span, span]
+    slides: np.ndarray = field(default=None)  # type: ignore[assignment]  # (J, 3); None = zeros
+
+    def __post_init__(self) -> None:
+        if self.slides is None:
+            self.slides = np.zeros((len(self.rig.joints), 3))
 
     @classmethod
     def at_rest(cls, rig: Rig, skeleton: Skeleton) -> PoseState:
@@ -58,6 +70,17 @@ class PoseState:
         self.rotations[joint, axis] = value
         return value
 
+    def slide_limits(self, joint: int, axis: int) -> Limit | None:
+        """[min, max] model units of a sliding axis (tx, ty, tz); None where the joint does not slide."""
+        return self.rig.joints[joint].slides[axis]
+
+    def set_slide(self, joint: int, axis: int, value: float) -> float:
+        """Store a sliding offset clamped to its limits (0 where the joint does not slide)."""
+        lim = self.slide_limits(joint, axis)
+        clamped = 0.0 if lim is None else min(max(float(value), lim[0]), lim[1])
+        self.slides[joint, axis] = clamped
+        return clamped
+
     def set_translate(self, axis: int, value: float) -> float:
         clamped = min(max(float(value), -self.span), self.span)
         self.translate[axis] = clamped
@@ -66,16 +89,20 @@ class PoseState:
     def set_pose(self, pose: Pose) -> None:
         self.rotations[:] = np.array(pose.rotations, dtype=np.float64).reshape(-1, 3)
         self.translate[:] = pose.translate
+        self.slides[:] = [pose.slide_of(i) for i in range(len(self.rig.joints))]
 
     def matches(self, pose: Pose) -> bool:
         return bool(
             np.array_equal(self.rotations, np.array(pose.rotations, dtype=np.float64).reshape(-1, 3))
             and np.array_equal(self.translate, np.array(pose.translate, dtype=np.float64))
+            and np.array_equal(self.slides, [pose.slide_of(i) for i in range(len(self.rig.joints))])
         )
 
     def world(self, skeleton: Skeleton) -> np.ndarray:
         """Posed world matrices (J, 4, 4) by rigc's own posing."""
-        return posed_world(skeleton, self.rotations, self.translate)
+        return posed_world(
+            skeleton, self.rotations, self.translate, self.slides if self.slides.any() else None
+        )
 
     def carried_to(self, rig: Rig, skeleton: Skeleton) -> PoseState:
         """The same angles on a recompiled rig, for every joint that still exists (by name),
@@ -86,6 +113,7 @@ class PoseState:
             if joint.name in old_index:
                 for a in range(3):
                     new.set_rotation(i, a, self.rotations[old_index[joint.name], a])
+                    new.set_slide(i, a, self.slides[old_index[joint.name], a])
         if rig.joints[0].name == self.rig.joints[0].name:
             for a in range(3):
                 new.set_translate(a, self.translate[a])
@@ -106,6 +134,10 @@ class PoseState:
                 angle = self._rounded(i, a)
                 if angle != 0.0:
                     items.append(f"{axis}: {_number(angle)}")
+            for a, axis in enumerate(SLIDES):
+                offset = self._rounded_slide(i, a)
+                if offset != 0.0:
+                    items.append(f"{axis}: {_number(offset)}")
             if items:
                 lines.append(f"    {joint.name}: {{{', '.join(items)}}}")
         if not lines:
@@ -120,6 +152,18 @@ class PoseState:
         if lim is not None and value < lim[0]:
             value = math.ceil(lim[0] * 10.0) / 10.0
         return value
+
+    def _rounded_slide(self, joint: int, axis: int) -> float:
+        """A sliding offset rounded to its slider's step, towards the inside of its limits."""
+        lim = self.slide_limits(joint, axis)
+        if lim is None:
+            return 0.0
+        step = slide_step(lim)
+        value = round(float(self.slides[joint, axis]) / step) * step
+        value = min(
+            max(value, math.ceil(lim[0] / step - 1e-9) * step), math.floor(lim[1] / step + 1e-9) * step
+        )
+        return round(value, max(0, -math.floor(math.log10(step))))
 
 
 def _number(value: float) -> str:
