@@ -22,7 +22,9 @@ COMMANDS = {
     "check": "render every pose and compare with golden images (exit 1 on mismatch)",
     "info": "print the joint tree, parts and poses of a spec",
     "view": "serve the interactive poser in the browser (DOF-limited sliders, named poses, live reload)",
+    "import": "write a spec from a robot description (rigc import urdf ROBOT.urdf -o SPEC.yaml)",
 }
+MODULES = {"import": "import_robot"}  # `import` is a Python keyword: its module has another name
 
 
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
@@ -37,7 +39,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     for name, help_text in COMMANDS.items():
         cmd = sub.add_parser(name, help=help_text, description=help_text)
         if name == command:
-            module = importlib.import_module(f"rigc.commands.{name}")
+            module = importlib.import_module(f"rigc.commands.{MODULES.get(name, name)}")
             module.add_arguments(cmd)
             cmd.set_defaults(run=module.run)
     return parser

@@ -1,0 +1,60 @@
+"""`rigc import urdf ROBOT.urdf [-o SPEC.yaml] [--geometry visual|collision] [--package NAME=DIR]...`:
+write the spec of a robot description. The work is rigc.importers.urdf's; this only wires it."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from rigc.atomic import write_atomic
+from rigc.commands import options
+from rigc.diagnostics import EXIT_OK, UsageError
+
+
+def _package(value: str) -> tuple[str, str]:
+    name, sep, folder = value.partition("=")
+    if not sep or not name or not folder:
+        raise argparse.ArgumentTypeError(f"'{value}' is not NAME=DIR (e.g. --package my_robot=./my_robot)")
+    return name, folder
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    options.add_common(parser)
+    parser.add_argument("kind", choices=["urdf"], help="the description's format")
+    parser.add_argument("source", metavar="ROBOT.urdf", help="the robot description")
+    parser.add_argument(
+        "-o", "--output", metavar="SPEC.yaml", help="the spec to write (default: <robot>.yaml here)"
+    )
+    parser.add_argument(
+        "--geometry",
+        choices=["visual", "collision"],
+        default="visual",
+        help="which geometry of each link becomes its parts (default: visual)",
+    )
+    parser.add_argument(
+        "--package",
+        type=_package,
+        action="append",
+        default=[],
+        metavar="NAME=DIR",
+        help="where package://NAME/ mesh paths point (repeatable)",
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    from rigc.importers.urdf import identifier, import_urdf
+
+    start = time.perf_counter()
+    source = Path(args.source)
+    if not source.is_file():
+        raise UsageError(f"{source}: no such file")
+    target = Path(args.output) if args.output else Path(identifier(source.stem) + ".yaml")
+    if target.suffix.lower() not in (".yaml", ".yml"):
+        raise UsageError(f"{target}: the spec must be a .yaml file")
+    text = import_urdf(source, target.absolute(), args.geometry, dict(args.package))
+    write_atomic(target, lambda tmp: tmp.write_text(text, encoding="utf-8"))
+    if not args.quiet:
+        print(f"rigc: {source} -> {target} ({time.perf_counter() - start:.2f} s)", file=sys.stderr)
+    return EXIT_OK

@@ -1,0 +1,432 @@
+"""URDF -> rigc spec text: a robot description as a rig that compiles as is.
+
+The contract's mapping ("rigc import urdf"): one rigc joint per moving URDF joint (the root
+after the root link); fixed joints fold their child link into the parent's rigc joint; each
+joint's explicit `frame` puts the URDF axis on the joint's local +X, so a URDF angle q is the pose
+value {x: degrees(q)} and a prismatic displacement d is {tx: d}; limits in degrees (continuous:
+CONTINUOUS_TURNS turns each way) or metres; each visual (or collision) geometry a part, placed in
+its bone's frame by at/rotate/scale; `up_axis: Z`, metres; parts that overlap a part of another
+link at rest get `union: false` (a robot's links are separate rigid bodies: welding them binds
+one link's vertices to another).
+
+Why the frame is explicit: with W_i = L_i(0) * A_i (the link's rest frame turned by A_i, whose
+first column is the axis), rigc's posed world SC_i = SC_p * O_i * Rx(q) equals L_i(q) * A_i, so
+T_i = SC_i * W_i^-1 = L_i(q) * L_i(0)^-1: exactly the URDF's forward kinematics of the link,
+with no Euler-angle replay of derived bone frames (which the issue saw break at 90 degrees of
+pitch). Only the parts' own rotations go through Euler angles, checked to round-trip to 1e-12.
+
+Mimic joints become ordinary joints with their own limits (rigc has no coupled axes); a
+comment on the joint names the joint it mimics, its multiplier and offset, so a pose can set
+both (value = multiplier * q + offset).
+
+yourdfpy (the `urdf` extra) parses the file: a maintained parser that also gives the tests an
+independent forward kinematics.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from rigc.diagnostics import UsageError
+
+CONTINUOUS_TURNS = 10  # a continuous joint's range: this many full turns each way
+ROUND_TRIP = 1e-12  # the largest entry error allowed when Euler angles rebuild a part's rotation
+
+
+@dataclass
+class _Joint:
+    name: str
+    parent: int  # index into the importer's joint list; -1 for the root
+    link: str  # the URDF link this joint moves (its child link; the root link for the root)
+    head: np.ndarray  # model space at rest
+    frame: np.ndarray  # (3, 3) columns: local x, y, z in model space
+    dof: dict[str, tuple[float, float]]
+    comment: str = ""
+    tail: np.ndarray | None = None
+
+
+@dataclass
+class _Part:
+    name: str
+    joint: int
+    link: str
+    shape: dict  # the shape key's mapping ({"box": {...}}, {"mesh": {...}})
+    pose: np.ndarray  # (4, 4) rigid placement in the bone frame
+    scale: tuple[float, float, float] | None = None
+    color: tuple[float, float, float] | None = None
+    union: bool = True
+    notes: list[str] = field(default_factory=list)
+
+
+def identifier(name: str) -> str:
+    """The contract's renaming: every character outside [A-Za-z0-9_] becomes `_`, and a
+    leading `_` goes before a digit (or an empty name)."""
+    out = re.sub(r"[^A-Za-z0-9_]", "_", name)
+    return out if out and not out[0].isdigit() else "_" + out
+
+
+def import_urdf(
+    urdf_path: Path,
+    spec_path: Path,
+    geometry: str = "visual",
+    packages: dict[str, Path] | None = None,
+    check_overlaps: bool = True,
+) -> str:
+    """The spec text for the URDF at `urdf_path`, to be written at `spec_path` (mesh paths are
+    relative to its folder). Raises UsageError for what cannot be imported (an unreadable file,
+    a missing mesh or package, a planar or floating joint)."""
+    robot = _load(urdf_path)
+    packages = {k: Path(v) for k, v in (packages or {}).items()}
+    joints, link_joint, link_rest = _skeleton(robot)
+    parts = _parts(robot, geometry, joints, link_joint, link_rest, urdf_path, packages)
+    if not parts:
+        raise UsageError(
+            f"{urdf_path}: no {geometry} geometry in any link; try --geometry {_other(geometry)}"
+        )
+    _tails(joints, parts)
+    text = _spec_text(robot.name, urdf_path, geometry, joints, parts, spec_path)
+    if check_overlaps:
+        overlapping = _overlapping_parts(text, spec_path, parts)
+        if overlapping:
+            for k in overlapping:
+                parts[k].union = False
+            text = _spec_text(robot.name, urdf_path, geometry, joints, parts, spec_path)
+    return text
+
+
+def _other(geometry: str) -> str:
+    return "collision" if geometry == "visual" else "visual"
+
+
+def _load(path: Path):
+    try:
+        import yourdfpy
+    except ImportError:
+        raise UsageError("rigc import urdf needs yourdfpy: pip install 'rigc[urdf]'") from None
+    if not path.is_file():
+        raise UsageError(f"{path}: no such file")
+    try:
+        return yourdfpy.URDF.load(str(path), load_meshes=False, build_scene_graph=False).robot
+    except Exception as exc:  # yourdfpy raises lxml's and its own errors on malformed files
+        raise UsageError(f"{path}: not a URDF rigc can read ({type(exc).__name__}: {exc})") from None
+
+
+def _origin(element) -> np.ndarray:
+    return np.eye(4) if element is None or element.origin is None else np.asarray(element.origin, dtype=float)
+
+
+def _skeleton(robot) -> tuple[list[_Joint], dict[str, int], dict[str, np.ndarray]]:
+    """Joints parents-first (URDF order among siblings), the rigc joint of every link, and every
+    link's rest world transform."""
+    children: dict[str, list] = {}
+    child_links = set()
+    for joint in robot.joints:
+        children.setdefault(joint.parent, []).append(joint)
+        child_links.add(joint.child)
+    roots = [link.name for link in robot.links if link.name not in child_links]
+    if len(roots) != 1:
+        raise UsageError(
+            f"URDF robot '{robot.name}' has {len(roots)} root links ({', '.join(roots)}); it needs one"
+        )
+    root = roots[0]
+    joints = [_Joint(identifier(root), -1, root, np.zeros(3), np.eye(3), {})]
+    link_joint = {root: 0}
+    link_rest = {root: np.eye(4)}
+    names = {joints[0].name}
+    queue = [root]
+    while queue:
+        link = queue.pop(0)
+        for joint in children.get(link, []):
+            rest = link_rest[link] @ _origin(joint)
+            link_rest[joint.child] = rest
+            queue.append(joint.child)
+            if joint.type == "fixed":
+                link_joint[joint.child] = link_joint[link]
+                continue
+            name = _unique(identifier(joint.name), names)
+            link_joint[joint.child] = len(joints)
+            joints.append(
+                _Joint(
+                    name,
+                    link_joint[link],
+                    joint.child,
+                    rest[:3, 3].copy(),
+                    rest[:3, :3] @ _axis_frame(joint),
+                    _dof(joint, robot.name),
+                    _mimic_comment(joint),
+                )
+            )
+    return joints, link_joint, link_rest
+
+
+def _unique(name: str, used: set[str]) -> str:
+    out, n = name, 1
+    while out in used:
+        out, n = f"{name}_{n}", n + 1
+    used.add(out)
+    return out
+
+
+def _axis_frame(joint) -> np.ndarray:
+    """(3, 3) columns x = the joint's unit axis (in the joint frame), y, z completing a right-
+    handed frame: y from the joint frame's basis vector least aligned with the axis."""
+    axis = np.asarray(joint.axis if joint.axis is not None else (1.0, 0.0, 0.0), dtype=float)
+    norm = float(np.linalg.norm(axis))
+    if norm < 1e-12:
+        raise UsageError(f"joint '{joint.name}': its axis is a zero vector")
+    x = axis / norm
+    e = np.eye(3)[int(np.argmin(np.abs(x)))]
+    y = e - np.dot(e, x) * x
+    y /= np.linalg.norm(y)
+    return np.column_stack([x, y, np.cross(x, y)])
+
+
+def _dof(joint, robot: str) -> dict[str, tuple[float, float]]:
+    limit = joint.limit
+    if joint.type == "continuous":
+        return {"x": (-360.0 * CONTINUOUS_TURNS, 360.0 * CONTINUOUS_TURNS)}
+    if joint.type in ("revolute", "prismatic"):
+        lo = getattr(limit, "lower", None)
+        hi = getattr(limit, "upper", None)
+        if lo is None or hi is None:
+            raise UsageError(
+                f"URDF robot '{robot}': {joint.type} joint '{joint.name}' has no lower/upper limit"
+            )
+        if lo > hi:
+            raise UsageError(f"URDF robot '{robot}': joint '{joint.name}' has lower {lo} > upper {hi}")
+        if joint.type == "revolute":
+            return {"x": (math.degrees(lo), math.degrees(hi))}
+        return {"tx": (float(lo), float(hi))}
+    raise UsageError(
+        f"URDF robot '{robot}': joint '{joint.name}' is {joint.type}; rigc imports revolute, continuous, "
+        "prismatic and fixed joints"
+    )
+
+
+def _mimic_comment(joint) -> str:
+    mimic = getattr(joint, "mimic", None)
+    if mimic is None:
+        return ""
+    mult = 1.0 if mimic.multiplier is None else mimic.multiplier
+    off = 0.0 if mimic.offset is None else mimic.offset
+    return f"mimics '{mimic.joint}' in the URDF (value = {_n(mult)} * q + {_n(off)}); set both in a pose"
+
+
+def _parts(robot, geometry, joints, link_joint, link_rest, urdf_path, packages) -> list[_Part]:
+    parts: list[_Part] = []
+    names: set[str] = set()  # part names (a namespace of their own)
+    materials = {m.name: m for m in getattr(robot, "materials", []) or [] if m.name}
+    for link in robot.links:
+        if link.name not in link_joint:
+            continue  # not reachable from the root (a second tree): reported as several roots
+        k = link_joint[link.name]
+        bone = joints[k]
+        world_bone = np.eye(4)
+        world_bone[:3, :3], world_bone[:3, 3] = bone.frame, bone.head
+        inv_bone = np.linalg.inv(world_bone)
+        for item in link.visuals if geometry == "visual" else link.collisions:
+            shape, extra, scale = _shape(item.geometry, link.name, urdf_path, packages)
+            if shape is None:
+                continue
+            pose = inv_bone @ link_rest[link.name] @ _origin(item) @ extra
+            color = _color(item, materials) if geometry == "visual" else None
+            name = _unique(identifier(link.name), names)
+            parts.append(_Part(name, k, link.name, shape, pose, scale, color))
+    return parts
+
+
+_Y_TO_Z = np.array([[1.0, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]])  # Rx(90): +Y -> +Z
+
+
+def _shape(geom, link: str, urdf_path: Path, packages: dict[str, Path]):
+    """(shape mapping, extra placement, scale) of one URDF geometry; rigc's round shapes run
+    along +Y, URDF's cylinder along +Z (hence Rx(90))."""
+    if geom is None:
+        return None, None, None
+    if geom.box is not None:
+        return {"box": {"size": [float(v) for v in geom.box.size]}}, np.eye(4), None
+    if geom.cylinder is not None:
+        c = geom.cylinder
+        return {"cylinder": {"radius": float(c.radius), "length": float(c.length)}}, _Y_TO_Z, None
+    if geom.sphere is not None:
+        return {"sphere": {"radius": float(geom.sphere.radius)}}, np.eye(4), None
+    if geom.mesh is not None:
+        file = _resolve(geom.mesh.filename, link, urdf_path, packages)
+        scale = geom.mesh.scale
+        s = None
+        if scale is not None:
+            values = np.broadcast_to(np.asarray(scale, dtype=float), (3,))
+            if not np.allclose(values, 1.0, rtol=0, atol=0):
+                s = (float(values[0]), float(values[1]), float(values[2]))
+        return {"mesh": {"file": file}}, np.eye(4), s
+    return None, None, None
+
+
+def _resolve(uri: str, link: str, urdf_path: Path, packages: dict[str, Path]) -> Path:
+    """A mesh URI as a file: package://NAME/rest through --package NAME=DIR, file:// and plain
+    paths relative to the URDF's folder."""
+    if uri.startswith("package://"):
+        name, _, rest = uri[len("package://") :].partition("/")
+        if name not in packages:
+            raise UsageError(
+                f"link '{link}': mesh '{uri}' is in package '{name}'; pass --package {name}=DIR (the package's folder)"
+            )
+        path = packages[name] / rest
+    elif uri.startswith("file://"):
+        path = Path(uri[len("file://") :])
+    else:
+        path = Path(uri) if os.path.isabs(uri) else urdf_path.parent / uri
+    if not path.is_file():
+        raise UsageError(f"link '{link}': mesh '{uri}' resolves to {path}, which does not exist")
+    return path.resolve()
+
+
+def _color(item, materials) -> tuple[float, float, float] | None:
+    material = getattr(item, "material", None)
+    if material is None:
+        return None
+    if getattr(material, "color", None) is None and material.name in materials:
+        material = materials[material.name]
+    color = getattr(material, "color", None)
+    if color is None or color.rgba is None:
+        return None
+    return tuple(float(min(max(c, 0.0), 1.0)) for c in list(color.rgba)[:3])  # type: ignore[return-value]
+
+
+def _tails(joints: list[_Joint], parts: list[_Part]) -> None:
+    """Each bone's tail: the mean of its children's heads when that is away from its head, else
+    a stub along its local +Y of a tenth of the robot's size (URDF joints often share an origin;
+    the tail sets only the bone's drawn length, since every frame is explicit)."""
+    heads = np.array([j.head for j in joints])
+    extent = float(np.linalg.norm(heads.max(0) - heads.min(0))) if len(heads) > 1 else 0.0
+    stub = 0.1 * extent if extent > 1e-9 else 0.1
+    for i, joint in enumerate(joints):
+        kids = [c.head for c in joints if c.parent == i]
+        vec = np.mean(kids, axis=0) - joint.head if kids else np.zeros(3)
+        joint.tail = vec if np.linalg.norm(vec) > 1e-6 else joint.frame[:, 1] * stub
+
+
+def _euler_xyz(r: np.ndarray) -> np.ndarray:
+    """Degrees (x, y, z) with R = Rz(z) Ry(y) Rx(x) (rigc's `rotate`), checked to rebuild R."""
+    import warnings
+
+    from scipy.spatial.transform import Rotation
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # gimbal lock: still an exact rebuild
+        angles = Rotation.from_matrix(r).as_euler("xyz", degrees=True)
+    rebuilt = Rotation.from_euler("xyz", angles, degrees=True).as_matrix()
+    if np.abs(rebuilt - r).max() > ROUND_TRIP:
+        raise RuntimeError(f"Euler angles do not rebuild the rotation ({np.abs(rebuilt - r).max():.3g})")
+    return np.where(np.abs(angles) < 1e-12, 0.0, angles)
+
+
+def _n(v: float) -> str:
+    """A number in the spec: the shortest repr that reads back exactly (no -0)."""
+    v = float(v) + 0.0
+    if v == int(v) and abs(v) < 1e15:
+        return str(int(v))
+    return repr(v)
+
+
+def _vec(v) -> str:
+    return "[" + ", ".join(_n(c) for c in v) + "]"
+
+
+def _rel(path: Path, spec_path: Path) -> str:
+    return Path(os.path.relpath(path, spec_path.parent.resolve())).as_posix()
+
+
+def _spec_text(robot_name, urdf_path, geometry, joints, parts, spec_path) -> str:
+    lines = [
+        f"# rigc spec imported from URDF {urdf_path.name} (robot '{robot_name}', {geometry} geometry) by rigc import urdf",
+        "rigc: 1",
+        f"name: {identifier(robot_name)}",
+        "up_axis: Z",
+        "meters_per_unit: 1.0",
+        "facing: [1, 0, 0]  # ROS robots face +X",
+        "skeleton:",
+    ]
+    for joint in joints:
+        comment = f"  # URDF {'link' if joint.parent < 0 else 'joint'} moving link '{joint.link}'"
+        lines.append(f"  - name: {joint.name}{comment}")
+        if joint.comment:
+            lines.append(f"    # {joint.comment}")
+        if joint.parent >= 0:
+            lines.append(f"    parent: {joints[joint.parent].name}")
+            at = joint.head - joints[joint.parent].head
+        else:
+            at = joint.head
+        lines.append(f"    at: {_vec(at)}")
+        lines.append(f"    tail: {_vec(joint.tail)}")
+        lines.append(f"    frame: {{x: {_vec(joint.frame[:, 0])}, y: {_vec(joint.frame[:, 1])}}}")
+        if joint.parent >= 0:
+            dof = ", ".join(f"{a}: [{_n(lo)}, {_n(hi)}]" for a, (lo, hi) in joint.dof.items())
+            lines.append(f"    dof: {{{dof}}}")
+        else:
+            lines.append("    dof: {}  # the base does not turn")
+    lines.append("parts:")
+    for part in parts:
+        lines.append(f"  - name: {part.name}")
+        lines.append(f"    bone: {joints[part.joint].name}")
+        ((kind, body),) = part.shape.items()
+        if kind == "mesh":
+            lines.append(f"    mesh: {{file: {_quote(_rel(body['file'], spec_path))}}}")
+        else:
+            inner = ", ".join(f"{k}: {_vec(v) if isinstance(v, list) else _n(v)}" for k, v in body.items())
+            lines.append(f"    {kind}: {{{inner}}}")
+        lines.append(f"    at: {_vec(part.pose[:3, 3])}")
+        lines.append(f"    rotate: {_vec(_euler_xyz(part.pose[:3, :3]))}")
+        if part.scale is not None:
+            lines.append(f"    scale: {_vec(part.scale)}")
+        if part.color is not None:
+            lines.append(f"    color: {_vec(part.color)}")
+        if not part.union:
+            lines.append("    union: false  # overlaps another link at rest")
+    return "\n".join(lines) + "\n"
+
+
+def _quote(text: str) -> str:
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def _overlapping_parts(text: str, spec_path: Path, parts: list[_Part]) -> list[int]:
+    """Parts whose solid overlaps a part of another link at rest (intersection volume above
+    1e-9 of the smaller part's): compiled from the spec text itself, so the test is on exactly
+    the solids rigc will build. Bounding boxes prune the pairs before any boolean."""
+    from rigc.frontend import load_rig
+    from rigc.geometry.parts import build_part_instances
+    from rigc.geometry.skeleton import compute_skeleton
+
+    folder = spec_path.parent.resolve()
+    folder.mkdir(parents=True, exist_ok=True)
+    with tempfile.NamedTemporaryFile("w", suffix=".yaml", dir=folder, delete=False, encoding="utf-8") as fh:
+        fh.write(text)
+        probe = Path(fh.name)
+    meshes = [p.shape["mesh"]["file"].parent for p in parts if "mesh" in p.shape]
+    root = Path(os.path.commonpath([folder, *meshes]))
+    try:  # a SpecError (a mesh rigc refuses) names the spec to be written, at the same lines
+        rig = load_rig(probe, root=root, display_path=str(spec_path))
+    finally:
+        probe.unlink()
+    solids = build_part_instances(rig, compute_skeleton(rig)).solids
+    boxes = [np.asarray(s.bounding_box()).reshape(2, 3) for s in solids]
+    volumes = [s.volume() for s in solids]
+    out: set[int] = set()
+    for a in range(len(solids)):
+        for b in range(a + 1, len(solids)):
+            if parts[a].link == parts[b].link:
+                continue
+            if np.any(boxes[a][1] < boxes[b][0]) or np.any(boxes[b][1] < boxes[a][0]):
+                continue
+            common = (solids[a] ^ solids[b]).volume()
+            if common > 1e-9 * min(volumes[a], volumes[b]):
+                out.update((a, b))
+    return sorted(out)
