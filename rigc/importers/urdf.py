@@ -13,7 +13,7 @@ Why the frame is explicit: with W_i = L_i(0) * A_i (the link's rest frame turned
 first column is the axis), rigc's posed world SC_i = SC_p * O_i * Rx(q) equals L_i(q) * A_i, so
 T_i = SC_i * W_i^-1 = L_i(q) * L_i(0)^-1: exactly the URDF's forward kinematics of the link,
 with no Euler-angle replay of derived bone frames (which the issue saw break at 90 degrees of
-pitch). Only the parts' own rotations go through Euler angles, checked to round-trip to 1e-12.
+pitch). Only the parts' own rotations go through Euler angles, checked to round-trip to 1e-9.
 
 Mimic joints become ordinary joints with their own limits (rigc has no coupled axes); a
 comment on the joint names the joint it mimics, its multiplier and offset, so a pose can set
@@ -37,7 +37,8 @@ import numpy as np
 from rigc.diagnostics import UsageError
 
 CONTINUOUS_TURNS = 10  # a continuous joint's range: this many full turns each way
-ROUND_TRIP = 1e-12  # the largest entry error allowed when Euler angles rebuild a part's rotation
+ROUND_TRIP = 1e-9  # the largest entry error allowed when Euler angles rebuild a part's rotation
+# (near 90 degrees of pitch the angles lose a few digits: 5e-12 seen; 1e-9 is 1 nm at 1 m)
 
 
 @dataclass

@@ -1,0 +1,238 @@
+"""Real robots: `rigc import urdf` on public robot descriptions (tests/robots/), compiled, posed
+at random in-limit joint values (prismatic ones included), against yourdfpy's own forward
+kinematics; the glTF of the poses through the Khronos validator; the robot-joint warnings.
+
+The check of "every posed vertex on the URDF's FK of its link's geometry" is in two halves that
+need no shared tessellation: at rest, every vertex of a primitive part lies on its URDF
+primitive's surface, placed by yourdfpy's FK (so the importer placed the part right); posed,
+every vertex is its rest position carried by yourdfpy's FK of its link, FK(q) * FK(0)^-1 (so
+rigc's joint frames, limits and sliding axes pose it as the URDF does).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from robot_support import ROBOTS, import_robot, link_of_joint, urdf_transforms
+from support import run_rigc
+from test_gltf import assert_clean, validate
+
+from rigc.backends import write_outputs
+from rigc.compiler import compile_rig
+from rigc.frontend import load_rig
+from rigc.golden.fingerprint import compare, fingerprint, model_size
+from rigc.importers.urdf import identifier
+from rigc.model import Pose
+
+REL_TOL = 1e-6  # of the model size
+
+
+@pytest.fixture(scope="module", params=sorted(ROBOTS))
+def robot(request, tmp_path_factory):
+    folder = tmp_path_factory.mktemp(request.param)
+    spec, urdf, configs = import_robot(request.param, folder)
+    compiled = compile_rig(load_rig(spec))
+    return request.param, spec, urdf, configs, compiled
+
+
+def _pose(rig, urdf, cfg: dict[str, float]) -> Pose:
+    rot = [(0.0, 0.0, 0.0)] * len(rig.joints)
+    slides = [(0.0, 0.0, 0.0)] * len(rig.joints)
+    for name, value in cfg.items():
+        i = rig.joint_index(identifier(name))
+        if urdf.joint_map[name].type == "prismatic":
+            slides[i] = (value, 0.0, 0.0)
+        else:
+            rot[i] = (math.degrees(value), 0.0, 0.0)
+    return Pose("fk", tuple(rot), (0.0, 0.0, 0.0), 0, tuple(slides))
+
+
+def test_posed_vertices_follow_the_urdf_forward_kinematics(robot):
+    name, _spec, urdf, configs, compiled = robot
+    rig = compiled.rig
+    links = link_of_joint(urdf, rig)
+    tol = REL_TOL * model_size(compiled)
+    rest = np.asarray(compiled.points, dtype=np.float64)
+    joint = compiled.joint_of_vertex
+    fk0 = urdf_transforms(urdf, links, {})
+    sliding = 0
+    for k, cfg in enumerate(configs):
+        fk = urdf_transforms(urdf, links, cfg)
+        carry = fk @ np.linalg.inv(fk0)  # (J, 4, 4) per joint
+        want = np.einsum("vij,vj->vi", carry[joint, :3, :3], rest) + carry[joint, :3, 3]
+        for got in (compiled.posed_points(_pose(rig, urdf, cfg)), compiled.posed_points(f"random_{k}")):
+            dev = np.linalg.norm(got - want, axis=1).max()
+            assert dev <= tol, (
+                f"{name} random_{k}: a posed vertex is {dev:.3g} from the URDF's FK (tol {tol:.3g})"
+            )
+        sliding += sum(urdf.joint_map[n].type == "prismatic" and abs(v) > 1e-3 for n, v in cfg.items())
+    if name == "r2d2":
+        assert sliding == len(configs), "every random r2d2 pose slides its gripper"
+
+
+def _on_primitive(p: np.ndarray, geom) -> np.ndarray:
+    """Distance of points (in the geometry's own frame) from the URDF primitive's surface."""
+    if geom.box is not None:
+        half = np.asarray(geom.box.size) / 2
+        q = np.abs(p) - half
+        outside = np.linalg.norm(np.maximum(q, 0), axis=1)
+        return np.where(outside > 0, outside, -np.max(q, axis=1))  # both sides of the surface
+    if geom.sphere is not None:
+        return np.abs(np.linalg.norm(p, axis=1) - geom.sphere.radius)
+    c = geom.cylinder
+    radial, along = np.hypot(p[:, 0], p[:, 1]) - c.radius, np.abs(p[:, 2]) - c.length / 2
+    return np.where(
+        (radial <= 0) & (along <= 0),
+        np.minimum(-radial, -along),
+        np.hypot(np.maximum(radial, 0), np.maximum(along, 0)),
+    )
+
+
+def test_rest_primitives_lie_on_the_urdf_geometry(robot):
+    """Parts kept out of the union keep their own vertices: each lies on its URDF primitive."""
+    name, _spec, urdf, _configs, compiled = robot
+    rig = compiled.rig
+    _, geometry, _, _ = ROBOTS[name]
+    tol = REL_TOL * model_size(compiled)
+    checked = 0
+    for link in urdf.robot.links:
+        items = [
+            g for g in (link.visuals if geometry == "visual" else link.collisions) if g.geometry.mesh is None
+        ]
+        base = identifier(link.name)
+        index = {p.name: k for k, p in enumerate(rig.parts)}
+        parts = [index[base if n == 0 else f"{base}_{n}"] for n in range(len(items))]
+        for item, k in zip(items, parts, strict=True):
+            if rig.parts[k].union:
+                continue  # unioned: its seam vertices are new (on the union's faces)
+            faces = compiled.faces[compiled.part_faces(k)]
+            world = np.asarray(compiled.points, dtype=np.float64)[np.unique(faces)]
+            place = urdf_transforms(urdf, [link.name], {})[0] @ (
+                np.eye(4) if item.origin is None else item.origin
+            )
+            local = (world - place[:3, 3]) @ place[:3, :3]
+            dev = _on_primitive(local, item.geometry).max()
+            assert dev <= tol, (
+                f"{name}: part '{rig.parts[k].name}' is {dev:.3g} off its URDF {link.name} geometry"
+            )
+            checked += 1
+    assert checked >= 8, f"{name}: only {checked} primitive parts checked"
+
+
+def test_glb_of_the_random_poses_is_valid(robot, tmp_path):
+    """Translation channels that slide a joint (r2d2's gripper) pass the Khronos validator."""
+    name, _spec, _urdf, _configs, compiled = robot
+    glb = tmp_path / f"{name}.glb"
+    write_outputs(compiled, [glb])
+    (report,) = validate(glb)
+    assert_clean(report)
+
+
+def test_a_sliding_change_is_caught_and_named(robot):
+    name, _spec, urdf, configs, compiled = robot
+    prismatic = [n for n in configs[0] if urdf.joint_map[n].type == "prismatic"]
+    if not prismatic:
+        pytest.skip(f"{name} has no prismatic joint")  # r2d2's case runs
+    rig = compiled.rig
+    cfg = dict(configs[0])
+    golden = fingerprint(compiled, _pose(rig, urdf, cfg))
+    cfg[prismatic[0]] += 0.01
+    changes = compare(golden, fingerprint(compiled, _pose(rig, urdf, cfg)))
+    assert not changes.ok
+    assert any(f"joint '{prismatic[0]}' slid 0.01 model units along tx" in c for c in changes.causes), (
+        changes.causes
+    )
+
+
+def test_import_cli_writes_a_spec_that_compiles(tmp_path):
+    from robot_support import ROBOTS_DIR, urdf_copy
+
+    source = urdf_copy("r2d2", tmp_path)
+    out = tmp_path / "r2d2.yaml"
+    res = run_rigc("import", "urdf", source, "-o", out, "--package", f"urdf_tutorial={ROBOTS_DIR / 'r2d2'}")
+    assert res.returncode == 0, res.stderr
+    text = out.read_text()
+    assert text.startswith("# rigc spec imported from URDF r2d2.urdf")
+    assert "up_axis: Z" in text and "meters_per_unit: 1.0" in text
+    assert "dof: {tx: [-0.38, 0]}" in text  # the prismatic gripper, metres
+    assert "dof: {x: [-3600, 3600]}" in text  # continuous: ten turns each way
+    assert "union: false" in text
+    res = run_rigc("compile", out, "-o", tmp_path / "r2d2.usda")
+    assert res.returncode == 0, res.stderr
+
+
+def test_import_cli_errors(tmp_path):
+    from robot_support import urdf_copy
+
+    source = urdf_copy("r2d2", tmp_path)
+    res = run_rigc("import", "urdf", tmp_path / "nope.urdf")
+    assert res.returncode == 2 and "nope.urdf: no such file" in res.stderr and "Traceback" not in res.stderr
+    assert source.exists()
+    full = tmp_path / "full.urdf"
+    from robot_support import ROBOTS_DIR
+
+    full.write_text((ROBOTS_DIR / "r2d2/urdf/06-flexible.urdf").read_text())
+    res = run_rigc("import", "urdf", full, "-o", tmp_path / "full.yaml")
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    assert (
+        "mesh 'package://urdf_tutorial/meshes/l_finger.dae' is in package 'urdf_tutorial'; pass --package urdf_tutorial=DIR"
+        in res.stderr
+    )
+    assert not (tmp_path / "full.yaml").exists()
+
+
+def test_rest_outside_limits_warned_on_a_quadruped(tmp_path):
+    """The A1's calves' limits exclude 0: the compile says so, once per calf, naming the limit."""
+    spec, _urdf, _configs = import_robot("a1", tmp_path)
+    res = run_rigc("compile", spec, "-o", tmp_path / "a1.usda")
+    assert res.returncode == 0, res.stderr
+    warned = [line for line in res.stderr.splitlines() if "the rest pose (0) is outside" in line]
+    assert [w.split("warning: ")[1] for w in warned] == [
+        f"joint '{leg}_calf_joint': the rest pose (0) is outside its x limit [-154.5, -52.5] degrees"
+        for leg in ("FR", "FL", "RR", "RL")
+    ]
+
+
+GRIPPER_IN_FOREARM = """\
+rigc: 1
+name: arm
+up_axis: Z
+skeleton:
+  - {name: base, tail: [0, 0, 0.3]}
+  - {name: forearm, parent: base, at: [0, 0, 0.3], tail: [0, 0, 0.4], dof: {x: [-90, 90]}}
+  - {name: wrist, parent: forearm, at: [0, 0, 0.4], tail: [0, 0, 0.1], dof: {x: [-90, 90]}}
+  - {name: gripper, parent: wrist, at: [0, 0, 0], tail: [0, 0, 0.1], dof: {ty: [0, 0.04]}}
+parts:
+  - {name: base_link, bone: base, cylinder: {radius: 0.1}}
+  - {name: forearm_link, bone: forearm, cylinder: {radius: 0.06}}
+  - {name: wrist_link, bone: wrist, sphere: {radius: 0.05}}
+  - {name: finger, bone: gripper, box: {size: [0.16, 0.2, 0.02]}, at: [0, -0.02, 0]}
+"""
+
+
+def test_welded_non_adjacent_parts_are_warned_and_union_false_silences_it(tmp_path):
+    """A gripper reaching back into the forearm (not its parent): the warning names both parts
+    and suggests `union: false`; with it, the finger is its own shell bound to the gripper."""
+    spec = tmp_path / "arm.yaml"
+    spec.write_text(GRIPPER_IN_FOREARM)
+    res = run_rigc("compile", spec, "-o", tmp_path / "arm.usda")
+    assert res.returncode == 0, res.stderr
+    overlaps = [line for line in res.stderr.splitlines() if "not parent and child" in line]
+    assert len(overlaps) == 1, res.stderr
+    assert (
+        "warning: part 'finger' (bone 'gripper') overlaps part 'forearm_link' (bone 'forearm') at rest"
+        in overlaps[0]
+    )
+    assert overlaps[0].endswith("give one of them 'union: false'")
+    spec.write_text(GRIPPER_IN_FOREARM.replace("at: [0, -0.02, 0]}", "at: [0, -0.02, 0], union: false}"))
+    res = run_rigc("compile", spec, "-o", tmp_path / "arm.usda")
+    assert res.returncode == 0 and "not parent and child" not in res.stderr and "finger" not in res.stderr
+    compiled = compile_rig(load_rig(spec))
+    finger = compiled.rig.parts.index(next(p for p in compiled.rig.parts if p.name == "finger"))
+    own = np.unique(compiled.faces[compiled.part_faces(finger)])
+    assert len(own) == 8, "the box keeps its 8 corners: not cut by the union"
+    assert (compiled.joint_of_vertex[own] == compiled.rig.joint_index("gripper")).all()
+    others = np.unique(np.delete(compiled.faces, compiled.part_faces(finger), axis=0))
+    assert not np.intersect1d(own, others).size, "its own shell: no vertex shared with another part"
