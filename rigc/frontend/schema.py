@@ -93,6 +93,7 @@ _TYPE_NAMES = {
     "number": "a number",
     "string": "a string",
     "integer": "an integer",
+    "boolean": "true or false",
 }
 _COLOR = "#/$defs/part/properties/color"
 # (schema location, keyword) -> (code, message). Fields: {what} the thing (joint 'spine' at),
