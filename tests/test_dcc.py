@@ -272,3 +272,25 @@ def check_gltf_import(compiled: CompiledRig, tmp_path: Path, record_property, re
     assert not bad, "Blender's posed mesh differs from rigc's: " + "; ".join(
         f"pose '{n}' (action '{a}'): max {d:.3g} m = {d / size:.2e} of size" for n, a, d in bad
     )
+
+
+# ---- real robots (tests/robots/, imported by `rigc import urdf`) ----------------------------------
+
+
+@functools.cache
+def compiled_robot(name: str, folder: str) -> CompiledRig:
+    from robot_support import import_robot
+
+    spec, _urdf, _configs = import_robot(name, Path(folder))
+    return compile_rig(load_rig(spec))
+
+
+@pytest.mark.parametrize("name", ["r2d2", "a1"])
+def test_blender_usd_import_robot(name: str, tmp_path: Path, record_property) -> None:
+    """A robot's random in-limit poses (r2d2's prismatic gripper slides in every one)."""
+    check_usd_import(compiled_robot(name, str(tmp_path)), tmp_path, record_property, REL_TOL)
+
+
+@pytest.mark.parametrize("name", ["r2d2", "a1"])
+def test_blender_gltf_import_robot(name: str, tmp_path: Path, record_property) -> None:
+    check_gltf_import(compiled_robot(name, str(tmp_path)), tmp_path, record_property, REL_TOL)
