@@ -26,14 +26,14 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 def _worker(name: str, folder: str) -> dict:
     t0 = time.perf_counter()
-    from robot_support import ROBOTS, ROBOTS_DIR, urdf_copy
+    from robot_support import ROBOTS, urdf_copy
 
     from rigc.importers.urdf import import_urdf
 
     _, geometry, packages, _ = ROBOTS[name]
     source = urdf_copy(name, Path(folder))
-    spec = Path(folder) / f"{name}.yaml"
-    text = import_urdf(source, spec, geometry, {k: ROBOTS_DIR / v for k, v in packages.items()})
+    spec = source.with_suffix(".yaml")
+    text = import_urdf(source, spec, geometry, {k: source.parent / v for k, v in packages.items()})
     spec.write_text(text, encoding="utf-8")
     t1 = time.perf_counter()
     from rigc.backends import write_outputs
@@ -41,7 +41,7 @@ def _worker(name: str, folder: str) -> dict:
     from rigc.frontend import load_rig
 
     compiled = compile_rig(load_rig(spec))
-    write_outputs(compiled, [Path(folder) / f"{name}.usdc"])
+    write_outputs(compiled, [spec.with_suffix(".usdc")])
     t2 = time.perf_counter()
     return {
         "import_s": t1 - t0,
@@ -55,7 +55,7 @@ def _worker(name: str, folder: str) -> dict:
 
 def measure(reps: int = 3) -> dict:
     out = {}
-    for name in ("r2d2", "a1"):
+    for name in ("r2d2", "a1", "ur5"):
         runs = []
         for _ in range(reps):
             with tempfile.TemporaryDirectory() as folder:

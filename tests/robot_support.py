@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import re
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -26,16 +27,20 @@ def _without_meshes(text: str) -> str:
 
 
 ROBOTS = {
-    "r2d2": ("r2d2/urdf/06-flexible.urdf", "visual", {"urdf_tutorial": "r2d2"}, _without_meshes),
+    "r2d2": ("r2d2/urdf/06-flexible.urdf", "visual", {"urdf_tutorial": "."}, _without_meshes),
     "a1": ("a1/urdf/a1.urdf", "collision", {}, None),
+    "ur5": ("ur5/urdf/ur5.urdf", "collision", {"ur_description": "."}, None),
 }
 
 
 def urdf_copy(name: str, folder: Path) -> Path:
-    """The robot's URDF in `folder` (filtered if its entry says so)."""
+    """The robot's folder copied into `folder`/name (so its meshes lie inside the spec's asset
+    root), with its URDF beside the spec to be written (filtered if its entry says so)."""
     rel, _, _, keep = ROBOTS[name]
+    home = folder / name
+    shutil.copytree(ROBOTS_DIR / name, home, dirs_exist_ok=True)
     text = (ROBOTS_DIR / rel).read_text(encoding="utf-8")
-    out = folder / f"{name}.urdf"
+    out = home / f"{name}.urdf"
     out.write_text(keep(text) if keep else text, encoding="utf-8")
     return out
 
@@ -76,15 +81,15 @@ def pose_yaml(urdf, configs: list[dict[str, float]]) -> str:
 
 def import_robot(name: str, folder: Path, check_overlaps: bool = True) -> tuple[Path, object, list]:
     """(spec path, yourdfpy URDF, configs): the robot imported into `folder` with its random
-    poses appended. Packages resolve inside tests/robots/, so the spec's asset root is that."""
+    poses appended, in `folder`/name with a copy of the robot's files (packages resolve there)."""
     import yourdfpy
 
     from rigc.importers.urdf import import_urdf
 
     _, geometry, packages, _ = ROBOTS[name]
     source = urdf_copy(name, folder)
-    spec = folder / f"{name}.yaml"
-    pkgs = {k: ROBOTS_DIR / v for k, v in packages.items()}
+    spec = source.with_suffix(".yaml")
+    pkgs = {k: source.parent / v for k, v in packages.items()}
     text = import_urdf(source, spec, geometry, pkgs, check_overlaps=check_overlaps)
     urdf = yourdfpy.URDF.load(str(source), load_meshes=False, build_scene_graph=True)
     configs = random_configs(urdf)

@@ -92,8 +92,12 @@ def run_probe(kind: str, asset: Path, out: Path) -> dict[str, np.ndarray]:
         return {k: data[k] for k in data.files}
 
 
-def match_by_position(query: np.ndarray, ref: np.ndarray, tol: float) -> np.ndarray:
-    """For each query point, the index of the reference point within `tol` (nearest); -1 if none."""
+def match_by_position(
+    query: np.ndarray, ref: np.ndarray, tol: float, query_key: np.ndarray | None = None, ref_key=None
+) -> np.ndarray:
+    """For each query point, the index of the reference point within `tol` (nearest); -1 if none.
+    With keys (the joint of each point), a reference point with the query's key wins: separate
+    shells (`union: false` parts of two bones) may hold vertices at the very same position."""
     order = np.argsort(ref[:, 0], kind="stable")
     xs = ref[order, 0]
     lo = np.searchsorted(xs, query[:, 0] - tol, side="left")
@@ -103,6 +107,9 @@ def match_by_position(query: np.ndarray, ref: np.ndarray, tol: float) -> np.ndar
         if lo[i] == hi[i]:
             continue
         cand = order[lo[i] : hi[i]]
+        if query_key is not None:
+            same = cand[ref_key[cand] == query_key[i]]
+            cand = same if len(same) else cand
         d = np.linalg.norm(ref[cand] - query[i], axis=1)
         k = int(d.argmin())
         if d[k] <= tol:
@@ -110,13 +117,16 @@ def match_by_position(query: np.ndarray, ref: np.ndarray, tol: float) -> np.ndar
     return result
 
 
-def vertex_map(blender_rest: np.ndarray, rigc_rest: np.ndarray, tol: float) -> tuple[np.ndarray, str]:
-    """Blender vertex -> rigc vertex: by index if Blender kept the order, else by position."""
+def vertex_map(
+    blender_rest: np.ndarray, rigc_rest: np.ndarray, tol: float, keys: tuple | None = None
+) -> tuple[np.ndarray, str]:
+    """Blender vertex -> rigc vertex: by index if Blender kept the order, else by position (and
+    `keys` = (Blender's joint per vertex, rigc's), where positions repeat)."""
     if blender_rest.shape == rigc_rest.shape:
         dev = np.abs(blender_rest - rigc_rest).max()
         if dev <= tol:
             return np.arange(len(rigc_rest)), "index"
-    mapping = match_by_position(blender_rest, rigc_rest, tol)
+    mapping = match_by_position(blender_rest, rigc_rest, tol, *(keys or (None, None)))
     missing = np.flatnonzero(mapping < 0)
     assert len(missing) == 0, (
         f"{len(missing)} of Blender's {len(blender_rest)} rest vertices match no rigc vertex "
@@ -137,10 +147,13 @@ def check_bones_and_groups(data: dict, compiled: CompiledRig, tol: float) -> np.
         f"missing {sorted(set(joints) - set(bones))}, {len(bones)} bones for {len(joints)} joints"
     )
 
-    mapping, how = vertex_map(data["rest_points"], to_blender(compiled.points, rig), tol)
     counts = data["group_counts"]
     group_names = np.array([str(g) for g in data["group_names"]])
     joint_names = np.array(joints)
+    keys = None
+    if (counts == 1).all():  # rigid: each Blender vertex's one group names its joint
+        keys = (group_names[data["group_index"]], joint_names[compiled.joint_of_vertex])
+    mapping, how = vertex_map(data["rest_points"], to_blender(compiled.points, rig), tol, keys)
     want_j, want_w = compiled.influences.joints[mapping], compiled.influences.weights[mapping]
     want_counts = (want_w > 0).sum(axis=1)
     bad = np.flatnonzero(counts != want_counts)
@@ -285,12 +298,12 @@ def compiled_robot(name: str, folder: str) -> CompiledRig:
     return compile_rig(load_rig(spec))
 
 
-@pytest.mark.parametrize("name", ["r2d2", "a1"])
+@pytest.mark.parametrize("name", ["r2d2", "a1", "ur5"])
 def test_blender_usd_import_robot(name: str, tmp_path: Path, record_property) -> None:
     """A robot's random in-limit poses (r2d2's prismatic gripper slides in every one)."""
     check_usd_import(compiled_robot(name, str(tmp_path)), tmp_path, record_property, REL_TOL)
 
 
-@pytest.mark.parametrize("name", ["r2d2", "a1"])
+@pytest.mark.parametrize("name", ["r2d2", "a1", "ur5"])
 def test_blender_gltf_import_robot(name: str, tmp_path: Path, record_property) -> None:
     check_gltf_import(compiled_robot(name, str(tmp_path)), tmp_path, record_property, REL_TOL)

@@ -90,21 +90,35 @@ def _on_primitive(p: np.ndarray, geom) -> np.ndarray:
     )
 
 
-def test_rest_primitives_lie_on_the_urdf_geometry(robot):
-    """Parts kept out of the union keep their own vertices: each lies on its URDF primitive."""
-    name, _spec, urdf, _configs, compiled = robot
+def _mesh_vertices(urdf_path, item) -> np.ndarray:
+    """The URDF mesh's vertices in the geometry's own frame (scaled), read by trimesh, which
+    yourdfpy uses for its meshes: package:// paths here point at the robot's own copy."""
+    import trimesh
+
+    uri = item.geometry.mesh.filename
+    rel = uri.split("://", 1)[1].split("/", 1)[1] if uri.startswith("package://") else uri
+    mesh = trimesh.load(urdf_path.parent / rel, force="mesh")
+    scale = 1.0 if item.geometry.mesh.scale is None else np.asarray(item.geometry.mesh.scale, dtype=float)
+    return np.asarray(mesh.vertices, dtype=np.float64)[np.unique(mesh.faces)] * scale
+
+
+def test_rest_parts_lie_on_the_urdf_geometry(robot):
+    """Parts kept out of the union keep their own vertices: each lies on its URDF primitive's
+    surface, or on the URDF mesh's own vertices (and every mesh vertex has a rigc vertex), placed
+    by yourdfpy's FK at rest and the geometry's origin."""
+    from scipy.spatial import cKDTree
+
+    name, spec, urdf, _configs, compiled = robot
     rig = compiled.rig
     _, geometry, _, _ = ROBOTS[name]
     tol = REL_TOL * model_size(compiled)
+    index = {p.name: k for k, p in enumerate(rig.parts)}
     checked = 0
     for link in urdf.robot.links:
-        items = [
-            g for g in (link.visuals if geometry == "visual" else link.collisions) if g.geometry.mesh is None
-        ]
+        items = link.visuals if geometry == "visual" else link.collisions
         base = identifier(link.name)
-        index = {p.name: k for k, p in enumerate(rig.parts)}
-        parts = [index[base if n == 0 else f"{base}_{n}"] for n in range(len(items))]
-        for item, k in zip(items, parts, strict=True):
+        for n, item in enumerate(items):
+            k = index[base if n == 0 else f"{base}_{n}"]
             if rig.parts[k].union:
                 continue  # unioned: its seam vertices are new (on the union's faces)
             faces = compiled.faces[compiled.part_faces(k)]
@@ -113,12 +127,16 @@ def test_rest_primitives_lie_on_the_urdf_geometry(robot):
                 np.eye(4) if item.origin is None else item.origin
             )
             local = (world - place[:3, 3]) @ place[:3, :3]
-            dev = _on_primitive(local, item.geometry).max()
+            if item.geometry.mesh is None:
+                dev = _on_primitive(local, item.geometry).max()
+            else:
+                theirs = _mesh_vertices(spec.parent / f"{name}.urdf", item)
+                dev = max(cKDTree(theirs).query(local)[0].max(), cKDTree(local).query(theirs)[0].max())
             assert dev <= tol, (
                 f"{name}: part '{rig.parts[k].name}' is {dev:.3g} off its URDF {link.name} geometry"
             )
             checked += 1
-    assert checked >= 8, f"{name}: only {checked} primitive parts checked"
+    assert checked >= 5, f"{name}: only {checked} parts checked"
 
 
 def test_glb_of_the_random_poses_is_valid(robot, tmp_path):
@@ -147,11 +165,11 @@ def test_a_sliding_change_is_caught_and_named(robot):
 
 
 def test_import_cli_writes_a_spec_that_compiles(tmp_path):
-    from robot_support import ROBOTS_DIR, urdf_copy
+    from robot_support import urdf_copy
 
     source = urdf_copy("r2d2", tmp_path)
     out = tmp_path / "r2d2.yaml"
-    res = run_rigc("import", "urdf", source, "-o", out, "--package", f"urdf_tutorial={ROBOTS_DIR / 'r2d2'}")
+    res = run_rigc("import", "urdf", source, "-o", out, "--package", f"urdf_tutorial={source.parent}")
     assert res.returncode == 0, res.stderr
     text = out.read_text()
     assert text.startswith("# rigc spec imported from URDF r2d2.urdf")
