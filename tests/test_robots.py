@@ -148,18 +148,18 @@ def test_glb_of_the_random_poses_is_valid(robot, tmp_path):
     assert_clean(report)
 
 
-def test_a_sliding_change_is_caught_and_named(robot):
-    name, _spec, urdf, configs, compiled = robot
-    prismatic = [n for n in configs[0] if urdf.joint_map[n].type == "prismatic"]
-    if not prismatic:
-        pytest.skip(f"{name} has no prismatic joint")  # r2d2's case runs
+def test_a_sliding_change_is_caught_and_named(tmp_path):
+    """r2d2's gripper slid 1 cm further: the fingerprint fails and names the joint and axis."""
+    spec, urdf, configs = import_robot("r2d2", tmp_path)
+    compiled = compile_rig(load_rig(spec))
     rig = compiled.rig
     cfg = dict(configs[0])
     golden = fingerprint(compiled, _pose(rig, urdf, cfg))
-    cfg[prismatic[0]] += 0.01
+    assert golden["joints"]["gripper_extension"]["pose"]["tx"] == round(cfg["gripper_extension"], 9)
+    cfg["gripper_extension"] += 0.01
     changes = compare(golden, fingerprint(compiled, _pose(rig, urdf, cfg)))
     assert not changes.ok
-    assert any(f"joint '{prismatic[0]}' slid 0.01 model units along tx" in c for c in changes.causes), (
+    assert any("joint 'gripper_extension' slid 0.01 model units along tx" in c for c in changes.causes), (
         changes.causes
     )
 
@@ -254,3 +254,55 @@ def test_welded_non_adjacent_parts_are_warned_and_union_false_silences_it(tmp_pa
     assert (compiled.joint_of_vertex[own] == compiled.rig.joint_index("gripper")).all()
     others = np.unique(np.delete(compiled.faces, compiled.part_faces(finger), axis=0))
     assert not np.intersect1d(own, others).size, "its own shell: no vertex shared with another part"
+
+
+MINI = """<?xml version="1.0"?>
+<robot name="mini-bot">
+  <link name="1base"><visual><geometry><box size="0.2 0.2 0.1"/></geometry></visual></link>
+  <link name="arm"><visual><origin xyz="0 0 0.2"/><geometry><cylinder radius="0.03" length="0.4"/></geometry></visual></link>
+  <link name="twin"><visual><origin xyz="0 0 0.2"/><geometry><cylinder radius="0.03" length="0.4"/></geometry></visual></link>
+  <joint name="joint-1" type="revolute">
+    <parent link="1base"/><child link="arm"/><origin xyz="0.3 0 0.05" rpy="0 1.5707963267948966 0"/>
+    <axis xyz="0 1 0"/><limit lower="-10" upper="10" effort="1" velocity="1"/>
+  </joint>
+  <joint name="joint-2" type="revolute">
+    <parent link="1base"/><child link="twin"/><origin xyz="-0.3 0 0.05"/>
+    <axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/>
+    <mimic joint="joint-1" multiplier="-2" offset="0.5"/>
+  </joint>
+</robot>
+"""
+
+
+def test_importer_names_limits_and_mimic(tmp_path):
+    """The contract's renaming, a multi-turn revolute range (+-10 rad = +-573 degrees), a 90
+    degree pitch in a joint origin, and a mimic joint imported as its own joint with a comment."""
+    source = tmp_path / "mini.urdf"
+    source.write_text(MINI)
+    res = run_rigc("import", "urdf", source, "-o", tmp_path / "mini.yaml")
+    assert res.returncode == 0, res.stderr
+    text = (tmp_path / "mini.yaml").read_text()
+    assert "name: mini_bot" in text and "- name: _1base" in text and "- name: joint_1" in text
+    assert "dof: {x: [-572.9577951308232, 572.9577951308232]}" in text
+    assert "# mimics 'joint-1' in the URDF (value = -2 * q + 0.5); set both in a pose" in text
+    rig = load_rig(tmp_path / "mini.yaml")
+    assert [p.name for p in rig.parts] == ["_1base", "arm", "twin"]
+    # the arm turns about the URDF axis (0 1 0 in its pitched frame = model +Y): the rig's +X
+    skel = compile_rig(rig).skeleton
+    np.testing.assert_allclose(skel.rest_world[rig.joint_index("joint_1"), :3, 0], [0, 1, 0], atol=1e-12)
+
+
+def test_importer_refuses_planar_joints(tmp_path):
+    source = tmp_path / "planar.urdf"
+    source.write_text(
+        MINI.replace(
+            'type="revolute">\n    <parent link="1base"/><child link="twin"/>',
+            'type="planar">\n    <parent link="1base"/><child link="twin"/>',
+        )
+    )
+    res = run_rigc("import", "urdf", source, "-o", tmp_path / "planar.yaml")
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    assert (
+        "joint 'joint-2' is planar; rigc imports revolute, continuous, prismatic and fixed joints"
+        in res.stderr
+    )

@@ -38,7 +38,11 @@ def describe(rig: Rig) -> dict[str, Any]:
                 "roll": j.roll,
                 "dof": None
                 if not j.dof_given
-                else {a: list(lim) for a, lim in zip("xyz", j.limits, strict=True) if lim is not None},
+                else {
+                    a: list(lim)
+                    for a, lim in zip(("x", "y", "z", "tx", "ty", "tz"), (*j.limits, *j.slides), strict=True)
+                    if lim is not None
+                },
                 "skinning": "smooth" if rig.smooth_joints()[i] else "rigid",
                 "blend": j.blend,
                 "line": j.line,

@@ -6,6 +6,8 @@ degrees at the spec's surface, radians inside; quaternions as (x, y, z, w) with 
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 # (x, y, z) -> (x, z, -y): a Z-up model turned Y-up (a -90 degree turn about X). glTF is Y-up,
@@ -16,6 +18,15 @@ Z_UP_TO_Y_UP = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
 def to_y_up(up_axis: str) -> np.ndarray:
     """The 3x3 rotation taking a spec's model axes (up_axis "Y" or "Z") to Y-up axes."""
     return Z_UP_TO_Y_UP.copy() if up_axis == "Z" else np.eye(3)
+
+
+def facing_turn(up_axis: str, facing) -> np.ndarray:
+    """The turn about canonical +Y (Y-up axes) taking a rig's `facing` (model axes, perpendicular
+    to its up axis) to +Z, where the render views and the viewer's camera expect the face."""
+    f = to_y_up(up_axis) @ np.asarray(facing, dtype=np.float64)
+    yaw = math.atan2(f[0], f[2])  # the facing's angle from +Z towards +X
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])
 
 
 def shortest_arc(a: np.ndarray, b: np.ndarray, half_turn_axis: np.ndarray) -> np.ndarray:

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rigc.geometry.transforms import column_bounds, to_y_up
+from rigc.geometry.transforms import column_bounds, facing_turn, to_y_up
 
 VIEWS = ("front", "side", "top", "three-quarter")
 _MARGIN = 0.05  # fraction of the framed extent left free on every side
@@ -43,14 +43,6 @@ def view_rotation(view: str, up_axis: str = "Y", facing=None) -> np.ndarray:
     if facing is None:
         return _view_basis(view) @ to_y_up(up_axis)
     return _view_basis(view) @ facing_turn(up_axis, facing) @ to_y_up(up_axis)
-
-
-def facing_turn(up_axis: str, facing) -> np.ndarray:
-    """The turn about canonical +Y (Y-up axes) taking the rig's facing to +Z."""
-    f = to_y_up(up_axis) @ np.asarray(facing, dtype=np.float64)
-    yaw = math.atan2(f[0], f[2])  # the facing's angle from +Z towards +X
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])
 
 
 def rotate_points(points: np.ndarray, rotation: np.ndarray) -> np.ndarray:

@@ -18,7 +18,7 @@ import numpy as np
 
 from rigc.compiler import CompiledRig
 from rigc.geometry.skeleton import Skeleton
-from rigc.geometry.transforms import column_bounds, quaternions_from_matrices
+from rigc.geometry.transforms import column_bounds, facing_turn, quaternions_from_matrices, to_y_up
 from rigc.render.scene import COLOR_BY, bone_palette
 
 FOV_DEGREES = 40.0
@@ -120,6 +120,9 @@ def frame_all_poses(compiled: CompiledRig) -> Framing:
     fov = math.radians(FOV_DEGREES)
     dist = radius / math.sin(fov / 2.0) * 1.05
     direction = np.array(_VIEW_DIRECTION[compiled.rig.up_axis])
+    if compiled.rig.facing is not None:  # turned about the up axis as the rig's face is
+        y_up = to_y_up(compiled.rig.up_axis)
+        direction = y_up.T @ facing_turn(compiled.rig.up_axis, compiled.rig.facing).T @ y_up @ direction
     position = center + direction / np.linalg.norm(direction) * dist
     up = (0.0, 0.0, 1.0) if compiled.rig.up_axis == "Z" else (0.0, 1.0, 0.0)
     return Framing(_floats(center), _floats(position), up, fov, dist / 100.0, dist * 10.0, radius)
