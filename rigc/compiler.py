@@ -94,6 +94,8 @@ def compile_rig(rig: Rig) -> CompiledRig:
     if smooth_rig:
         mesh = (union.points, union.faces, union.face_part)
         smooth = smooth_skinning(rig, skel, mesh, thickness, rank, binding.joint_of_vertex)
+        if not unite.all():
+            smooth = _rigid_shells(smooth, unite, part_bone)
         timings["smooth"] = time.perf_counter() - t3
         timings.update({k: v for k, v in smooth.stats.items() if k.startswith("t_")})
         return _compiled(rig, skel, smooth, warnings, timings)
@@ -189,3 +191,23 @@ def _overlap_warnings(rig: Rig, union: UnionMesh) -> list[Diagnostic]:
             )
         )
     return out
+
+
+def _rigid_shells(smooth: SmoothMesh, unite: np.ndarray, part_bone: np.ndarray) -> SmoothMesh:
+    """`union: false` parts follow their bone alone, smooth rig or not: a band measured from a
+    nearby seam must not blend a separate shell (it shares no vertex with that seam)."""
+    import dataclasses
+
+    own = np.zeros(len(smooth.points), dtype=bool)
+    separate = ~unite[smooth.face_part]
+    own[smooth.faces[separate].reshape(-1)] = True
+    bone = np.zeros(len(smooth.points), dtype=np.int32)
+    bone[smooth.faces[separate].reshape(-1)] = np.repeat(part_bone[smooth.face_part[separate]], 3)
+    joints, weights = smooth.influences.joints.copy(), smooth.influences.weights.copy()
+    joints[own], weights[own] = 0, 0.0
+    joints[own, 0], weights[own, 0] = bone[own], 1.0
+    return dataclasses.replace(
+        smooth,
+        influences=Influences(joints, weights),
+        joint_of_vertex=np.where(own, bone, smooth.joint_of_vertex).astype(np.int32),
+    )

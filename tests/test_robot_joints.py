@@ -95,3 +95,23 @@ def test_facing_turns_the_front_view_to_the_rigs_face():
     np.testing.assert_allclose(
         view_rotation("front", "Z", (0.0, -1.0, 0.0)), view_rotation("front", "Z"), atol=1e-15
     )
+
+
+def test_union_false_parts_stay_rigid_in_a_smooth_rig(tmp_path):
+    """A smooth rig blends its seams; a `union: false` part near one is still bound to its bone
+    alone (weight 1), as a robot link is."""
+    spec = tmp_path / "smooth.yaml"
+    spec.write_text(
+        SLIDER.replace("name: slider\n", "name: slider\nskinning: smooth\n").replace(
+            "union: false}", "union: false}\n  - {bone: arm, sphere: {radius: 0.12}, union: false}\n"
+            "  - {bone: arm, cylinder: {radius: 0.08, length: 0.6}, at: [0, 0.2, 0]}"
+        )
+    )
+    compiled = compile_rig(load_rig(spec))
+    assert compiled.blended_vertices > 0  # the unioned cylinder's seam with the base blends
+    arm = compiled.rig.joint_index("arm")
+    for k, part in enumerate(compiled.rig.parts):
+        if not part.union:
+            own = np.unique(compiled.faces[compiled.part_faces(k)])
+            assert (compiled.influences.weights[own, 0] == 1.0).all()
+            assert (compiled.influences.joints[own, 0] == arm).all()
