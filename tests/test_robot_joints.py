@@ -103,8 +103,9 @@ def test_union_false_parts_stay_rigid_in_a_smooth_rig(tmp_path):
     spec = tmp_path / "smooth.yaml"
     spec.write_text(
         SLIDER.replace("name: slider\n", "name: slider\nskinning: smooth\n").replace(
-            "union: false}", "union: false}\n  - {bone: arm, sphere: {radius: 0.12}, union: false}\n"
-            "  - {bone: arm, cylinder: {radius: 0.08, length: 0.6}, at: [0, 0.2, 0]}"
+            "union: false}",
+            "union: false}\n  - {bone: arm, sphere: {radius: 0.12}, union: false}\n"
+            "  - {bone: arm, cylinder: {radius: 0.08, length: 0.6}, at: [0, 0.2, 0]}",
         )
     )
     compiled = compile_rig(load_rig(spec))

@@ -199,6 +199,16 @@ def test_import_cli_errors(tmp_path):
         in res.stderr
     )
     assert not (tmp_path / "full.yaml").exists()
+    # the Collada fingers: rigc's readers refuse them today, so nothing is written
+    res = run_rigc(
+        "import", "urdf", full, "-o", "full.yaml", "--package", f"urdf_tutorial={source.parent}", cwd=tmp_path
+    )
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    assert (
+        "full.yaml:123:18: error: mesh file 'r2d2/meshes/l_finger.dae': '.dae' files are not supported"
+        in res.stderr
+    )
+    assert not (tmp_path / "full.yaml").exists()
 
 
 def test_rest_outside_limits_warned_on_a_quadruped(tmp_path):

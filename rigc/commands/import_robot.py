@@ -53,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
     target = Path(args.output) if args.output else Path(identifier(source.stem) + ".yaml")
     if target.suffix.lower() not in (".yaml", ".yml"):
         raise UsageError(f"{target}: the spec must be a .yaml file")
-    text = import_urdf(source, target.absolute(), args.geometry, dict(args.package))
+    text = import_urdf(source, target.absolute(), args.geometry, dict(args.package), shown=str(target))
     write_atomic(target, lambda tmp: tmp.write_text(text, encoding="utf-8"))
     if not args.quiet:
         print(f"rigc: {source} -> {target} ({time.perf_counter() - start:.2f} s)", file=sys.stderr)

@@ -79,9 +79,10 @@ def import_urdf(
     geometry: str = "visual",
     packages: dict[str, Path] | None = None,
     check_overlaps: bool = True,
+    shown: str | None = None,
 ) -> str:
     """The spec text for the URDF at `urdf_path`, to be written at `spec_path` (mesh paths are
-    relative to its folder). Raises UsageError for what cannot be imported (an unreadable file,
+    relative to its folder; `shown`: how messages name it). Raises UsageError for what cannot be imported (an unreadable file,
     a missing mesh or package, a planar or floating joint)."""
     robot = _load(urdf_path)
     packages = {k: Path(v) for k, v in (packages or {}).items()}
@@ -94,7 +95,7 @@ def import_urdf(
     _tails(joints, parts)
     text = _spec_text(robot.name, urdf_path, geometry, joints, parts, spec_path)
     if check_overlaps:
-        overlapping = _overlapping_parts(text, spec_path, parts)
+        overlapping = _overlapping_parts(text, spec_path, parts, shown or str(spec_path))
         if overlapping:
             for k in overlapping:
                 parts[k].union = False
@@ -398,7 +399,7 @@ def _quote(text: str) -> str:
     return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
-def _overlapping_parts(text: str, spec_path: Path, parts: list[_Part]) -> list[int]:
+def _overlapping_parts(text: str, spec_path: Path, parts: list[_Part], shown: str) -> list[int]:
     """Parts whose solid overlaps a part of another link at rest (intersection volume above
     1e-9 of the smaller part's): compiled from the spec text itself, so the test is on exactly
     the solids rigc will build. Bounding boxes prune the pairs before any boolean."""
@@ -407,14 +408,15 @@ def _overlapping_parts(text: str, spec_path: Path, parts: list[_Part]) -> list[i
     from rigc.geometry.skeleton import compute_skeleton
 
     folder = spec_path.parent.resolve()
-    folder.mkdir(parents=True, exist_ok=True)
+    if not folder.is_dir():
+        raise UsageError(f"{shown}: its folder {folder} does not exist")
     with tempfile.NamedTemporaryFile("w", suffix=".yaml", dir=folder, delete=False, encoding="utf-8") as fh:
         fh.write(text)
         probe = Path(fh.name)
     meshes = [p.shape["mesh"]["file"].parent for p in parts if "mesh" in p.shape]
     root = Path(os.path.commonpath([folder, *meshes]))
     try:  # a SpecError (a mesh rigc refuses) names the spec to be written, at the same lines
-        rig = load_rig(probe, root=root, display_path=str(spec_path))
+        rig = load_rig(probe, root=root, display_path=shown)
     finally:
         probe.unlink()
     solids = build_part_instances(rig, compute_skeleton(rig)).solids
