@@ -16,7 +16,7 @@ import math
 import numpy as np
 import pytest
 from robot_support import ROBOTS, import_robot, link_of_joint, urdf_transforms
-from support import run_rigc
+from support import run_rigc, usdskel_posed
 from test_gltf import assert_clean, validate
 
 from rigc.backends import write_outputs
@@ -146,6 +146,24 @@ def test_glb_of_the_random_poses_is_valid(robot, tmp_path):
     write_outputs(compiled, [glb])
     (report,) = validate(glb)
     assert_clean(report)
+
+
+def test_usd_validates_and_usdskel_poses_it_as_rigc_does(robot, tmp_path):
+    """The stage passes usd-core's validators, and UsdSkel's own skinning of every random pose
+    (the translations channel carrying the gripper's slide) equals rigc's posed mesh."""
+    from pxr import Usd, UsdValidation
+
+    name, _spec, _urdf, _configs, compiled = robot
+    path = tmp_path / f"{name}.usda"
+    write_outputs(compiled, [path])
+    ctx = UsdValidation.ValidationContext(
+        ["UsdCoreValidators", "UsdGeomValidators", "UsdSkelValidators", "UsdShadeValidators"], False
+    )
+    assert [e.GetErrorAsString() for e in ctx.Validate(Usd.Stage.Open(str(path)))] == []
+    rig = compiled.rig
+    tol = 1e-6 * model_size(compiled)
+    for pose, pts in zip(rig.all_poses(), usdskel_posed(path, rig.name, len(rig.all_poses())), strict=True):
+        np.testing.assert_allclose(pts, compiled.posed_points(pose), atol=tol, err_msg=f"{name} {pose.name}")
 
 
 def test_a_sliding_change_is_caught_and_named(tmp_path):

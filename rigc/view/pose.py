@@ -65,9 +65,7 @@ class PoseState:
 
     def set_rotation(self, joint: int, axis: int, degrees: float) -> float:
         """Store an angle clamped to the axis's limits (0 on a locked axis); returns it."""
-        lim = self.limits(joint, axis)
-        value = 0.0 if lim is None else min(max(float(degrees), lim[0]), lim[1])
-        self.rotations[joint, axis] = value
+        self.rotations[joint, axis] = value = _clamped(degrees, self.limits(joint, axis))
         return value
 
     def slide_limits(self, joint: int, axis: int) -> Limit | None:
@@ -76,9 +74,7 @@ class PoseState:
 
     def set_slide(self, joint: int, axis: int, value: float) -> float:
         """Store a sliding offset clamped to its limits (0 where the joint does not slide)."""
-        lim = self.slide_limits(joint, axis)
-        clamped = 0.0 if lim is None else min(max(float(value), lim[0]), lim[1])
-        self.slides[joint, axis] = clamped
+        self.slides[joint, axis] = clamped = _clamped(value, self.slide_limits(joint, axis))
         return clamped
 
     def set_translate(self, axis: int, value: float) -> float:
@@ -164,6 +160,11 @@ class PoseState:
             max(value, math.ceil(lim[0] / step - 1e-9) * step), math.floor(lim[1] / step + 1e-9) * step
         )
         return round(value, max(0, -math.floor(math.log10(step))))
+
+
+def _clamped(value: float, lim: Limit | None) -> float:
+    """A value inside [min, max]; 0 on a locked axis (lim None)."""
+    return 0.0 if lim is None else min(max(float(value), lim[0]), lim[1])
 
 
 def _number(value: float) -> str:
