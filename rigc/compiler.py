@@ -8,6 +8,7 @@ no files, no flags; the back ends and the renderer read the CompiledRig.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 
@@ -196,8 +197,6 @@ def _overlap_warnings(rig: Rig, union: UnionMesh) -> list[Diagnostic]:
 def _rigid_shells(smooth: SmoothMesh, unite: np.ndarray, part_bone: np.ndarray) -> SmoothMesh:
     """`union: false` parts follow their bone alone, smooth rig or not: a band measured from a
     nearby seam must not blend a separate shell (it shares no vertex with that seam)."""
-    import dataclasses
-
     own = np.zeros(len(smooth.points), dtype=bool)
     separate = ~unite[smooth.face_part]
     own[smooth.faces[separate].reshape(-1)] = True

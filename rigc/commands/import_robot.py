@@ -11,6 +11,7 @@ from pathlib import Path
 from rigc.atomic import write_atomic
 from rigc.commands import options
 from rigc.diagnostics import EXIT_OK, UsageError
+from rigc.importers.urdf import identifier, import_urdf
 
 
 def _package(value: str) -> tuple[str, str]:
@@ -44,8 +45,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from rigc.importers.urdf import identifier, import_urdf
-
     start = time.perf_counter()
     source = Path(args.source)
     if not source.is_file():

@@ -29,12 +29,16 @@ import math
 import os
 import re
 import tempfile
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from rigc.diagnostics import UsageError
+from rigc.frontend import load_rig
+from rigc.geometry.parts import build_part_instances
+from rigc.geometry.skeleton import compute_skeleton
 
 CONTINUOUS_TURNS = 10  # a continuous joint's range: this many full turns each way
 ROUND_TRIP = 1e-9  # the largest entry error allowed when Euler angles rebuild a part's rotation
@@ -403,10 +407,6 @@ def _overlapping_parts(text: str, spec_path: Path, parts: list[_Part], shown: st
     """Parts whose solid overlaps a part of another link at rest (intersection volume above
     1e-9 of the smaller part's): compiled from the spec text itself, so the test is on exactly
     the solids rigc will build. Bounding boxes prune the pairs before any boolean."""
-    from rigc.frontend import load_rig
-    from rigc.geometry.parts import build_part_instances
-    from rigc.geometry.skeleton import compute_skeleton
-
     folder = spec_path.parent.resolve()
     if not folder.is_dir():
         raise UsageError(f"{shown}: its folder {folder} does not exist")
