@@ -321,7 +321,6 @@ def _tails(joints: list[_Joint], parts: list[_Part]) -> None:
 
 def _euler_xyz(r: np.ndarray) -> np.ndarray:
     """Degrees (x, y, z) with R = Rz(z) Ry(y) Rx(x) (rigc's `rotate`), checked to rebuild R."""
-    import warnings
 
     from scipy.spatial.transform import Rotation
 
