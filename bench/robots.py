@@ -26,6 +26,9 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 def _worker(name: str, folder: str) -> dict:
     t0 = time.perf_counter()
+    import yourdfpy  # noqa: F401  (timed on its own: it imports trimesh, which takes most of it)
+
+    t_module = time.perf_counter() - t0
     from robot_support import ROBOTS, urdf_copy
 
     from rigc.importers.urdf import import_urdf
@@ -45,6 +48,7 @@ def _worker(name: str, folder: str) -> dict:
     t2 = time.perf_counter()
     return {
         "import_s": t1 - t0,
+        "yourdfpy_module_s": t_module,
         "compile_s": t2 - t1,
         "joints": len(compiled.rig.joints),
         "parts": len(compiled.rig.parts),
@@ -68,7 +72,10 @@ def measure(reps: int = 3) -> dict:
                 runs.append(json.loads(proc.stdout))
         out[name] = {
             **{k: runs[0][k] for k in ("joints", "parts", "triangles")},
-            **{k: statistics.median(r[k] for r in runs) for k in ("import_s", "compile_s", "peak_rss_mb")},
+            **{
+                k: statistics.median(r[k] for r in runs)
+                for k in ("import_s", "yourdfpy_module_s", "compile_s", "peak_rss_mb")
+            },
             "reps": reps,
         }
     return out
@@ -79,12 +86,12 @@ def report(result: dict) -> str:
         "Each robot in a fresh process: `import` = URDF -> spec text (yourdfpy parse, overlap check);",
         "`compile` = load + validate + compile_rig + .usdc write. Medians of the runs; peak RSS of the process.",
         "",
-        "| robot | joints | parts | triangles | import | compile | import + compile | peak RSS |",
+        "| robot | joints | parts | triangles | import (of which `import yourdfpy`) | compile | import + compile | peak RSS |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for name, r in result.items():
         lines.append(
-            f"| {name} | {r['joints']} | {r['parts']} | {r['triangles']} | {r['import_s']:.2f} s | "
+            f"| {name} | {r['joints']} | {r['parts']} | {r['triangles']} | {r['import_s']:.2f} s ({r['yourdfpy_module_s']:.2f} s) | "
             f"{r['compile_s']:.2f} s | {r['import_s'] + r['compile_s']:.2f} s | {r['peak_rss_mb']:.0f} MB |"
         )
     return "\n".join(lines)
