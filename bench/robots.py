@@ -59,7 +59,7 @@ def _worker(name: str, folder: str) -> dict:
 
 def measure(reps: int = 3) -> dict:
     out = {}
-    for name in ("r2d2", "a1", "ur5"):
+    for name in ("r2d2", "a1", "ur5", "panda"):
         runs = []
         for _ in range(reps):
             with tempfile.TemporaryDirectory() as folder:

@@ -30,6 +30,7 @@ ROBOTS = {
     "r2d2": ("r2d2/urdf/06-flexible.urdf", "visual", {"urdf_tutorial": "."}, _without_meshes),
     "a1": ("a1/urdf/a1.urdf", "collision", {}, None),
     "ur5": ("ur5/urdf/ur5.urdf", "collision", {"ur_description": "."}, None),
+    "panda": ("panda/urdf/panda_arm_hand.urdf", "collision", {"franka_description": "."}, None),
 }
 
 

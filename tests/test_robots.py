@@ -241,6 +241,34 @@ def test_rest_outside_limits_warned_on_a_quadruped(tmp_path):
     ]
 
 
+def test_welded_links_warned_on_a_7_axis_arm(tmp_path):
+    """The Panda's zero configuration puts its hand (on joint 7) inside link 5, two joints up:
+    compiled without `union: false`, the compile names both parts; joint 4's limits exclude 0.
+    As imported (overlap check on), those parts are kept apart and nothing is welded."""
+    spec, _urdf, _configs = import_robot("panda", tmp_path, check_overlaps=False)
+    res = run_rigc("compile", spec, "-o", tmp_path / "panda.usda")
+    assert res.returncode == 0, res.stderr
+    assert (
+        "warning: joint 'panda_joint4': the rest pose (0) is outside its x limit [-176.001, -3.99925] degrees"
+        in res.stderr
+    )
+    overlaps = [
+        line.split("warning: ")[1] for line in res.stderr.splitlines() if "not parent and child" in line
+    ]
+    assert any(
+        line.startswith(
+            "part 'panda_hand' (bone 'panda_joint7') overlaps part 'panda_link5' (bone 'panda_joint5') at rest"
+        )
+        for line in overlaps
+    ), overlaps
+    assert all(line.endswith("give one of them 'union: false'") for line in overlaps)
+    (tmp_path / "checked").mkdir()
+    imported, _, _ = import_robot("panda", tmp_path / "checked")
+    assert "    union: false  # overlaps another link at rest" in imported.read_text()
+    res = run_rigc("compile", imported, "-o", tmp_path / "checked.usda")
+    assert res.returncode == 0 and "not parent and child" not in res.stderr, res.stderr
+
+
 GRIPPER_IN_FOREARM = """\
 rigc: 1
 name: arm
