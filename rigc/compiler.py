@@ -8,6 +8,7 @@ no files, no flags; the back ends and the renderer read the CompiledRig.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 
@@ -17,6 +18,7 @@ from rigc.diagnostics import Diagnostic, SpecError
 from rigc.geometry.binding import bind_rigid, bone_rank
 from rigc.geometry.parts import build_part_instances, part_thickness, with_rows
 from rigc.geometry.rows import plan_rows
+from rigc.geometry.shells import seam_part_pairs, union_with_shells
 from rigc.geometry.skeleton import Skeleton, compute_skeleton, pose_skinning
 from rigc.geometry.skinning import Influences, skin_points
 from rigc.geometry.smooth import SmoothMesh, smooth_skinning
@@ -70,7 +72,8 @@ def compile_rig(rig: Rig) -> CompiledRig:
         parts = with_rows(parts, rig, skel, rows) if rows else parts
         timings["t_rows"] = time.perf_counter() - t_rows  # inside `parts`: smooth work before the union
     t1 = time.perf_counter()
-    union = union_with_provenance(parts)
+    unite = np.array([p.union for p in rig.parts], dtype=bool)
+    union = union_with_provenance(parts) if unite.all() else union_with_shells(parts, unite)
     t2 = time.perf_counter()
     part_bone = np.array([p.bone for p in rig.parts], dtype=np.int64)
     spec_index = np.array([j.spec_index for j in rig.joints], dtype=np.int64)
@@ -82,10 +85,16 @@ def compile_rig(rig: Rig) -> CompiledRig:
         raise SpecError(
             [Diagnostic.error(rig.display_path, 1, 1, "empty-mesh", "the union of all parts is empty")]
         )
-    warnings = (*rig.warnings, *_union_warnings(rig, union, binding.present, binding.touching))
+    warnings = (
+        *rig.warnings,
+        *_union_warnings(rig, union, binding.present, binding.touching | ~unite),
+        *_overlap_warnings(rig, union),
+    )
     if smooth_rig:
         mesh = (union.points, union.faces, union.face_part)
         smooth = smooth_skinning(rig, skel, mesh, thickness, rank, binding.joint_of_vertex)
+        if not unite.all():
+            smooth = _rigid_shells(smooth, unite, part_bone)
         timings["smooth"] = time.perf_counter() - t3
         timings.update({k: v for k, v in smooth.stats.items() if k.startswith("t_")})
         return _compiled(rig, skel, smooth, warnings, timings)
@@ -157,3 +166,45 @@ def _union_warnings(
             )
         )
     return out
+
+
+def _overlap_warnings(rig: Rig, union: UnionMesh) -> list[Diagnostic]:
+    """Parts of two bones that are neither one bone nor parent and child, welded at rest (they
+    overlap or touch): the vertices where they meet bind to one bone (the seam rule) and stretch
+    when the other moves, as a gripper welded inside a forearm does. One warning per pair."""
+    out = []
+    for a, b in seam_part_pairs(union.faces, union.face_part).tolist():
+        pa, pb = rig.parts[a], rig.parts[b]
+        ja, jb = rig.joints[pa.bone], rig.joints[pb.bone]
+        if pa.bone == pb.bone or ja.parent == pb.bone or jb.parent == pa.bone:
+            continue
+        out.append(
+            Diagnostic.warning(
+                rig.display_path,
+                pb.line,
+                pb.column,
+                "parts-overlap",
+                f"part '{pb.name}' (bone '{jb.name}') overlaps part '{pa.name}' (bone '{ja.name}') at rest, "
+                "and their bones are not parent and child: the union welds them, so their vertices may bind "
+                f"to the wrong bone and stretch when one moves; give one of them 'union: false'",
+            )
+        )
+    return out
+
+
+def _rigid_shells(smooth: SmoothMesh, unite: np.ndarray, part_bone: np.ndarray) -> SmoothMesh:
+    """`union: false` parts follow their bone alone, smooth rig or not: a band measured from a
+    nearby seam must not blend a separate shell (it shares no vertex with that seam)."""
+    own = np.zeros(len(smooth.points), dtype=bool)
+    separate = ~unite[smooth.face_part]
+    own[smooth.faces[separate].reshape(-1)] = True
+    bone = np.zeros(len(smooth.points), dtype=np.int32)
+    bone[smooth.faces[separate].reshape(-1)] = np.repeat(part_bone[smooth.face_part[separate]], 3)
+    joints, weights = smooth.influences.joints.copy(), smooth.influences.weights.copy()
+    joints[own], weights[own] = 0, 0.0
+    joints[own, 0], weights[own, 0] = bone[own], 1.0
+    return dataclasses.replace(
+        smooth,
+        influences=Influences(joints, weights),
+        joint_of_vertex=np.where(own, bone, smooth.joint_of_vertex).astype(np.int32),
+    )

@@ -150,7 +150,9 @@ def seam_sizes(
     """
     pts = np.asarray(points, dtype=np.float64)
     pairs = seams.pairs
-    thickness, round_ = _touching_sizes(faces, face_part, part_bone, part_thickness, part_round, seams, len(pts))
+    thickness, round_ = _touching_sizes(
+        faces, face_part, part_bone, part_thickness, part_round, seams, len(pts)
+    )
     span = np.asarray(joint_length, dtype=np.float64)[pairs].copy()
     side_bone = pairs.reshape(-1)
     order = np.argsort(side_bone, kind="stable")

@@ -2,6 +2,8 @@
 
 Views are defined in Y-up axes (front looks along -Z, as Blender's front view does); a Z-up
 rig's axes are first turned Y-up, so its +Z is image-up and the front view looks along +Y.
+A rig with `facing` is first turned about its up axis so that its face points where the default
+facing does (+Z Y-up, -Y Z-up): `front` then looks at the rig's face (a ROS robot faces +X).
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rigc.geometry.transforms import column_bounds, to_y_up
+from rigc.geometry.transforms import column_bounds, facing_turn, to_y_up
 
 VIEWS = ("front", "side", "top", "three-quarter")
 _MARGIN = 0.05  # fraction of the framed extent left free on every side
@@ -35,9 +37,12 @@ def _view_basis(view: str) -> np.ndarray:
     raise ValueError(f"unknown view '{view}'; use one of {', '.join(VIEWS)}")
 
 
-def view_rotation(view: str, up_axis: str = "Y") -> np.ndarray:
-    """The 3x3 rotation from rig (model) axes to camera axes (x right, y up, z to the viewer)."""
-    return _view_basis(view) @ to_y_up(up_axis)
+def view_rotation(view: str, up_axis: str = "Y", facing=None) -> np.ndarray:
+    """The 3x3 rotation from rig (model) axes to camera axes (x right, y up, z to the viewer);
+    `facing`: the rig's face direction (model axes, perpendicular to up), None = the default."""
+    if facing is None:
+        return _view_basis(view) @ to_y_up(up_axis)
+    return _view_basis(view) @ facing_turn(up_axis, facing) @ to_y_up(up_axis)
 
 
 def rotate_points(points: np.ndarray, rotation: np.ndarray) -> np.ndarray:
@@ -61,9 +66,9 @@ class Camera:
     extent: float  # model units spanned by the image width (= height)
 
 
-def frame_camera(point_sets: list[np.ndarray], view: str, up_axis: str = "Y") -> Camera:
+def frame_camera(point_sets: list[np.ndarray], view: str, up_axis: str = "Y", facing=None) -> Camera:
     """A camera whose square image holds every point of every set (all poses), with a margin."""
-    rot = view_rotation(view, up_axis)
+    rot = view_rotation(view, up_axis, facing)
     lo = np.full(2, np.inf)
     hi = np.full(2, -np.inf)
     for pts in point_sets:
