@@ -71,13 +71,13 @@ def test_the_contracts_see_every_command_the_cli_loads_by_name():
     TYPE_CHECKING imports give import-linter the same edges, one per command."""
     import grimp
 
-    from rigc.cli import COMMANDS
+    from rigc.cli import COMMANDS, MODULES
 
     graph = grimp.build_graph("rigc")
     loaded = {
         m for m in graph.find_modules_directly_imported_by("rigc.cli") if m.startswith("rigc.commands.")
     }
-    assert loaded == {f"rigc.commands.{name}" for name in COMMANDS}
+    assert loaded == {f"rigc.commands.{MODULES.get(name, name)}" for name in COMMANDS}
 
 
 # A fact the code needs in several places, and the one line that may define it.
