@@ -11,6 +11,13 @@ name: biped
 up_axis: Y
 meters_per_unit: 1.0
 
+# Only the left side is written: every joint named *_l gets a twin *_r reflected across the
+# plane x = 0, with its parts, and limits mirrored (the left arm's z: [-95, 100] is the right
+# arm's [-100, 95]). `rigc expand examples/biped.yaml` prints the spec written out.
+symmetry:
+  plane: x
+  names: {"*_l": "*_r"}
+
 skeleton:
   - name: hips
     at: [0, 1.0, 0]
@@ -52,24 +59,6 @@ skeleton:
     tail: [0.16, 0, 0]
     dof: {x: [-40, 40], y: [-20, 20], z: [-70, 70]}
 
-  - name: clavicle_r
-    parent: chest
-    at: [-0.03, 0.17, 0]
-    dof: {y: [-15, 15], z: [-30, 10]}
-  - name: upper_arm_r
-    parent: clavicle_r
-    at: [-0.15, 0, 0]
-    dof: {x: [-90, 120], y: [-90, 90], z: [-100, 95]}
-  - name: forearm_r
-    parent: upper_arm_r
-    at: [-0.28, 0, 0]
-    dof: {x: [0, 150], y: [-90, 90]}
-  - name: hand_r
-    parent: forearm_r
-    at: [-0.26, 0, 0]
-    tail: [-0.16, 0, 0]
-    dof: {x: [-40, 40], y: [-20, 20], z: [-70, 70]}
-
   - name: thigh_l
     parent: hips
     at: [0.1, -0.05, 0]
@@ -84,24 +73,6 @@ skeleton:
     dof: {x: [-45, 45], z: [-20, 20]}
   - name: toe_l
     parent: foot_l
-    at: [0, -0.04, 0.14]
-    tail: [0, 0, 0.07]
-    dof: {x: [-30, 60]}
-
-  - name: thigh_r
-    parent: hips
-    at: [-0.1, -0.05, 0]
-    dof: {x: [-120, 30], y: [-40, 40], z: [-30, 45]}
-  - name: shin_r
-    parent: thigh_r
-    at: [0, -0.42, 0]
-    dof: {x: [0, 150]}
-  - name: foot_r
-    parent: shin_r
-    at: [0, -0.42, 0]
-    dof: {x: [-45, 45], z: [-20, 20]}
-  - name: toe_r
-    parent: foot_r
     at: [0, -0.04, 0.14]
     tail: [0, 0, 0.07]
     dof: {x: [-30, 60]}
@@ -139,7 +110,7 @@ parts:
     segments: 16
     color: "#d09878"
 
-  # left arm
+  # left arm (and, by symmetry, the right)
   - bone: clavicle_l
     capsule: {radius: 0.06}
     color: "#c8643c"
@@ -154,22 +125,7 @@ parts:
     at: [0, 0.07, 0]
     color: "#e0b090"
 
-  # right arm
-  - bone: clavicle_r
-    capsule: {radius: 0.06}
-    color: "#c8643c"
-  - bone: upper_arm_r
-    capsule: {radius: 0.055}
-    color: "#c8643c"
-  - bone: forearm_r
-    capsule: {radius: 0.045}
-    color: "#e0b090"
-  - bone: hand_r
-    box: {size: [0.04, 0.15, 0.09]}
-    at: [0, 0.07, 0]
-    color: "#e0b090"
-
-  # left leg
+  # left leg (and the right)
   - bone: thigh_l
     capsule: {radius: 0.08}
     color: "#3a4e7a"
@@ -181,22 +137,6 @@ parts:
     at: [0, 0.06, 0]
     color: "#402a1c"
   - bone: toe_l
-    box: {size: [0.1, 0.08, 0.05]}
-    at: [0, 0.02, 0.015]
-    color: "#402a1c"
-
-  # right leg
-  - bone: thigh_r
-    capsule: {radius: 0.08}
-    color: "#3a4e7a"
-  - bone: shin_r
-    capsule: {radius: 0.06}
-    color: "#3a4e7a"
-  - bone: foot_r
-    box: {size: [0.1, 0.17, 0.08]}
-    at: [0, 0.06, 0]
-    color: "#402a1c"
-  - bone: toe_r
     box: {size: [0.1, 0.08, 0.05]}
     at: [0, 0.02, 0.015]
     color: "#402a1c"

@@ -24,6 +24,19 @@ SHAPES = ("capsule", "cylinder", "box", "sphere", "mesh")
 
 
 @dataclass(frozen=True)
+class Generated:
+    """Where a joint or part that the spec did not write comes from (`symmetry`, `repeat`):
+    what an editor changes to change it, and how the written values map onto it."""
+
+    written: int  # index of the written entry in the spec's own list (skeleton or parts)
+    how: str  # e.g. "twin of 'thigh_l' by symmetry", "link 3 of 'tail' by repeat"
+    signs: tuple[int, int, int] | None = None  # twins: per pose axis x, y, z, +1 kept or -1 negated
+    plane: str | None = None  # twins: the symmetry plane, "x", "y" or "z"
+    link: int = 0  # repeat: the link number i (its values are the written ones times scale**i)
+    scale: float = 1.0  # repeat: the chain's scale s
+
+
+@dataclass(frozen=True)
 class Joint:
     name: str
     parent: int  # index into Rig.joints, -1 for the root
@@ -37,6 +50,7 @@ class Joint:
     column: int
     skinning: str | None = None  # "rigid" or "smooth" for this joint's seams; None = the rig's
     blend: float | None = None  # smooth band width, model units; None = from the parts' sizes
+    generated_from: Generated | None = field(default=None, compare=False)  # None: written in the spec
 
     def limits_record(self) -> dict:
         """The spec's limits as the assets carry them (USD customData and glTF extras
@@ -77,6 +91,7 @@ class Part:
     line: int  # of the part's entry in the spec (1-based)
     column: int
     mesh: MeshData | None = field(default=None, compare=False)  # mesh parts: the file's geometry
+    generated_from: Generated | None = field(default=None, compare=False)  # None: written in the spec
 
 
 @dataclass(frozen=True)

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from rigc.diagnostics import SpecError
 from rigc.frontend.context import SpecContext
+from rigc.frontend.expand import expand_spec, uses_expansion
 from rigc.frontend.schema import check_schema
 from rigc.frontend.semantics import check_rig
 from rigc.frontend.yaml_source import load_yaml, paused_gc
@@ -31,8 +32,24 @@ def load_rig(path: str | Path, root: str | Path | None = None, display_path: str
     asset_root = Path(root).absolute() if root is not None else spec_path.parent
     ctx = SpecContext(data, positions, shown, spec_path, asset_root)
     check_schema(ctx)
+    if uses_expansion(data):
+        ctx = expanded_context(ctx)
     rig = check_rig(ctx)
     if ctx.diags:
         raise SpecError(list(dict.fromkeys(ctx.diags)))  # each message once, first order kept
     assert rig is not None
     return rig
+
+
+def expanded_context(ctx: SpecContext) -> SpecContext:
+    """The context of the spec with symmetry, repeats and mirrored poses written out (its
+    diagnostics so far kept); raises SpecError when they cannot be expanded."""
+    expansion = expand_spec(ctx)
+    if expansion is None:
+        raise SpecError(list(dict.fromkeys(ctx.diags)))
+    out = SpecContext(
+        expansion.data, expansion.positions, ctx.shown, ctx.spec_path, ctx.asset_root, ctx.diags, ctx.warnings
+    )
+    out.notes, out.generated = expansion.notes, expansion.generated
+    out._reported.update((d.line, d.column, d.code) for d in ctx.diags)
+    return out

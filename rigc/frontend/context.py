@@ -9,6 +9,7 @@ from typing import Any
 
 from rigc.diagnostics import Diagnostic
 from rigc.frontend.yaml_source import Path_, Positions
+from rigc.model import Generated
 
 
 @dataclass
@@ -20,15 +21,38 @@ class SpecContext:
     asset_root: Path  # absolute
     diags: list[Diagnostic] = field(default_factory=list)
     warnings: list[Diagnostic] = field(default_factory=list)
+    # Entries the expansion pass generated (rigc.frontend.expand): how, by path prefix
+    # (("skeleton", k), ("parts", k), ("poses", name[, joint])), and their model records.
+    notes: dict[Path_, str] = field(default_factory=dict)
+    generated: dict[tuple[str, int], Generated] = field(default_factory=dict)
+    _reported: set = field(default_factory=set)  # (line, column, code) of errors so far
 
     def error(self, path: Path_, code: str, message: str, *, at_key: bool = False) -> None:
-        """An error at the value under `path` (or at its key, for 'unknown key'-like errors)."""
+        """An error at the value under `path` (or at its key, for 'unknown key'-like errors).
+
+        On a generated entry the message says how it was generated, and an error that its
+        written entry (or an earlier twin or link of it) already has at that place is not
+        repeated."""
         line, col = self.positions.key(path) if at_key else self.positions.value(path)
+        note = self._note(path)
+        if note is not None:
+            if (line, col, code) in self._reported:
+                return
+            message = f"{message} ({note})"
+        self._reported.add((line, col, code))
         self.diags.append(Diagnostic.error(self.shown, line, col, code, message))
 
     def warning(self, path: Path_, code: str, message: str) -> None:
         line, col = self.positions.value(path)
+        note = self._note(path)
+        message = f"{message} ({note})" if note is not None else message
         self.warnings.append(Diagnostic.warning(self.shown, line, col, code, message))
+
+    def _note(self, path: Path_) -> str | None:
+        if not self.notes:
+            return None
+        found = [self.notes[p] for p in (tuple(path[:2]), tuple(path[:3])) if p in self.notes]
+        return "; ".join(dict.fromkeys(found)) if found else None
 
     def section(self, key: str) -> Any:
         return self.data.get(key) if isinstance(self.data, dict) else None

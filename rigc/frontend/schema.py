@@ -86,6 +86,7 @@ EXPECTED = {
     "#/$defs/part/properties/color": '"#rrggbb" or [r, g, b] in 0..1',
     "#/$defs/part/properties/scale": "a non-zero number or [x, y, z] (negative mirrors)",
     "#/$defs/pose/additionalProperties": "[x, y, z] degrees or {x, y, z, translate}",
+    "#/$defs/joint/properties/repeat": "a number of links or {count, scale}",
 }
 _TYPE_NAMES = {
     "object": "a mapping",
@@ -122,6 +123,7 @@ MESSAGES = {
         "segments",
         "{what}: segments must be in 3..512, got {value}",
     ),
+    ("#/$defs/count", "minimum"): ("repeat-count", "{what}: repeat needs at least 1 link, got {value}"),
     ("#/$defs/nonzero", "not"): (
         "zero-scale",
         "{what} must not be 0; use a positive factor, or a negative one to mirror the part",

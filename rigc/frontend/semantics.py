@@ -245,6 +245,7 @@ def _build_joints(ctx: SpecContext, entries: list[tuple[int, dict]], root: int) 
                 column=col,
                 skinning=item.get("skinning"),
                 blend=float(item["blend"]) if "blend" in item else None,
+                generated_from=ctx.generated.get(("skeleton", i)),
             )
         )
     return Joints(tuple(joints), index_of)
@@ -474,6 +475,7 @@ def _build_part(
         line=line,
         column=col,
         mesh=mesh.data if mesh else None,
+        generated_from=ctx.generated.get(("parts", i)),
     )
 
 
