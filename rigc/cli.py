@@ -21,6 +21,7 @@ COMMANDS = {
     "render": "render poses to PNG, headless",
     "check": "render every pose and compare with golden images (exit 1 on mismatch)",
     "info": "print the joint tree, parts and poses of a spec",
+    "expand": "print the spec with symmetry, repeats and mirrored poses written out (plain v1 YAML)",
     "view": "serve the interactive poser in the browser (DOF-limited sliders, named poses, live reload)",
 }
 

@@ -8,6 +8,7 @@ mesh parts' files and `bones` for the bone heads and tails the checks need.
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
 
 from rigc.diagnostics import SpecError
@@ -26,19 +27,35 @@ def load_rig(path: str | Path, root: str | Path | None = None, display_path: str
     `root` is the asset root for mesh files (default: the spec's folder); `display_path` is how
     messages name the spec (default: `path` as given).
     """
+    return _load(path, root, display_path)[1]
+
+
+@paused_gc()
+def load_expanded(path: str | Path, root: str | Path | None = None, display_path: str | None = None) -> dict:
+    """The spec as plain v1 data, with symmetry, repeats and mirrored poses written out, once it
+    has passed every check `load_rig` makes (raises SpecError otherwise); `rigc expand` prints it."""
+    return _load(path, root, display_path)[0].data
+
+
+def _load(path: str | Path, root: str | Path | None, display_path: str | None) -> tuple[SpecContext, Rig]:
     spec_path = Path(path).absolute()
     shown = display_path or str(path)
     data, positions = load_yaml(spec_path, shown)
     asset_root = Path(root).absolute() if root is not None else spec_path.parent
     ctx = SpecContext(data, positions, shown, spec_path, asset_root)
-    check_schema(ctx)
     if uses_expansion(data):
+        # the fast schema validator writes defaults into what it checks; expand what was written
+        written = copy.deepcopy(data)
+        check_schema(ctx)
+        ctx.data = written
         ctx = expanded_context(ctx)
+    else:
+        check_schema(ctx)
     rig = check_rig(ctx)
     if ctx.diags:
         raise SpecError(list(dict.fromkeys(ctx.diags)))  # each message once, first order kept
     assert rig is not None
-    return rig
+    return ctx, rig
 
 
 def expanded_context(ctx: SpecContext) -> SpecContext:
