@@ -203,12 +203,16 @@ def _twins(
             )
             continue
         twin_name[name] = twin
+    for p in parts:  # a pattern may be there for part names only
+        name = _name(p.data)
+        if name and (match := patterns.twin(name)):
+            used.add(match[1])
     for left in patterns.pairs:
         if left[4] not in used:
             ctx.error(
                 ("symmetry", "names", left[4]),
                 "pattern-unused",
-                f'symmetry.names: pattern "{left[4]}" matches no joint{did_you_mean(left[4], written)}; fix it or remove it',
+                f'symmetry.names: pattern "{left[4]}" matches no joint or part name{did_you_mean(left[4], written)}; fix it or remove it',
                 at_key=True,
             )
 

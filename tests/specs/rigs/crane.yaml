@@ -26,7 +26,7 @@ skeleton:
     parent: chassis
     at: [-0.5, 1.5, 0.15]
     tail: [-0.9, 0, 0]
-    dof: {x: [0, 90]}
+    dof: {x: [-90, 0]}
   - name: outrigger_rl
     parent: chassis
     at: [0.5, -1.5, 0.15]
@@ -36,7 +36,7 @@ skeleton:
     parent: chassis
     at: [-0.5, -1.5, 0.15]
     tail: [-0.9, 0, 0]
-    dof: {x: [-90, 0]}
+    dof: {x: [0, 90]}
   - name: turret
     parent: chassis
     at: [0, -0.6, 0.5]
@@ -163,9 +163,9 @@ poses:
   # working: outriggers out, boom raised and slewed to the side, load swinging
   lift:
     outrigger_fl: {x: -80}
-    outrigger_fr: {x: 80}
+    outrigger_fr: {x: -80}
     outrigger_rl: {x: 80}
-    outrigger_rr: {x: -80}
+    outrigger_rr: {x: 80}
     turret: {y: 60}
     boom: {x: 55}
     jib: {x: -20}
@@ -179,7 +179,7 @@ poses:
   # reaching far forward, low
   reach:
     outrigger_fl: {x: -45}
-    outrigger_fr: {x: 45}
+    outrigger_fr: {x: -45}
     boom: {x: 25}
     jib: {x: -30}
     cable: {x: -25}
