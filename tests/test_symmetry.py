@@ -16,7 +16,6 @@ mirrored poses").
 from __future__ import annotations
 
 import copy
-import json
 from pathlib import Path
 
 import numpy as np
@@ -25,9 +24,7 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from rigc.commands.expand import to_yaml
 from rigc.compiler import compile_rig
-from rigc.diagnostics import SpecError
 from rigc.frontend import load_expanded, load_rig
 from rigc.geometry.skeleton import compute_skeleton
 from rigc.golden.fingerprint import model_size
@@ -178,3 +175,200 @@ def test_a_side_that_is_not_the_mirror_is_named(tmp_path):
     assert mirror_mismatches(wrong, expanded) == [
         "joint 'upper_arm_r' dof.z: written [-95, 100], mirror [-100, 95]"
     ]
+
+
+# ---- random symmetric rigs ---------------------------------------------------------------------
+
+_NUM = st.floats(-1.0, 1.0, allow_nan=False).map(lambda v: round(v, 3) + 0.0)  # + 0.0: no -0.0
+_ANGLE = st.floats(-180.0, 180.0, allow_nan=False).map(lambda v: round(v, 2) + 0.0)
+
+
+def _unit_in_plane(draw, normal: int) -> list[float]:
+    """A centre bone's direction: in the plane; the root's arc from +Y must keep it symmetric,
+    so for plane y (which +Y crosses) only the model X and Z axes."""
+    if normal == 1:
+        return list(draw(st.sampled_from([(1, 0, 0), (-1, 0, 0), (0, 0, 1), (0, 0, -1)])))
+    a = draw(st.floats(0, 2 * np.pi))
+    v = [0.0, 0.0, 0.0]
+    others = [k for k in range(3) if k != normal]
+    v[others[0]], v[others[1]] = round(float(np.cos(a)), 6), round(float(np.sin(a)), 6)
+    return v
+
+
+@st.composite
+def _limits(draw):
+    if draw(st.booleans()):
+        return None  # no dof: free
+    dof = {}
+    for axis in "xyz":
+        if draw(st.integers(0, 3)) > 0:
+            lo, hi = sorted([draw(_ANGLE), draw(_ANGLE)])
+            dof[axis] = [lo, hi]
+    return dof
+
+
+@st.composite
+def _part(draw, bone: str):
+    shape = draw(st.sampled_from(["capsule", "box", "sphere", "cylinder", "mesh"]))
+    part: dict = {"bone": bone}
+    if shape == "box":
+        part["box"] = {"size": [draw(st.floats(0.05, 0.2).map(lambda v: round(v, 3))) for _ in range(3)]}
+    elif shape == "mesh":
+        part["mesh"] = {"file": "wedge.obj"}
+    else:
+        part[shape] = {"radius": draw(st.floats(0.03, 0.1).map(lambda v: round(v, 3)))}
+        part["segments"] = draw(st.integers(3, 12))
+    if draw(st.booleans()):
+        part["at"] = [round(0.2 * draw(_NUM), 3) for _ in range(3)]
+    if draw(st.booleans()):
+        part["rotate"] = [draw(_ANGLE) for _ in range(3)]
+    if draw(st.booleans()):
+        part["scale"] = [
+            draw(st.sampled_from([-1, 1])) * draw(st.floats(0.5, 1.5).map(lambda v: round(v, 2)))
+            for _ in range(3)
+        ]
+    return part
+
+
+@st.composite
+def symmetric_rigs(draw):
+    """A centre chain in the plane (rolls in quarter turns), 1-2 side chains of 1-3 bones in any
+    direction with any roll, hanging from centre joints, kept 2.5 units from the plane."""
+    plane = draw(st.sampled_from("xyz"))
+    normal = "xyz".index(plane)
+    skeleton = [
+        {
+            "name": "c0",
+            "at": [0, 0, 0],
+            "tail": _unit_in_plane(draw, normal),
+            "roll": draw(st.sampled_from([0, 90, 180, -90])),
+        }
+    ]
+    for k in range(1, draw(st.integers(1, 3))):
+        d = _unit_in_plane(draw, normal) if normal != 1 else [0.0, 0.0, 0.0]
+        if normal == 1:
+            a = draw(st.floats(0, 2 * np.pi))
+            d = [round(float(np.cos(a)), 6), 0.0, round(float(np.sin(a)), 6)]
+        skeleton.append(
+            {
+                "name": f"c{k}",
+                "parent": f"c{k - 1}",
+                "at": skeleton[-1]["tail"],
+                "tail": d,
+                "roll": draw(st.sampled_from([0, 90, 180, -90])),
+                # a centre joint's limits are their own mirror image: [-a, a]
+                "dof": {a: [-v, v] for a in "xyz" if (v := abs(draw(_ANGLE))) > 0 and draw(st.booleans())},
+            }
+        )
+    parts = [{"bone": j["name"], "sphere": {"radius": 0.1}, "segments": 8} for j in skeleton]
+    for c in range(draw(st.integers(1, 2))):
+        parent = draw(st.sampled_from([j["name"] for j in skeleton]))
+        for k in range(draw(st.integers(1, 3))):
+            name = f"s{c}{k}_l"
+            if k == 0:
+                at = [draw(_NUM) for _ in range(3)]
+                at[normal] = round(2.5 + abs(draw(_NUM)), 3)
+            else:
+                at = [round(0.5 * v, 3) for v in (draw(_NUM), draw(_NUM), draw(_NUM))]
+                if max(map(abs, at)) < 0.05:
+                    at[0] = 0.3
+            joint = {"name": name, "parent": parent, "at": at, "roll": draw(_ANGLE)}
+            if draw(st.booleans()):
+                tail = [round(0.5 * draw(_NUM), 3) for _ in range(3)]
+                joint["tail"] = tail if max(map(abs, tail)) >= 0.05 else [0, 0.3, 0]
+            dof = draw(_limits())
+            if dof is not None:
+                joint["dof"] = dof
+            skeleton.append(joint)
+            parts.extend(draw(_part(name)) for _ in range(draw(st.integers(1, 2))))
+            parent = name
+    return plane, skeleton, parts
+
+
+def _random_pose(draw_value, skeleton: list[dict]) -> dict:
+    pose = {}
+    for j in skeleton:
+        dof = j.get("dof", {a: [-180, 180] for a in "xyz"})
+        pose[j["name"]] = {a: draw_value(dof[a]) for a in "xyz" if a in dof}
+    pose["c0"]["translate"] = [0.3, -0.2, 0.1]
+    return pose
+
+
+WEDGE = EXAMPLES / "meshes" / "foot.obj"  # a wedge: no mirror symmetry of its own
+
+
+def _nearest(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For each row of a: (index of the nearest row of b, its distance); chunked brute force."""
+    idx = np.empty(len(a), dtype=np.int64)
+    dist = np.empty(len(a))
+    for s in range(0, len(a), 256):
+        d = np.linalg.norm(a[s : s + 256, None, :] - b[None, :, :], axis=2)
+        idx[s : s + 256] = d.argmin(1)
+        dist[s : s + 256] = d.min(1)
+    return idx, dist
+
+
+@settings(
+    max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large]
+)
+@given(rig=symmetric_rigs(), data=st.data())
+def test_random_twins_pose_as_mirror_images(rig, data, tmp_path_factory):
+    plane, skeleton, parts = rig
+    normal = "xyz".index(plane)
+
+    def value(lim):
+        inside = (
+            st.floats(lim[0], lim[1]).map(lambda v: round(v, 3) + 0.0).filter(lambda v: lim[0] <= v <= lim[1])
+        )
+        return data.draw(st.one_of(st.sampled_from(lim), inside) if lim[0] < lim[1] else st.just(lim[0]))
+
+    pose = _random_pose(value, skeleton)
+    spec = {
+        "rigc": 1,
+        "name": "sym",
+        "symmetry": {"plane": plane, "names": {"*_l": "*_r"}},
+        "skeleton": skeleton,
+        "parts": parts,
+        "poses": {"a": pose},
+        "mirror_poses": {"b": "a"},
+    }
+    folder = tmp_path_factory.mktemp("sym")
+    (folder / "wedge.obj").write_bytes(WEDGE.read_bytes())
+    path = write(spec, folder / "s.yaml")
+    c = compile_rig(load_rig(path))
+    rig_model, skel = c.rig, compute_skeleton(c.rig)
+    m = np.eye(3)
+    m[normal, normal] = -1.0
+    size = model_size(c)
+    twin = {
+        j.name: (
+            j.name[:-2] + "_r"
+            if j.name.endswith("_l")
+            else j.name[:-2] + "_l"
+            if j.name.endswith("_r")
+            else j.name
+        )
+        for j in rig_model.joints
+    }
+    # the twins' limits are the mirror image, by the compiled frames' own reflection D
+    for i, j in enumerate(rig_model.joints):
+        if not j.name.endswith("_l"):
+            continue
+        k = rig_model.joint_index(twin[j.name])
+        d = skel.rest_world[i][:3, :3].T @ m @ skel.rest_world[k][:3, :3]
+        assert np.allclose(d, np.diag(np.round(np.diag(d))), atol=1e-9), f"{j.name}: twin frame is not M F D"
+        sigma = np.linalg.det(d) * np.round(np.diag(d))
+        for a, lim, tlim in zip("xyz", j.limits, rig_model.joints[k].limits, strict=True):
+            expected = None if lim is None else (lim if sigma["xyz".index(a)] > 0 else (-lim[1], -lim[0]))
+            assert tlim == expected, f"{j.name} {a}: twin limit {tlim}, mirror of {lim} is {expected}"
+    # the posed mesh at the mirrored pose is the reflection of the posed mesh
+    rest = c.points.astype(np.float64)
+    pair, dist = _nearest(rest @ m, rest)
+    assert dist.max() <= 1e-9 * size, "the rest mesh is not its own mirror image"
+    twin_index = np.array([rig_model.joint_index(twin[j.name]) for j in rig_model.joints])
+    assert (c.joint_of_vertex[pair] == twin_index[c.joint_of_vertex]).all(), (
+        "a mirrored vertex binds to another joint"
+    )
+    a, b = c.posed_points("a"), c.posed_points("b")
+    err = np.linalg.norm(a[:, :] @ m - b[pair], axis=1).max()
+    assert err <= 1e-9 * size, f"posed mirror differs by {err / size:.2e} of the size"
