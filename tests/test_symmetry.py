@@ -16,6 +16,7 @@ mirrored poses").
 from __future__ import annotations
 
 import copy
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +25,7 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from rigc.commands.expand import to_yaml
 from rigc.compiler import compile_rig
 from rigc.frontend import load_expanded, load_rig
 from rigc.geometry.skeleton import compute_skeleton
@@ -372,3 +374,122 @@ def test_random_twins_pose_as_mirror_images(rig, data, tmp_path_factory):
     a, b = c.posed_points("a"), c.posed_points("b")
     err = np.linalg.norm(a[:, :] @ m - b[pair], axis=1).max()
     assert err <= 1e-9 * size, f"posed mirror differs by {err / size:.2e} of the size"
+
+
+def same_compile(a, b) -> None:
+    """Two compiled rigs are the same rig: model (but where each entry was written) and mesh."""
+
+    def plain(entries):
+        return [dataclasses.replace(e, line=0, column=0) for e in entries]
+
+    assert plain(a.rig.joints) == plain(b.rig.joints)
+    assert [dataclasses.replace(p, line=0, column=0, file=None) for p in a.rig.parts] == [
+        dataclasses.replace(p, line=0, column=0, file=None) for p in b.rig.parts
+    ]
+    assert [dataclasses.replace(p, line=0) for p in a.rig.poses] == [
+        dataclasses.replace(p, line=0) for p in b.rig.poses
+    ]
+    for field in ("points", "faces", "face_part", "joint_of_vertex"):
+        assert np.array_equal(getattr(a, field), getattr(b, field)), field
+
+
+def expand_round_trip(path: Path):
+    """The spec and its `rigc expand` output compile to the same rig (in this process)."""
+    out = path.with_name(path.stem + "_expanded.yaml")
+    out.write_text(to_yaml(load_expanded(path)))
+    same_compile(compile_rig(load_rig(path)), compile_rig(load_rig(out)))
+
+
+# ---- repeat ------------------------------------------------------------------------------------
+
+
+@st.composite
+def repeated_chains(draw):
+    count = draw(st.integers(1, 6))
+    scale = draw(st.sampled_from([1, 0.9, 0.75, 1.1]))
+    at = [round(0.4 * draw(_NUM), 3) for _ in range(3)]
+    if max(map(abs, at)) < 0.05:
+        at = [0, 0.3, 0]
+    chain = {"name": "tail", "parent": "root", "at": at, "roll": draw(_ANGLE)}
+    if draw(st.booleans()):
+        chain["tail"] = [round(0.4 * draw(_NUM), 3) + 0.5 for _ in range(3)]
+    if (dof := draw(_limits())) is not None:
+        chain["dof"] = dof
+    parts = [draw(_part("tail")) for _ in range(draw(st.integers(1, 2)))]
+    if draw(st.booleans()):
+        parts[0]["name"] = "scale_plate"
+    return count, scale, chain, parts
+
+
+def _times(v, f):
+    return v if f == 1 else ([c * f for c in v] if isinstance(v, list) else v * f)
+
+
+def written_out(count, scale, chain, parts) -> tuple[list[dict], list[dict]]:
+    """The links and their parts as an author writes them by hand (the contract's rule; each
+    written part becomes one part per link, in place)."""
+    joints, out_parts = [], []
+    for i in range(count):
+        f = scale**i
+        link = {**copy.deepcopy(chain), "name": f"tail_{i}"}
+        if i > 0:
+            link["parent"] = f"tail_{i - 1}"
+            link["at"] = _times(chain["at"], f)
+            if "tail" in chain:
+                link["tail"] = _times(chain["tail"], f)
+        joints.append(link)
+    for p in parts:
+        for i in range(count):
+            f = scale**i
+            q = {**copy.deepcopy(p), "bone": f"tail_{i}"}
+            if "name" in q:
+                q["name"] = f"{q['name']}_{i}"
+            for shape in ("capsule", "cylinder", "sphere", "box"):
+                for key in ("radius", "size"):
+                    if key in q.get(shape, {}):
+                        q[shape][key] = _times(q[shape][key], f)
+            if "at" in q:
+                q["at"] = _times(q["at"], f)
+            if "mesh" in q:
+                q["scale"] = _times(q.get("scale", 1), f)
+            out_parts.append(q)
+    return joints, out_parts
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(chain=repeated_chains(), data=st.data())
+def test_repeat_is_the_chain_written_out(chain, data, tmp_path_factory):
+    count, scale, joint, parts = chain
+    folder = tmp_path_factory.mktemp("rep")
+    (folder / "wedge.obj").write_bytes(WEDGE.read_bytes())
+    root = {"name": "root", "at": [0, 0, 0], "tail": [0, 0.2, 0]}
+    tip = {"name": "tip", "parent": "tail", "at": [0.1, 0.1, 0]}
+    dof = joint.get("dof", {a: [-180, 180] for a in "xyz"})
+    whole = {a: lim[0] for a, lim in dof.items()}
+    one = {a: lim[1] for a, lim in dof.items()}
+    base = {"rigc": 1, "name": "rep", "parts": [{"bone": "root", "sphere": {"radius": 0.1}}]}
+    spec = {
+        **base,
+        "skeleton": [root, {**joint, "repeat": {"count": count, "scale": scale}}, tip],
+        "parts": [*base["parts"], *parts],
+        "poses": {"p": {"tail": whole, f"tail_{count - 1}": one}},
+    }
+    links, link_parts = written_out(count, scale, joint, parts)
+    hand = {
+        **base,
+        "skeleton": [root, *links, {**tip, "parent": f"tail_{count - 1}"}],
+        "parts": [*base["parts"], *link_parts],
+        "poses": {"p": {**{f"tail_{i}": whole for i in range(count - 1)}, f"tail_{count - 1}": one}},
+    }
+    a, b = write(spec, folder / "rep.yaml"), write(hand, folder / "hand.yaml")
+    try:
+        ca = compile_rig(load_rig(a))
+    except SpecError as exc:  # a random chain may be invalid: then the written-out one says the same
+        with pytest.raises(SpecError) as hand_exc:
+            load_rig(b)
+        assert [d.code for d in exc.diagnostics][:1] == [d.code for d in hand_exc.value.diagnostics][:1]
+        return
+    same_compile(ca, compile_rig(load_rig(b)))
+    generated = [j.generated_from for j in ca.rig.joints if j.name.startswith("tail_")]
+    assert [(g.link, g.scale) for g in generated] == [(i, scale) for i in range(count)]
+    expand_round_trip(a)

@@ -61,6 +61,7 @@ def _load(path: str | Path, root: str | Path | None, display_path: str | None) -
 def expanded_context(ctx: SpecContext) -> SpecContext:
     """The context of the spec with symmetry, repeats and mirrored poses written out (its
     diagnostics so far kept); raises SpecError when they cannot be expanded."""
+    before = len(ctx.diags)
     expansion = expand_spec(ctx)
     if expansion is None:
         raise SpecError(list(dict.fromkeys(ctx.diags)))
@@ -69,4 +70,5 @@ def expanded_context(ctx: SpecContext) -> SpecContext:
     )
     out.notes, out.generated = expansion.notes, expansion.generated
     out._reported.update((d.line, d.column, d.code) for d in ctx.diags)
+    out._expansion_errors.update((d.line, d.column) for d in ctx.diags[before:])
     return out

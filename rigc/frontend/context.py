@@ -26,6 +26,7 @@ class SpecContext:
     notes: dict[Path_, str] = field(default_factory=dict)
     generated: dict[tuple[str, int], Generated] = field(default_factory=dict)
     _reported: set = field(default_factory=set)  # (line, column, code) of errors so far
+    _expansion_errors: set = field(default_factory=set)  # (line, column) of the expansion's errors
 
     def error(self, path: Path_, code: str, message: str, *, at_key: bool = False) -> None:
         """An error at the value under `path` (or at its key, for 'unknown key'-like errors).
@@ -35,6 +36,8 @@ class SpecContext:
         repeated."""
         line, col = self.positions.key(path) if at_key else self.positions.value(path)
         note = self._note(path)
+        if (line, col) in self._expansion_errors:
+            return  # a follow-on of what the expansion already said there
         if note is not None:
             if (line, col, code) in self._reported:
                 return

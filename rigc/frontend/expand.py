@@ -317,6 +317,18 @@ def _repeat_counts(ctx: SpecContext, joints: list[_Entry]) -> dict[int, tuple[in
             and scale > 0
         ):
             chains[id(e.data)] = (count, scale)
+    names = {n: e for e in joints if (n := _name(e.data))}
+    for e in joints:
+        if id(e.data) in chains:
+            base = _name(e.data)
+            for i in range(chains[id(e.data)][0]):
+                if f"{base}_{i}" in names:
+                    ctx.error(
+                        ("skeleton", names[f"{base}_{i}"].src, "name"),
+                        "written-and-generated",
+                        f"joint '{base}_{i}' is written here and also generated as link {i} of '{base}' by repeat; "
+                        "rename one of them",
+                    )
     total = len(joints) + sum(n - 1 for n, _ in chains.values())
     if total > MAX_JOINTS:
         big = max((e for e in joints if id(e.data) in chains), key=lambda e: chains[id(e.data)][0])

@@ -1,0 +1,18 @@
+# expect: 18:15 mirror_poses: 'wavee' is not a pose written in poses; did you mean 'wave'?
+rigc: 1
+name: bad
+symmetry:
+  names: {"*_l": "*_r"}
+skeleton:
+  - name: body
+    tail: [0, 1, 0]
+  - name: arm_l
+    parent: body
+    at: [0.2, 0.8, 0]
+    tail: [0.4, 0, 0]
+parts:
+  - {bone: body, capsule: {radius: 0.2}}
+poses:
+  wave: {arm_l: [0, 0, 40]}
+mirror_poses:
+  wave_right: wavee
