@@ -5,7 +5,8 @@
 # the 19 joints and 25 parts this compiles.
 # Local axes worth knowing: along the body (pelvis, chest, head, tail), x bends down (+) and
 #   y turns to the left (+); on the left legs, z swings the upper leg forward (+) and x turns it
-#   about the long axis; on the lower legs, z bends the knee.
+#   about the long axis; on the lower legs, z bends the knee. The right legs' twins mirror them:
+#   their y and z turn the other way (z -35 swings the right upper leg forward).
 rigc: 1
 name: lizard
 up_axis: Y
@@ -77,10 +78,10 @@ poses:
     tail: {y: -6}
     upper_arm_l: {z: 35}
     forearm_l: {z: -30}
-    upper_arm_r: {z: -25}
+    upper_arm_r: {z: 25}
     thigh_l: {z: -25}
-    thigh_r: {z: 35}
-    shin_r: {z: -30}
+    thigh_r: {z: -35}
+    shin_r: {z: 30}
   # the tail curled up, its last link hooked
   curl:
     tail: {x: -12}

@@ -27,6 +27,7 @@ from hypothesis import strategies as st
 
 from rigc.commands.expand import to_yaml
 from rigc.compiler import compile_rig
+from rigc.diagnostics import SpecError
 from rigc.frontend import load_expanded, load_rig
 from rigc.geometry.skeleton import compute_skeleton
 from rigc.golden.fingerprint import model_size
@@ -374,6 +375,7 @@ def test_random_twins_pose_as_mirror_images(rig, data, tmp_path_factory):
     a, b = c.posed_points("a"), c.posed_points("b")
     err = np.linalg.norm(a[:, :] @ m - b[pair], axis=1).max()
     assert err <= 1e-9 * size, f"posed mirror differs by {err / size:.2e} of the size"
+    expand_round_trip(path)
 
 
 def same_compile(a, b) -> None:
@@ -493,3 +495,58 @@ def test_repeat_is_the_chain_written_out(chain, data, tmp_path_factory):
     generated = [j.generated_from for j in ca.rig.joints if j.name.startswith("tail_")]
     assert [(g.link, g.scale) for g in generated] == [(i, scale) for i in range(count)]
     expand_round_trip(a)
+
+
+# ---- rigc expand and the model's record of generated entries -----------------------------------
+
+
+@pytest.mark.parametrize("name", ["biped", "lizard", "obj_parts"])
+def test_expand_output_compiles_to_the_same_bytes(name, tmp_path):
+    spec = EXAMPLES / f"{name}.yaml"
+    res = run_rigc("expand", spec)
+    assert res.returncode == 0, res.stderr
+    for word in ("symmetry", "repeat", "mirror_poses"):
+        assert word not in res.stdout.split("\n", 1)[1]  # the first line is a comment naming the spec
+    folder = tmp_path / "expanded"
+    folder.mkdir()
+    (folder / "meshes").mkdir()
+    for mesh in (EXAMPLES / "meshes").iterdir():
+        (folder / "meshes" / mesh.name).write_bytes(mesh.read_bytes())
+    out = folder / f"{name}.yaml"
+    out.write_text(res.stdout)
+    assert run_rigc("validate", out).returncode == 0
+    assert_same_bytes(compile_bytes(spec, tmp_path / "a"), compile_bytes(out, tmp_path / "b"))
+    assert run_rigc("expand", spec).stdout == res.stdout  # stable
+
+
+def test_generated_joints_and_parts_know_their_written_entry():
+    rig = load_rig(EXAMPLES / "biped.yaml")
+    written = [j["name"] for j in yaml.safe_load((EXAMPLES / "biped.yaml").read_text())["skeleton"]]
+    thigh_r = rig.joints[rig.joint_index("thigh_r")]
+    g = thigh_r.generated_from
+    assert g is not None and written[g.written] == "thigh_l"
+    assert (g.how, g.plane, g.signs) == ("twin of 'thigh_l' by symmetry", "x", (1, -1, -1))
+    assert rig.joints[rig.joint_index("thigh_l")].generated_from is None
+    assert (
+        thigh_r.line == rig.joints[rig.joint_index("thigh_l")].line
+    )  # diagnostics point at the written entry
+    parts = [p for p in rig.parts if p.generated_from is not None]
+    assert len(parts) == 8 and all(rig.joints[p.bone].name.endswith("_r") for p in parts)
+    lizard = load_rig(EXAMPLES / "lizard.yaml")
+    links = [j for j in lizard.joints if j.name.startswith("tail_")]
+    assert [j.generated_from.how for j in links[:2]] == [
+        "link 0 of 'tail' by repeat",
+        "link 1 of 'tail' by repeat",
+    ]
+    assert lizard.pose("walk_right").rotations[lizard.joint_index("upper_arm_r")] == (0.0, 0.0, -35.0)
+    assert lizard.pose("walk_right").rotations[lizard.joint_index("chest")] == (0.0, -12.0, 0.0)
+
+
+def test_plain_specs_skip_the_expansion(monkeypatch):
+    import rigc.frontend as frontend
+
+    def boom(ctx):
+        raise AssertionError("a plain spec went through the expansion pass")
+
+    monkeypatch.setattr(frontend, "expand_spec", boom)
+    load_rig(EXAMPLES / "quadruped.yaml")
