@@ -91,12 +91,13 @@ def expand_spec(ctx: SpecContext) -> Expansion | None:
         return None
     joints, part_entries, links = _repeats(joints, part_entries, chains)
     pairs = _twin_pairs(joints)
-    signs = _mirror_signs(ctx, patterns, joints) if patterns is not None else {}
+    frames = _rest_frames(ctx, joints) if patterns is not None else None
+    signs = _mirror_signs(ctx, patterns, joints, frames) if patterns is not None else {}
     if patterns is not None and signs is not None:
         _map_twins(ctx, joints, part_entries, signs)
     poses, pose_sources = _poses(ctx, links)
     if "mirror_poses" in data:
-        _mirror_poses(ctx, patterns, poses, pose_sources, pairs, signs, joints)
+        _mirror_poses(ctx, patterns, poses, pose_sources, pairs, signs, joints, frames)
     out = {k: v for k, v in data.items() if k not in ("symmetry", "mirror_poses")}
     out["skeleton"] = [e.data for e in joints]
     out["parts"] = [e.data for e in part_entries]
@@ -438,14 +439,33 @@ def _twin_pairs(joints: list[_Entry]) -> dict[str, str]:
     return pairs
 
 
-@dataclass(frozen=True)
+@dataclass
 class _Frames:
-    """Rest frames and heads of the expanded skeleton, by joint name."""
+    """Heads, tails and (on demand) rest frames of the expanded skeleton, by joint name. Only
+    the centre joints the mirror needs, and their ancestors, get a frame: a 2,000-link chain
+    needs none of its own."""
 
-    frames: dict[str, mirror.Frame]
     heads: dict[str, tuple[float, float, float]]
+    tails: dict[str, tuple[float, float, float]]
+    rolls: dict[str, float]
     parent: dict[str, str]
     size: float
+    memo: dict[str, mirror.Frame] = field(default_factory=dict)
+
+    def frame(self, name: str) -> mirror.Frame:
+        chain = [name]
+        while chain[-1] in self.parent and chain[-1] not in self.memo:
+            chain.append(self.parent[chain[-1]])
+        for n in reversed(chain):
+            if n not in self.memo:
+                p = self.parent.get(n)
+                self.memo[n] = mirror.frame_of(
+                    self.heads[n],
+                    self.tails[n],
+                    self.rolls[n],
+                    None if p is None else (self.heads[p], self.tails[p], self.memo[p]),
+                )
+        return self.memo[name]
 
 
 def _rest_frames(ctx: SpecContext, joints: list[_Entry]) -> _Frames | None:
@@ -493,23 +513,22 @@ def _rest_frames(ctx: SpecContext, joints: list[_Entry]) -> _Frames | None:
     heads, tails = derive_heads_tails(model, ctx.data.get("up_axis", "Y"))
     if any(h == t for h, t in zip(heads, tails, strict=True)):
         return None  # zero length: reported by the semantic checks
-    frames = mirror.rest_frames([j.parent for j in model], heads, tails, [j.roll for j in model])
     pts = [*heads, *tails]
     size = max(max(p[k] for p in pts) - min(p[k] for p in pts) for k in range(3)) or 1.0
     return _Frames(
-        {j.name: f for j, f in zip(model, frames, strict=True)},
         {j.name: h for j, h in zip(model, heads, strict=True)},
+        {j.name: t for j, t in zip(model, tails, strict=True)},
+        {j.name: j.roll for j in model},
         {j.name: model[j.parent].name for j in model if j.parent >= 0},
         size,
     )
 
 
 def _mirror_signs(
-    ctx: SpecContext, patterns: _Patterns, joints: list[_Entry]
+    ctx: SpecContext, patterns: _Patterns, joints: list[_Entry], frames: _Frames | None
 ) -> dict[int, mirror.Signs] | None:
     """D (local signs) per twin and per original with a twin (by id of its dict), from the
     twin's anchor, the nearest centre joint above it; None if the frames are unknown."""
-    frames = _rest_frames(ctx, joints)
     if frames is None:
         return None
     normal = mirror.normal_index(patterns.plane)
@@ -541,7 +560,7 @@ def centre_signs(frames: _Frames, name: str, normal: int) -> mirror.Signs | None
     """D of a centre joint: its head on the plane and its frame mirror-consistent, else None."""
     if abs(frames.heads[name][normal]) > 1e-9 * frames.size:
         return None
-    return mirror.local_signs(frames.frames[name], normal)
+    return mirror.local_signs(frames.frame(name), normal)
 
 
 def _odd_cylinder(part: dict, signs: mirror.Signs) -> bool:
@@ -624,6 +643,7 @@ def _mirror_poses(
     pairs: dict[str, str],
     signs: dict[int, mirror.Signs] | None,
     joints: list[_Entry],
+    frames: _Frames | None,
 ) -> None:
     """Pose A = the mirror image of pose B, for each `A: B` (appended after the written poses)."""
     mirrors = ctx.data.get("mirror_poses")
@@ -637,7 +657,7 @@ def _mirror_poses(
             at_key=True,
         )
         return
-    frames = _rest_frames(ctx, joints) if signs is not None else None
+    frames = frames if signs is not None else None
     normal = mirror.normal_index(patterns.plane)
     by_id = {_name(e.data): signs.get(id(e.data)) for e in joints} if signs else {}
     for target, source in mirrors.items():
@@ -676,10 +696,10 @@ def _mirror_poses(
             s = by_id.get(joint)
             if s is None and joint in pairs:
                 continue  # a twin that cannot be mirrored: reported with the skeleton
-            if s is None and joint in frames.frames:
+            if s is None and joint in frames.heads:
                 s = centre_signs(frames, joint, normal)
             if s is None:
-                if joint in frames.frames:
+                if joint in frames.heads:
                     ctx.error(
                         ("poses", source, joint),
                         "not-mirrorable",

@@ -107,15 +107,13 @@ def _roll(degrees: float) -> Frame:
     return ((c, 0.0, s), (0.0, 1.0, 0.0), (-s, 0.0, c))
 
 
-def rest_frames(parents: list[int], heads: list[Vec3], tails: list[Vec3], rolls: list[float]) -> list[Frame]:
-    """Every joint's rest frame (parents first), by the contract's "Bone frames" rules."""
-    frames: list[Frame] = []
-    dirs = [_unit(_sub(t, h)) for h, t in zip(heads, tails, strict=True)]
-    for i, p in enumerate(parents):
-        if p < 0:
-            unrolled = _shortest_arc((0.0, 1.0, 0.0), dirs[i], (1.0, 0.0, 0.0))
-        else:
-            fp = frames[p]
-            unrolled = _matmul(_shortest_arc(dirs[p], dirs[i], (fp[0][0], fp[1][0], fp[2][0])), fp)
-        frames.append(_matmul(unrolled, _roll(rolls[i])))
-    return frames
+def frame_of(head: Vec3, tail: Vec3, roll: float, parent: tuple[Vec3, Vec3, Frame] | None) -> Frame:
+    """A joint's rest frame by the contract's "Bone frames" rules, from its parent's (head,
+    tail, frame); None for the root."""
+    d = _unit(_sub(tail, head))
+    if parent is None:
+        unrolled = _shortest_arc((0.0, 1.0, 0.0), d, (1.0, 0.0, 0.0))
+    else:
+        ph, pt, fp = parent
+        unrolled = _matmul(_shortest_arc(_unit(_sub(pt, ph)), d, (fp[0][0], fp[1][0], fp[2][0])), fp)
+    return _matmul(unrolled, _roll(roll))
