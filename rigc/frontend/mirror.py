@@ -109,7 +109,7 @@ def _roll(degrees: float) -> Frame:
 
 def frame_of(head: Vec3, tail: Vec3, roll: float, parent: tuple[Vec3, Vec3, Frame] | None) -> Frame:
     """A joint's rest frame by the contract's "Bone frames" rules, from its parent's (head,
-    tail, frame); None for the root."""
+    tail, frame), or None for the root (plain Python: only the mirror check needs these)."""
     d = _unit(_sub(tail, head))
     if parent is None:
         unrolled = _shortest_arc((0.0, 1.0, 0.0), d, (1.0, 0.0, 0.0))
