@@ -143,7 +143,9 @@ def _patterns(ctx: SpecContext) -> _Patterns | None | bool:
             (left, ("symmetry", "names", left), True),
             (right, ("symmetry", "names", left), False),
         ):
-            if not isinstance(text, str) or text.count("*") != 1:
+            if not isinstance(text, str):
+                ok = False  # the schema said so
+            elif text.count("*") != 1:
                 ctx.error(
                     path,
                     "symmetry-pattern",

@@ -123,6 +123,10 @@ MESSAGES = {
         "segments",
         "{what}: segments must be in 3..512, got {value}",
     ),
+    ("#/properties/symmetry/properties/names", "minProperties"): (
+        "empty",
+        'symmetry.names is empty; give at least one pair of patterns, e.g. {{"*_l": "*_r"}}',
+    ),
     ("#/$defs/count", "minimum"): ("repeat-count", "{what}: repeat needs at least 1 link, got {value}"),
     ("#/$defs/nonzero", "not"): (
         "zero-scale",
