@@ -62,9 +62,9 @@ def test_validate_missing_file_exits_2(tmp_path):
 
 @pytest.mark.parametrize("spec", EXAMPLES, ids=lambda p: p.stem)
 def test_info_json_matches_spec(spec):
-    import yaml
+    from rigc.frontend import load_expanded
 
-    data = yaml.safe_load(spec.read_text())
+    data = load_expanded(spec)  # symmetry and repeats written out: the joints info lists
     res = run("info", str(spec), "--json")
     assert res.returncode == 0, res.stderr
     info = json.loads(res.stdout)

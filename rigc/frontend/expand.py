@@ -171,6 +171,24 @@ def _twins(
 ) -> tuple[list[_Entry], list[_Entry]]:
     """Each run of written entries with twins, followed by their twins (joints, then parts)."""
     normal = mirror.normal_index(patterns.plane)
+    twin_name = _twin_names(ctx, patterns, joints, parts)
+    joints = _interleave(
+        joints, lambda e: _name(e.data) in twin_name, lambda e: _twin_joint(e, twin_name, normal)
+    )
+    parts = _interleave(
+        parts,
+        lambda e: (
+            isinstance(e.data, dict) and isinstance(e.data.get("bone"), str) and e.data["bone"] in twin_name
+        ),
+        lambda e: _twin_part(ctx, e, twin_name, patterns),
+    )
+    return joints, parts
+
+
+def _twin_names(
+    ctx: SpecContext, patterns: _Patterns, joints: list[_Entry], parts: list[_Entry]
+) -> dict[str, str]:
+    """Written joint name -> its twin's, for every joint that may have one (the others reported)."""
     written = {n for e in joints if (n := _name(e.data))}
     twin_name: dict[str, str] = {}
     used = set()
@@ -189,23 +207,21 @@ def _twins(
                 f"joint '{name}': its twin's name '{twin}' (by symmetry.names \"{key}\") is not a valid name; "
                 "use letters, digits and _, not starting with a digit",
             )
-            continue
-        if "parent" not in e.data:
+        elif "parent" not in e.data:
             ctx.error(
                 base,
                 "twin-root",
                 f"joint '{name}' is the root, so it cannot have a twin (it would be a second root); rename it so no symmetry pattern matches",
             )
-            continue
-        if twin in written:
+        elif twin in written:
             other = next(o for o in joints if _name(o.data) == twin)
             ctx.error(
                 ("skeleton", other.src, "name"),
                 "written-and-generated",
                 f"joint '{twin}' is written here and also generated as the twin of '{name}' by symmetry; remove this entry (symmetry writes it)",
             )
-            continue
-        twin_name[name] = twin
+        else:
+            twin_name[name] = twin  # type: ignore[index]
     for p in parts:  # a pattern may be there for part names only
         name = _name(p.data)
         if name and (match := patterns.twin(name)):
@@ -218,82 +234,76 @@ def _twins(
                 f'symmetry.names: pattern "{left[4]}" matches no joint or part name{did_you_mean(left[4], written)}; fix it or remove it',
                 at_key=True,
             )
+    return twin_name
 
-    def twin_joint(e: _Entry) -> _Entry:
-        d = copy.deepcopy(e.data)
-        name = _name(e.data)
-        d["name"] = twin_name[name]  # type: ignore[index]
-        if isinstance(d.get("parent"), str) and d["parent"] in twin_name:
-            d["parent"] = twin_name[d["parent"]]
-        for key in ("at", "tail"):
-            if _vec3(d.get(key)):
-                d[key] = mirror.reflect(d[key], normal)
-        if is_number(d.get("roll")):
-            d["roll"] = mirror.flip(d["roll"])
-        return _Entry(d, e.src, [f"twin of '{name}' by symmetry"], twin_of=e)
 
-    def twin_part(e: _Entry) -> _Entry | None:
-        d = copy.deepcopy(e.data)
-        bone = d["bone"]
-        d["bone"] = twin_name[bone]
-        if isinstance(d.get("name"), str):
-            match = patterns.twin(d["name"])
-            if match is None:
-                ctx.error(
-                    ("parts", e.src, "name"),
-                    "twin-part-name",
-                    f"part '{d['name']}' on bone '{bone}' gets a twin on '{twin_name[bone]}', but its name matches no "
-                    "pattern of symmetry.names; rename it to match one, or leave the name out (the twin's default name follows its bone)",
-                )
-                return None
-            if not _NAME.fullmatch(match[0]):
-                ctx.error(
-                    ("parts", e.src, "name"),
-                    "twin-name",
-                    f"part '{d['name']}': its twin's name '{match[0]}' (by symmetry.names \"{match[1]}\") is not a valid name",
-                )
-                return None
-            d["name"] = match[0]
-        mesh = d.get("mesh")
-        if isinstance(mesh, dict) and mesh.get("space") == "model":
+def _twin_joint(e: _Entry, twin_name: dict[str, str], normal: int) -> _Entry:
+    """The twin entry: renamed, on its parent's twin, `at`/`tail` reflected, roll negated (its
+    dof is mapped later, once the frames are known)."""
+    d = copy.deepcopy(e.data)
+    name = _name(e.data)
+    d["name"] = twin_name[name]  # type: ignore[index]
+    if isinstance(d.get("parent"), str) and d["parent"] in twin_name:
+        d["parent"] = twin_name[d["parent"]]
+    for key in ("at", "tail"):
+        if _vec3(d.get(key)):
+            d[key] = mirror.reflect(d[key], normal)
+    if is_number(d.get("roll")):
+        d["roll"] = mirror.flip(d["roll"])
+    return _Entry(d, e.src, [f"twin of '{name}' by symmetry"], twin_of=e)
+
+
+def _twin_part(ctx: SpecContext, e: _Entry, twin_name: dict[str, str], patterns: _Patterns) -> _Entry | None:
+    """A part's twin on the twin bone, its name mapped (its placement is mapped later)."""
+    d = copy.deepcopy(e.data)
+    bone = d["bone"]
+    d["bone"] = twin_name[bone]
+    if isinstance(d.get("name"), str):
+        match = patterns.twin(d["name"])
+        if match is None:
             ctx.error(
-                ("parts", e.src, "mesh", "space"),
-                "twin-model-space",
-                f"part '{e.data.get('name', bone)}' on bone '{bone}' gets a twin, but a mesh in model space cannot be "
-                "mirrored (it takes no scale); give it space: bone",
+                ("parts", e.src, "name"),
+                "twin-part-name",
+                f"part '{d['name']}' on bone '{bone}' gets a twin on '{twin_name[bone]}', but its name matches no "
+                "pattern of symmetry.names; rename it to match one, or leave the name out (the twin's default name follows its bone)",
             )
             return None
-        return _Entry(
-            d,
-            e.src,
-            [f"twin of the part on line {ctx.positions.value(('parts', e.src))[0]} by symmetry"],
-            twin_of=e,
+        if not _NAME.fullmatch(match[0]):
+            ctx.error(
+                ("parts", e.src, "name"),
+                "twin-name",
+                f"part '{d['name']}': its twin's name '{match[0]}' (by symmetry.names \"{match[1]}\") is not a valid name",
+            )
+            return None
+        d["name"] = match[0]
+    mesh = d.get("mesh")
+    if isinstance(mesh, dict) and mesh.get("space") == "model":
+        ctx.error(
+            ("parts", e.src, "mesh", "space"),
+            "twin-model-space",
+            f"part '{e.data.get('name', bone)}' on bone '{bone}' gets a twin, but a mesh in model space cannot be "
+            "mirrored (it takes no scale); give it space: bone",
         )
+        return None
+    line = ctx.positions.value(("parts", e.src))[0]
+    return _Entry(d, e.src, [f"twin of the part on line {line} by symmetry"], twin_of=e)
 
-    def interleave(entries: list[_Entry], has_twin, make) -> list[_Entry]:
-        out: list[_Entry] = []
-        run: list[_Entry] = []
-        for e in entries:
-            if has_twin(e):
-                out.append(e)
-                twin = make(e)
-                if twin is not None:
-                    run.append(twin)
-            else:
-                out.extend(run)
-                run = []
-                out.append(e)
-        return out + run
 
-    joints = interleave(joints, lambda e: _name(e.data) in twin_name, twin_joint)
-    parts = interleave(
-        parts,
-        lambda e: (
-            isinstance(e.data, dict) and isinstance(e.data.get("bone"), str) and e.data["bone"] in twin_name
-        ),
-        twin_part,
-    )
-    return joints, parts
+def _interleave(entries: list[_Entry], has_twin, make) -> list[_Entry]:
+    """The contract's order: each run of entries with twins, then their twins."""
+    out: list[_Entry] = []
+    run: list[_Entry] = []
+    for e in entries:
+        if has_twin(e):
+            out.append(e)
+            twin = make(e)
+            if twin is not None:
+                run.append(twin)
+        else:
+            out.extend(run)
+            run = []
+            out.append(e)
+    return out + run
 
 
 def _vec3(v: Any) -> bool:
