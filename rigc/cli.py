@@ -26,7 +26,7 @@ from rigc.diagnostics import (
 )
 
 if TYPE_CHECKING:  # every command this CLI loads by name, so import-linter sees the top layer's edges
-    from rigc.commands import check, compile, import_robot, info, render, validate, view  # noqa: F401
+    from rigc.commands import check, compile, expand, import_robot, info, render, validate, view  # noqa: F401
 
 COMMANDS = {
     "validate": "check specs for errors (exit 0 valid, 2 invalid)",
@@ -34,6 +34,7 @@ COMMANDS = {
     "render": "render poses to PNG, headless",
     "check": "render every pose and compare with golden images (exit 1 on mismatch)",
     "info": "print the joint tree, parts and poses of a spec",
+    "expand": "print the spec with symmetry, repeats and mirrored poses written out (plain v1 YAML)",
     "view": "serve the interactive poser in the browser (DOF-limited sliders, named poses, live reload)",
     "import": "write a spec from a robot description (rigc import urdf ROBOT.urdf -o SPEC.yaml)",
 }

@@ -26,6 +26,19 @@ SHAPES = ("capsule", "cylinder", "box", "sphere", "mesh")
 
 
 @dataclass(frozen=True)
+class Generated:
+    """Where a joint or part that the spec did not write comes from (`symmetry`, `repeat`):
+    what an editor changes to change it, and how the written values map onto it."""
+
+    written: int  # index of the written entry in the spec's own list (skeleton or parts)
+    how: str  # e.g. "twin of 'thigh_l' by symmetry", "link 3 of 'tail' by repeat"
+    signs: tuple[int, int, int] | None = None  # twins: per pose axis x, y, z, +1 kept or -1 negated
+    plane: str | None = None  # twins: the symmetry plane, "x", "y" or "z"
+    link: int = 0  # repeat: the link number i (its values are the written ones times scale**i)
+    scale: float = 1.0  # repeat: the chain's scale s
+
+
+@dataclass(frozen=True)
 class Joint:
     name: str
     parent: int  # index into Rig.joints, -1 for the root
@@ -44,6 +57,7 @@ class Joint:
     # local axis (tx, ty, tz); None = locked (the default: a joint does not slide)
     frame: tuple[Vec3, Vec3] | None = None  # explicit rest frame: unit local +X, +Y in model axes;
     # None = derived from head, tail and roll
+    generated_from: Generated | None = field(default=None, compare=False)  # None: written in the spec
 
     @property
     def slides_any(self) -> bool:
@@ -93,6 +107,7 @@ class Part:
     column: int
     mesh: MeshData | None = field(default=None, compare=False)  # mesh parts: the file's geometry
     union: bool = True  # False: kept as its own closed shell(s), not unioned with the other parts
+    generated_from: Generated | None = field(default=None, compare=False)  # None: written in the spec
 
 
 @dataclass(frozen=True)

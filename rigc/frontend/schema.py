@@ -87,6 +87,7 @@ EXPECTED = {
     "#/$defs/part/properties/color": '"#rrggbb" or [r, g, b] in 0..1',
     "#/$defs/part/properties/scale": "a non-zero number or [x, y, z] (negative mirrors)",
     "#/$defs/pose/additionalProperties": "[x, y, z] degrees or {x, y, z, tx, ty, tz, translate}",
+    "#/$defs/joint/properties/repeat": "a number of links or {count, scale}",
 }
 _TYPE_NAMES = {
     "object": "a mapping",
@@ -118,6 +119,11 @@ MESSAGES = {
         "segments",
         "{what}: segments must be in 3..512, got {value}",
     ),
+    ("#/properties/symmetry/properties/names", "minProperties"): (
+        "empty",
+        'symmetry.names is empty; give at least one pair of patterns, e.g. {{"*_l": "*_r"}}',
+    ),
+    ("#/$defs/count", "minimum"): ("repeat-count", "{what}: repeat needs at least 1 link, got {value}"),
     ("#/$defs/nonzero", "not"): (
         "zero-scale",
         "{what} must not be 0; use a positive factor, or a negative one to mirror the part",

@@ -258,6 +258,7 @@ def _build_joints(ctx: SpecContext, entries: list[tuple[int, dict]], root: int) 
                 blend=float(item["blend"]) if "blend" in item else None,
                 slides=joint_slides(dof),
                 frame=check_frame(ctx, i, item),  # checked in check_skeleton: no new errors here
+                generated_from=ctx.generated.get(("skeleton", i)),
             )
         )
     return Joints(tuple(joints), index_of)
@@ -488,6 +489,7 @@ def _build_part(
         column=col,
         mesh=mesh.data if mesh else None,
         union=item.get("union", True),
+        generated_from=ctx.generated.get(("parts", i)),
     )
 
 
