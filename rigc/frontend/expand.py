@@ -23,7 +23,7 @@ from rigc.frontend.bones import derive_heads_tails
 from rigc.frontend.context import SpecContext
 from rigc.frontend.values import is_number
 from rigc.frontend.yaml_source import Path_, Positions
-from rigc.model import AXES, SHAPES, Generated, Joint
+from rigc.model import AXES, REST, SHAPES, Generated, Joint
 
 MAX_JOINTS = 65536  # glTF's skin limit (JOINTS_0 as unsigned short); a repeat may not pass it
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
@@ -676,12 +676,12 @@ def _mirror_poses(
         path: Path_ = ("mirror_poses", target)
         if not isinstance(source, str):
             continue  # the schema said so
-        if target == "rest" or source == "rest":
+        if target == REST or source == REST:
             ctx.error(
                 path,
                 "rest-redefined",
                 "mirror_poses: pose 'rest' is implicit (every joint at 0) and is its own mirror; use another pose",
-                at_key=target == "rest",
+                at_key=target == REST,
             )
             continue
         if not isinstance(poses, dict) or source not in poses or source in mirrors:
