@@ -170,8 +170,8 @@ def _author_part_looks(layer, compiled: CompiledRig, looks_path, body_path) -> N
     material_template, subset_template = Sdf.Path("/Material"), Sdf.Path("/Subset")
     with Sdf.ChangeBlock():
         for k, part in enumerate(compiled.rig.parts):
-            faces = np.arange(len(compiled.faces))[compiled.part_faces(k)]
-            if len(faces) == 0:
+            span = compiled.part_faces(k)  # faces are sorted by part: its indices are one range
+            if span.stop == span.start:
                 continue  # wholly inside other parts: no faces, so no subset (a warning says so)
             material_path = looks_path.AppendChild(part.name)
             Sdf.CopySpec(templates, material_template, layer, material_path)
@@ -180,7 +180,7 @@ def _author_part_looks(layer, compiled: CompiledRig, looks_path, body_path) -> N
             subset_path = body_path.AppendChild(part.name)
             Sdf.CopySpec(templates, subset_template, layer, subset_path)
             layer.GetAttributeAtPath(subset_path.AppendProperty("indices")).default = Vt.IntArray.FromNumpy(
-                faces.astype(np.int32)
+                np.arange(span.start, span.stop, dtype=np.int32)
             )
             binding = layer.GetRelationshipAtPath(subset_path.AppendProperty("material:binding"))
             binding.targetPathList.explicitItems = [material_path]
