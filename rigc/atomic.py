@@ -8,14 +8,13 @@ from __future__ import annotations
 
 import contextlib
 import os
-import secrets
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
 
 def temp_path_for(target: Path) -> Path:
     """A hidden sibling of `target` with the same suffix (USD picks its format by extension)."""
-    token = f"{os.getpid()}-{secrets.token_hex(4)}"
+    token = f"{os.getpid()}-{os.urandom(4).hex()}"  # (`secrets` would import hashlib: ~5 ms)
     return target.with_name(f".{target.stem}.rigc-tmp-{token}{target.suffix}")
 
 

@@ -1,8 +1,10 @@
 """The spec's JSON Schema: the file, its digest, two validators, and schema errors as messages.
 
-Validation has two layers. fastjsonschema's validator, compiled to Python once per process
-(~20 ms), answers "valid?" ~15x faster than jsonschema but stops at the first error; only a
-spec that fails it goes through jsonschema, which reports every error with its path.
+Validation has two layers. fastjsonschema's validator answers "valid?" ~15x faster than
+jsonschema but stops at the first error; only a spec that fails it goes through jsonschema
+(imported only then), which reports every error with its path. The validator's Python code is
+generated once and cached as bytecode, keyed by the schema's and fastjsonschema's bytes
+(`_fast_validator`), so a start-up loads it in ~2 ms instead of generating and compiling it.
 
 Messages are chosen by WHERE IN THE SCHEMA the failing keyword sits (the JSON pointer of its
 subschema, e.g. `#/$defs/limit/items`), not by guessing from the instance path or parsing
@@ -14,11 +16,17 @@ from __future__ import annotations
 
 import difflib
 import json
+import marshal
 import math
+import os
+import re
+import sys
+import zlib
 from functools import cache
 from pathlib import Path
 from typing import Any
 
+from rigc.atomic import write_atomic
 from rigc.diagnostics import did_you_mean
 from rigc.frontend.context import SpecContext
 from rigc.frontend.values import got, number_hint, show, type_name
@@ -36,24 +44,98 @@ def schema_path() -> Path:
     raise FileNotFoundError(f"{SCHEMA_FILE} not found next to the rigc package")
 
 
+CODEGEN_REVISION = b"1"  # bump when the way the cached code is made below changes
+# The generated module imports these two names from fastjsonschema, whose package import costs
+# ~20 ms (it pulls in urllib for remote $refs); validation needs only something to raise.
+_EXCEPTIONS_IMPORT = "from fastjsonschema import JsonSchemaValueException, JsonSchemaValuesException\n"
+_EXCEPTIONS = """
+class JsonSchemaValueException(ValueError):
+    def __init__(self, message, value=None, name=None, definition=None, rule=None):
+        super().__init__(message)
+        self.message, self.value, self.name, self.definition, self.rule = message, value, name, definition, rule
+
+
+class JsonSchemaValuesException(ValueError):
+    def __init__(self, errors):
+        super().__init__(errors)
+        self.errors = errors
+"""
+
+
+def cache_dir() -> Path:
+    """Where rigc keeps what it generates once: $RIGC_CACHE_DIR, else $XDG_CACHE_HOME/rigc,
+    else ~/.cache/rigc."""
+    if os.environ.get("RIGC_CACHE_DIR"):
+        return Path(os.environ["RIGC_CACHE_DIR"])
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "rigc"
+
+
 @cache
-def _fast_validator() -> Any:
-    """The schema compiled by fastjsonschema, which implements draft-07: our schema uses only
-    keywords that mean the same there as in 2020-12."""
+def _fast_validator() -> tuple[Any, type]:
+    """(validate function, the exception it raises) of the schema compiled by fastjsonschema,
+    which implements draft-07: our schema uses only keywords that mean the same there as in
+    2020-12.
+
+    Generating the code (~50 ms) and compiling it (~20 ms) on every start was most of a small
+    rig's load time. The code object is cached (marshal, per interpreter version) together with
+    what it was made from: the schema's bytes, fastjsonschema's version file and
+    CODEGEN_REVISION; an entry is used only if all three are equal (a CRC of them names the
+    file), so a changed schema or library makes a new one. Loading it costs ~2 ms and never
+    imports fastjsonschema; an unreadable or unwritable cache only means generating again.
+    """
+    made_from = (schema_path().read_bytes(), _fastjsonschema_version(), CODEGEN_REVISION)
+    name = f"schema-{zlib.crc32(b''.join(made_from)):08x}.{sys.implementation.cache_tag}.marshal"
+    cached = cache_dir() / name
+    try:
+        *stored_from, code = marshal.loads(cached.read_bytes())
+        if tuple(stored_from) != made_from:
+            raise ValueError("a different schema or fastjsonschema")
+    except (OSError, ValueError, EOFError, TypeError):
+        code = compile(_generate_validator_code(made_from[0]), str(schema_path()), "exec")
+        try:
+            cached.parent.mkdir(parents=True, exist_ok=True)
+            entry = marshal.dumps((*made_from, code))
+            write_atomic(cached, lambda tmp: Path(tmp).write_bytes(entry))
+        except OSError:
+            pass
+    namespace: dict[str, Any] = {"__name__": "rigc_schema_validator"}
+    exec(code, namespace)
+    return namespace["rigc_validate"], namespace["JsonSchemaValueException"]
+
+
+def _fastjsonschema_version() -> bytes:
+    """The bytes of fastjsonschema's version module, found without importing the package."""
+    import importlib.util
+
+    spec = importlib.util.find_spec("fastjsonschema")
+    if spec is None or spec.origin is None:
+        raise ModuleNotFoundError("fastjsonschema is not installed")
+    return (Path(spec.origin).parent / "version.py").read_bytes()
+
+
+def _generate_validator_code(schema_bytes: bytes) -> str:
+    """fastjsonschema's code for the schema, with its exceptions defined in the code itself and
+    the root validator bound to `rigc_validate`."""
     import fastjsonschema
 
-    schema = json.loads(schema_path().read_text(encoding="utf-8"))
+    schema = json.loads(schema_bytes)
     schema["$schema"] = "http://json-schema.org/draft-07/schema#"
-    return fastjsonschema.compile(schema)
+    code = fastjsonschema.compile_to_code(schema)
+    if _EXCEPTIONS_IMPORT in code:
+        code = code.replace(_EXCEPTIONS_IMPORT, _EXCEPTIONS, 1)
+    root = re.search(r"^def (\w+)\(", code, re.MULTILINE)  # the root schema's function comes first
+    if root is None:
+        raise RuntimeError("fastjsonschema's generated code has no validation function")
+    return f"{code}\n\nrigc_validate = {root.group(1)}\n"
 
 
 def schema_accepts(data: Any) -> bool:
     """True if the spec data is valid under the JSON Schema (fast path)."""
-    import fastjsonschema
-
+    validate, invalid = _fast_validator()
     try:
-        _fast_validator()(data)
-    except fastjsonschema.JsonSchemaException:
+        validate(data)
+    except invalid:
         return False
     return True
 

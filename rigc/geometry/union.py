@@ -7,7 +7,6 @@ manifold3d carries through booleans as triangle runs (`run_index` / `run_origina
 from __future__ import annotations
 
 import time
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -15,6 +14,8 @@ import numpy as np
 from rigc.geometry.parts import PartInstances
 from rigc.geometry.quality import signed_volume
 from rigc.geometry.transforms import column_bounds
+
+THREADED_FACES = 1 << 16  # from this many faces the sliver check runs in a second thread
 
 
 @dataclass(frozen=True)
@@ -44,16 +45,27 @@ def union_with_provenance(parts: PartInstances, steps: dict[str, float] | None =
     run_part = runs_to_parts(mesh, parts.shape_ids, parts.placements)
     raw = _mesh_arrays(mesh, run_part)
     clock.lap("provenance")
-    # The sliver check does not depend on the order, so it runs on manifold3d's arrays in a
-    # second thread while this one sorts them (both are numpy work that releases the GIL, and
-    # manifold3d's own threads are idle by now): ~45% off these two steps on two cores.
-    with ThreadPoolExecutor(max_workers=1) as pool:
-        slivers = pool.submit(clock.timed, "sliver_check", has_slivers, raw[0], raw[1])
+    # The sliver check does not depend on the order, so on a large mesh it runs on manifold3d's
+    # arrays in a second thread while this one sorts them (both are numpy work that releases
+    # the GIL, and manifold3d's own threads are idle by now): ~45% off these two steps on two
+    # cores. A small mesh does both here: the thread (and importing concurrent.futures, ~6 ms
+    # of a small rig's start) would cost more than it saves.
+    if len(raw[1]) >= THREADED_FACES:
+        from concurrent.futures import ThreadPoolExecutor
+
+        with ThreadPoolExecutor(max_workers=1) as pool:
+            slivers = pool.submit(clock.timed, "sliver_check", has_slivers, raw[0], raw[1])
+            points, faces, face_part = canonical_order(*raw)
+            clock.lap("canonical")
+            thin = slivers.result()
+    else:
+        thin = clock.timed("sliver_check", has_slivers, raw[0], raw[1])
+        clock.last = time.perf_counter()
         points, faces, face_part = canonical_order(*raw)
         clock.lap("canonical")
-        if not slivers.result():
-            clock.lap("rebuild", 0.0)
-            return UnionMesh(points, faces, face_part)
+    if not thin:
+        clock.lap("rebuild", 0.0)
+        return UnionMesh(points, faces, face_part)
     # Where parts meet flush (tangent faces) the float32 mesh can hold zero-area slivers.
     # Rebuilding from it (one run per part, so provenance survives) lets manifold3d collapse
     # them, so the output is one that manifold3d itself accepts unchanged. Faces that are only
