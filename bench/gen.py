@@ -224,6 +224,97 @@ def write_validation_spec(out: Path) -> Path:
     return write_spec(data, Path(out) / "centipede_500_joints.yaml")
 
 
+MESH_RIG_PARTS = 10
+MESH_RIG_TRIANGLES = 500_000
+
+
+def ellipsoid_mesh(rings: int, sectors: int, radii: tuple[float, float, float], turn: float):
+    """(points (V, 3) float32, faces (F, 3) int32) of a closed, outward-wound UV ellipsoid
+    centred at the origin, long along +Y, turned `turn` degrees about Y: 2 * sectors * (rings - 1)
+    triangles (pole fans plus split quads)."""
+    import numpy as np
+
+    theta = np.linspace(0.0, np.pi, rings + 1)[1:-1]  # ring latitudes, poles excluded
+    phi = np.linspace(0.0, 2.0 * np.pi, sectors, endpoint=False) + np.radians(turn)
+    st, ct = np.sin(theta)[:, None], np.cos(theta)[:, None]
+    ring = np.stack(
+        [
+            radii[0] * st * np.cos(phi),
+            np.broadcast_to(radii[1] * ct, (rings - 1, sectors)),
+            radii[2] * st * np.sin(phi),
+        ],
+        axis=-1,
+    ).reshape(-1, 3)
+    points = np.vstack([[0.0, radii[1], 0.0], ring, [0.0, -radii[1], 0.0]]).astype(np.float32)
+    south = len(points) - 1
+    j = np.arange(sectors)
+    nxt = (j + 1) % sectors
+    faces = [np.stack([np.zeros(sectors, dtype=np.int64), 1 + nxt, 1 + j], axis=1)]  # north fan
+    for r in range(rings - 2):
+        a, b = 1 + r * sectors + j, 1 + r * sectors + nxt
+        c, d = a + sectors, b + sectors
+        faces += [np.stack([a, b, d], axis=1), np.stack([a, d, c], axis=1)]
+    last = 1 + (rings - 2) * sectors
+    faces.append(np.stack([np.full(sectors, south), last + j, last + nxt], axis=1))  # south fan
+    return points, np.vstack(faces).astype(np.int32)
+
+
+def write_ply(path: Path, points, faces) -> None:
+    """A binary little-endian PLY of triangles (one numpy record array per element)."""
+    import numpy as np
+
+    header = (
+        "ply\nformat binary_little_endian 1.0\n"
+        f"element vertex {len(points)}\nproperty float x\nproperty float y\nproperty float z\n"
+        f"element face {len(faces)}\nproperty list uchar int vertex_indices\nend_header\n"
+    )
+    records = np.zeros(len(faces), dtype=[("n", "u1"), ("v", "<i4", (3,))])
+    records["n"], records["v"] = 3, faces
+    path.write_bytes(header.encode("ascii") + np.asarray(points, dtype="<f4").tobytes() + records.tobytes())
+
+
+def mesh_rig(
+    out: Path, parts: int = MESH_RIG_PARTS, triangles: int = MESH_RIG_TRIANGLES
+) -> tuple[dict, dict]:
+    """(spec data, facts) of a tentacle: a chain of `parts` bones, each with one mesh part, a
+    UV ellipsoid of ~triangles / parts triangles (binary PLY in out/meshes/) overlapping its
+    neighbours; each ellipsoid is turned differently so no two tessellations line up."""
+    sectors = max(8, int(round((triangles / parts / 2.0) ** 0.5)))
+    rings = max(3, int(round(triangles / parts / (2.0 * sectors))) + 1)
+    meshes = Path(out) / "meshes"
+    meshes.mkdir(parents=True, exist_ok=True)
+    skeleton, part_list, total = [], [], 0
+    for k in range(parts):
+        name = f"t{k:02d}"
+        joint: dict = {"name": name, "at": [0.0, 1.0, 0.0]}  # root: 1 up; others: 1 along the parent
+        if k:
+            joint["parent"] = f"t{k - 1:02d}"
+        if k == parts - 1:
+            joint["tail"] = [0.0, 1.0, 0.0]
+        joint["dof"] = {"x": [-30, 30], "z": [-30, 30]}
+        skeleton.append(joint)
+        radius = 0.35 - 0.015 * k
+        points, faces = ellipsoid_mesh(rings, sectors, (radius, 0.75, radius * 0.9), 7.0 + 13.0 * k)
+        write_ply(meshes / f"{name}.ply", points, faces)
+        total += len(faces)
+        part_list.append({"bone": name, "mesh": {"file": f"meshes/{name}.ply"}, "at": [0.0, 0.5, 0.0]})
+    data = {
+        "rigc": 1,
+        "name": "tentacle_mesh",
+        "up_axis": "Y",
+        "meters_per_unit": 1.0,
+        "skeleton": skeleton,
+        "parts": part_list,
+        "poses": {"curl": {f"t{k:02d}": [20.0, 0.0, 0.0] for k in range(parts)}},
+    }
+    return data, {"parts": parts, "triangles": total, "rings": rings, "sectors": sectors}
+
+
+def write_mesh_rig(out: Path) -> tuple[Path, dict]:
+    data, facts = mesh_rig(Path(out))
+    return write_spec(data, Path(out) / "tentacle_mesh.yaml"), facts
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="build/bench", help="folder for the specs")
@@ -232,6 +323,7 @@ def main() -> None:
         path, facts = write_size(size, Path(args.out))
         print(f"{path}: {facts}")
     print(write_validation_spec(Path(args.out)))
+    print(write_mesh_rig(Path(args.out)))
 
 
 if __name__ == "__main__":

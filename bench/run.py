@@ -1,10 +1,16 @@
 """`make bench`: rigc's compile pipeline on synthetic rigs of ~10k, ~100k and ~1M input triangles.
 
-For every size, in a fresh worker process (so its peak RSS is that size's own):
-- rigc, repeated: load+validate, part meshes, union, binding (rigc's own stage timings from
-  `compile_rig`), USD (.usdc) write, OBJ write, render 512x512;
+For every size, and for a rig of large mesh parts (bench/gen.py `mesh_rig`: ten 50k-triangle
+PLY ellipsoids), in a fresh worker process (so its peak RSS is that size's own):
+- rigc's total: `rigc compile SPEC -q -o OUT.usdc` through the CLI's own entry
+  (`rigc.cli.main`, in this warm process), so it times exactly what the command does;
 - the floor, on the same part solids: manifold3d's `Manifold.batch_boolean(parts, OpType.Add)`
-  + `to_mesh()` alone (solids fully evaluated first, so the floor is the union only);
+  + `to_mesh()` alone (solids fully evaluated first, so the floor is the union only; for the
+  mesh rig the floor also builds each solid from its arrays, `Manifold(Mesh(...))`, which any
+  union of mesh files must do); total and floor alternate and the verdict is the median of
+  their ratios, pair by pair (the machine is shared and noisy);
+- rigc's stages, in separate runs: load+validate, part meshes, union, binding (rigc's own
+  stage timings from `compile_rig`), USD (.usdc) write, OBJ write, render 512x512;
 - the naive way: `trimesh.boolean.union([acc, part])` part by part, time-boxed.
 Then start-up latency (bench/startup.py), the renderer's scaling in triangles and pixels
 (bench/render_bench.py), the batch -j comparison (bench/batch.py), what `rigc check` catches
@@ -52,7 +58,8 @@ BREAKDOWN = {
     "sliver_check": "float32 sliver check (`has_slivers`, in a second thread during the canonical sort)",
     "rebuild": "float32 rebuild, if the check fires",
 }
-TOTAL_STAGES = "load+validate + compile_rig (skeleton, parts, union, binding, warnings) + USD write (.usdc)"
+TOTAL = "`rigc compile SPEC -q -o OUT.usdc` through `rigc.cli.main` (in-process, warm)"
+TOTAL_STAGES = "load+validate + compile_rig + USD write, from the stage runs"
 # Further sections, each a module of bench/ with measure() and report(result) -> markdown;
 # `--no-<name>` skips one.
 SECTIONS = (
@@ -60,9 +67,13 @@ SECTIONS = (
     ("view_latency", "Edit to view in `rigc view` (bench/view_latency.py)"),
     ("skinning", "Smooth skinning: quality and cost (bench/skinning.py)"),
 )
-TARGET_RATIO = 1.3
+# rigc total / floor (median of pair ratios), by rig; the mesh rig (500k input triangles) is
+# held to the 100k..1m bound
+TARGET_RATIO = {"10k": 1.5, "100k": 1.2, "1m": 1.1, "mesh": 1.2}
 TARGET_GROWTH = 12.0
-TARGET_RSS_GB = 2.5
+TARGET_RSS_GB = 1.1  # at 1m
+TARGET_SMOOTH = 0.5  # smooth steps / the rest of the compile, at 100k and 1m (bench/skinning.py)
+MESH_RIG = "mesh"  # the worker name of the mesh-part rig
 
 
 def _rss_mb() -> float:
@@ -125,11 +136,25 @@ def _rigc_once(spec: Path, out: Path, render) -> dict:
         "usd": t_usd,
         "obj": t_obj,
         "render": t_render,
-        "total": t_load + t_compile + t_usd,
+        "stages_total": t_load + t_compile + t_usd,
         "out_triangles": len(compiled.faces),
         "out_vertices": len(compiled.points),
         "warnings": len(compiled.warnings),
     }
+
+
+def _command_once(spec: Path, out: Path) -> float:
+    """Seconds of `rigc compile SPEC -q -o OUT.usdc` through `rigc.cli.main`: the command's own
+    functions in its own order (parse, load + validate, compile, write), in this warm process
+    (interpreter start-up and imports are the start-up section's)."""
+    from rigc.cli import main
+
+    t = time.perf_counter()
+    code = main(["compile", str(spec), "-q", "-o", str(out / f"{spec.stem}.usdc")])
+    elapsed = time.perf_counter() - t
+    if code != 0:
+        raise RuntimeError(f"rigc compile {spec} exited {code}")
+    return elapsed
 
 
 def _solids(spec: Path) -> tuple[list, int]:
@@ -178,6 +203,35 @@ def _floor_once(spec: Path) -> tuple[float, int, int]:
     return elapsed, n_in, len(mesh.tri_verts)
 
 
+def _mesh_floor_once(spec: Path) -> tuple[float, int, int]:
+    """The mesh rig's floor: each solid built from its part's arrays (already read, as rigc's
+    front end leaves them) and placed, then the same batch union."""
+    import numpy as np
+    from manifold3d import Manifold, Mesh, OpType
+
+    from rigc.frontend import load_rig
+    from rigc.geometry.parts import part_matrices
+    from rigc.geometry.skeleton import compute_skeleton
+
+    rig = load_rig(spec)
+    placements = part_matrices(rig.parts, compute_skeleton(rig))
+    arrays = [
+        (
+            np.ascontiguousarray(p.mesh.vertices, dtype=np.float32),
+            np.ascontiguousarray(p.mesh.faces, dtype=np.uint32),
+        )
+        for p in rig.parts
+    ]
+    t = time.perf_counter()
+    solids = [
+        Manifold(Mesh(vert_properties=v, tri_verts=f)).transform(np.ascontiguousarray(m[:3, :4]))
+        for (v, f), m in zip(arrays, placements, strict=True)
+    ]
+    mesh = Manifold.batch_boolean(solids, OpType.Add).to_mesh()
+    elapsed = time.perf_counter() - t
+    return elapsed, sum(len(f) for _, f in arrays), len(mesh.tri_verts)
+
+
 def _naive(spec: Path, timeout: float) -> dict:
     """Pairwise `trimesh.boolean.union([acc, part])`; stops once `timeout` seconds have passed."""
     import numpy as np
@@ -210,31 +264,37 @@ def _naive(spec: Path, timeout: float) -> dict:
 
 
 def worker(size: str, reps: int, floor_reps: int, naive_reps: int, naive_timeout: float, out: Path) -> dict:
-    spec = out / f"centipede_{size}.yaml"
+    mesh_rig = size == MESH_RIG
+    spec = out / ("tentacle_mesh.yaml" if mesh_rig else f"centipede_{size}.yaml")
+    floor_once = _mesh_floor_once if mesh_rig else _floor_once
     out.mkdir(parents=True, exist_ok=True)
     render, render_note = _render_fn()
     result: dict = {"size": size, "load_before": _loadavg(), "render_note": render_note}
-    # Warm-up on the small rig: imports (pxr, jsonschema, ...) and first-call caches are then
-    # not counted in the first measured run.
+    # Warm-up on the small rig: imports (pxr, the schema validator, ...) and first-call caches
+    # are then not counted in the first measured run.
     warm = out / "centipede_10k.yaml"
     _rigc_once(warm, out, render)
+    _command_once(warm, out)
     result["rss_after_warmup_mb"] = _rss_mb()
-    # rigc and the floor alternate, so both see the same background load (the machine is shared)
-    runs, floors = [], []
+    # The floor and rigc's command alternate, so both see the same background load (the
+    # machine is shared); the stage breakdown runs after each pair.
+    runs, floors, commands = [], [], []
     for k in range(max(reps, floor_reps)):
         if k < floor_reps:
-            floors.append(_floor_once(spec))
+            floors.append(floor_once(spec))
         if k < reps:
+            commands.append(_command_once(spec, out))
             runs.append(_rigc_once(spec, out, render))
     result["rss_peak_mb"] = _rss_mb()  # rigc's runs and the floor's (a subset of rigc's work)
-    result["runs"] = runs
+    result["runs"] = [{**run, "total": c} for run, c in zip(runs, commands, strict=True)]
     result["floor"] = [f[0] for f in floors]
     result["in_triangles"] = floors[0][1]
     result["floor_out_triangles"] = floors[0][2]
-    result["pair_ratios"] = [r["total"] / f[0] for r, f in zip(runs, floors, strict=False)]
-    result["parts_distinct"] = [_parts_once(out / f"centipede_{size}_distinct.yaml") for _ in range(reps)]
+    result["pair_ratios"] = [c / f[0] for c, f in zip(commands, floors, strict=False)]
+    distinct = out / f"centipede_{size}_distinct.yaml"
+    result["parts_distinct"] = [] if mesh_rig else [_parts_once(distinct) for _ in range(reps)]
     result["union_breakdown"] = [_union_breakdown(spec) for _ in range(reps)]
-    result["naive"] = [_naive(spec, naive_timeout) for _ in range(naive_reps)]
+    result["naive"] = [] if mesh_rig else [_naive(spec, naive_timeout) for _ in range(naive_reps)]
     result["load_after"] = _loadavg()
     result["rss_peak_all_mb"] = _rss_mb()
     return result
@@ -307,7 +367,7 @@ def summarize(results: list[dict]) -> dict:
     rows = {}
     for r in results:
         runs = r["runs"]
-        med = {s: _median([run[s] for run in runs]) for s in (*STAGES, "compile", "total")}
+        med = {s: _median([run[s] for run in runs]) for s in (*STAGES, "compile", "total", "stages_total")}
         med["parts_distinct"] = _median(r["parts_distinct"])
         floor = _median(r["floor"])
         med["floor"] = floor
@@ -350,9 +410,40 @@ def summarize(results: list[dict]) -> dict:
     return rows
 
 
+def previous_sections(path: Path) -> dict[str, str]:
+    """'## title' -> its text in an existing RESULTS.md, so a run that skips a section keeps the
+    last measured one (marked as such) instead of dropping it."""
+    if not path.is_file():
+        return {}
+    out: dict[str, str] = {}
+    title = None
+    for line in path.read_text(encoding="utf-8").splitlines():
+        if line.startswith("## "):
+            title = line[3:].strip()
+            out[title] = ""
+        elif title is not None:
+            out[title] += line + "\n"
+    return {t: body.strip("\n").removeprefix(CARRIED).strip("\n") for t, body in out.items()}
+
+
+CARRIED = "_Not re-run in this run: the text below is from an earlier run._\n"
+
+
+def carried(previous: dict[str, str], title: str) -> str:
+    body = previous.get(title)
+    return f"{CARRIED}\n{body}" if body else "not run"
+
+
 def render_report(
-    info: dict, facts: dict, rows: dict, startup: dict | None, render: dict | None, wall: float
+    info: dict,
+    facts: dict,
+    rows: dict,
+    startup: dict | None,
+    render: dict | None,
+    wall: float,
+    previous: dict[str, str] | None = None,
 ) -> str:
+    previous = previous or {}
     sizes = list(rows)
     v = info["versions"]
     lines = [
@@ -366,7 +457,8 @@ def render_report(
         "- load average (1/5/15 min) before / after each size: "
         + "; ".join(f"{s}: {rows[s]['load_before']} / {rows[s]['load_after']}" for s in sizes)
         + " (the machine is shared: other work running at the same time inflates wall times)",
-        "- rigs: bench/gen.py centipedes (spine chain + two 2-bone legs per segment, one capsule per bone, every part overlapping its parent; one connected shell)",
+        "- rigs: bench/gen.py centipedes (spine chain + two 2-bone legs per segment, one capsule per bone, every part overlapping its parent; one connected shell);"
+        f" `{MESH_RIG}`: bench/gen.py `mesh_rig`, a tentacle of 10 bones with one mesh part each (a binary PLY UV ellipsoid of ~50k triangles overlapping its neighbours)",
         "",
         "## Inputs",
         "",
@@ -375,8 +467,9 @@ def render_report(
     ]
     for s in sizes:
         f, r = facts[s], rows[s]
+        segments = f"{f['segments_spine']}/{f['segments_leg']}" if "segments_spine" in f else "mesh parts"
         lines.append(
-            f"| {s} | {f['parts']} | {f['segments_spine']}/{f['segments_leg']} | {r['in_triangles']:,} | {r['out_triangles']:,} ({r['out_vertices']:,}) | {r['warnings']} |"
+            f"| {s} | {f['parts']} | {segments} | {r['in_triangles']:,} | {r['out_triangles']:,} ({r['out_vertices']:,}) | {r['warnings']} |"
         )
     grow = "100k" in rows and "1m" in rows
     lines += [
@@ -390,8 +483,12 @@ def render_report(
     ]
     table = [(STAGE_LABELS[st], st) for st in STAGES]
     table += [
-        (f"**total** = {TOTAL_STAGES}", "total"),
-        ("**floor**: manifold3d batch_boolean + to_mesh alone (same solids)", "floor"),
+        (f"**total** = {TOTAL}", "total"),
+        (f"sum of the stages: {TOTAL_STAGES}", "stages_total"),
+        (
+            f"**floor**: manifold3d batch_boolean + to_mesh alone (same solids; `{MESH_RIG}`: + building them from arrays)",
+            "floor",
+        ),
         ("part meshes, every capsule different (`*_distinct.yaml`; not in the total)", "parts_distinct"),
     ]
     table += [(f"union step: {label}", f"u_{key}") for key, label in BREAKDOWN.items()]
@@ -423,27 +520,30 @@ def render_report(
         "",
         "## Against the floor and the naive way (same part solids)",
         "",
-        "| size | floor: manifold3d batch_boolean + to_mesh | rigc total / floor (target <= 1.3 at 1m) | naive: trimesh.boolean.union part by part | rigc speedup: naive / rigc union stage |",
-        "|---|---:|---:|---:|---:|",
+        "| size | floor: manifold3d batch_boolean + to_mesh | rigc total / floor, pair by pair: median (spread) | target | naive: trimesh.boolean.union part by part | rigc speedup: naive / rigc union stage |",
+        "|---|---:|---:|---|---:|---:|",
     ]
     for s in sizes:
         r = rows[s]
-        ratio = f"{r['ratio']:.2f}" if r["ratio"] else "n/a"
+        ratio = "n/a"
         if r["pair_ratios"]:
             pr = sorted(r["pair_ratios"])
-            ratio += f" (back-to-back runs: median {r['pair_ratio_median']:.2f}, {pr[0]:.2f} .. {pr[-1]:.2f}; min/min {r['total_min'] / r['floor_min']:.2f})"
+            ratio = f"**{r['pair_ratio_median']:.2f}** ({pr[0]:.2f} .. {pr[-1]:.2f}; median/median {r['ratio']:.2f}, min/min {r['total_min'] / r['floor_min']:.2f})"
         if r["speedup"] is None:
             speed = "n/a"
         else:
             speed = f"{r['speedup']:.0f}x" if r["naive_complete"] else f"> {r['speedup']:.0f}x"
+        bound = TARGET_RATIO.get(s)
+        target = "" if bound is None else f"<= {bound}: {_verdict(r['pair_ratio_median'] <= bound)}"
         lines.append(
-            f"| {s} | {_fmt_s(r['floor'])} (min {_fmt_s(r['floor_min'])}, {r['floor_reps']} runs) | {ratio} | {r['naive_text']} | {speed} |"
+            f"| {s} | {_fmt_s(r['floor'])} (min {_fmt_s(r['floor_min'])}, {r['floor_reps']} runs) | {ratio} | {target} | {r['naive_text']} | {speed} |"
         )
     lines += [
         "",
-        "- rigc total / floor: median rigc total over median floor; in brackets the ratios of runs made back to back (rigc and floor alternate), and best rigc total over best floor."
-        " The total includes the part stage and load+validate, which the floor does not.",
-        "- floor: the part solids are built by rigc.geometry.parts and fully evaluated (`num_tri()`) before the clock starts, so it is the union alone;"
+        f"- rigc total / floor: the total is {TOTAL}, the floor runs just before it; the verdict is the median of the ratios of these pairs, in brackets their range,"
+        " median total over median floor and best total over best floor. The total includes parsing, load+validate, the part stage and the .usdc write, which the floor does not.",
+        "- floor: the part solids are built by rigc.geometry.parts and fully evaluated (`num_tri()`) before the clock starts, so it is the union alone"
+        f" (`{MESH_RIG}`: the clock also covers `Manifold(Mesh(points, faces))` of each part from the arrays rigc's front end read);"
         " rigc's union stage additionally maps triangle runs to parts (original id + run transform), puts the mesh in canonical order, checks slivers and converts to numpy.",
         "- naive: parts converted to `trimesh.Trimesh` first (not timed); then `acc = trimesh.boolean.union([acc, part])` (manifold engine, default volume checks)."
         " Time-boxed: a run stopped early gives a lower bound.",
@@ -456,31 +556,38 @@ def render_report(
 
         lines.append(startup_mod.report(startup))
     else:
-        lines.append("not run")
+        lines.append(carried(previous, "Start-up (bench/startup.py)"))
     lines += ["", "## Renderer (bench/render_bench.py)", ""]
     if render is not None:
         import render_bench
 
         lines.append(render_bench.report(render))
     else:
-        lines.append("not run")
-    lines += ["", "## Targets", "", "| target | value | verdict |", "|---|---:|---|"]
-    for target, value, ok in targets(rows, startup, render):
-        lines.append(f"| {target} | {value} | {'met' if ok else 'MISSED'} |")
+        lines.append(carried(previous, "Renderer (bench/render_bench.py)"))
     return "\n".join(lines) + "\n"
 
 
-def targets(rows: dict, startup: dict | None, render: dict | None = None) -> list[tuple[str, str, bool]]:
+def _verdict(ok: bool) -> str:
+    return "met" if ok else "NOT MET"
+
+
+def targets(
+    rows: dict, startup: dict | None, render: dict | None = None, skinning: dict | None = None
+) -> list[tuple[str, str, bool]]:
+    """(target, measured value, met?) for every target the measured sections cover."""
     out = []
-    big = rows.get("1m")
-    if big and big["ratio"]:
-        out.append(
-            (
-                f"1m: rigc total <= {TARGET_RATIO} x raw union",
-                f"{big['ratio']:.2f} x",
-                big["ratio"] <= TARGET_RATIO,
+    for size, bound in TARGET_RATIO.items():
+        r = rows.get(size)
+        if r and r["pair_ratios"]:
+            pr = sorted(r["pair_ratios"])
+            out.append(
+                (
+                    f"{size}: rigc total <= {bound} x raw union (median of {len(pr)} alternating pairs)",
+                    f"{r['pair_ratio_median']:.2f} x ({pr[0]:.2f} .. {pr[-1]:.2f})",
+                    r["pair_ratio_median"] <= bound,
+                )
             )
-        )
+    big = rows.get("1m")
     if big and "100k" in rows:
         worst = None
         for stage in STAGES:
@@ -497,28 +604,41 @@ def targets(rows: dict, startup: dict | None, render: dict | None = None) -> lis
             )
     if big:
         gb = big["rss_peak_mb"] / 1024
-        out.append((f"1m: peak RSS < {TARGET_RSS_GB} GB", f"{gb:.2f} GB", gb < TARGET_RSS_GB))
+        out.append((f"1m: peak RSS <= {TARGET_RSS_GB} GB", f"{gb:.2f} GB", gb <= TARGET_RSS_GB))
     if startup is not None:
-        out.append(
-            (
-                "validate 500 joints < 0.5 s (subprocess)",
-                f"{startup['validate_median']:.3f} s",
-                startup["validate_median"] < 0.5,
-            )
-        )
-        out.append(("`rigc --help` < 0.3 s", f"{startup['help_median']:.3f} s", startup["help_median"] < 0.3))
+        import startup as startup_mod
+
+        out += startup_mod.targets(startup)
     if render is not None:
         import render_bench
 
         seconds = render_bench.render_200k(render)
         out.append(("render 512x512 of 200k triangles < 0.5 s", f"{seconds:.3f} s", seconds < 0.5))
+    if skinning is not None:
+        for size, row in skinning["timings"].items():
+            ratio = row["smooth_steps"] / row["smooth_rest"]
+            out.append(
+                (
+                    f"{size}: smooth skinning's steps <= {TARGET_SMOOTH} x the rest of the compile",
+                    f"{ratio:.2f} x ({row['smooth_steps']:.2f} s / {row['smooth_rest']:.2f} s)",
+                    ratio <= TARGET_SMOOTH,
+                )
+            )
     return out
+
+
+def targets_table(items: list[tuple[str, str, bool]]) -> str:
+    lines = ["| target | value | verdict |", "|---|---:|---|"]
+    lines += [f"| {target} | {value} | {_verdict(ok)} |" for target, value, ok in items]
+    return "\n".join(lines)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument(
-        "--sizes", default=",".join(gen.SIZES), help="comma-separated, of " + ", ".join(gen.SIZES)
+        "--sizes",
+        default=",".join([*gen.SIZES, MESH_RIG]),
+        help="comma-separated, of " + ", ".join([*gen.SIZES, MESH_RIG]) + f" ({MESH_RIG}: the mesh-part rig)",
     )
     ap.add_argument("--reps", type=int, default=0, help="rigc and floor runs per size (default: 5)")
     ap.add_argument(
@@ -548,7 +668,10 @@ def main() -> None:
     sizes = [s.strip() for s in args.sizes.split(",") if s.strip()]
     facts = {}
     for size in dict.fromkeys(["10k", *sizes]):  # 10k is every worker's warm-up
-        _, facts[size] = gen.write_size(size, out)
+        if size == MESH_RIG:
+            _, facts[size] = gen.write_mesh_rig(out)
+        else:
+            _, facts[size] = gen.write_size(size, out)
     results = []
     for size in sizes:
         print(f"bench: {size} ...", file=sys.stderr, flush=True)
@@ -590,26 +713,51 @@ def main() -> None:
         print("bench: batch compile -j 1 / -j 2 ...", file=sys.stderr, flush=True)
         batch_table = batch.main()
     rows = summarize(results)
-    text = render_report(machine(), facts, rows, startup_numbers, render_numbers, time.perf_counter() - start)
+    previous = previous_sections(Path(args.results))
+    text = render_report(
+        machine(), facts, rows, startup_numbers, render_numbers, time.perf_counter() - start, previous
+    )
+    batch_title = "Batch compile (bench/batch.py)"
     if batch_table is not None:
         text += (
-            "\n## Batch compile (bench/batch.py)\n\n20 generated 12-joint specs, usdc + obj, one `rigc compile` command each way, interleaved runs.\n\n"
+            f"\n## {batch_title}\n\n20 generated 12-joint specs, usdc + obj, one `rigc compile` command each way, interleaved runs.\n\n"
             + batch_table
         )
+    elif batch_title in previous:
+        text += f"\n## {batch_title}\n\n{carried(previous, batch_title)}\n"
+    measured = {}
     for name, title in SECTIONS:
         if not getattr(args, f"no_{name}"):
             print(f"bench: {name} ...", file=sys.stderr, flush=True)
             module = importlib.import_module(name)
-            text += f"\n## {title}\n\n" + module.report(module.measure()) + "\n"
+            measured[name] = module.measure()
+            text += f"\n## {title}\n\n" + module.report(measured[name]) + "\n"
+        elif title in previous:
+            text += f"\n## {title}\n\n{carried(previous, title)}\n"
+    verdicts = targets(rows, startup_numbers, render_numbers, measured.get("skinning"))
+    text += (
+        "\n## Targets\n\nEvery target this run measured (issue 19's among them); a section not re-run has no verdict here.\n\n"
+        + targets_table(verdicts)
+        + "\n"
+    )
     Path(args.results).write_text(text, encoding="utf-8")
     (out / "results.json").write_text(
         json.dumps(
-            {"rows": rows, "startup": startup_numbers, "render": render_numbers, "raw": results},
+            {
+                "rows": rows,
+                "startup": startup_numbers,
+                "render": render_numbers,
+                "raw": results,
+                "targets": verdicts,
+            },
             indent=1,
             default=str,
         )
     )
     print(text)
+    print("bench: targets:", file=sys.stderr)
+    for target, value, ok in verdicts:
+        print(f"  {_verdict(ok):>7}  {target}: {value}", file=sys.stderr)
 
 
 if __name__ == "__main__":
