@@ -52,7 +52,7 @@ STAGE_LABELS = {
     "render": "render 512x512",
 }
 BREAKDOWN = {
-    "boolean": "batch_boolean + to_mesh (applies the lazy part placements)",
+    "boolean": "batch_boolean (of chunk unions along the skeleton on a large rig) + to_mesh",
     "provenance": "runs -> parts (original id + run transform, `runs_to_parts`) + numpy arrays",
     "canonical": "canonical order (`canonical_order`)",
     "sliver_check": "float32 sliver check (`has_slivers`, in a second thread during the canonical sort)",
@@ -182,6 +182,8 @@ def _parts_once(spec: Path) -> float:
 
 def _union_breakdown(spec: Path) -> dict:
     """rigc's union stage step by step: the seconds `union_with_provenance` itself records."""
+    import numpy as np
+
     from rigc.frontend import load_rig
     from rigc.geometry.parts import build_part_instances
     from rigc.geometry.skeleton import compute_skeleton
@@ -189,7 +191,9 @@ def _union_breakdown(spec: Path) -> dict:
 
     rig = load_rig(spec)
     steps: dict[str, float] = {}
-    union_with_provenance(build_part_instances(rig, compute_skeleton(rig)), steps)
+    skel = compute_skeleton(rig)
+    part_bone = np.array([p.bone for p in rig.parts], dtype=np.int64)
+    union_with_provenance(build_part_instances(rig, skel), steps, skeleton=(part_bone, skel.parents))
     return {**{key: steps.get(key, 0.0) for key in BREAKDOWN}, "rebuilt": steps.get("rebuild", 0.0) > 0}
 
 

@@ -70,9 +70,9 @@ def compile_rig(rig: Rig) -> CompiledRig:
         parts = with_rows(parts, rig, skel, rows) if rows else parts
         timings["t_rows"] = time.perf_counter() - t_rows  # inside `parts`: smooth work before the union
     t1 = time.perf_counter()
-    union = union_with_provenance(parts)
-    t2 = time.perf_counter()
     part_bone = np.array([p.bone for p in rig.parts], dtype=np.int64)
+    union = union_with_provenance(parts, skeleton=(part_bone, skel.parents))
+    t2 = time.perf_counter()
     spec_index = np.array([j.spec_index for j in rig.joints], dtype=np.int64)
     rank = bone_rank(skel.depth, spec_index)
     binding = bind_rigid(union.faces, union.face_part, part_bone, rank, len(union.points))

@@ -113,3 +113,59 @@ def test_has_slivers_finds_a_degenerate_triangle_in_any_chunk():
     # thin but sound: a height of 1e-6 of the edge is far above manifold3d's collapse threshold
     thin = np.vstack([points, np.array([[0, 0, 0], [1, 0, 0], [0.5, 1e-6, 0]], dtype=np.float32)])
     assert not has_slivers(thin, np.vstack([faces, [[n, n + 1, n + 2]]]), chunk=64)
+
+
+def test_skeleton_rank_walks_limbs_before_the_chain_that_carries_on():
+    from rigc.geometry.union import skeleton_rank
+
+    # 0 root; 1 spine -> 4 spine; 2 leg (3 its foot) on the root; 5 arm on joint 4
+    parents = np.array([-1, 0, 0, 2, 1, 4])
+    rank = skeleton_rank(parents)
+    assert sorted(rank.tolist()) == list(range(6))
+    order = np.argsort(rank).tolist()
+    assert order == [0, 2, 3, 1, 4, 5]  # the two-joint leg before the three-joint spine subtree
+
+
+def _centipede(tmp_path, n_seg: int, spine: int, leg: int):
+    import importlib.util
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    spec = importlib.util.spec_from_file_location("bench_gen_union", root / "bench" / "gen.py")
+    gen = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gen)
+    return gen.write_spec(gen.centipede(n_seg, spine, leg), tmp_path / "centipede.yaml")
+
+
+def test_a_large_rig_unions_in_chunks_along_the_skeleton_to_the_same_solid(tmp_path, monkeypatch):
+    """80 parts, 216k input triangles: unioned in chunks (fewer solids reach the final union),
+    deterministically, and the mesh is the one-batch union's up to float rounding: the same
+    triangles per part, the same volume, closed and manifold."""
+    from rigc.compiler import compile_rig
+    from rigc.frontend import load_rig
+    from rigc.geometry import union
+    from rigc.geometry.parts import build_part_instances
+    from rigc.geometry.quality import signed_volume
+    from rigc.geometry.skeleton import compute_skeleton
+
+    rig = load_rig(_centipede(tmp_path, 16, 96, 64))
+    skel = compute_skeleton(rig)
+    part_bone = np.array([p.bone for p in rig.parts], dtype=np.int64)
+    solids = build_part_instances(rig, skel).solids
+    chunks = union._chunk_unions(solids, (part_bone, skel.parents))
+    assert len(union._chunk_unions(solids, None)) == len(solids) == 80
+    assert union.MIN_CHUNKS <= len(chunks) <= len(solids) // union.CHUNK_PARTS
+    chunked, again = compile_rig(rig), compile_rig(rig)
+    for a, b in ((chunked.points, again.points), (chunked.faces, again.faces)):
+        np.testing.assert_array_equal(a, b)
+    monkeypatch.setattr(union, "MIN_CHUNKS", 10**9)  # one batch union of every part
+    flat = compile_rig(rig)
+    counts = [np.bincount(c.face_part, minlength=len(rig.parts)) for c in (chunked, flat)]
+    np.testing.assert_array_equal(*counts)
+    volumes = [signed_volume(c.points.astype(np.float64), c.faces) for c in (chunked, flat)]
+    assert abs(volumes[0] - volumes[1]) <= 1e-7 * volumes[1]
+    directed = np.stack([chunked.faces, np.roll(chunked.faces, -1, axis=1)], axis=-1).reshape(-1, 2)
+    keys = directed[:, 0].astype(np.int64) * len(chunked.points) + directed[:, 1]
+    reverse = directed[:, 1].astype(np.int64) * len(chunked.points) + directed[:, 0]
+    assert len(np.unique(keys)) == len(keys)  # every directed edge once ...
+    assert np.isin(reverse, keys).all()  # ... and its reverse too: closed and manifold

@@ -26,8 +26,15 @@ class UnionMesh:
     sliver_parts: tuple[int, ...] = ()  # parts left with near-zero-area triangles (see below)
 
 
-def union_with_provenance(parts: PartInstances, steps: dict[str, float] | None = None) -> UnionMesh:
+def union_with_provenance(
+    parts: PartInstances,
+    steps: dict[str, float] | None = None,
+    skeleton: tuple[np.ndarray, np.ndarray] | None = None,
+) -> UnionMesh:
     """Union placed part solids into one welded mesh with the part of every triangle.
+
+    `skeleton` = (bone of each part, parent of each joint): on a large rig the parts are first
+    unioned in chunks along the skeleton (`_chunk_unions`), which a generic union cannot do.
 
     The result is in canonical order (vertices by a key of their position, faces by part then
     vertex indices), so the bytes written later do not depend on manifold3d's thread scheduling or on
@@ -37,7 +44,7 @@ def union_with_provenance(parts: PartInstances, steps: dict[str, float] | None =
     from manifold3d import Error, Manifold, Mesh, OpType
 
     clock = _Clock(steps)
-    result = Manifold.batch_boolean(list(parts.solids), OpType.Add)
+    result = Manifold.batch_boolean(_chunk_unions(parts.solids, skeleton), OpType.Add)
     if result.status() != Error.NoError:
         raise RuntimeError(f"manifold3d union failed: {result.status()}")
     mesh = result.to_mesh()
@@ -91,6 +98,70 @@ def union_with_provenance(parts: PartInstances, steps: dict[str, float] | None =
         return UnionMesh(*clean)
     thin = np.unique(face_part[sliver_mask(points, faces)])
     return UnionMesh(points, faces, face_part, tuple(int(k) for k in thin))
+
+
+CHUNK_TRIANGLES = 40_000  # input triangles per chunk of a chunked union
+CHUNK_PARTS = 16  # at least this many parts per chunk
+MIN_CHUNKS = 4  # fewer would-be chunks: one batch union of every part
+
+
+def _chunk_unions(solids: list, skeleton: tuple[np.ndarray, np.ndarray] | None) -> list:
+    """The solids to union in one batch: the parts themselves, or on a large rig the unions of
+    contiguous chunks of them along the skeleton.
+
+    A part overlaps only parts of nearby bones, so parts listed depth first (each joint's
+    smaller subtrees before its larger ones: a limb before the chain carrying on) and cut into
+    runs of about CHUNK_TRIANGLES input triangles make chunks that each touch only their
+    neighbours. Each chunk is unioned (and evaluated) on its own, small meshes being cheaper
+    per vertex than large ones in manifold3d's booleans, then the chunks are unioned. Measured
+    on the 1M-triangle bench centipede (25 chunks): 0.89x the CPU seconds, 0.92x the wall
+    time of one batch union of the 600 parts. Chunking needs at least MIN_CHUNKS chunks of
+    CHUNK_PARTS parts (none of the examples comes close), so smaller rigs keep the one batch
+    union; the chunk bounds depend on the spec alone, so the result is deterministic.
+    """
+    if skeleton is None or len(solids) < MIN_CHUNKS * CHUNK_PARTS:
+        return list(solids)
+    part_bone, parents = skeleton
+    triangles = np.array([s.num_tri() for s in solids], dtype=np.int64)
+    total = int(triangles.sum())
+    n_chunks = min(len(solids) // CHUNK_PARTS, total // CHUNK_TRIANGLES)
+    if n_chunks < MIN_CHUNKS:
+        return list(solids)
+    order = np.argsort(skeleton_rank(parents)[part_bone], kind="stable")
+    cum = np.cumsum(triangles[order])
+    cuts = np.searchsorted(cum, total * np.arange(1, n_chunks) / n_chunks)
+    from manifold3d import Manifold, OpType
+
+    chunks = []
+    for chunk in np.split(order, cuts):
+        if len(chunk):
+            union = Manifold.batch_boolean([solids[k] for k in chunk], OpType.Add)
+            union.num_tri()  # evaluated here: measured faster than leaving the whole tree lazy
+            chunks.append(union)
+    return chunks
+
+
+def skeleton_rank(parents: np.ndarray) -> np.ndarray:
+    """(J,) each joint's position in a depth-first walk of the skeleton that visits a joint's
+    children smallest subtree first (ties: joint order), so chains stay contiguous."""
+    n = len(parents)
+    size = np.ones(n, dtype=np.int64)
+    for j in range(n - 1, -1, -1):  # joints are parents-first: children sum into parents
+        if parents[j] >= 0:
+            size[parents[j]] += size[j]
+    children: list[list[int]] = [[] for _ in range(n)]
+    for j in range(n):
+        if parents[j] >= 0:
+            children[int(parents[j])].append(j)
+    rank = np.empty(n, dtype=np.int64)
+    stack = [j for j in range(n - 1, -1, -1) if parents[j] < 0]
+    visited = 0
+    while stack:
+        j = stack.pop()
+        rank[j] = visited
+        visited += 1
+        stack.extend(sorted(children[j], key=lambda c: (size[c], c), reverse=True))
+    return rank
 
 
 class _Clock:
