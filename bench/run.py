@@ -143,18 +143,18 @@ def _rigc_once(spec: Path, out: Path, render) -> dict:
     }
 
 
-def _command_once(spec: Path, out: Path) -> float:
+def _command_once(spec: Path, out: Path) -> tuple[float, float]:
     """Seconds of `rigc compile SPEC -q -o OUT.usdc` through `rigc.cli.main`: the command's own
     functions in its own order (parse, load + validate, compile, write), in this warm process
     (interpreter start-up and imports are the start-up section's)."""
     from rigc.cli import main
 
-    t = time.perf_counter()
+    t, cpu = time.perf_counter(), time.process_time()
     code = main(["compile", str(spec), "-q", "-o", str(out / f"{spec.stem}.usdc")])
-    elapsed = time.perf_counter() - t
+    elapsed, cpu = time.perf_counter() - t, time.process_time() - cpu
     if code != 0:
         raise RuntimeError(f"rigc compile {spec} exited {code}")
-    return elapsed
+    return elapsed, cpu
 
 
 def _solids(spec: Path) -> tuple[list, int]:
@@ -197,17 +197,18 @@ def _union_breakdown(spec: Path) -> dict:
     return {**{key: steps.get(key, 0.0) for key in BREAKDOWN}, "rebuilt": steps.get("rebuild", 0.0) > 0}
 
 
-def _floor_once(spec: Path) -> tuple[float, int, int]:
+def _floor_once(spec: Path) -> tuple[float, int, int, float]:
+    """(wall seconds, input triangles, output triangles, CPU seconds) of the raw union."""
     from manifold3d import Manifold, OpType
 
     solids, n_in = _solids(spec)
-    t = time.perf_counter()
+    t, cpu = time.perf_counter(), time.process_time()
     mesh = Manifold.batch_boolean(solids, OpType.Add).to_mesh()
-    elapsed = time.perf_counter() - t
-    return elapsed, n_in, len(mesh.tri_verts)
+    elapsed, cpu = time.perf_counter() - t, time.process_time() - cpu
+    return elapsed, n_in, len(mesh.tri_verts), cpu
 
 
-def _mesh_floor_once(spec: Path) -> tuple[float, int, int]:
+def _mesh_floor_once(spec: Path) -> tuple[float, int, int, float]:
     """The mesh rig's floor: each solid built from its part's arrays (already read, as rigc's
     front end leaves them) and placed, then the same batch union."""
     import numpy as np
@@ -226,14 +227,14 @@ def _mesh_floor_once(spec: Path) -> tuple[float, int, int]:
         )
         for p in rig.parts
     ]
-    t = time.perf_counter()
+    t, cpu = time.perf_counter(), time.process_time()
     solids = [
         Manifold(Mesh(vert_properties=v, tri_verts=f)).transform(np.ascontiguousarray(m[:3, :4]))
         for (v, f), m in zip(arrays, placements, strict=True)
     ]
     mesh = Manifold.batch_boolean(solids, OpType.Add).to_mesh()
-    elapsed = time.perf_counter() - t
-    return elapsed, sum(len(f) for _, f in arrays), len(mesh.tri_verts)
+    elapsed, cpu = time.perf_counter() - t, time.process_time() - cpu
+    return elapsed, sum(len(f) for _, f in arrays), len(mesh.tri_verts), cpu
 
 
 def _naive(spec: Path, timeout: float) -> dict:
@@ -290,11 +291,15 @@ def worker(size: str, reps: int, floor_reps: int, naive_reps: int, naive_timeout
             commands.append(_command_once(spec, out))
             runs.append(_rigc_once(spec, out, render))
     result["rss_peak_mb"] = _rss_mb()  # rigc's runs and the floor's (a subset of rigc's work)
-    result["runs"] = [{**run, "total": c} for run, c in zip(runs, commands, strict=True)]
+    result["runs"] = [
+        {**run, "total": c[0], "total_cpu": c[1]} for run, c in zip(runs, commands, strict=True)
+    ]
     result["floor"] = [f[0] for f in floors]
     result["in_triangles"] = floors[0][1]
     result["floor_out_triangles"] = floors[0][2]
-    result["pair_ratios"] = [c / f[0] for c, f in zip(commands, floors, strict=False)]
+    result["pair_ratios"] = [c[0] / f[0] for c, f in zip(commands, floors, strict=False)]
+    # CPU seconds (every thread) of the same pairs: less sensitive to other work on the machine
+    result["cpu_pair_ratios"] = [c[1] / f[3] for c, f in zip(commands, floors, strict=False)]
     distinct = out / f"centipede_{size}_distinct.yaml"
     result["parts_distinct"] = [] if mesh_rig else [_parts_once(distinct) for _ in range(reps)]
     result["union_breakdown"] = [_union_breakdown(spec) for _ in range(reps)]
@@ -385,6 +390,7 @@ def summarize(results: list[dict]) -> dict:
             "ratio": med["total"] / floor if floor else None,
             "pair_ratios": r["pair_ratios"],
             "pair_ratio_median": _median(r["pair_ratios"]),
+            "cpu_pair_ratio_median": _median(r.get("cpu_pair_ratios", [])),
             "floor_min": min(r["floor"]),
             "total_min": min(run["total"] for run in runs),
             "rebuilt": f"{rebuilt}/{len(r['union_breakdown'])}",
@@ -532,7 +538,7 @@ def render_report(
         ratio = "n/a"
         if r["pair_ratios"]:
             pr = sorted(r["pair_ratios"])
-            ratio = f"**{r['pair_ratio_median']:.2f}** ({pr[0]:.2f} .. {pr[-1]:.2f}; median/median {r['ratio']:.2f}, min/min {r['total_min'] / r['floor_min']:.2f})"
+            ratio = f"**{r['pair_ratio_median']:.2f}** ({pr[0]:.2f} .. {pr[-1]:.2f}; median/median {r['ratio']:.2f}, min/min {r['total_min'] / r['floor_min']:.2f}; CPU seconds, pair by pair: {r['cpu_pair_ratio_median']:.2f})"
         if r["speedup"] is None:
             speed = "n/a"
         else:
@@ -545,7 +551,9 @@ def render_report(
     lines += [
         "",
         f"- rigc total / floor: the total is {TOTAL}, the floor runs just before it; the verdict is the median of the ratios of these pairs, in brackets their range,"
-        " median total over median floor and best total over best floor. The total includes parsing, load+validate, the part stage and the .usdc write, which the floor does not.",
+        " median total over median floor, best total over best floor, and the median ratio of the pairs' CPU seconds (all threads; less sensitive to other work on a shared machine,"
+        " but rigc's own steps are single-threaded while the union runs on both cores, so it understates the wall-time ratio)."
+        " The total includes parsing, load+validate, the part stage and the .usdc write, which the floor does not.",
         "- floor: the part solids are built by rigc.geometry.parts and fully evaluated (`num_tri()`) before the clock starts, so it is the union alone"
         f" (`{MESH_RIG}`: the clock also covers `Manifold(Mesh(points, faces))` of each part from the arrays rigc's front end read);"
         " rigc's union stage additionally maps triangle runs to parts (original id + run transform), puts the mesh in canonical order, checks slivers and converts to numpy.",

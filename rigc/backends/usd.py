@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import shutil
 import tempfile
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -126,9 +127,10 @@ def _define_body(stage, compiled: CompiledRig, path, skeleton_path):
     return body
 
 
+@cache
 def _look_templates():
     """An anonymous layer holding one part's Material (with its shader) at /Material and its
-    GeomSubset at /Subset, to be copied per part."""
+    GeomSubset at /Subset, to be copied per part (made once per process: only read)."""
     from pxr import Gf, Sdf
 
     layer = Sdf.Layer.CreateAnonymous()
