@@ -1,7 +1,9 @@
 """Union of all part solids with manifold3d, keeping the part of every output triangle.
 
-One batch union (manifold3d parallelises it); provenance comes from `as_original()` ids, which
-manifold3d carries through booleans as triangle runs (`run_index` / `run_original_id`).
+One batch union (manifold3d parallelises it), of the parts or, on a large rig, of unions of
+contiguous chunks of them along the skeleton (`_chunk_unions`); provenance comes from
+`as_original()` ids, which manifold3d carries through booleans, nested ones included, as
+triangle runs (`run_index` / `run_original_id`).
 """
 
 from __future__ import annotations
