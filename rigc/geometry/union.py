@@ -132,13 +132,15 @@ def _chunk_unions(solids: list, skeleton: tuple[np.ndarray, np.ndarray] | None) 
     order = np.argsort(skeleton_rank(parents)[part_bone], kind="stable")
     cum = np.cumsum(triangles[order])
     cuts = np.searchsorted(cum, total * np.arange(1, n_chunks) / n_chunks)
-    from manifold3d import Manifold, OpType
+    from manifold3d import Error, Manifold, OpType
 
     chunks = []
     for chunk in np.split(order, cuts):
         if len(chunk):
             union = Manifold.batch_boolean([solids[k] for k in chunk], OpType.Add)
             union.num_tri()  # evaluated here: measured faster than leaving the whole tree lazy
+            if union.status() != Error.NoError:
+                raise RuntimeError(f"manifold3d union failed: {union.status()}")
             chunks.append(union)
     return chunks
 
