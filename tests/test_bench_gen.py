@@ -55,3 +55,16 @@ def test_segments_hit_every_target(gen):
         spine, leg = gen.choose_segments(n_seg, target)
         got = gen.expected_triangles(n_seg, spine, leg)
         assert abs(got - target) <= 0.05 * target, (size, spine, leg, got)
+
+
+def test_mesh_rig_reads_as_closed_mesh_parts_and_compiles_to_one_shell(gen, tmp_path):
+    """bench's mesh-part rig, small: its PLY ellipsoids pass the front end's checks (closed,
+    manifold, outward), have the triangle count the generator reports, and overlap in a chain."""
+    data, facts = gen.mesh_rig(tmp_path, parts=3, triangles=6000)
+    rig = load_rig(gen.write_spec(data, tmp_path / "mesh_rig.yaml"))
+    assert [p.shape for p in rig.parts] == ["mesh"] * 3
+    assert sum(len(p.mesh.faces) for p in rig.parts) == facts["triangles"]
+    assert abs(facts["triangles"] - 6000) <= 0.1 * 6000
+    compiled = compile_rig(rig)
+    assert compiled.warnings == ()  # none hidden, none floating
+    assert (compiled.part_face_start[1:] > compiled.part_face_start[:-1]).all()
