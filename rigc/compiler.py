@@ -73,9 +73,12 @@ def compile_rig(rig: Rig) -> CompiledRig:
         timings["t_rows"] = time.perf_counter() - t_rows  # inside `parts`: smooth work before the union
     t1 = time.perf_counter()
     unite = np.array([p.union for p in rig.parts], dtype=bool)
-    union = union_with_provenance(parts) if unite.all() else union_with_shells(parts, unite)
-    t2 = time.perf_counter()
     part_bone = np.array([p.bone for p in rig.parts], dtype=np.int64)
+    if unite.all():
+        union = union_with_provenance(parts, skeleton=(part_bone, skel.parents))
+    else:
+        union = union_with_shells(parts, unite)
+    t2 = time.perf_counter()
     spec_index = np.array([j.spec_index for j in rig.joints], dtype=np.int64)
     rank = bone_rank(skel.depth, spec_index)
     binding = bind_rigid(union.faces, union.face_part, part_bone, rank, len(union.points))
