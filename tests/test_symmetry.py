@@ -280,6 +280,9 @@ def symmetric_rigs(draw):
                 tail = [round(0.5 * draw(_NUM), 3) for _ in range(3)]
                 joint["tail"] = tail if max(map(abs, tail)) >= 0.05 else [0, 0.3, 0]
             dof = draw(_limits())
+            if draw(st.booleans()):  # a sliding axis too (robot joints): translation along a local axis
+                lo = round(-abs(draw(_NUM)) * 0.2, 3) + 0.0  # never -0.0
+                dof = {**(dof or {}), draw(st.sampled_from(["tx", "ty", "tz"])): [lo, round(lo + 0.25, 3)]}
             if dof is not None:
                 joint["dof"] = dof
             skeleton.append(joint)
@@ -292,7 +295,7 @@ def _random_pose(draw_value, skeleton: list[dict]) -> dict:
     pose = {}
     for j in skeleton:
         dof = j.get("dof", {a: [-180, 180] for a in "xyz"})
-        pose[j["name"]] = {a: draw_value(dof[a]) for a in "xyz" if a in dof}
+        pose[j["name"]] = {a: draw_value(dof[a]) for a in ("x", "y", "z", "tx", "ty", "tz") if a in dof}
     pose["c0"]["translate"] = [0.3, -0.2, 0.1]
     return pose
 
@@ -364,6 +367,11 @@ def test_random_twins_pose_as_mirror_images(rig, data, tmp_path_factory):
         for a, lim, tlim in zip("xyz", j.limits, rig_model.joints[k].limits, strict=True):
             expected = None if lim is None else (lim if sigma["xyz".index(a)] > 0 else (-lim[1], -lim[0]))
             assert tlim == expected, f"{j.name} {a}: twin limit {tlim}, mirror of {lim} is {expected}"
+        # a slide along local a moves by D's own sign (no det: a translation is a vector)
+        for a, lim, tlim in zip(("tx", "ty", "tz"), j.slides, rig_model.joints[k].slides, strict=True):
+            sign = np.round(np.diag(d))[("tx", "ty", "tz").index(a)]
+            expected = None if lim is None else (lim if sign > 0 else (-lim[1], -lim[0]))
+            assert tlim == expected, f"{j.name} {a}: twin slide {tlim}, mirror of {lim} is {expected}"
     # the posed mesh at the mirrored pose is the reflection of the posed mesh
     rest = c.points.astype(np.float64)
     pair, dist = _nearest(rest @ m, rest)

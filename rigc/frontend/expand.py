@@ -85,6 +85,8 @@ def expand_spec(ctx: SpecContext) -> Expansion | None:
     joints = [_Entry(e, i) for i, e in enumerate(skeleton)]
     part_entries = [_Entry(e, i) for i, e in enumerate(parts)]
     if patterns is not None:
+        if _explicit_frames(ctx, skeleton):
+            return None
         joints, part_entries = _twins(ctx, patterns, joints, part_entries)
     chains = _repeat_counts(ctx, joints)
     if chains is None:
@@ -115,7 +117,9 @@ def expand_spec(ctx: SpecContext) -> Expansion | None:
                 generated[(section, k)] = Generated(
                     written=e.src,
                     how=", ".join(e.notes),
-                    signs=tuple(mirror.axis_signs(s).values()) if e.twin_of is not None and s else None,  # type: ignore[arg-type]
+                    signs=tuple(mirror.axis_signs(s)[a] for a in AXES)
+                    if e.twin_of is not None and s
+                    else None,  # type: ignore[arg-type]
                     plane=patterns.plane if e.twin_of is not None and patterns else None,
                     link=e.link,
                     scale=e.scale,
@@ -124,6 +128,24 @@ def expand_spec(ctx: SpecContext) -> Expansion | None:
 
 
 # ---- symmetry ---------------------------------------------------------------------------------
+
+
+def _explicit_frames(ctx: SpecContext, skeleton: list) -> bool:
+    """Refuse `frame` (robot joints) beside `symmetry`: the mirror derives every twin's frame from
+    the contract's head/tail/roll rules, and an explicit frame would be silently mirrored wrong.
+    True if any joint has one (each reported)."""
+    found = False
+    for i, entry in enumerate(skeleton):
+        if isinstance(entry, dict) and "frame" in entry:
+            ctx.error(
+                ("skeleton", i, "frame"),
+                "symmetry-frame",
+                f"joint '{entry.get('name', i + 1)}': symmetry does not mirror an explicit `frame`; "
+                "write both sides without `symmetry`, or give this joint head, tail and roll instead",
+                at_key=True,
+            )
+            found = True
+    return found
 
 
 def _patterns(ctx: SpecContext) -> _Patterns | None | bool:

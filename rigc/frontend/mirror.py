@@ -46,8 +46,8 @@ def reflect(v: list, normal: int) -> list:
 
 def axis_signs(signs: Signs) -> dict[str, int]:
     """How each pose axis maps for a twin whose local reflection is D = diag(signs): a rotation
-    axis by -s (det D = -1); sliding axes would be `"tx": signs[0]`, ... (translation by +s)."""
-    return {"x": -signs[0], "y": -signs[1], "z": -signs[2]}
+    axis by -s (det D = -1), a sliding axis (translation along local X, Y, Z) by +s."""
+    return {"x": -signs[0], "y": -signs[1], "z": -signs[2], "tx": signs[0], "ty": signs[1], "tz": signs[2]}
 
 
 def mirror_value(value: float | int, sign: int) -> float | int:
