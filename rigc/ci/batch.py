@@ -7,11 +7,14 @@ worst one. A progress line is shown only on a terminal.
 
 from __future__ import annotations
 
+import json
 import os
 import sys
+import time
 import traceback
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Generic, TypeVar
 
 from rigc.diagnostics import EXIT_BUG
@@ -35,7 +38,7 @@ def default_jobs() -> int:
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))
 
 
-def _guarded(fn: Callable[[Any], JobResult], job: Any) -> JobResult:
+def guarded(fn: Callable[[Any], JobResult], job: Any) -> JobResult:
     """fn(job), or a bug report: its traceback and EXIT_BUG, so the other specs go on."""
     try:
         return fn(job)
@@ -43,18 +46,51 @@ def _guarded(fn: Callable[[Any], JobResult], job: Any) -> JobResult:
         return JobResult(EXIT_BUG, traceback.format_exc())
 
 
-class Progress:
-    """`[done/total] current` on one terminal line; silent when stderr is not a terminal."""
+def _timed(fn: Callable[[Any], JobResult], job: Any) -> tuple[JobResult, float]:
+    start = time.perf_counter()
+    return guarded(fn, job), time.perf_counter() - start
 
-    def __init__(self, total: int, quiet: bool):
+
+class Progress:
+    """A batch's progress, for people and for machines; nothing for a single job or --quiet.
+
+    On a terminal: one line, `[done/total] failed F, running R: SPEC | WORKER done ...` (the
+    workers of a Dask cluster, when there are several). With `--format json`: one JSON object on
+    stderr per finished job (`"event": "job"`, its spec, exit code, worker, seconds), terminal
+    or not, so a CI log can follow a long batch.
+    """
+
+    def __init__(self, total: int, quiet: bool, fmt: str = "text"):
         self.total = total
-        self.enabled = not quiet and total > 1 and sys.stderr.isatty()
+        self.json = not quiet and total > 1 and fmt == "json"
+        self.enabled = not quiet and total > 1 and not self.json and sys.stderr.isatty()
         self.done = 0
+        self.failed = 0
+        self.running = 0
+        self.per_worker: dict[str, int] = {}
 
     def update(self, label: str) -> None:
         if self.enabled:
-            sys.stderr.write(f"\r\x1b[K[{self.done}/{self.total}] {label}")
+            workers = (
+                " | " + ", ".join(f"{w} {n}" for w, n in sorted(self.per_worker.items()))
+                if len(self.per_worker) > 1
+                else ""
+            )
+            line = f"[{self.done}/{self.total}] failed {self.failed}, running {self.running}: {Path(label).name}{workers}"
+            sys.stderr.write(f"\r\x1b[K{line}")
             sys.stderr.flush()
+
+    def finished(self, label: str, result: JobResult, worker: str, seconds: float) -> None:
+        """One job is done (`label`: its spec as given)."""
+        self.done += 1
+        self.failed += int(result.code != 0)
+        self.per_worker[worker] = self.per_worker.get(worker, 0) + 1
+        if self.json:
+            record = {"event": "job", "spec": label, "code": result.code, "worker": worker}
+            record |= {"seconds": round(seconds, 3), "done": self.done, "total": self.total}
+            sys.stderr.write(json.dumps(record, sort_keys=True) + "\n")
+            sys.stderr.flush()
+        self.update(label)
 
     def finish(self) -> None:
         if self.enabled:
@@ -68,25 +104,33 @@ def run_jobs(
     labels: Sequence[str],
     workers: int,
     quiet: bool = False,
+    fmt: str = "text",
 ) -> list[JobResult]:
-    """Run fn(job) for every job; in-process when one worker (or one job) suffices."""
-    progress = Progress(len(jobs), quiet)
+    """Run fn(job) for every job (`labels`: their specs as given); in-process when one worker
+    (or one job) suffices."""
+    progress = Progress(len(jobs), quiet, fmt)
     results: list[JobResult | None] = [None] * len(jobs)
     if workers <= 1 or len(jobs) <= 1:
         for i, job in enumerate(jobs):
+            progress.running = 1
             progress.update(labels[i])
-            results[i] = _guarded(fn, job) if len(jobs) > 1 else fn(job)
-            progress.done += 1
+            if len(jobs) > 1:
+                results[i], seconds = _timed(fn, job)
+                progress.finished(labels[i], results[i], "local", seconds)
+            else:
+                results[i] = fn(job)
     else:
         from concurrent.futures import ProcessPoolExecutor, as_completed
 
-        with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
-            futures = {pool.submit(_guarded, fn, job): i for i, job in enumerate(jobs)}
+        n = min(workers, len(jobs))
+        with ProcessPoolExecutor(max_workers=n) as pool:
+            futures = {pool.submit(_timed, fn, job): i for i, job in enumerate(jobs)}
+            progress.running = n
             progress.update(labels[0])
             for fut in as_completed(futures):
                 i = futures[fut]
-                results[i] = fut.result()
-                progress.done += 1
-                progress.update(labels[i])
+                results[i], seconds = fut.result()
+                progress.running = min(n, len(jobs) - progress.done - 1)
+                progress.finished(labels[i], results[i], "local", seconds)
     progress.finish()
     return [r for r in results if r is not None]

@@ -18,8 +18,11 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from rigc.ci.batch import JobResult, default_jobs, run_jobs
+from rigc.ci.batch import JobResult, default_jobs
+from rigc.ci.cluster import check_address, run_batch
 from rigc.ci.junit import Case, Suite, write_junit
+from rigc.ci.sandbox import Bundle, folder_files, spec_inputs
+from rigc.ci.shard import parse_shard, select
 from rigc.commands import options
 from rigc.diagnostics import EXIT_INVALID, EXIT_MISMATCH, EXIT_OK, UsageError, format_diagnostics
 from rigc.golden import images, poses
@@ -90,6 +93,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         )
     options.add_root(parser)
     options.add_jobs(parser)
+    options.add_cluster(parser)
     parser.add_argument(
         "--junit", metavar="FILE", help="write a JUnit XML report: one test case per spec and pose"
     )
@@ -112,16 +116,35 @@ class CheckJob:
 
 
 def run(args: argparse.Namespace) -> int:
-    jobs = _jobs(args)
+    shard = parse_shard(args.shard, "check")
+    check_address(args.scheduler, "check")
+    jobs = select(_jobs(args), shard, lambda job: job.spec)
     workers = args.jobs if args.jobs is not None else default_jobs()
-    results = run_jobs(check_job, jobs, [Path(s).name for s in args.specs], workers, args.quiet)
+    results = run_batch(
+        check_job,
+        jobs,
+        [job.spec for job in jobs],
+        command="check",
+        scheduler=args.scheduler,
+        workers=workers,
+        quiet=args.quiet,
+        fmt=args.format,
+        bundle=_bundle,
+    )
     for r in results:
         sys.stdout.write(r.stdout)
         sys.stderr.write(r.stderr)
     if args.junit:
         suites = [r.payload or Suite(Path(job.spec).stem, ()) for r, job in zip(results, jobs, strict=True)]
         write_junit(Path(args.junit), suites, [r.code for r in results])
-    return max(r.code for r in results)
+    return max((r.code for r in results), default=EXIT_OK)
+
+
+def _bundle(job: CheckJob) -> Bundle:
+    """What a check touches, for a worker without this filesystem: the spec, its mesh files
+    and its golden folder in (the report and updated goldens come back as written files)."""
+    inputs = (*spec_inputs(job.spec), *folder_files(job.golden))
+    return Bundle(inputs, (), tuple(f for f in (job.golden, job.root) if f))
 
 
 def _jobs(args: argparse.Namespace) -> list[CheckJob]:

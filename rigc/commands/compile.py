@@ -16,8 +16,11 @@ from pathlib import Path
 
 from rigc.atomic import write_atomic
 from rigc.backends import DEFAULT_FORMAT, EXTENSIONS, files_written, write_outputs
-from rigc.ci.batch import JobResult, default_jobs, run_jobs
+from rigc.ci.batch import JobResult, default_jobs
+from rigc.ci.cluster import check_address, run_batch
 from rigc.ci.depfile import Dependencies, depfile_text
+from rigc.ci.sandbox import Bundle, spec_inputs
+from rigc.ci.shard import parse_shard, select
 from rigc.commands import options
 from rigc.compiler import CompiledRig
 from rigc.diagnostics import EXIT_INVALID, EXIT_OK, UsageError, format_diagnostics
@@ -49,6 +52,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--pose", metavar="NAME", help="pose written by OBJ output (default rest)")
     options.add_root(parser)
     options.add_jobs(parser)
+    options.add_cluster(parser)
     parser.add_argument(
         "--depfile",
         metavar="FILE",
@@ -67,15 +71,28 @@ class CompileJob:
 
 
 def run(args: argparse.Namespace) -> int:
+    shard = parse_shard(args.shard, "compile")
+    check_address(args.scheduler, "compile")
     jobs = [
         CompileJob(spec, outputs, args.pose, args.root, args.format, args.quiet)
         for spec, outputs in _outputs(args)
     ]
+    jobs = select(jobs, shard, lambda job: job.spec)
     workers = args.jobs if args.jobs is not None else default_jobs()
-    results = run_jobs(compile_job, jobs, [Path(s).name for s in args.specs], workers, args.quiet)
+    results = run_batch(
+        compile_job,
+        jobs,
+        [job.spec for job in jobs],
+        command="compile",
+        scheduler=args.scheduler,
+        workers=workers,
+        quiet=args.quiet,
+        fmt=args.format,
+        bundle=_bundle,
+    )
     for r in results:
         sys.stderr.write(r.stderr)
-    worst = max(r.code for r in results)
+    worst = max((r.code for r in results), default=EXIT_OK)
     if args.depfile:
         depfile = Path(args.depfile)
         if worst == EXIT_OK:
@@ -138,6 +155,14 @@ def compile_job(job: CompileJob) -> JobResult[Dependencies]:
     deps = [str(Path(job.spec)), *map(str, sorted({p.file for p in rig.parts if p.file is not None}))]
     rule = Dependencies(tuple(str(t) for t in files_written(paths)), tuple(deps))
     return JobResult(EXIT_OK, "".join(line + "\n" for line in lines), payload=rule)
+
+
+def _bundle(job: CompileJob) -> Bundle:
+    """What a compile touches, for a worker without this filesystem: the spec and its mesh
+    files in, the outputs (companions included) out, the asset root."""
+    targets = [Path(t) for t in _targets(job.outputs, spec_name(job.spec))]
+    outputs = files_written([t for t in targets if t.suffix.lower() in EXTENSIONS])
+    return Bundle(tuple(spec_inputs(job.spec)), tuple(map(str, outputs)), (job.root,) if job.root else ())
 
 
 def _check_pose(job: CompileJob, rig: Rig) -> None:

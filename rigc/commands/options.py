@@ -70,3 +70,17 @@ def check_size(command: str, size: int) -> None:
     lo, hi = SIZE_RANGE
     if not lo <= size <= hi:
         raise UsageError(f"rigc {command}: --size must be between {lo} and {hi}, got {size}")
+
+
+def add_cluster(parser: argparse.ArgumentParser) -> None:
+    """--scheduler and --shard, for the batch commands (compile, check)."""
+    parser.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run the jobs on a Dask distributed cluster, tcp://HOST:PORT (extra rigc[cluster]); same outputs as a local run",
+    )
+    parser.add_argument(
+        "--shard",
+        metavar="K/N",
+        help="only the specs of shard K (1-based) of N, by a stable hash of each spec's path as given (CI matrices)",
+    )

@@ -1,0 +1,214 @@
+"""Batch jobs on a Dask distributed cluster (`--scheduler tcp://HOST:PORT`), the only module
+that imports dask (lazily: `rigc --help` must not pay for it).
+
+Every spec is one hermetic job (rigc.ci.sandbox): the client ships the bytes of the files it
+reads, a worker runs the same job function as a local run in a private folder, and the client
+lands what it wrote. So no shared filesystem is needed and the outputs are the bytes of `-j 1`.
+
+Failures: a worker lost mid-job (killed, out of memory) loses nothing: the scheduler runs the job
+again elsewhere, and `retries` re-runs a job whose task raised outside rigc's own guard (a full
+disk on one worker). A job that kills every worker it lands on ends as Dask's KilledWorker (after
+the scheduler's `distributed.scheduler.allowed-failures`, default 3); a job that merely queued
+behind it on a dying worker can be caught too, so every KilledWorker job runs once more, alone,
+after the others, and only a second KilledWorker makes it that spec's failure (EXIT_BUG) while
+the rest of the batch stands. Client and workers must run the same versions of rigc and the
+libraries that shape its output: a mismatch is refused before any job runs (exit 2).
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import logging
+import platform
+import re
+import traceback
+import uuid
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from rigc.ci import sandbox
+from rigc.ci.batch import JobResult, Progress, run_jobs
+from rigc.diagnostics import EXIT_BUG, EXIT_INVALID, UsageError
+
+# What shapes rigc's output bytes, besides rigc itself and Python.
+DISTRIBUTIONS = ("usd-core", "manifold3d", "numpy", "trimesh", "OpenImageIO", "pygltflib", "pyyaml")
+RETRIES = 2  # re-runs of a task that raised outside rigc's guard (worker deaths are the scheduler's)
+CONNECT_TIMEOUT_S = 10
+WORKERS_TIMEOUT_S = 30  # waiting for the first worker to join
+_ADDRESS = re.compile(r"^(tcp|tls)://[^\s/:]+:\d+$")
+
+
+def run_batch(
+    fn: Callable[[Any], JobResult],
+    jobs: Sequence[Any],
+    labels: Sequence[str],
+    *,
+    command: str,
+    scheduler: str | None,
+    workers: int,
+    quiet: bool,
+    fmt: str,
+    bundle: Callable[[Any], sandbox.Bundle],
+) -> list[JobResult]:
+    """fn(job) for every job, in spec order: on the cluster at `scheduler`, else in local
+    processes (`workers` of them). `bundle(job)` names the files a job touches (cluster only)."""
+    if scheduler is None:
+        return run_jobs(fn, jobs, labels, workers, quiet, fmt)
+    return run_on_cluster(fn, jobs, labels, [bundle(j) for j in jobs], scheduler, command, quiet, fmt)
+
+
+def check_address(address: str | None, command: str) -> None:
+    """A usage error unless `address` is a scheduler address, tcp://HOST:PORT (or tls://)."""
+    if address is not None and not _ADDRESS.match(address):
+        raise UsageError(
+            f"rigc {command}: --scheduler '{address}' is not a Dask scheduler address; use tcp://HOST:PORT (what `dask scheduler` prints)"
+        )
+
+
+def versions() -> dict[str, str]:
+    """The versions of rigc, Python and the libraries that shape its output, in this process."""
+    import rigc
+
+    found = {"rigc": rigc.__version__, "python": ".".join(platform.python_version_tuple()[:2])}
+    for dist in DISTRIBUTIONS:
+        try:
+            found[dist] = importlib.metadata.version(dist)
+        except importlib.metadata.PackageNotFoundError:
+            found[dist] = "not installed"
+    return found
+
+
+def mismatch(expected: dict[str, str], found: dict[str, str]) -> list[str]:
+    """'rigc 9.9.9 (here 0.1.0)' per difference."""
+    return [
+        f"{k} {found.get(k, 'not installed')} (here {v})" for k, v in expected.items() if found.get(k) != v
+    ]
+
+
+def remote_job(fn: Callable[[Any], JobResult], job: Any, packed: sandbox.Packed, expected: dict[str, str]):
+    """The task a worker runs: refuses on a version mismatch (a worker that joined after the
+    check), else the hermetic job."""
+    from distributed import get_worker
+
+    worker = get_worker().address
+    diffs = mismatch(expected, versions())
+    if diffs:
+        text = f"error: Dask worker {worker} has {', '.join(diffs)}; install the client's versions on every worker\n"
+        return sandbox.Returned(JobResult(EXIT_INVALID, text), {}, (), worker, 0.0)
+    return sandbox.execute(fn, job, packed, worker)
+
+
+def run_on_cluster(
+    fn: Callable[[Any], JobResult],
+    jobs: Sequence[Any],
+    labels: Sequence[str],
+    bundles: Sequence[sandbox.Bundle],
+    address: str,
+    command: str,
+    quiet: bool,
+    fmt: str,
+) -> list[JobResult]:
+    """Run every job on the cluster; land each one's files as it finishes; results in order."""
+    client = _connect(address, command)
+    try:
+        expected = versions()
+        _check_versions(client, address, command, expected)
+        progress = Progress(len(jobs), quiet, fmt)
+        results: list[JobResult | None] = [None] * len(jobs)
+        packed = [sandbox.pack(b) for b in bundles]
+
+        def submit(i: int):
+            key = f"rigc-{command}-{Path(labels[i]).name}-{uuid.uuid4().hex[:8]}"
+            return client.submit(
+                remote_job, fn, jobs[i], packed[i], expected, key=key, retries=RETRIES, pure=False
+            )
+
+        killed = _collect(
+            client, {submit(i): i for i in range(len(jobs))}, labels, results, progress, command
+        )
+        for i in killed:  # alone now, so only a job that kills workers itself fails again
+            if _collect(client, {submit(i): i}, labels, results, progress, command):
+                results[i] = JobResult(EXIT_BUG, _killed_message(labels[i], command))
+                progress.finished(labels[i], results[i], "-", 0.0)
+        progress.finish()
+    finally:
+        client.close()
+    return [r for r in results if r is not None]
+
+
+def _collect(client, futures: dict, labels, results: list, progress: Progress, command: str) -> list[int]:
+    """Wait for `futures`, land and record each result; returns the jobs that ended as
+    KilledWorker (their results stay unset)."""
+    from distributed import KilledWorker, as_completed
+
+    killed = []
+    for fut in as_completed(list(futures), loop=client.loop):
+        i = futures[fut]
+        try:
+            returned = fut.result()
+        except KilledWorker:
+            killed.append(i)
+            continue
+        except Exception as exc:  # raised outside rigc's guard on every try: a bug, this spec's
+            text = "".join(traceback.format_exception(exc))
+            results[i] = JobResult(EXIT_BUG, f"error: {labels[i]}: the Dask task failed:\n{text}")
+            progress.finished(labels[i], results[i], "-", 0.0)
+            continue
+        sandbox.land(returned)
+        results[i] = returned.result
+        if progress.enabled:
+            progress.running = sum(len(keys) for keys in client.processing().values())
+        progress.finished(
+            labels[i], returned.result, returned.worker.removeprefix("tcp://"), returned.seconds
+        )
+    return killed
+
+
+def _killed_message(label: str, command: str) -> str:
+    verb = {"compile": "compiled", "check": "checked"}.get(command, "run")
+    return (
+        f"error: {label}: every Dask worker that ran this spec's job died (it was tried on several, then once more alone); "
+        f"it was not {verb}. A crash or running out of memory inside rigc: run `rigc {command} {label}` without --scheduler "
+        "to see which, or give the workers more memory (`dask worker --memory-limit`)\n"
+    )
+
+
+def _connect(address: str, command: str):
+    try:
+        from distributed import Client
+    except ImportError:
+        raise UsageError(
+            f"rigc {command}: --scheduler needs Dask distributed on this machine: pip install 'rigc[cluster]'"
+        ) from None
+    logging.getLogger("distributed").setLevel(logging.ERROR)  # rigc reports failures itself
+    try:
+        client = Client(address, timeout=CONNECT_TIMEOUT_S, set_as_default=False)
+    except OSError as exc:
+        raise UsageError(
+            f"rigc {command}: cannot reach the Dask scheduler at {address} ({exc}); start one with `dask scheduler` or check the address"
+        ) from None
+    try:
+        client.wait_for_workers(1, timeout=WORKERS_TIMEOUT_S)
+    except TimeoutError:
+        client.close()
+        raise UsageError(
+            f"rigc {command}: no Dask worker joined the scheduler at {address} within {WORKERS_TIMEOUT_S} s; start some with `dask worker {address} --nthreads 1`"
+        ) from None
+    return client
+
+
+def _check_versions(client, address: str, command: str, expected: dict[str, str]) -> None:
+    """Exit 2 before any job runs if the scheduler or a worker runs other versions."""
+    found = {"scheduler": client.run_on_scheduler(versions)}
+    found |= {f"worker {w}": v for w, v in client.run(versions).items()}
+    bad = [(who, mismatch(expected, v)) for who, v in sorted(found.items()) if mismatch(expected, v)]
+    if bad:
+        who, diffs = bad[0]
+        more = f" (and {len(bad) - 1} more Dask processes)" if len(bad) > 1 else ""
+        here = ", ".join(f"{k} {v}" for k, v in expected.items())
+        client.close()
+        raise UsageError(
+            f"rigc {command}: the Dask cluster at {address} runs other versions than this machine: {who} has {', '.join(diffs)}{more}; "
+            f"install the same versions on every scheduler and worker ({here}); no job was run"
+        )

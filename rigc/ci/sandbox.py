@@ -1,0 +1,223 @@
+"""Hermetic jobs: a spec's job runs on a machine that shares no filesystem with the client.
+
+The client packs the bytes of every file the job reads (`pack`); the worker recreates them in a
+private temporary folder, mirrored under it at their absolute paths (`/a/b.yaml` as
+`TMP/fs/a/b.yaml`), changes into the mirrored working folder and runs the same job function as a
+local run (`execute`). Relative paths in the job therefore resolve as they do on the client and
+messages name them as the user did; absolute ones are prefixed with the mirror and the prefix is
+taken out of every string that comes back (`_unmirror`), so a message or JUnit case names the
+client's file. What the job wrote (new or changed files) and removed comes back as bytes, and
+the client lands it atomically where a local run would have written it (`land`).
+
+The working folder is per process, so jobs in one worker process run one at a time (a lock);
+run workers with one thread each (`dask worker --nthreads 1 --nworkers N`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import os
+import shutil
+import tempfile
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from rigc.atomic import staged_outputs
+from rigc.ci.batch import JobResult, guarded
+from rigc.diagnostics import SpecError
+from rigc.frontend.yaml_source import load_yaml
+
+_CWD_LOCK = threading.Lock()  # os.chdir is process-wide
+
+
+@dataclass(frozen=True)
+class Bundle:
+    """What a job touches on the client, as paths as given (relative to the working folder or
+    absolute): the files it reads, the files it may replace or remove (its outputs: their
+    folders must exist, and a failed job removes stale ones), and other folders it expects."""
+
+    inputs: tuple[str, ...]
+    outputs: tuple[str, ...] = ()
+    folders: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Packed:
+    """A bundle's bytes, keyed by absolute client path, ready to travel to a worker."""
+
+    cwd: str  # the client's working folder
+    files: dict[str, bytes]  # real path -> bytes
+    links: tuple[tuple[str, str], ...]  # (path as reached, its real path) for symlinked inputs
+    outputs: tuple[str, ...]  # outputs that exist on the client (stand-ins are created)
+    folders: tuple[str, ...]
+
+    @property
+    def size(self) -> int:
+        return sum(len(b) for b in self.files.values())
+
+
+@dataclass(frozen=True)
+class Returned:
+    """A job's result as it comes back from a worker, in client paths."""
+
+    result: JobResult
+    written: dict[str, bytes]  # absolute client path -> the bytes the job wrote there
+    removed: tuple[str, ...]  # absolute client paths the job removed
+    worker: str
+    seconds: float  # the job on the worker, unpacking and collecting included
+
+
+def spec_inputs(spec: str) -> list[str]:
+    """The spec and every mesh file it names that exists (what a depfile lists), read the way
+    the front end resolves them (relative to the spec's folder). A spec whose YAML does not load
+    is shipped alone: the worker reports its error exactly as a local run does."""
+    path = Path(spec)
+    try:
+        data, _ = load_yaml(path.absolute(), spec)
+    except (SpecError, OSError):
+        return [spec]
+    parts = data.get("parts") if isinstance(data, dict) else None
+    files = []
+    for part in parts if isinstance(parts, list) else []:
+        mesh = part.get("mesh") if isinstance(part, dict) else None
+        label = mesh.get("file") if isinstance(mesh, dict) else None
+        if isinstance(label, str) and label:
+            candidate = Path(label) if os.path.isabs(label) else path.parent / label
+            if candidate.is_file():
+                files.append(str(candidate))
+    return [spec, *dict.fromkeys(files)]
+
+
+def folder_files(folder: str) -> list[str]:
+    """The regular files directly in `folder` (none if it does not exist), sorted."""
+    path = Path(folder)
+    return sorted(str(p) for p in path.iterdir() if p.is_file()) if path.is_dir() else []
+
+
+def pack(bundle: Bundle) -> Packed:
+    """Read a bundle's files on the client."""
+    files: dict[str, bytes] = {}
+    links = []
+    for given in dict.fromkeys(bundle.inputs):
+        absolute, real = os.path.abspath(given), os.path.realpath(given)
+        try:
+            files[real] = Path(real).read_bytes()
+        except OSError:
+            continue  # unreadable here: the worker reports it as a local run would
+        if absolute != real:
+            links.append((absolute, real))
+    outputs = tuple(os.path.abspath(p) for p in bundle.outputs if os.path.isfile(p))
+    parents = (os.path.dirname(os.path.abspath(p)) for p in bundle.outputs)
+    folders = [os.path.abspath(f) for f in (*bundle.folders, *parents) if os.path.isdir(f)]
+    return Packed(os.getcwd(), files, tuple(links), outputs, tuple(dict.fromkeys(folders)))
+
+
+def execute(fn: Callable[[Any], JobResult], job: Any, packed: Packed, worker: str) -> Returned:
+    """Run fn(job) in a private mirror of the client's files; what it wrote comes back."""
+    start = time.perf_counter()
+    with _CWD_LOCK:
+        tmp = os.path.realpath(tempfile.mkdtemp(prefix="rigc-job-"))
+        fs = os.path.join(tmp, "fs")
+        try:
+            _unpack(packed, fs)
+            old = os.getcwd()
+            os.chdir(fs + packed.cwd)
+            try:
+                result = guarded(fn, _mirrored(job, fs))
+            finally:
+                os.chdir(old)
+            written, removed = _collect(packed, fs)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+    return Returned(_unmirror(result, fs), written, removed, worker, time.perf_counter() - start)
+
+
+def land(returned: Returned) -> None:
+    """Write what a job wrote, atomically and together, exactly where it wrote it; remove what
+    it removed."""
+    targets = [Path(p) for p in sorted(returned.written)]
+    for target in targets:
+        target.parent.mkdir(parents=True, exist_ok=True)
+    with staged_outputs(targets) as temps:
+        for target, tmp in zip(targets, temps, strict=True):
+            tmp.write_bytes(returned.written[str(target)])
+    for path in returned.removed:
+        Path(path).unlink(missing_ok=True)
+
+
+def _unpack(packed: Packed, fs: str) -> None:
+    os.makedirs(fs + packed.cwd, exist_ok=True)
+    for folder in packed.folders:
+        os.makedirs(fs + folder, exist_ok=True)
+    for path, data in packed.files.items():
+        _write(fs + path, data)
+    for path in packed.outputs:
+        if path not in packed.files:
+            _write(fs + path, b"")  # a stand-in: a failed job removes it, so the client does too
+    for given, real in packed.links:
+        os.makedirs(os.path.dirname(fs + given), exist_ok=True)
+        if not os.path.lexists(fs + given):
+            os.symlink(fs + real, fs + given)
+
+
+def _write(path: str, data: bytes) -> None:
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with open(path, "wb") as f:
+        f.write(data)
+
+
+def _collect(packed: Packed, fs: str) -> tuple[dict[str, bytes], tuple[str, ...]]:
+    """Files new or changed under the mirror (outputs' stand-ins count as changed when they are
+    still there), and the shipped files that are gone."""
+    shipped = {path: hashlib.sha256(data).digest() for path, data in packed.files.items()}
+    outputs = set(packed.outputs)
+    written = {}
+    for folder, _, names in os.walk(fs):
+        for name in names:
+            path = os.path.join(folder, name)
+            if os.path.islink(path):
+                continue
+            client = path[len(fs) :]
+            data = Path(path).read_bytes()
+            if client in outputs or shipped.get(client) != hashlib.sha256(data).digest():
+                written[client] = data
+    removed = tuple(p for p in (*shipped, *outputs) if not os.path.exists(fs + p))
+    return written, removed
+
+
+def _mirrored(job: Any, fs: str) -> Any:
+    """The job with every absolute path among its fields moved under the mirror."""
+
+    def move(value: Any) -> Any:
+        if isinstance(value, str) and os.path.isabs(value):
+            return fs + value
+        if isinstance(value, tuple) and all(isinstance(v, str) for v in value):
+            return tuple(move(v) for v in value)
+        return value
+
+    fields = {f.name: move(getattr(job, f.name)) for f in dataclasses.fields(job) if f.init}
+    return dataclasses.replace(job, **fields)
+
+
+def _unmirror(value: Any, fs: str) -> Any:
+    """`value` with the mirror's prefix taken out of every string in it, through dataclasses,
+    tuples, lists and dicts (the diagnostics' text, depfile rules, JUnit cases)."""
+    if isinstance(value, str):
+        return value.replace(fs + os.sep, os.sep)
+    if isinstance(value, Path):
+        return Path(_unmirror(str(value), fs))
+    if isinstance(value, tuple):
+        return tuple(_unmirror(v, fs) for v in value)
+    if isinstance(value, list):
+        return [_unmirror(v, fs) for v in value]
+    if isinstance(value, dict):
+        return {_unmirror(k, fs): _unmirror(v, fs) for k, v in value.items()}
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        fields = {f.name: _unmirror(getattr(value, f.name), fs) for f in dataclasses.fields(value) if f.init}
+        return dataclasses.replace(value, **fields)
+    return value
