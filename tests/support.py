@@ -13,10 +13,13 @@ RIGC = (sys.executable, "-m", "rigc")  # the CLI in a fresh process, from this c
 
 
 def run_rigc(
-    *args: object, cwd: Path | str | None = None, check: bool = False
+    *args: object, cwd: Path | str | None = None, check: bool = False, timeout: float | None = None
 ) -> subprocess.CompletedProcess:
-    """`rigc ARGS...` in a fresh process, its text output captured (the one way tests run the CLI)."""
-    return subprocess.run([*RIGC, *map(str, args)], capture_output=True, text=True, cwd=cwd, check=check)
+    """`rigc ARGS...` in a fresh process, its text output captured (the one way tests run the CLI);
+    `timeout` seconds bound it (subprocess.TimeoutExpired fails the test instead of a hang)."""
+    return subprocess.run(
+        [*RIGC, *map(str, args)], capture_output=True, text=True, cwd=cwd, check=check, timeout=timeout
+    )
 
 
 def usdskel_posed(usd_path: Path, name: str, n_times: int) -> list[np.ndarray]:

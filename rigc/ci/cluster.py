@@ -88,15 +88,21 @@ def mismatch(expected: dict[str, str], found: dict[str, str]) -> list[str]:
 
 def remote_job(fn: Callable[[Any], JobResult], job: Any, packed: sandbox.Packed, expected: dict[str, str]):
     """The task a worker runs: refuses on a version mismatch (a worker that joined after the
-    check), else the hermetic job."""
+    check), else the hermetic job. It never raises: an error outside the job's own guard (the
+    sandbox) comes back as text, because an exception that does not pickle would leave the
+    client waiting forever (distributed 2026.11)."""
     from distributed import get_worker
 
     worker = get_worker().address
-    diffs = mismatch(expected, versions())
-    if diffs:
-        text = f"error: Dask worker {worker} has {', '.join(diffs)}; install the client's versions on every worker\n"
-        return sandbox.Returned(JobResult(EXIT_INVALID, text), {}, (), worker, 0.0)
-    return sandbox.execute(fn, job, packed, worker)
+    try:
+        diffs = mismatch(expected, versions())
+        if diffs:
+            text = f"error: Dask worker {worker} has {', '.join(diffs)}; install the client's versions on every worker\n"
+            return sandbox.Returned(JobResult(EXIT_INVALID, text), {}, (), worker, 0.0)
+        return sandbox.execute(fn, job, packed, worker)
+    except Exception:
+        text = f"error: rigc failed on Dask worker {worker}:\n{traceback.format_exc()}"
+        return sandbox.Returned(JobResult(EXIT_BUG, text), {}, (), worker, 0.0)
 
 
 def run_on_cluster(
