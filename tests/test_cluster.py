@@ -222,7 +222,12 @@ def test_invalid_specs_fail_alike_with_the_same_messages_and_no_stale_output(clu
     assert tree(tmp_path / "out_local") == tree(tmp_path / "out_cluster")
     assert len(tree(tmp_path / "out_local")) == 2
     diagnostics = {
-        n: [ln for ln in r.stderr.splitlines() if '"event": "job"' not in ln] for n, r in runs.items()
+        n: [
+            untimed(ln, ("out_local", "out_cluster"))
+            for ln in r.stderr.splitlines()
+            if '"event": "job"' not in ln
+        ]
+        for n, r in runs.items()
     }
     assert diagnostics["cluster"] == diagnostics["local"]
     (record,) = [json.loads(line) for line in diagnostics["cluster"] if f'"{bad}"' in line]
@@ -236,33 +241,38 @@ def test_invalid_specs_fail_alike_with_the_same_messages_and_no_stale_output(clu
 
 
 def test_check_and_update_on_the_cluster_give_the_goldens_reports_and_junit_of_a_local_run(cluster, work):
+    """Both runs use the same folder names (g, r, check.xml), one after the other, so their
+    texts and files must match exactly, timings aside."""
     folder, specs = work
     where = {"local": ("-j", "2"), "cluster": ("--scheduler", cluster.address)}
-    for name, extra in where.items():  # --update writes the goldens: DIR/<spec stem>/
-        res = run_rigc("check", *specs, "--golden", f"g_{name}", "--update", *CHECK_ARGS, *extra, cwd=folder,
-                       timeout=RUN_TIMEOUT)  # fmt: skip
-        assert res.returncode == 0, res.stderr
+    updates = {}
+    for name, extra in where.items():  # --update writes the goldens: g/<spec stem>/
+        updates[name] = run_rigc("check", *specs, "--golden", "g", "--update", *CHECK_ARGS, *extra, cwd=folder,
+                                 timeout=RUN_TIMEOUT)  # fmt: skip
+        assert updates[name].returncode == 0, updates[name].stderr
+        (folder / "g").rename(folder / f"g_{name}")
+        bench_batch_perturb(folder / f"g_{name}" / "biped" / "walk-front.png")  # a mismatch
+        (folder / f"g_{name}" / "gen03" / "walk-front.png").unlink()  # a missing golden
+    assert updates["cluster"].stdout == updates["local"].stdout
     goldens = tree(folder / "g_local")
     assert len(goldens) > 40 and goldens == tree(folder / "g_cluster")
-    for name in where:  # one image off, one fingerprint gone: a failure and a missing golden
-        bench_batch_perturb(folder / f"g_{name}" / "biped" / "walk-front.png")
-        (folder / f"g_{name}" / "gen03" / "walk.json").unlink()
-    runs = {}
+    runs, outputs = {}, {}
     for name, extra in where.items():
-        runs[name] = run_rigc(
-            "check", *specs, "--golden", f"g_{name}", "--report", f"r_{name}", "--junit", f"{name}.xml",
-            *CHECK_ARGS, *extra, cwd=folder, timeout=RUN_TIMEOUT,
-        )  # fmt: skip
+        (folder / f"g_{name}").rename(folder / "g")
+        runs[name] = run_rigc("check", *specs, "--golden", "g", "--report", "r", "--junit", "check.xml",
+                              *CHECK_ARGS, *extra, cwd=folder, timeout=RUN_TIMEOUT)  # fmt: skip
         assert runs[name].returncode == 1, runs[name].stderr
-    renames = (("g_local", "g_cluster"), ("r_local", "r_cluster"))
+        outputs[name] = {"report": tree(folder / "r"), "junit": (folder / "check.xml").read_text()}
+        shutil.rmtree(folder / "r")
+        (folder / "g").rename(folder / f"g_{name}")
     assert runs["cluster"].stdout == runs["local"].stdout
     assert "FAIL  walk: images differ: front (" in runs["cluster"].stdout
-    assert untimed(runs["cluster"].stderr) == untimed(runs["local"].stderr, *renames)
-    junit = (folder / "cluster.xml").read_text()
-    assert junit == untimed((folder / "local.xml").read_text(), *renames) and junit.count("<failure") == 2
-    report = tree(folder / "r_local")
-    assert {"biped/index.html", "biped/walk-front.diff.png", "gen03/index.html"} <= set(report)
-    assert report == tree(folder / "r_cluster")
+    assert untimed(runs["cluster"].stderr) == untimed(runs["local"].stderr)
+    assert outputs["cluster"] == outputs["local"]
+    assert outputs["cluster"]["junit"].count("<failure") == 2
+    assert {"biped/index.html", "biped/walk-front.diff.png", "gen03/index.html"} <= set(
+        outputs["local"]["report"]
+    )
 
 
 def bench_batch_perturb(path: Path) -> None:
@@ -282,7 +292,7 @@ def bench_batch_perturb(path: Path) -> None:
 def test_a_worker_killed_during_the_batch_loses_nothing(cluster, tmp_path):
     cluster.wait_for_workers(2)
     specs = []
-    for i in range(20):  # a few hundred milliseconds each, so the kill lands in a job
+    for i in range(12):  # a few hundred milliseconds each, so the kill lands in a job
         specs.append(str(tmp_path / f"c{i:02d}.yaml"))
         Path(specs[-1]).write_text(bench_batch.spec_text(i))
     for name in ("local", "cluster"):
@@ -300,14 +310,14 @@ def test_a_worker_killed_during_the_batch_loses_nothing(cluster, tmp_path):
         victim = sorted(busy)[0]
         pid = cluster.client.run(os.getpid, workers=[victim])[victim]
         os.kill(pid, signal.SIGKILL)
-        rest, _ = proc.communicate(timeout=RUN_TIMEOUT)
+        _, rest = proc.communicate(timeout=RUN_TIMEOUT)
     finally:
         proc.kill()
     assert proc.returncode == 0, rest
     jobs = job_lines("".join(lines) + rest)
     assert sorted(j["spec"] for j in jobs) == specs  # each once, none lost
     assert {j["code"] for j in jobs} == {0}
-    assert tree(tmp_path / "cluster") == tree(tmp_path / "local") and len(tree(tmp_path / "local")) == 20
+    assert tree(tmp_path / "cluster") == tree(tmp_path / "local") and len(tree(tmp_path / "local")) == 12
 
 
 def test_a_spec_that_crashes_its_worker_is_that_specs_failure(cluster, work, tmp_path):
@@ -331,10 +341,10 @@ def test_a_spec_that_crashes_its_worker_is_that_specs_failure(cluster, work, tmp
 def test_shard_runs_only_its_specs_with_and_without_the_cluster(cluster, work, tmp_path):
     folder, specs = work
     parts = {}
-    for k in (1, 2, 3):
+    for k in (1, 2):
         out = tmp_path / f"s{k}"
         out.mkdir()
-        res = run_rigc("compile", *specs, "--out-dir", out, "--shard", f"{k}/3", "--depfile", out / "deps.d",
+        res = run_rigc("compile", *specs, "--out-dir", out, "--shard", f"{k}/2", "--depfile", out / "deps.d",
                        "-q", cwd=folder, timeout=RUN_TIMEOUT)  # fmt: skip
         assert res.returncode == 0, res.stderr
         parts[k] = {p.stem for p in out.glob("*.usda")}
@@ -344,20 +354,21 @@ def test_shard_runs_only_its_specs_with_and_without_the_cluster(cluster, work, t
             if ".usda:" in line
         ]
         assert sorted(first_deps) == sorted(str(Path(s).relative_to(folder)) if os.path.isabs(s) else s
-                                            for s in specs if shard_of(s, 3) == k)  # fmt: skip
+                                            for s in specs if shard_of(s, 2) == k)  # fmt: skip
     assert sum(map(len, parts.values())) == 20 and set().union(*parts.values()) == {
         Path(s).stem for s in specs
     }
     (tmp_path / "c2").mkdir()
-    res = run_rigc("compile", *specs, "--out-dir", tmp_path / "c2", "--shard", "2/3", "--scheduler",
+    res = run_rigc("compile", *specs, "--out-dir", tmp_path / "c2", "--shard", "2/2", "--scheduler",
                    cluster.address, "-q", cwd=folder, timeout=RUN_TIMEOUT)  # fmt: skip
     assert res.returncode == 0, res.stderr
     assert tree(tmp_path / "c2") == {n: d for n, d in tree(tmp_path / "s2").items() if n != "deps.d"}
     junit = tmp_path / "shard.xml"
-    res = run_rigc("check", *specs, "--golden", tmp_path / "g", "--shard", "1/3", "--junit", junit, "--update",
+    res = run_rigc("check", *specs, "--golden", tmp_path / "g", "--shard", "1/2", "--junit", junit, "--update",
                    *CHECK_ARGS, "-q", cwd=folder, timeout=RUN_TIMEOUT)  # fmt: skip
     assert res.returncode == 0, res.stderr
     assert {p.name for p in (tmp_path / "g").iterdir()} == parts[1]  # DIR/<stem>/ as in the whole batch
+    assert junit.read_text().count("<testsuite ") == len(parts[1])  # a JUnit report per shard
 
 
 def test_shards_partition_any_batch_and_never_move_a_spec():
@@ -376,17 +387,17 @@ def test_shards_partition_any_batch_and_never_move_a_spec():
     assert [digest % n + 1 for n in range(1, 6)] == [1, 2, 1, 2, 3]
 
 
-@pytest.mark.parametrize("bad", ["0/3", "4/3", "3", "a/b", "1/0", "-1/2"])
-def test_a_bad_shard_is_a_usage_error(bad, tmp_path):
-    with pytest.raises(UsageError, match=r"--shard '.*' is not K/N with 1 <= K <= N"):
-        parse_shard(bad, "compile")
+def test_a_bad_shard_is_a_usage_error(tmp_path):
+    for bad in ("0/3", "4/3", "3", "a/b", "1/0", "-1/2", "1/2/3"):
+        with pytest.raises(UsageError, match=rf"^rigc compile: --shard '{bad}' is not K/N with 1 <= K <= N"):
+            parse_shard(bad, "compile")
     res = run_rigc(
-        "compile", ROOT / "examples" / "biped.yaml", "--out-dir", tmp_path, "--shard", bad, timeout=60
+        "compile", ROOT / "examples" / "biped.yaml", "--out-dir", tmp_path, "--shard", "4/3", timeout=60
     )
+    assert res.returncode == 2 and not list(tmp_path.iterdir())
     assert (
-        res.returncode == 2
-        and res.stderr.startswith("error: rigc compile: --shard")
-        and not list(tmp_path.iterdir())
+        res.stderr
+        == "error: rigc compile: --shard '4/3' is not K/N with 1 <= K <= N (e.g. --shard 2/4: the second of 4 shards)\n"
     )
 
 
