@@ -18,8 +18,6 @@ import shutil
 import signal
 import subprocess
 import sys
-import time
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import pytest
@@ -29,7 +27,6 @@ from rigc.ci.shard import parse_shard, select, shard_of
 from rigc.diagnostics import EXIT_BUG, UsageError
 
 ROOT = Path(__file__).resolve().parent.parent
-DASK = Path(sys.executable).parent / "dask"
 PRELOAD = Path(__file__).resolve().parent / "cluster_preload.py"
 RUN_TIMEOUT = 150  # seconds, per rigc run
 LOCAL = "127.0.0.1"
@@ -45,76 +42,25 @@ def _load(name: str, path: Path):
 
 gen = _load("bench_gen", ROOT / "bench" / "gen.py")
 bench_batch = _load("bench_batch", ROOT / "bench" / "batch.py")
+bench_cluster = _load("bench_cluster", ROOT / "bench" / "cluster.py")
 
 
-@dataclass
-class Cluster:
-    address: str
-    client: object
-    procs: list[subprocess.Popen] = field(default_factory=list)
-
-    def wait_for_workers(self, n: int = 2) -> None:
-        self.client.wait_for_workers(n, timeout=90)
-        deadline = time.monotonic() + 90
-        while len(self.client.scheduler_info()["workers"]) < n:  # pragma: no cover - restart lag
-            assert time.monotonic() < deadline, "the workers did not come back"
-            time.sleep(0.2)
-
-
-def start_cluster(folder: Path, nworkers: int, env: dict[str, str] | None = None) -> Cluster:
-    """A scheduler and one `dask worker` with `nworkers` processes, all on 127.0.0.1."""
-    from distributed import Client
-
-    env = {**os.environ, "DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "1", **(env or {})}
-    local = ["--host", LOCAL, "--no-dashboard", "--dashboard-address", f"{LOCAL}:0"]
-    info = folder / "scheduler.json"
-    procs = []
-
-    def spawn(*args: object, log: str) -> subprocess.Popen:
-        with open(folder / log, "wb") as out:
-            cmd = ["timeout", "600", str(DASK), *map(str, args)]
-            proc = subprocess.Popen(cmd, stdout=out, stderr=out, env=env, start_new_session=True)
-        procs.append(proc)
-        return proc
-
+def start_cluster(folder: Path, nworkers: int, env: dict[str, str] | None = None):
+    """The scheduler allows 1 failure (default 3), so a spec that kills workers is given up sooner."""
+    cluster = bench_cluster.LocalCluster(folder, env={"DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "1"})
     try:
-        spawn("scheduler", *local, "--port", "0", "--scheduler-file", info, log="scheduler.log")
-        deadline = time.monotonic() + 60
-        while not (info.is_file() and info.stat().st_size):
-            assert time.monotonic() < deadline, (folder / "scheduler.log").read_text()
-            time.sleep(0.1)
-        time.sleep(0.2)  # the file is written whole, but give it a moment
-        address = json.loads(info.read_text())["address"]
-        spawn("worker", address, *local, "--nworkers", nworkers, "--nthreads", 1, "--preload", PRELOAD,
-              "--death-timeout", 60, log="worker.log")  # fmt: skip
-        cluster = Cluster(address, Client(address, timeout=30, set_as_default=False), procs)
-        cluster.wait_for_workers(nworkers)
-        return cluster
+        cluster.add_workers(nworkers, preload=PRELOAD, env=env)
     except BaseException:
-        stop_processes(procs)
+        cluster.stop()
         raise
-
-
-def stop_processes(procs: list[subprocess.Popen]) -> None:
-    for proc in procs:
-        try:
-            os.killpg(proc.pid, signal.SIGTERM)
-        except ProcessLookupError:
-            continue
-    for proc in procs:
-        try:
-            proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait(timeout=10)
+    return cluster
 
 
 @pytest.fixture(scope="module")
 def cluster(tmp_path_factory):
     c = start_cluster(tmp_path_factory.mktemp("cluster"), 2)
     yield c
-    c.client.close()
-    stop_processes(c.procs)
+    c.stop()
 
 
 @pytest.fixture(scope="module")
@@ -415,8 +361,7 @@ def test_a_worker_with_another_rigc_version_is_refused_before_any_job(tmp_path):
                        "--out-dir", tmp_path / "out", "--scheduler", other.address, timeout=RUN_TIMEOUT)  # fmt: skip
         assert other.client.run_on_scheduler(lambda dask_scheduler: len(dask_scheduler.tasks)) == 0
     finally:
-        other.client.close()
-        stop_processes(other.procs)
+        other.stop()
     assert res.returncode == 2 and "Traceback" not in res.stderr
     (line,) = res.stderr.splitlines()
     assert line.startswith(f"error: rigc compile: the Dask cluster at {other.address} runs other versions")
