@@ -8,7 +8,8 @@ For every size, in a fresh worker process (so its peak RSS is that size's own):
 - the naive way: `trimesh.boolean.union([acc, part])` part by part, time-boxed.
 Then start-up latency (bench/startup.py), the renderer's scaling in triangles and pixels
 (bench/render_bench.py), the batch -j comparison (bench/batch.py), what `rigc check` catches
-(bench/sensitivity.py), `rigc view`'s edit-to-view latency (bench/view_latency.py), and everything
+(bench/sensitivity.py), `rigc view`'s edit-to-view latency (bench/view_latency.py), batches on a
+local Dask cluster against local processes (bench/cluster.py), and everything
 into bench/RESULTS.md (also printed).
 
     .venv/bin/python bench/run.py [--sizes 10k,100k,1m] [--reps 3] [--naive-timeout 120]
@@ -59,6 +60,7 @@ SECTIONS = (
     ("sensitivity", "What `rigc check` catches (bench/sensitivity.py)"),
     ("view_latency", "Edit to view in `rigc view` (bench/view_latency.py)"),
     ("skinning", "Smooth skinning: quality and cost (bench/skinning.py)"),
+    ("cluster", "Batches on a Dask cluster (bench/cluster.py)"),
 )
 TARGET_RATIO = 1.3
 TARGET_GROWTH = 12.0

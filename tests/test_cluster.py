@@ -184,6 +184,10 @@ def test_invalid_specs_fail_alike_with_the_same_messages_and_no_stale_output(clu
     assert sorted(j["spec"] for j in jobs) == sorted(batch)
     assert all(j["worker"].startswith(f"{LOCAL}:") for j in jobs)
     assert sorted(j["code"] for j in jobs) == [0, 0, 2, 2]
+    local_jobs = job_lines(runs["local"].stderr)  # a local batch writes the same records
+    assert sorted(j["spec"] for j in local_jobs) == sorted(batch) and {j["worker"] for j in local_jobs} == {
+        "local"
+    }
 
 
 def test_check_and_update_on_the_cluster_give_the_goldens_reports_and_junit_of_a_local_run(cluster, work):
@@ -387,3 +391,41 @@ def test_only_the_cluster_module_imports_dask(tmp_path):
     )
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert res.stdout.strip().splitlines()[-1] == "[]", res.stdout + res.stderr
+
+
+def test_progress_shows_done_failed_running_and_workers_on_a_terminal_and_json_lines(monkeypatch):
+    import io
+
+    from rigc.ci.batch import JobResult, Progress
+
+    class Terminal(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+
+    for fmt in ("text", "json"):
+        err = Terminal()
+        monkeypatch.setattr(sys, "stderr", err)
+        progress = Progress(3, quiet=False, fmt=fmt)
+        progress.running = 2
+        progress.finished("rigs/x.yaml", JobResult(0), "127.0.0.1:4001", 0.25)
+        progress.running = 1
+        progress.finished("rigs/y.yaml", JobResult(2), "127.0.0.1:4002", 0.5)
+        progress.finish()
+        if fmt == "text":
+            assert err.getvalue().split("\r\x1b[K") == [
+                "",
+                "[1/3] failed 0, running 2: x.yaml",
+                "[2/3] failed 1, running 1: y.yaml | 127.0.0.1:4001 1, 127.0.0.1:4002 1",
+                "",
+            ]
+        else:  # no terminal line: one JSON object per job
+            first, second = map(json.loads, err.getvalue().splitlines())
+            assert first == {"event": "job", "spec": "rigs/x.yaml", "code": 0, "worker": "127.0.0.1:4001",
+                             "seconds": 0.25, "done": 1, "total": 3}  # fmt: skip
+            assert second["code"] == 2 and second["done"] == 2
+    quiet = Terminal()
+    monkeypatch.setattr(sys, "stderr", quiet)
+    progress = Progress(3, quiet=True, fmt="json")
+    progress.finished("rigs/x.yaml", JobResult(0), "local", 0.1)
+    progress.finish()
+    assert quiet.getvalue() == ""

@@ -206,8 +206,14 @@ def _connect(address: str, command: str):
 
 def _check_versions(client, address: str, command: str, expected: dict[str, str]) -> None:
     """Exit 2 before any job runs if the scheduler or a worker runs other versions."""
-    found = {"scheduler": client.run_on_scheduler(versions)}
-    found |= {f"worker {w}": v for w, v in client.run(versions).items()}
+    try:
+        found = {"scheduler": client.run_on_scheduler(versions)}
+        found |= {f"worker {w}": v for w, v in client.run(versions).items()}
+    except Exception as exc:  # e.g. rigc missing there: the function does not unpickle
+        client.close()
+        raise UsageError(
+            f"rigc {command}: the Dask cluster at {address} cannot run rigc ({type(exc).__name__}: {exc}); install 'rigc[cluster]' on the scheduler and every worker"
+        ) from None
     bad = [(who, mismatch(expected, v)) for who, v in sorted(found.items()) if mismatch(expected, v)]
     if bad:
         who, diffs = bad[0]
