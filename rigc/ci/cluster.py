@@ -28,7 +28,8 @@ from pathlib import Path
 from typing import Any
 
 from rigc.ci import sandbox
-from rigc.ci.batch import JobResult, Progress, run_jobs
+from rigc.ci.batch import JobResult, Progress, default_jobs, run_jobs
+from rigc.ci.shard import parse_shard, select
 from rigc.diagnostics import EXIT_BUG, EXIT_INVALID, UsageError
 
 # What shapes rigc's output bytes, besides rigc itself and Python.
@@ -42,20 +43,23 @@ _ADDRESS = re.compile(r"^(tcp|tls)://[^\s/:]+:\d+$")
 def run_batch(
     fn: Callable[[Any], JobResult],
     jobs: Sequence[Any],
-    labels: Sequence[str],
-    *,
+    args: Any,
     command: str,
-    scheduler: str | None,
-    workers: int,
-    quiet: bool,
-    fmt: str,
     bundle: Callable[[Any], sandbox.Bundle],
-) -> list[JobResult]:
-    """fn(job) for every job, in spec order: on the cluster at `scheduler`, else in local
-    processes (`workers` of them). `bundle(job)` names the files a job touches (cluster only)."""
-    if scheduler is None:
-        return run_jobs(fn, jobs, labels, workers, quiet, fmt)
-    return run_on_cluster(fn, jobs, labels, [bundle(j) for j in jobs], scheduler, command, quiet, fmt)
+) -> tuple[list[Any], list[JobResult]]:
+    """The jobs of `--shard` (all without it) and fn(job) for each, in spec order: on the
+    cluster at `--scheduler`, else in `-j` local processes. A batch command's arguments: `args`
+    has shard, scheduler, jobs, quiet and format; `bundle(job)` names the files a job touches
+    (for the cluster); every job has a `spec` (the path as given)."""
+    shard = parse_shard(args.shard, command)
+    check_address(args.scheduler, command)
+    jobs = select(jobs, shard, lambda job: job.spec)
+    labels = [job.spec for job in jobs]
+    if args.scheduler is None:
+        workers = args.jobs if args.jobs is not None else default_jobs()
+        return jobs, run_jobs(fn, jobs, labels, workers, args.quiet, args.format)
+    bundles = [bundle(job) for job in jobs]
+    return jobs, run_on_cluster(fn, jobs, labels, bundles, args.scheduler, command, args.quiet, args.format)
 
 
 def check_address(address: str | None, command: str) -> None:

@@ -18,11 +18,10 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from rigc.ci.batch import JobResult, default_jobs
-from rigc.ci.cluster import check_address, run_batch
+from rigc.ci.batch import JobResult
+from rigc.ci.cluster import run_batch
 from rigc.ci.junit import Case, Suite, write_junit
 from rigc.ci.sandbox import Bundle, folder_files, spec_inputs
-from rigc.ci.shard import parse_shard, select
 from rigc.commands import options
 from rigc.diagnostics import EXIT_INVALID, EXIT_MISMATCH, EXIT_OK, UsageError, format_diagnostics
 from rigc.golden import images, poses
@@ -116,21 +115,7 @@ class CheckJob:
 
 
 def run(args: argparse.Namespace) -> int:
-    shard = parse_shard(args.shard, "check")
-    check_address(args.scheduler, "check")
-    jobs = select(_jobs(args), shard, lambda job: job.spec)
-    workers = args.jobs if args.jobs is not None else default_jobs()
-    results = run_batch(
-        check_job,
-        jobs,
-        [job.spec for job in jobs],
-        command="check",
-        scheduler=args.scheduler,
-        workers=workers,
-        quiet=args.quiet,
-        fmt=args.format,
-        bundle=_bundle,
-    )
+    jobs, results = run_batch(check_job, _jobs(args), args, "check", _bundle)
     for r in results:
         sys.stdout.write(r.stdout)
         sys.stderr.write(r.stderr)

@@ -16,11 +16,10 @@ from pathlib import Path
 
 from rigc.atomic import write_atomic
 from rigc.backends import DEFAULT_FORMAT, EXTENSIONS, files_written, write_outputs
-from rigc.ci.batch import JobResult, default_jobs
-from rigc.ci.cluster import check_address, run_batch
+from rigc.ci.batch import JobResult
+from rigc.ci.cluster import run_batch
 from rigc.ci.depfile import Dependencies, depfile_text
 from rigc.ci.sandbox import Bundle, spec_inputs
-from rigc.ci.shard import parse_shard, select
 from rigc.commands import options
 from rigc.compiler import CompiledRig
 from rigc.diagnostics import EXIT_INVALID, EXIT_OK, UsageError, format_diagnostics
@@ -71,25 +70,11 @@ class CompileJob:
 
 
 def run(args: argparse.Namespace) -> int:
-    shard = parse_shard(args.shard, "compile")
-    check_address(args.scheduler, "compile")
     jobs = [
         CompileJob(spec, outputs, args.pose, args.root, args.format, args.quiet)
         for spec, outputs in _outputs(args)
     ]
-    jobs = select(jobs, shard, lambda job: job.spec)
-    workers = args.jobs if args.jobs is not None else default_jobs()
-    results = run_batch(
-        compile_job,
-        jobs,
-        [job.spec for job in jobs],
-        command="compile",
-        scheduler=args.scheduler,
-        workers=workers,
-        quiet=args.quiet,
-        fmt=args.format,
-        bundle=_bundle,
-    )
+    _, results = run_batch(compile_job, jobs, args, "compile", _bundle)
     for r in results:
         sys.stderr.write(r.stderr)
     worst = max((r.code for r in results), default=EXIT_OK)
