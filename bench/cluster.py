@@ -116,20 +116,35 @@ def spec_data(i: int) -> dict:
     return gen.centipede(2 + i % 3, 14 + 2 * (i % 4), 12 + 2 * (i % 3), name=f"bench{i:03d}")
 
 
-def run_compile(specs: list[Path], out: Path, extra: list[str]) -> dict:
-    """One `rigc compile` of the batch: wall seconds, the client's CPU seconds, per-job records."""
+def run_compile(specs: list[Path], out: Path, extra: list[str], scheduler_pid: int | None = None) -> dict:
+    """One `rigc compile` of the batch: wall seconds, the client's (and the scheduler's) CPU
+    seconds, per-job records, each spec's own compile seconds (its summary line)."""
+    import psutil
+
     out.mkdir(parents=True, exist_ok=True)
     cmd = [sys.executable, "-m", "rigc", "compile", *map(str, specs), "--out-dir", str(out), *extra]
+    scheduler = psutil.Process(scheduler_pid) if scheduler_pid else None
+    sched_before = sum(scheduler.cpu_times()[:2]) if scheduler else 0.0
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     res = subprocess.run([*cmd, "--format", "json"], capture_output=True, text=True, timeout=900, check=True)
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    jobs = [json.loads(line) for line in res.stderr.splitlines() if line.startswith("{")]
-    jobs = [j for j in jobs if j.get("event") == "job"]
-    compile_s = [float(m) for m in re.findall(r"\((\d+\.\d+) s\)", res.stderr)]
-    return {"wall": wall, "cpu": cpu, "jobs": jobs, "compile_s": compile_s}
+    records = [json.loads(line) for line in res.stderr.splitlines() if line.startswith("{")]
+    jobs = [j for j in records if j.get("event") == "job"]
+    compile_s = [float(m) for m in re.findall(r"\((\d+\.\d+) s\)$", res.stderr, re.M)]  # in spec order
+    own = dict(zip(map(str, specs), compile_s, strict=True))
+    sandbox = [j["seconds"] - own[j["spec"]] for j in jobs]
+    sched_cpu = sum(scheduler.cpu_times()[:2]) - sched_before if scheduler else 0.0
+    return {
+        "wall": wall,
+        "cpu": cpu,
+        "sched_cpu": sched_cpu,
+        "jobs": jobs,
+        "compile_s": compile_s,
+        "sandbox": sandbox,
+    }
 
 
 def _same_bytes(a: Path, b: Path) -> bool:
@@ -144,6 +159,9 @@ def measure(repeats: int = REPEATS) -> dict:
         root = Path(tmp)
         specs = [gen.write_spec(spec_data(i), root / "specs" / f"s{i:03d}.yaml") for i in range(N_SPECS)]
         cluster = LocalCluster(root)
+        import psutil
+
+        (scheduler_pid,) = [p.pid for p in psutil.Process(cluster.procs[0].pid).children()]
         try:
             start = time.perf_counter()
             cluster.add_workers(1)
@@ -154,7 +172,9 @@ def measure(repeats: int = REPEATS) -> dict:
                     cluster.add_workers(1)
                 for r in range(repeats):  # alternating, so load changes hit both alike
                     local = run_compile(specs, root / f"local{n}_{r}", ["-j", str(n)])
-                    remote = run_compile(specs, root / f"cluster{n}_{r}", ["--scheduler", cluster.address])
+                    remote = run_compile(
+                        specs, root / f"cluster{n}_{r}", ["--scheduler", cluster.address], scheduler_pid
+                    )
                     pairs[n].append((local, remote))
             same = all(
                 _same_bytes(root / f"local1_{r}", root / f"cluster{n}_{r}")
@@ -178,6 +198,9 @@ def summarize(result: dict) -> dict:
             "overhead_ms": statistics.median((cl["wall"] - lo["wall"]) / n_specs * n for lo, cl in pairs)
             * 1e3,
             "client_cpu_ms": statistics.median(cl["cpu"] / n_specs for _, cl in pairs) * 1e3,
+            "local_cpu_ms": statistics.median(lo["cpu"] / n_specs for lo, _ in pairs) * 1e3,
+            "sched_cpu_ms": statistics.median(cl["sched_cpu"] / n_specs for _, cl in pairs) * 1e3,
+            "sandbox_ms": statistics.median(x for _, cl in pairs for x in cl["sandbox"]) * 1e3,
             "compile_ms": statistics.median(s for lo, _ in pairs for s in lo["compile_s"]) * 1e3,
             "job_ms": statistics.median(j["seconds"] for _, cl in pairs for j in cl["jobs"]) * 1e3,
             "workers": len({j["worker"] for _, cl in pairs for j in cl["jobs"]}) / len(pairs),
@@ -199,15 +222,20 @@ def report(result: dict) -> str:
         f" {result['start_1_worker_s']:.1f} s); {result['repeats']} alternating pairs per row, medians. Same bytes as `-j 1`:"
         f" {'yes' if result['same'] else 'NO'}.",
         "",
-        "| processes | local `-j N` wall | `--scheduler`, N workers, wall | cluster / local (median of pair ratios) | overhead per job (wall, per process) | client CPU per job | job on the worker (sandbox included) |",
-        "|---:|---:|---:|---:|---:|---:|---:|",
+        "| processes | local `-j N` wall | `--scheduler`, N workers, wall | cluster / local (median of pair ratios) | wall overhead per job and process | sandbox per job (on the worker) | client CPU per job, cluster (local run) | scheduler CPU per job |",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for n, row in rows.items():
         lines.append(
             f"| {n} | {row['local_wall']:.2f} s | {row['cluster_wall']:.2f} s | {row['ratio']:.2f} | {row['overhead_ms']:.1f} ms"
-            f" ({row['overhead_ms'] / row['compile_ms'] * 100:.0f}% of a compile) | {row['client_cpu_ms']:.1f} ms | {row['job_ms']:.0f} ms |"
+            f" ({row['overhead_ms'] / row['compile_ms'] * 100:.0f}% of a compile) | {row['sandbox_ms']:.1f} ms |"
+            f" {row['client_cpu_ms']:.1f} ms ({row['local_cpu_ms']:.1f} ms) | {row['sched_cpu_ms']:.1f} ms |"
         )
     lines += [
+        "",
+        "Sandbox: a job's seconds on the worker minus the compile's own (unpacking the files, changing folder, collecting the"
+        " outputs). Client CPU includes the process's start-up and imports, spread over the batch; the local run's is"
+        " its parent process only (its workers are children of it and counted too with `-j 2`).",
         "",
         f"Throughput: 1 -> 2 workers {scaling:.2f}x ({n_specs / one['cluster_wall']:.1f} -> {n_specs / two['cluster_wall']:.1f} specs/s);"
         f" local `-j 1` -> `-j 2` {local_scaling:.2f}x. This machine has 2 cores shared by the client, the scheduler and both workers"

@@ -263,10 +263,11 @@ def test_a_worker_killed_during_the_batch_loses_nothing(cluster, tmp_path):
         _, rest = proc.communicate(timeout=RUN_TIMEOUT)
     finally:
         proc.kill()
-    assert proc.returncode == 0, rest
-    jobs = job_lines("".join(lines) + rest)
-    assert sorted(j["spec"] for j in jobs) == specs  # each once, none lost
-    assert {j["code"] for j in jobs} == {0}
+    err = "".join(lines) + rest
+    assert proc.returncode == 0, err
+    jobs = job_lines(err)
+    assert sorted(j["spec"] for j in jobs) == specs, err  # each once, none lost
+    assert {j["code"] for j in jobs} == {0}, err
     assert tree(tmp_path / "cluster") == tree(tmp_path / "local") and len(tree(tmp_path / "local")) == 12
 
 

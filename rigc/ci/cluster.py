@@ -18,12 +18,14 @@ libraries that shape its output: a mismatch is refused before any job runs (exit
 from __future__ import annotations
 
 import importlib.metadata
+import itertools
 import logging
 import platform
 import re
 import traceback
 import uuid
-from collections.abc import Callable, Sequence
+import warnings
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -37,6 +39,7 @@ DISTRIBUTIONS = ("usd-core", "manifold3d", "numpy", "trimesh", "OpenImageIO", "p
 RETRIES = 2  # re-runs of a task that raised outside rigc's guard (worker deaths are the scheduler's)
 CONNECT_TIMEOUT_S = 10
 WORKERS_TIMEOUT_S = 30  # waiting for the first worker to join
+WINDOW_PER_THREAD, MIN_WINDOW = 4, 16  # jobs in flight (see _Batch)
 _ADDRESS = re.compile(r"^(tcp|tls)://[^\s/:]+:\d+$")
 
 
@@ -124,55 +127,73 @@ def run_on_cluster(
     try:
         expected = versions()
         _check_versions(client, address, command, expected)
-        progress = Progress(len(jobs), quiet, fmt)
-        results: list[JobResult | None] = [None] * len(jobs)
-        packed = [sandbox.pack(b) for b in bundles]
-
-        def submit(i: int):
-            key = f"rigc-{command}-{Path(labels[i]).name}-{uuid.uuid4().hex[:8]}"
-            return client.submit(
-                remote_job, fn, jobs[i], packed[i], expected, key=key, retries=RETRIES, pure=False
-            )
-
-        killed = _collect(
-            client, {submit(i): i for i in range(len(jobs))}, labels, results, progress, command
-        )
+        batch = _Batch(client, fn, jobs, labels, bundles, expected, command, Progress(len(jobs), quiet, fmt))
+        killed = batch.run(range(len(jobs)))
         for i in killed:  # alone now, so only a job that kills workers itself fails again
-            if _collect(client, {submit(i): i}, labels, results, progress, command):
-                results[i] = JobResult(EXIT_BUG, _killed_message(labels[i], command))
-                progress.finished(labels[i], results[i], "-", 0.0)
-        progress.finish()
+            if batch.run([i]):
+                batch.results[i] = JobResult(EXIT_BUG, _killed_message(labels[i], command))
+                batch.progress.finished(labels[i], batch.results[i], "-", 0.0)
+        batch.progress.finish()
     finally:
         client.close()
-    return [r for r in results if r is not None]
+    return [r for r in batch.results if r is not None]
 
 
-def _collect(client, futures: dict, labels, results: list, progress: Progress, command: str) -> list[int]:
-    """Wait for `futures`, land and record each result; returns the jobs that ended as
-    KilledWorker (their results stay unset)."""
-    from distributed import KilledWorker, as_completed
+class _Batch:
+    """Jobs in flight on the cluster, at most WINDOW_PER_THREAD per worker thread (at least
+    MIN_WINDOW): enough queued that no worker idles, while the client reads a job's files only
+    when it submits it and the scheduler holds the bytes of a window, not of the whole batch."""
 
-    killed = []
-    for fut in as_completed(list(futures), loop=client.loop):
-        i = futures[fut]
-        try:
-            returned = fut.result()
-        except KilledWorker:
-            killed.append(i)
-            continue
-        except Exception as exc:  # raised outside rigc's guard on every try: a bug, this spec's
-            text = "".join(traceback.format_exception(exc))
-            results[i] = JobResult(EXIT_BUG, f"error: {labels[i]}: the Dask task failed:\n{text}")
-            progress.finished(labels[i], results[i], "-", 0.0)
-            continue
-        sandbox.land(returned)
-        results[i] = returned.result
-        if progress.enabled:
-            progress.running = sum(len(keys) for keys in client.processing().values())
-        progress.finished(
-            labels[i], returned.result, returned.worker.removeprefix("tcp://"), returned.seconds
-        )
-    return killed
+    def __init__(self, client, fn, jobs, labels, bundles, expected, command: str, progress: Progress):
+        self.client, self.fn, self.jobs, self.labels, self.bundles = client, fn, jobs, labels, bundles
+        self.expected, self.command, self.progress = expected, command, progress
+        self.results: list[JobResult | None] = [None] * len(jobs)
+
+    def submit(self, i: int):
+        key = f"rigc-{self.command}-{Path(self.labels[i]).name}-{uuid.uuid4().hex[:8]}"
+        packed = sandbox.pack(self.bundles[i])
+        with warnings.catch_warnings():  # a job's files are its arguments, large or not
+            warnings.filterwarnings("ignore", message=".*large graph.*")
+            return self.client.submit(
+                remote_job, self.fn, self.jobs[i], packed, self.expected, key=key, retries=RETRIES, pure=False
+            )
+
+    def run(self, indices: Iterable[int]) -> list[int]:
+        """Run the jobs `indices`, landing and recording each result; returns those that ended
+        as KilledWorker (their results stay unset)."""
+        from distributed import KilledWorker, as_completed
+
+        todo = iter(indices)
+        threads = sum(w["nthreads"] for w in self.client.scheduler_info()["workers"].values())
+        window = max(MIN_WINDOW, WINDOW_PER_THREAD * threads)
+        futures = {self.submit(i): i for i in itertools.islice(todo, window)}
+        pending = as_completed(list(futures), loop=self.client.loop)
+        killed = []
+        for fut in pending:
+            i = futures.pop(fut)
+            for j in itertools.islice(todo, 1):
+                new = self.submit(j)
+                futures[new] = j
+                pending.add(new)
+            try:
+                returned = fut.result()
+            except KilledWorker:
+                killed.append(i)
+                continue
+            except Exception as exc:  # raised outside rigc's guard on every try: a bug, this spec's
+                text = "".join(traceback.format_exception(exc))
+                self.results[i] = JobResult(
+                    EXIT_BUG, f"error: {self.labels[i]}: the Dask task failed:\n{text}"
+                )
+                self.progress.finished(self.labels[i], self.results[i], "-", 0.0)
+                continue
+            sandbox.land(returned)
+            self.results[i] = returned.result
+            if self.progress.enabled:
+                self.progress.running = sum(len(keys) for keys in self.client.processing().values())
+            worker = returned.worker.removeprefix("tcp://")
+            self.progress.finished(self.labels[i], returned.result, worker, returned.seconds)
+        return killed
 
 
 def _killed_message(label: str, command: str) -> str:
