@@ -18,6 +18,7 @@ import shutil
 import signal
 import subprocess
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
@@ -430,3 +431,52 @@ def test_progress_shows_done_failed_running_and_workers_on_a_terminal_and_json_l
     progress.finished("rigs/x.yaml", JobResult(0), "local", 0.1)
     progress.finish()
     assert quiet.getvalue() == ""
+
+
+@dataclass(frozen=True)
+class _Job:
+    spec: str
+    out: str
+
+
+def test_the_sandbox_mirrors_paths_and_returns_what_a_job_wrote_removed_or_left(tmp_path, monkeypatch):
+    """In-process: the job sees the client's relative paths, absolute ones under the mirror,
+    and its messages come back naming the client's files."""
+    from rigc.ci import sandbox
+    from rigc.ci.batch import JobResult
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "in.yaml").write_text("spec")
+    out = tmp_path / "out" / "a.usda"
+    out.parent.mkdir()
+    bundle = sandbox.Bundle(("in.yaml",), (str(out),))
+
+    def writes(job: _Job) -> JobResult:
+        assert Path(job.spec).read_text() == "spec" and Path(job.out).read_text().startswith(
+            "rigc: a stand-in"
+        )
+        assert job.out != str(out) and job.out.endswith(str(out))  # under the mirror
+        Path(job.out).write_text("new")
+        return JobResult(0, f"wrote {job.out} from {Path(job.spec).absolute()}\n")
+
+    def fails(job: _Job) -> JobResult:
+        Path(job.out).unlink()  # what a failed compile does to its stale output
+        return JobResult(2, f"{job.spec}:1:1: error: bad\n")
+
+    def crashes(job: _Job) -> JobResult:
+        raise RuntimeError("a bug")
+
+    job = _Job("in.yaml", str(out))
+    out.write_text("old")
+    done = sandbox.execute(writes, job, sandbox.pack(bundle), "w")
+    assert done.result.stderr == f"wrote {out} from {tmp_path / 'in.yaml'}\n"
+    assert done.written == {str(out): b"new"} and done.removed == ()
+    sandbox.land(done)
+    assert out.read_text() == "new"
+    bug = sandbox.execute(crashes, job, sandbox.pack(bundle), "w")
+    assert bug.result.code == EXIT_BUG and "RuntimeError: a bug" in bug.result.stderr
+    assert bug.written == {} and bug.removed == ()  # the client's output stays, as in a local run
+    failed = sandbox.execute(fails, job, sandbox.pack(bundle), "w")
+    assert failed.result.stderr == "in.yaml:1:1: error: bad\n" and failed.removed == (str(out),)
+    sandbox.land(failed)
+    assert not out.exists() and os.getcwd() == str(tmp_path)

@@ -33,6 +33,7 @@ from rigc.diagnostics import SpecError
 from rigc.frontend.yaml_source import load_yaml
 
 _CWD_LOCK = threading.Lock()  # os.chdir is process-wide
+_STAND_IN = b"rigc: a stand-in for an output that exists on the client\n"
 
 
 @dataclass(frozen=True)
@@ -158,7 +159,7 @@ def _unpack(packed: Packed, fs: str) -> None:
         _write(fs + path, data)
     for path in packed.outputs:
         if path not in packed.files:
-            _write(fs + path, b"")  # a stand-in: a failed job removes it, so the client does too
+            _write(fs + path, _STAND_IN)  # a failed job removes it, so the client does too
     for given, real in packed.links:
         os.makedirs(os.path.dirname(fs + given), exist_ok=True)
         if not os.path.lexists(fs + given):
@@ -172,10 +173,11 @@ def _write(path: str, data: bytes) -> None:
 
 
 def _collect(packed: Packed, fs: str) -> tuple[dict[str, bytes], tuple[str, ...]]:
-    """Files new or changed under the mirror (outputs' stand-ins count as changed when they are
-    still there), and the shipped files that are gone."""
+    """Files new or changed under the mirror, and the shipped files and stand-ins that are gone.
+    A stand-in left as it was (a job that failed with a bug) is no output: the client keeps its
+    file, as a local run would."""
     shipped = {path: hashlib.sha256(data).digest() for path, data in packed.files.items()}
-    outputs = set(packed.outputs)
+    shipped |= {path: hashlib.sha256(_STAND_IN).digest() for path in packed.outputs if path not in shipped}
     written = {}
     for folder, _, names in os.walk(fs):
         for name in names:
@@ -184,9 +186,9 @@ def _collect(packed: Packed, fs: str) -> tuple[dict[str, bytes], tuple[str, ...]
                 continue
             client = path[len(fs) :]
             data = Path(path).read_bytes()
-            if client in outputs or shipped.get(client) != hashlib.sha256(data).digest():
+            if shipped.get(client) != hashlib.sha256(data).digest():
                 written[client] = data
-    removed = tuple(p for p in (*shipped, *outputs) if not os.path.exists(fs + p))
+    removed = tuple(p for p in shipped if not os.path.exists(fs + p))
     return written, removed
 
 
