@@ -116,15 +116,20 @@ def spec_data(i: int) -> dict:
     return gen.centipede(2 + i % 3, 14 + 2 * (i % 4), 12 + 2 * (i % 3), name=f"bench{i:03d}")
 
 
-def run_compile(specs: list[Path], out: Path, extra: list[str], scheduler_pid: int | None = None) -> dict:
-    """One `rigc compile` of the batch: wall seconds, the client's (and the scheduler's) CPU
-    seconds, per-job records, each spec's own compile seconds (its summary line)."""
+def _cpu(pids: list[int]) -> float:
     import psutil
 
+    return sum(sum(psutil.Process(pid).cpu_times()[:2]) for pid in pids)
+
+
+def run_compile(specs: list[Path], out: Path, extra: list[str], scheduler_pid: int | None = None,
+                worker_pids: list[int] = ()) -> dict:  # fmt: skip
+    """One `rigc compile` of the batch: wall seconds, the client's, the scheduler's and the
+    workers' CPU seconds, per-job records, each spec's own compile seconds (its summary line)."""
     out.mkdir(parents=True, exist_ok=True)
     cmd = [sys.executable, "-m", "rigc", "compile", *map(str, specs), "--out-dir", str(out), *extra]
-    scheduler = psutil.Process(scheduler_pid) if scheduler_pid else None
-    sched_before = sum(scheduler.cpu_times()[:2]) if scheduler else 0.0
+    sched_before = _cpu([scheduler_pid]) if scheduler_pid else 0.0
+    workers_before = _cpu(list(worker_pids))
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     res = subprocess.run([*cmd, "--format", "json"], capture_output=True, text=True, timeout=900, check=True)
@@ -136,11 +141,11 @@ def run_compile(specs: list[Path], out: Path, extra: list[str], scheduler_pid: i
     compile_s = [float(m) for m in re.findall(r"\((\d+\.\d+) s\)$", res.stderr, re.M)]  # in spec order
     own = dict(zip(map(str, specs), compile_s, strict=True))
     sandbox = [j["seconds"] - own[j["spec"]] for j in jobs]
-    sched_cpu = sum(scheduler.cpu_times()[:2]) - sched_before if scheduler else 0.0
     return {
         "wall": wall,
         "cpu": cpu,
-        "sched_cpu": sched_cpu,
+        "sched_cpu": _cpu([scheduler_pid]) - sched_before if scheduler_pid else 0.0,
+        "workers_cpu": _cpu(list(worker_pids)) - workers_before,
         "jobs": jobs,
         "compile_s": compile_s,
         "sandbox": sandbox,
@@ -172,8 +177,13 @@ def measure(repeats: int = REPEATS) -> dict:
                     cluster.add_workers(1)
                 for r in range(repeats):  # alternating, so load changes hit both alike
                     local = run_compile(specs, root / f"local{n}_{r}", ["-j", str(n)])
+                    workers = list(cluster.client.run(os.getpid).values())
                     remote = run_compile(
-                        specs, root / f"cluster{n}_{r}", ["--scheduler", cluster.address], scheduler_pid
+                        specs,
+                        root / f"cluster{n}_{r}",
+                        ["--scheduler", cluster.address],
+                        scheduler_pid,
+                        workers,
                     )
                     pairs[n].append((local, remote))
             same = all(
@@ -201,6 +211,10 @@ def summarize(result: dict) -> dict:
             "local_cpu_ms": statistics.median(lo["cpu"] / n_specs for lo, _ in pairs) * 1e3,
             "sched_cpu_ms": statistics.median(cl["sched_cpu"] / n_specs for _, cl in pairs) * 1e3,
             "sandbox_ms": statistics.median(x for _, cl in pairs for x in cl["sandbox"]) * 1e3,
+            "cpu_overhead_ms": statistics.median(
+                (cl["cpu"] + cl["sched_cpu"] + cl["workers_cpu"] - lo["cpu"]) / n_specs for lo, cl in pairs
+            )
+            * 1e3,
             "compile_ms": statistics.median(s for lo, _ in pairs for s in lo["compile_s"]) * 1e3,
             "job_ms": statistics.median(j["seconds"] for _, cl in pairs for j in cl["jobs"]) * 1e3,
             "workers": len({j["worker"] for _, cl in pairs for j in cl["jobs"]}) / len(pairs),
@@ -222,16 +236,21 @@ def report(result: dict) -> str:
         f" {result['start_1_worker_s']:.1f} s); {result['repeats']} alternating pairs per row, medians. Same bytes as `-j 1`:"
         f" {'yes' if result['same'] else 'NO'}.",
         "",
-        "| processes | local `-j N` wall | `--scheduler`, N workers, wall | cluster / local (median of pair ratios) | wall overhead per job and process | sandbox per job (on the worker) | client CPU per job, cluster (local run) | scheduler CPU per job |",
-        "|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| processes | local `-j N` wall | `--scheduler`, N workers, wall | cluster / local (median of pair ratios) | wall overhead per job and process | CPU overhead per job (all processes) | sandbox per job (on the worker) | client CPU per job, cluster (local run) | scheduler CPU per job |",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for n, row in rows.items():
         lines.append(
             f"| {n} | {row['local_wall']:.2f} s | {row['cluster_wall']:.2f} s | {row['ratio']:.2f} | {row['overhead_ms']:.1f} ms"
-            f" ({row['overhead_ms'] / row['compile_ms'] * 100:.0f}% of a compile) | {row['sandbox_ms']:.1f} ms |"
+            f" ({row['overhead_ms'] / row['compile_ms'] * 100:.0f}% of a compile) | {row['cpu_overhead_ms']:.1f} ms"
+            f" ({row['cpu_overhead_ms'] / row['compile_ms'] * 100:.0f}%) | {row['sandbox_ms']:.1f} ms |"
             f" {row['client_cpu_ms']:.1f} ms ({row['local_cpu_ms']:.1f} ms) | {row['sched_cpu_ms']:.1f} ms |"
         )
     lines += [
+        "",
+        "CPU overhead: the CPU seconds of the client, the scheduler and the workers during the cluster run, minus those of the"
+        " local run (its process and its workers), per job: what the cluster costs whatever else the machine runs (the wall"
+        " overhead also carries the load of other work on this shared machine).",
         "",
         "Sandbox: a job's seconds on the worker minus the compile's own (unpacking the files, changing folder, collecting the"
         " outputs). Client CPU includes the process's start-up and imports, spread over the batch; the local run's is"
