@@ -61,8 +61,7 @@ def run_batch(
     if args.scheduler is None:
         workers = args.jobs if args.jobs is not None else default_jobs()
         return jobs, run_jobs(fn, jobs, labels, workers, args.quiet, args.format)
-    bundles = [bundle(job) for job in jobs]
-    return jobs, run_on_cluster(fn, jobs, labels, bundles, args.scheduler, command, args.quiet, args.format)
+    return jobs, run_on_cluster(fn, jobs, labels, bundle, args.scheduler, command, args.quiet, args.format)
 
 
 def check_address(address: str | None, command: str) -> None:
@@ -116,7 +115,7 @@ def run_on_cluster(
     fn: Callable[[Any], JobResult],
     jobs: Sequence[Any],
     labels: Sequence[str],
-    bundles: Sequence[sandbox.Bundle],
+    bundle: Callable[[Any], sandbox.Bundle],
     address: str,
     command: str,
     quiet: bool,
@@ -127,7 +126,7 @@ def run_on_cluster(
     try:
         expected = versions()
         _check_versions(client, address, command, expected)
-        batch = _Batch(client, fn, jobs, labels, bundles, expected, command, Progress(len(jobs), quiet, fmt))
+        batch = _Batch(client, fn, jobs, labels, bundle, expected, command, Progress(len(jobs), quiet, fmt))
         killed = batch.run(range(len(jobs)))
         for i in killed:  # alone now, so only a job that kills workers itself fails again
             if batch.run([i]):
@@ -141,17 +140,18 @@ def run_on_cluster(
 
 class _Batch:
     """Jobs in flight on the cluster, at most WINDOW_PER_THREAD per worker thread (at least
-    MIN_WINDOW): enough queued that no worker idles, while the client reads a job's files only
-    when it submits it and the scheduler holds the bytes of a window, not of the whole batch."""
+    MIN_WINDOW): enough queued that no worker idles, while the client finds and reads a job's
+    files only when it submits it, and the scheduler holds the bytes of a window, not of the
+    whole batch (a batch of thousands of checks carries their goldens)."""
 
-    def __init__(self, client, fn, jobs, labels, bundles, expected, command: str, progress: Progress):
-        self.client, self.fn, self.jobs, self.labels, self.bundles = client, fn, jobs, labels, bundles
+    def __init__(self, client, fn, jobs, labels, bundle, expected, command: str, progress: Progress):
+        self.client, self.fn, self.jobs, self.labels, self.bundle = client, fn, jobs, labels, bundle
         self.expected, self.command, self.progress = expected, command, progress
         self.results: list[JobResult | None] = [None] * len(jobs)
 
     def submit(self, i: int):
         key = f"rigc-{self.command}-{Path(self.labels[i]).name}-{uuid.uuid4().hex[:8]}"
-        packed = sandbox.pack(self.bundles[i])
+        packed = sandbox.pack(self.bundle(self.jobs[i]))
         with warnings.catch_warnings():  # a job's files are its arguments, large or not
             warnings.filterwarnings("ignore", message=".*large graph.*")
             return self.client.submit(

@@ -16,6 +16,7 @@ run workers with one thread each (`dask worker --nthreads 1 --nworkers N`).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import os
 import shutil
@@ -33,6 +34,7 @@ from rigc.diagnostics import SpecError
 from rigc.frontend.yaml_source import load_yaml
 
 _CWD_LOCK = threading.Lock()  # os.chdir is process-wide
+SCRATCH_MIN_FREE = 1 << 30  # bytes free on /dev/shm to put sandboxes there
 _STAND_IN = b"rigc: a stand-in for an output that exists on the client\n"
 
 
@@ -122,7 +124,7 @@ def execute(fn: Callable[[Any], JobResult], job: Any, packed: Packed, worker: st
     """Run fn(job) in a private mirror of the client's files; what it wrote comes back."""
     start = time.perf_counter()
     with _CWD_LOCK:
-        tmp = os.path.realpath(tempfile.mkdtemp(prefix="rigc-job-"))
+        tmp = os.path.realpath(tempfile.mkdtemp(prefix="rigc-job-", dir=_scratch()))
         fs = os.path.join(tmp, "fs")
         try:
             _unpack(packed, fs)
@@ -136,6 +138,17 @@ def execute(fn: Callable[[Any], JobResult], job: Any, packed: Packed, worker: st
         finally:
             shutil.rmtree(tmp, ignore_errors=True)
     return Returned(_unmirror(result, fs), written, removed, worker, time.perf_counter() - start)
+
+
+@functools.cache
+def _scratch() -> str | None:
+    """Where sandboxes go: the RAM disk /dev/shm when it has room (1 GiB free) and TMPDIR does
+    not say otherwise, else the temporary folder. A sandbox's folders cost a millisecond there
+    and 14 ms on this machine's /tmp (rmdir is slow on its disk), a fifth of a small compile."""
+    if "TMPDIR" in os.environ or not os.access("/dev/shm", os.W_OK):
+        return None
+    stat = os.statvfs("/dev/shm")
+    return "/dev/shm" if stat.f_bavail * stat.f_frsize >= SCRATCH_MIN_FREE else None
 
 
 def land(returned: Returned) -> None:
