@@ -175,6 +175,8 @@ def measure(repeats: int = REPEATS) -> dict:
             for n in (1, 2):
                 if n == 2:
                     cluster.add_workers(1)
+                if n == 1:  # the client's fixed cost (start-up, connect, version check): a batch of one
+                    fixed = run_compile(specs[:1], root / "fixed", ["--scheduler", cluster.address])
                 for r in range(repeats):  # alternating, so load changes hit both alike
                     local = run_compile(specs, root / f"local{n}_{r}", ["-j", str(n)])
                     workers = list(cluster.client.run(os.getpid).values())
@@ -193,7 +195,8 @@ def measure(repeats: int = REPEATS) -> dict:
             )
         finally:
             cluster.stop()
-    return {"pairs": pairs, "same": same, "start_1_worker_s": start_1, "specs": N_SPECS, "repeats": repeats}
+    return {"pairs": pairs, "same": same, "start_1_worker_s": start_1, "specs": N_SPECS, "repeats": repeats,
+            "client_fixed_cpu_s": fixed["cpu"]}  # fmt: skip
 
 
 def summarize(result: dict) -> dict:
@@ -208,6 +211,10 @@ def summarize(result: dict) -> dict:
             "overhead_ms": statistics.median((cl["wall"] - lo["wall"]) / n_specs * n for lo, cl in pairs)
             * 1e3,
             "client_cpu_ms": statistics.median(cl["cpu"] / n_specs for _, cl in pairs) * 1e3,
+            "client_marginal_ms": statistics.median(
+                (cl["cpu"] - result["client_fixed_cpu_s"]) / (n_specs - 1) for _, cl in pairs
+            )
+            * 1e3,
             "local_cpu_ms": statistics.median(lo["cpu"] / n_specs for lo, _ in pairs) * 1e3,
             "sched_cpu_ms": statistics.median(cl["sched_cpu"] / n_specs for _, cl in pairs) * 1e3,
             "sandbox_ms": statistics.median(x for _, cl in pairs for x in cl["sandbox"]) * 1e3,
@@ -229,7 +236,7 @@ def report(result: dict) -> str:
     scaling = one["cluster_wall"] / two["cluster_wall"]
     local_scaling = one["local_wall"] / two["local_wall"]
     per_job_s = (one["cluster_wall"]) / n_specs  # one worker: seconds per job, end to end
-    feed = 1e3 / one["client_cpu_ms"]  # jobs per second one client can pack, submit and land
+    feed = 1e3 / one["client_marginal_ms"]  # jobs per second one client can pack, submit and land
     lines = [
         f"{n_specs} generated centipedes (10-20 joints, {one['compile_ms']:.0f} ms median compile each), `rigc compile SPEC... --out-dir`,"
         f" one command per run; a local `dask scheduler` + `dask worker --nthreads 1` processes on 127.0.0.1 (started: 1 worker in"
@@ -262,10 +269,12 @@ def report(result: dict) -> str:
         "",
         "Projection beyond 2 workers (on paper): every worker on its own core runs a job in about"
         f" {per_job_s * 1e3:.0f} ms end to end, so N workers give about N x {1 / per_job_s:.0f} specs/s until a shared stage saturates."
-        f" The client spends {one['client_cpu_ms']:.1f} ms of CPU per job (reading the spec, submitting, writing the outputs), so one client"
-        f" feeds at most about {feed:.0f} specs/s, i.e. about {feed * per_job_s:.0f} workers' worth of these small specs; Dask's scheduler"
-        " costs well under a millisecond per task, so it is not the bound first. Larger specs (100k triangles: ~0.3 s, bench rows above) move"
-        " the client bound out proportionally; past it, split the batch with `--shard K/N` across CI jobs or clients.",
+        f" Per job, the client spends {one['client_marginal_ms']:.1f} ms of CPU beyond its fixed {result['client_fixed_cpu_s']:.1f} s"
+        f" (start-up, connecting, the version check), so one client feeds at most about {feed:.0f} specs/s, about"
+        f" {feed * per_job_s:.0f} workers' worth of these small specs; the scheduler spends {one['sched_cpu_ms']:.1f} ms per job"
+        f" (heartbeats included), a bound of about {1e3 / one['sched_cpu_ms']:.0f} specs/s. A spec that compiles longer (the"
+        " biped: ~0.2 s; a 100k-triangle rig: ~0.3 s) costs the client and the scheduler about the same per job, so the"
+        " bounds move out in proportion. Past them, split the batch with `--shard K/N` across CI jobs, each its own client.",
     ]
     return "\n".join(lines)
 

@@ -81,6 +81,8 @@ def spec_inputs(spec: str) -> list[str]:
     is shipped alone: the worker reports its error exactly as a local run does."""
     path = Path(spec)
     try:
+        if b"mesh" not in path.read_bytes():  # no mesh part (a key is spelt out, aliases too):
+            return [spec]  # skip the YAML parse, a third of the client's time per job
         data, _ = load_yaml(path.absolute(), spec)
     except (SpecError, OSError):
         return [spec]
