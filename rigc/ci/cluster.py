@@ -29,6 +29,7 @@ from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
+import rigc
 from rigc.ci import sandbox
 from rigc.ci.batch import JobResult, Progress, default_jobs, run_jobs
 from rigc.ci.shard import parse_shard, select
@@ -74,8 +75,6 @@ def check_address(address: str | None, command: str) -> None:
 
 def versions() -> dict[str, str]:
     """The versions of rigc, Python and the libraries that shape its output, in this process."""
-    import rigc
-
     found = {"rigc": rigc.__version__, "python": ".".join(platform.python_version_tuple()[:2])}
     for dist in DISTRIBUTIONS:
         try:
