@@ -416,8 +416,8 @@ def test_progress_shows_done_failed_running_and_workers_on_a_terminal_and_json_l
         if fmt == "text":
             assert err.getvalue().split("\r\x1b[K") == [
                 "",
-                "[1/3] failed 0, running 2: x.yaml",
-                "[2/3] failed 1, running 1: y.yaml | 127.0.0.1:4001 1, 127.0.0.1:4002 1",
+                "[1/3] x.yaml  (failed 0, running 2)",
+                "[2/3] y.yaml  (failed 1, running 1) | 127.0.0.1:4001 1, 127.0.0.1:4002 1",
                 "",
             ]
         else:  # no terminal line: one JSON object per job

@@ -54,7 +54,7 @@ def _timed(fn: Callable[[Any], JobResult], job: Any) -> tuple[JobResult, float]:
 class Progress:
     """A batch's progress, for people and for machines; nothing for a single job or --quiet.
 
-    On a terminal: one line, `[done/total] failed F, running R: SPEC | WORKER done ...` (the
+    On a terminal: one line, `[done/total] SPEC  (failed F, running R) | WORKER done ...` (the
     workers of a Dask cluster, when there are several). With `--format json`: one JSON object on
     stderr per finished job (`"event": "job"`, its spec, exit code, worker, seconds), terminal
     or not, so a CI log can follow a long batch.
@@ -76,7 +76,7 @@ class Progress:
                 if len(self.per_worker) > 1
                 else ""
             )
-            line = f"[{self.done}/{self.total}] failed {self.failed}, running {self.running}: {Path(label).name}{workers}"
+            line = f"[{self.done}/{self.total}] {Path(label).name}  (failed {self.failed}, running {self.running}){workers}"
             sys.stderr.write(f"\r\x1b[K{line}")
             sys.stderr.flush()
 
