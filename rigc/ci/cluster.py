@@ -13,6 +13,11 @@ behind it on a dying worker can be caught too, so every KilledWorker job runs on
 after the others, and only a second KilledWorker makes it that spec's failure (EXIT_BUG) while
 the rest of the batch stands. Client and workers must run the same versions of rigc and the
 libraries that shape its output: a mismatch is refused before any job runs (exit 2).
+
+Measured (bench/cluster.py, 200 small rigs of 50 ms, local cluster on a loaded 2-core machine):
+about 25 ms of CPU per job over client, scheduler and worker (client 5.6 ms beyond a fixed 0.7 s,
+scheduler 4.5 ms, sandbox 2 ms, the rest Dask's worker), so about a tenth of a 0.3 s
+100k-triangle compile; one client feeds about 180 jobs a second.
 """
 
 from __future__ import annotations

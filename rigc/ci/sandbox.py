@@ -10,7 +10,9 @@ client's file. What the job wrote (new or changed files) and removed comes back 
 the client lands it atomically where a local run would have written it (`land`).
 
 The working folder is per process, so jobs in one worker process run one at a time (a lock);
-run workers with one thread each (`dask worker --nthreads 1 --nworkers N`).
+run workers with one thread each (`dask worker --nthreads 1 --nworkers N`). Measured
+(bench/cluster.py): the sandbox costs 2 ms per job on the worker (on /dev/shm, see `_scratch`),
+against a 50 ms compile of a small generated rig.
 """
 
 from __future__ import annotations
