@@ -15,7 +15,8 @@ PLY ellipsoids), in a fresh worker process (so its peak RSS is that size's own):
 Then start-up latency (bench/startup.py), the renderer's scaling in triangles and pixels
 (bench/render_bench.py), the batch -j comparison (bench/batch.py), what `rigc check` catches
 (bench/sensitivity.py), `rigc view`'s edit-to-view latency (bench/view_latency.py), real robots'
-import + compile (bench/robots.py), and everything
+import + compile (bench/robots.py), batches on a local Dask cluster against local processes
+(bench/cluster.py), and everything
 into bench/RESULTS.md (also printed).
 
     .venv/bin/python bench/run.py [--sizes 10k,100k,1m] [--reps 3] [--naive-timeout 120]
@@ -68,6 +69,7 @@ SECTIONS = (
     ("view_latency", "Edit to view in `rigc view` (bench/view_latency.py)"),
     ("skinning", "Smooth skinning: quality and cost (bench/skinning.py)"),
     ("robots", "Real robots: import urdf + compile (bench/robots.py)"),
+    ("cluster", "Batches on a Dask cluster (bench/cluster.py)"),
 )
 # rigc total / floor (median of pair ratios), by rig; the mesh rig (500k input triangles) is
 # held to the 100k..1m bound

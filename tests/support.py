@@ -19,7 +19,8 @@ def run_rigc(
     timeout: float | None = None,
     env: dict[str, str] | None = None,
 ) -> subprocess.CompletedProcess:
-    """`rigc ARGS...` in a fresh process, its text output captured (the one way tests run the CLI)."""
+    """`rigc ARGS...` in a fresh process, its text output captured (the one way tests run the CLI);
+    `timeout` seconds bound it (subprocess.TimeoutExpired fails the test instead of a hang)."""
     return subprocess.run(
         [*RIGC, *map(str, args)],
         capture_output=True,
