@@ -66,13 +66,13 @@ def cluster(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def work(tmp_path_factory) -> tuple[Path, list[str]]:
-    """A work folder with the 6 examples (given relative) and 14 generated rigs (absolute)."""
+    """A work folder with the examples (given relative) and generated rigs (absolute): 20 specs."""
     folder = tmp_path_factory.mktemp("work")
     shutil.copytree(
         ROOT / "examples", folder / "examples", ignore=shutil.ignore_patterns("build", "Makefile")
     )
     specs = [f"examples/{p.name}" for p in sorted((folder / "examples").glob("*.yaml"))]
-    for i in range(14):
+    for i in range(20 - len(specs)):
         data = gen.centipede(2 + i % 3, 12 + 2 * (i % 4), 10 + 2 * (i % 3), name=f"gen{i:02d}")
         specs.append(str(gen.write_spec(data, folder / "gen" / f"gen{i:02d}.yaml")))
     assert len(specs) == 20
