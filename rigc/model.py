@@ -56,6 +56,7 @@ class MeshData:
 
     vertices: np.ndarray  # (N, 3) float64, duplicates merged
     faces: np.ndarray  # (M, 3) int64 indices into vertices, counter-clockwise seen from outside
+    repaired: str | None = None  # what the part's `repair` did (for the compile summary), or None
 
 
 @dataclass(frozen=True)

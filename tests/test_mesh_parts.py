@@ -15,9 +15,9 @@ import pytest
 from rigc.cli import main
 from rigc.compiler import compile_rig
 from rigc.frontend import load_rig
-from rigc.frontend.meshes import files
-from rigc.frontend.meshes.solid import solid_mesh
 from rigc.geometry.quality import signed_volume
+from rigc.meshes import formats
+from rigc.meshes.solid import solid_mesh
 
 ROOT = Path(__file__).resolve().parents[1]
 MESHES = ROOT / "tests" / "meshes"
@@ -86,7 +86,7 @@ def test_closed_files_of_every_format_compile_and_keep_their_volume(tmp_path, na
 
     weld = MANIFEST.get(name, {}).get("weld")
     c = compile_rig(load_rig(spec_with_mesh(tmp_path, name, weld)))
-    solid = solid_mesh(files.read_mesh(MESHES / name), weld)
+    solid = solid_mesh(formats.read_mesh(MESHES / name), weld)
     own = Manifold(
         Mesh(vert_properties=solid.vertices.astype(np.float32), tri_verts=solid.faces.astype(np.uint32))
     ).volume()
@@ -121,7 +121,7 @@ def test_a_crack_closed_by_the_suggested_weld_compiles(tmp_path, capsys):
 
 
 def test_a_mesh_file_over_the_size_limit_is_refused(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(files, "MAX_FILE_BYTES", 1000)
+    monkeypatch.setattr(formats, "MAX_FILE_BYTES", 1000)
     spec = spec_with_mesh(tmp_path, "icosphere_binary.stl")
     assert main(["validate", str(spec)]) == 2
     assert "rigc reads mesh files of up to 0 MiB" in capsys.readouterr().err
@@ -139,7 +139,7 @@ def _imported_by_validate(spec: Path) -> list[str]:
     code = (
         "import sys; from rigc.cli import main; rc = main(['validate', '-q', sys.argv[1]]); "
         "print(rc, sorted(m for m in ('pxr', 'manifold3d', 'OpenImageIO', 'trimesh', 'numpy', "
-        "'rigc.frontend.meshes.files') if m in sys.modules))"
+        "'rigc.meshes.files') if m in sys.modules))"
     )
     res = subprocess.run([sys.executable, "-c", code, str(spec)], capture_output=True, text=True, check=True)
     return res.stdout.split(maxsplit=1)
@@ -148,7 +148,7 @@ def _imported_by_validate(spec: Path) -> list[str]:
 def test_validate_reads_meshes_without_pxr_or_manifold3d():
     assert _imported_by_validate(ROOT / "examples" / "obj_parts.yaml") == [
         "0",
-        "['numpy', 'rigc.frontend.meshes.files']\n",
+        "['numpy', 'rigc.meshes.files']\n",
     ]
 
 

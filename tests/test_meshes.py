@@ -1,4 +1,4 @@
-"""The mesh readers and solid checks of mesh parts (rigc.frontend.meshes), on real files.
+"""The mesh readers and solid checks of mesh parts (rigc.meshes), on real files.
 
 The synthetic files in tests/meshes/ come from tests/meshes/make_meshes.py, which also writes
 manifest.json (expected volume / triangle count / error words per file); files named tp_* are
@@ -20,10 +20,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rigc.frontend.meshes import FORMAT_NOTES, SUPPORTED, base, files, weld
-from rigc.frontend.meshes.base import MAX_FILE_BYTES, MAX_TRIANGLES, MeshFileError, RawMesh
-from rigc.frontend.meshes.files import read_mesh, read_mesh_bytes
-from rigc.frontend.meshes.solid import solid_mesh
+from rigc.meshes import base, weld
+from rigc.meshes.base import MAX_FILE_BYTES, MAX_TRIANGLES, MeshFileError, RawMesh
+from rigc.meshes.formats import FORMAT_NOTES, SUPPORTED, read_mesh, read_mesh_bytes
+from rigc.meshes.solid import solid_mesh
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -270,8 +270,8 @@ def test_obj_mtl_and_textures_are_never_opened(tmp_path):
     script = textwrap.dedent(
         f"""
         import sys
-        from rigc.frontend.meshes.files import read_mesh
-        from rigc.frontend.meshes.solid import solid_mesh
+        from rigc.meshes.formats import read_mesh
+        from rigc.meshes.solid import solid_mesh
         opened = []
         def hook(event, args):
             if event == "open" and isinstance(args[0], str) and args[0].startswith({str(tmp_path)!r}):
@@ -688,7 +688,7 @@ def test_extension_is_case_insensitive(tmp_path):
 def test_limits(monkeypatch, tmp_path):
     p = tmp_path / "cube.stl"
     p.write_bytes((MESHES / "icosphere_binary.stl").read_bytes())
-    monkeypatch.setattr(files, "MAX_FILE_BYTES", 1000)
+    monkeypatch.setattr(formats, "MAX_FILE_BYTES", 1000)
     with pytest.raises(MeshFileError, match=r"is 0\.0 MiB; rigc reads mesh files of up to 0 MiB"):
         read_mesh(p)
     monkeypatch.undo()

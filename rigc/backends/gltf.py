@@ -37,6 +37,7 @@ from rigc.compiler import CompiledRig
 from rigc.diagnostics import Diagnostic, SpecError
 from rigc.geometry.skeleton import pose_arrays, posed_local
 from rigc.geometry.transforms import column_bounds, rigid_inverse, to_y_up, unit_quaternions_f32
+from rigc.meshes.measure import unit_normals
 
 FLOAT = 5126
 UNSIGNED_BYTE = 5121
@@ -60,17 +61,6 @@ def convert_transforms(m: np.ndarray, up_axis: str, meters_per_unit: float) -> n
     out[..., :3, :3] = rc @ m[..., :3, :3] @ rc.T
     out[..., :3, 3] = (m[..., :3, 3] @ rc.T) * float(meters_per_unit)
     out[..., 3, 3] = 1.0
-    return out
-
-
-def flat_normals(tri: np.ndarray) -> np.ndarray:
-    """(F, 3, 3) triangle corners -> (F, 3) unit normals (float64); degenerate faces get +Y."""
-    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    length = np.linalg.norm(n, axis=1)
-    ok = length > 1e-30
-    out = np.zeros_like(n)
-    out[:, 1] = 1.0
-    out[ok] = n[ok] / length[ok, None]
     return out
 
 
@@ -212,7 +202,7 @@ def _mesh_primitives(blob: _Blob, compiled: CompiledRig) -> tuple[list, list]:
     rig = compiled.rig
     corners = compiled.faces.reshape(-1)  # sorted by part: each part's corners are one range
     positions = convert_points(compiled.points, rig.up_axis, rig.meters_per_unit).astype("<f4")[corners]
-    normals = np.repeat(flat_normals(positions.astype(np.float64).reshape(-1, 3, 3)).astype("<f4"), 3, axis=0)
+    normals = np.repeat(unit_normals(positions.astype(np.float64).reshape(-1, 3, 3)).astype("<f4"), 3, axis=0)
     joint_type = UNSIGNED_BYTE if len(rig.joints) <= 256 else UNSIGNED_SHORT
     joints = np.zeros((len(positions), 4), dtype="u1" if joint_type == UNSIGNED_BYTE else "<u2")
     influences = compiled.influences  # rigid: [j, 0, 0, 0] with [1, 0, 0, 0]

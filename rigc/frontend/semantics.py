@@ -14,10 +14,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from rigc import meshes
 from rigc.diagnostics import did_you_mean
-from rigc.frontend import meshes
 from rigc.frontend.bones import bone_lengths, derive_heads_tails
 from rigc.frontend.context import SpecContext
+from rigc.frontend.mesh_parts import check_mesh_spaces, read_part_mesh
 from rigc.frontend.values import PALETTE, color, is_number, num, scale3, show, vec3
 from rigc.frontend.yaml_source import Path_
 from rigc.model import AXES, SHAPES, Joint, Part, Pose, Rig
@@ -44,6 +45,7 @@ def check_rig(ctx: SpecContext) -> Rig | None:
     heads, tails = derive_heads_tails(joints.joints, ctx.data.get("up_axis", "Y"))
     check_lengths(ctx, joints.joints, heads, tails)
     check_skinning(ctx, joints.joints)
+    check_mesh_spaces(ctx, joints.joints, parts, heads, tails)
     if ctx.diags:
         return None
     return Rig(
@@ -399,8 +401,8 @@ class _MeshPart:
 
 def _check_mesh_part(ctx: SpecContext, i: int, item: dict, name: Any) -> _MeshPart:
     """`space: model` takes no placement; the file must exist inside the asset root and hold a
-    closed, manifold mesh (read here, so `validate` rejects what `compile` would), after
-    merging vertices closer than `weld` if the part gives one."""
+    closed, manifold mesh after the hygiene, `weld` and `repair` (read here, so `validate`
+    rejects what `compile` would)."""
     spec = item["mesh"] if isinstance(item["mesh"], dict) else {}
     space = spec.get("space", "bone")
     if space == "model":
@@ -420,7 +422,8 @@ def _check_mesh_part(ctx: SpecContext, i: int, item: dict, name: Any) -> _MeshPa
     if resolved is None:
         return _MeshPart(None, space, None)
     weld = float(spec["weld"]) if is_number(spec.get("weld")) else None
-    data = meshes.read_part_mesh(ctx, path, resolved, f"part '{name}': mesh file '{label}'", weld)
+    repair = spec.get("repair") if isinstance(spec.get("repair"), str) else None
+    data = read_part_mesh(ctx, path, resolved, f"part '{name}': mesh file '{label}'", weld, repair)
     return _MeshPart(resolved, space, data)
 
 
@@ -442,10 +445,9 @@ def _resolve_mesh_file(ctx: SpecContext, path: Path_, label: str) -> Path | None
     if not resolved.is_file():
         ctx.error(path, "mesh-unreadable", f"mesh file '{label}' is not a regular file")
         return None
-    if resolved.suffix.lower() not in meshes.SUPPORTED:
-        ctx.error(
-            path, "mesh-format", f"mesh file '{label}': {meshes.unsupported_message(resolved.suffix.lower())}"
-        )
+    refused = meshes.unsupported_message(resolved.suffix)
+    if refused:
+        ctx.error(path, "mesh-format", f"mesh file '{label}': {refused}")
         return None
     return resolved
 

@@ -6,12 +6,9 @@ from __future__ import annotations
 import numpy as np
 
 from rigc.geometry.intersections import intersecting_pairs
+from rigc.meshes.measure import diagonal, signed_volume, triangle_normals
 
-
-def signed_volume(vertices: np.ndarray, faces: np.ndarray) -> float:
-    """Enclosed volume of a closed triangle mesh, positive when it is wound outward."""
-    a, b, c = vertices[faces[:, 0]], vertices[faces[:, 1]], vertices[faces[:, 2]]
-    return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
+__all__ = ["defect_summary", "signed_volume", "triangle_normals"]  # the measures, from their one home
 
 
 # ---- posed-mesh quality: what a skinning mode does to a rig --------------------------------
@@ -21,23 +18,15 @@ def signed_volume(vertices: np.ndarray, faces: np.ndarray) -> float:
 # 0.95 with every defect gone), while these count exactly the triangles a viewer sees go wrong.
 
 
-def triangle_normals(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """Unnormalized normals (F, 3): cross(b - a, c - a), twice the area long, in float64."""
-    p = np.asarray(points, dtype=np.float64)
-    a, b, c = (np.take(p, faces[:, k], axis=0) for k in range(3))
-    return np.cross(b - a, c - a)
-
-
 def _area_floor(points: np.ndarray) -> float:
     """Twice-area below which a triangle is numerically degenerate: (1e-6 of the size)^2.
 
     Float32 rest points carry ~1e-7 relative error per coordinate, so the area (and the normal's
     direction) of a sliver thinner than ~1e-6 of the model is noise; such triangles are judged
     only when they grow past it (a sliver stretched into a visible fan is a real defect)."""
-    p = np.asarray(points, dtype=np.float64)
-    if len(p) == 0:
+    if len(points) == 0:
         return 0.0
-    return (1e-6 * max(float(np.linalg.norm(p.max(axis=0) - p.min(axis=0))), 1e-30)) ** 2
+    return (1e-6 * diagonal(points, floor=1e-30)) ** 2
 
 
 def _cofactor(m: np.ndarray) -> np.ndarray:

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rigc.geometry.transforms import rigid_inverse, rotation_xyz, shortest_arcs
+from rigc.meshes.measure import diagonal
 from rigc.model import Pose, Rig
 
 _EPS = 1e-12
@@ -37,8 +38,7 @@ class Skeleton:
     @property
     def size(self) -> float:
         """A length scale for tolerances: the diagonal of the joints' bounding box (>= 1e-9)."""
-        pts = np.vstack([self.heads, self.tails])
-        return max(float(np.linalg.norm(pts.max(0) - pts.min(0))), 1e-9)
+        return diagonal(np.vstack([self.heads, self.tails]), floor=1e-9)
 
 
 def compute_skeleton(rig: Rig) -> Skeleton:

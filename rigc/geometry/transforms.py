@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from rigc.meshes.measure import column_bounds as column_bounds  # its home is the mesh maths
+
 # (x, y, z) -> (x, z, -y): a Z-up model turned Y-up (a -90 degree turn about X). glTF is Y-up,
 # and the renderer's views are defined in Y-up axes.
 Z_UP_TO_Y_UP = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
@@ -144,16 +146,3 @@ def unit_quaternions_f32(r: np.ndarray) -> np.ndarray:
     q = quaternions_from_matrices(r).astype(np.float32)
     norm = np.sqrt(np.sum(q * q, axis=1, dtype=np.float32, keepdims=True), dtype=np.float32)
     return (q / norm).astype(np.float32)
-
-
-def column_bounds(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(min, max) of each column of an (N, k) array, in its dtype.
-
-    Column by column: numpy reduces `a.min(axis=0)` of a C-ordered (N, 3) array through a
-    slow strided loop (~9x slower for 300k points); a strided column reduces at full speed.
-    """
-    columns = range(points.shape[1])
-    return (
-        np.array([points[:, k].min() for k in columns], dtype=points.dtype),
-        np.array([points[:, k].max() for k in columns], dtype=points.dtype),
-    )

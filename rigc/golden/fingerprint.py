@@ -36,6 +36,7 @@ from rigc import __version__
 from rigc.compiler import CompiledRig
 from rigc.geometry.skeleton import pose_arrays, posed_world
 from rigc.geometry.transforms import column_bounds
+from rigc.meshes.measure import diagonal
 from rigc.model import AXES, Pose
 
 FORMAT = "rigc-pose-fingerprint/1"
@@ -46,8 +47,7 @@ _ANGLE_DECIMALS = 9
 
 def model_size(compiled: CompiledRig) -> float:
     """The rest mesh's bounding-box diagonal (model units): the scale of every tolerance."""
-    lo, hi = column_bounds(np.asarray(compiled.points, dtype=np.float64))
-    return max(float(np.linalg.norm(hi - lo)), 1e-12)
+    return diagonal(compiled.points, floor=1e-12)
 
 
 def fingerprint(compiled: CompiledRig, pose: Pose | str, posed: np.ndarray | None = None) -> dict[str, Any]:

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rigc.frontend.meshes import base
+from rigc.meshes import base
 
 _RECORD = np.dtype([("normal", "<f4", (3,)), ("v", "<f4", (3, 3)), ("attr", "<u2")])
 
@@ -128,3 +128,12 @@ def _keyword(lines: base.Lines, word: bytes) -> np.ndarray:
     for k, ch in enumerate(word):
         mask &= (lines.byte(k) | 0x20) == ch
     return mask & (lines.byte(len(word)) <= 32)
+
+
+FORMAT = base.Format(
+    {
+        ".stl": "STL, ASCII or binary. No units (3D printing tools assume millimetres; rigc does not): "
+        "coordinates are model units. Every triangle stands alone; shared corners are merged by the hygiene."
+    },
+    read_stl,
+)

@@ -1,4 +1,4 @@
-"""Shared pieces of the mesh readers: the error type, the result type, limits, text preparation,
+"""Shared pieces of the mesh readers: the error (from errors.py), the result type, limits, text preparation,
 vectorized line/token handling and polygon triangulation.
 
 Everything here works on whole numpy arrays; the only Python loops are over runs of lines (not
@@ -9,9 +9,13 @@ polygons of 5+ corners that are not star-shaped from their first corner (ear cli
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from rigc.meshes.errors import MeshFileError
+from rigc.meshes.measure import triangle_normals
 
 MAX_FILE_BYTES = 256 * 1024 * 1024
 """Largest mesh file read (256 MiB)."""
@@ -25,32 +29,32 @@ MAX_COORDINATE = 1e30
 """Largest coordinate magnitude (beyond it volumes overflow; no real part is that large)."""
 
 
-class MeshFileError(Exception):
-    """A mesh file cannot be used. `str(error)` is the whole message, in the user's terms.
-
-    Messages describe the file's problem ("line 12: ...", "binary STL is truncated: ...") and do
-    not name the file: callers prefix them with their own context (part, file label).
-    """
-
-    def __init__(self, message: str):
-        super().__init__(message)
-        self.message = message
-
-    def __str__(self) -> str:
-        return self.message
-
-
 @dataclass(frozen=True, eq=False)
 class RawMesh:
     """A triangle mesh as the file stores it: vertices float64 (N, 3), faces int64 (M, 3).
 
     Nothing merged or reordered; polygons fanned or ear-clipped into triangles. `notes` are
-    harmless things the reader ignored or changed that a caller may want to mention.
+    harmless things the reader ignored or changed that a caller may want to mention. `bodies`
+    (M,) int64, or None for one body: the scene object each face belongs to (a glTF or Collada
+    node's mesh instance); vertices are merged within a body only, so two closed bodies that
+    touch along an edge stay two closed bodies.
     """
 
     vertices: np.ndarray
     faces: np.ndarray
     notes: tuple[str, ...] = field(default=())
+    bodies: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class Format:
+    """What a format module declares for the registry (rigc.meshes.formats): for each file
+    extension it reads (lower case, with the dot) a note on its units, axes and what is read;
+    and its reader, bytes -> RawMesh. The supported list, the notes and the dispatch are all
+    derived from these declarations."""
+
+    notes: dict[str, str]
+    read: Callable[[bytes], RawMesh]
 
 
 def fail(message: str) -> MeshFileError:
@@ -332,7 +336,7 @@ def triangulate(vertices: np.ndarray, corners: np.ndarray, counts: np.ndarray) -
     big_t = np.flatnonzero(ntri[poly] >= 2)  # triangles of polygons with 4+ corners
     if len(big_t) == 0:
         return faces, 0
-    n = _normals(vertices, faces[big_t])
+    n = triangle_normals(vertices, faces[big_t])
     big_p = np.flatnonzero(ntri >= 2)
     # vector area of each big polygon: the sum of its fan triangles' normals (exact)
     seg = np.searchsorted(big_t, tri_start[big_p])
@@ -350,7 +354,7 @@ def triangulate(vertices: np.ndarray, corners: np.ndarray, counts: np.ndarray) -
     if len(quads):  # the other diagonal: (1, 2, 3) and (1, 3, 0)
         c = corners[offsets[quads][:, None] + np.arange(4)]
         alt = np.stack([c[:, [1, 2, 3]], c[:, [1, 3, 0]]], axis=1)  # (q, 2, 3)
-        na = _normals(vertices, alt.reshape(-1, 3)).reshape(-1, 2, 3)
+        na = triangle_normals(vertices, alt.reshape(-1, 3)).reshape(-1, 2, 3)
         good = np.einsum("ij,ij->i", na[:, 0], na[:, 1]) > 0
         rows = tri_start[quads[good]]
         faces[rows] = alt[good, 0]
@@ -368,18 +372,6 @@ def triangulate(vertices: np.ndarray, corners: np.ndarray, counts: np.ndarray) -
         faces[tri_start[p] : tri_start[p] + ntri[p]] = idx[_ear_clip(vertices[idx])]
         fixed += 1
     return faces, fixed
-
-
-def _normals(vertices: np.ndarray, tris: np.ndarray) -> np.ndarray:
-    """Unnormalised normals (b - a) x (c - a) of triangles, written out (np.cross is slow)."""
-    a = vertices[tris[:, 0]]
-    u = vertices[tris[:, 1]] - a
-    w = vertices[tris[:, 2]] - a
-    out = np.empty_like(u)
-    out[:, 0] = u[:, 1] * w[:, 2] - u[:, 2] * w[:, 1]
-    out[:, 1] = u[:, 2] * w[:, 0] - u[:, 0] * w[:, 2]
-    out[:, 2] = u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]
-    return out
 
 
 def _ear_clip(points: np.ndarray) -> np.ndarray:
@@ -462,10 +454,16 @@ def check_vertices(vertices: np.ndarray, where_vertex=None) -> None:
         )
 
 
-def finish(vertices: np.ndarray, faces: np.ndarray, notes=(), where_vertex=None) -> RawMesh:
+def finish(vertices: np.ndarray, faces: np.ndarray, notes=(), where_vertex=None, bodies=None) -> RawMesh:
     """Final checks shared by all readers: coordinates finite and sane, limits."""
     vertices = np.ascontiguousarray(vertices, dtype=np.float64).reshape(-1, 3)
     faces = np.ascontiguousarray(faces, dtype=np.int64).reshape(-1, 3)
     check_counts(len(vertices), len(faces))
     check_vertices(vertices, where_vertex)
-    return RawMesh(vertices, faces, tuple(notes))
+    if bodies is not None:
+        bodies = np.ascontiguousarray(bodies, dtype=np.int64)
+        if len(bodies) != len(faces):
+            raise ValueError("RawMesh bodies need one entry per face")
+        if len(bodies) == 0 or bodies.max() == bodies.min():
+            bodies = None  # one body: nothing to keep apart
+    return RawMesh(vertices, faces, tuple(notes), bodies)

@@ -19,7 +19,7 @@ import re
 
 import numpy as np
 
-from rigc.frontend.meshes import base
+from rigc.meshes import base
 
 _KEYWORDS = {
     b"v",
@@ -237,3 +237,12 @@ def _recheck(sub, starts, f, where) -> None:
     _, bad = base.strict_line_numbers(line, integer=True)
     if bad is not None:
         raise base.fail(f"{where}: {base.show_token(bad)} is not a valid face index")
+
+
+FORMAT = base.Format(
+    {
+        ".obj": "Wavefront OBJ (text). No units or axes in the format: coordinates are model units "
+        "in the frame the spec's `space` names. Only v and f are read; .mtl and textures are never opened."
+    },
+    read_obj,
+)

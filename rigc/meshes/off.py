@@ -15,7 +15,7 @@ import re
 
 import numpy as np
 
-from rigc.frontend.meshes import base
+from rigc.meshes import base
 
 _KEY = re.compile(rb"(ST)?(C)?(N)?(4)?(n)?OFF")
 _GLUED = re.compile(rb"((?:ST)?C?N?4?n?OFF)(\d+)")
@@ -242,3 +242,8 @@ def _stream(arr, lines, rows, nv, nf, dim):
     if clipped:
         notes.append(f"{base.plural(clipped, 'concave polygon')} ear-clipped into triangles")
     return base.finish(v, faces, notes)
+
+
+FORMAT = base.Format(
+    {".off": "OFF (text). No units: coordinates are model units. Colours are ignored."}, read_off
+)

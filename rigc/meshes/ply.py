@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rigc.frontend.meshes import base
+from rigc.meshes import base
 
 _TYPES = {
     "char": "i1",
@@ -502,3 +502,12 @@ class _RecordScanner:
 
 
 _STRUCT = {"i1": "b", "u1": "B", "i2": "h", "u2": "H", "i4": "i", "u4": "I", "i8": "q", "u8": "Q"}
+
+
+FORMAT = base.Format(
+    {
+        ".ply": "PLY, ascii or binary (either byte order). No units: coordinates are model units. "
+        "Reads vertex x/y/z and face vertex_indices (or vertex_index)."
+    },
+    read_ply,
+)

@@ -21,15 +21,15 @@ label, then pointer jumping), labelled by their smallest member in key order. A 
 position is the mean of its distinct member positions, summed in key order (deterministic).
 
 Single linkage can chain: with a weld as long as the mesh's edges, whole faces collapse. The
-caller reports that (degenerate faces), and a weld whose cells would hold so many vertices that
-the pair count explodes is refused up front.
+caller drops them (rigc.meshes.hygiene), and a weld whose cells would hold so many vertices
+that the pair count explodes is refused up front.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from rigc.frontend.meshes.base import fail
+from rigc.meshes.base import fail
 
 MAX_WELD_PAIRS = 60_000_000
 _OFFSETS = [
@@ -41,20 +41,30 @@ _OFFSETS = [
 _KEY_DIRECTION = np.array([0.7548776662466927, 0.5698402909980532, 0.3247179572447460])
 
 
-def unique_positions(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(labels (N,), representative (K,)): label of each vertex among the K distinct positions,
-    and for each distinct position the smallest vertex index holding it. Order: key order."""
+def unique_positions(v: np.ndarray, group: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(labels (N,), representative (K,)): label of each vertex among the K distinct positions
+    (within its `group`, when given: equal positions of two groups stay two), and for each
+    distinct position the smallest vertex index holding it. Order: key order (by group first)."""
     v = np.ascontiguousarray(v + 0.0)  # -0.0 -> 0.0
     bits = v.view(np.uint64).reshape(-1, 3)
+    g = np.zeros(len(v), dtype=np.int64) if group is None else np.asarray(group, dtype=np.int64)
     key = v @ _KEY_DIRECTION
-    order = np.argsort(key)
-    rows = bits[order]
-    same = (rows[1:, 0] == rows[:-1, 0]) & (rows[1:, 1] == rows[:-1, 1]) & (rows[1:, 2] == rows[:-1, 2])
-    ks = key[order]
-    if ((ks[1:] == ks[:-1]) & ~same).any():  # two positions share a key: exact order instead
-        order = np.lexsort((bits[:, 2], bits[:, 1], bits[:, 0]))
-        rows = bits[order]
-        same = (rows[1:, 0] == rows[:-1, 0]) & (rows[1:, 1] == rows[:-1, 1]) & (rows[1:, 2] == rows[:-1, 2])
+    order = np.lexsort((key, g)) if group is not None else np.argsort(key)
+
+    def same_rows(order):
+        rows, gs = bits[order], g[order]
+        return (
+            (rows[1:, 0] == rows[:-1, 0])
+            & (rows[1:, 1] == rows[:-1, 1])
+            & (rows[1:, 2] == rows[:-1, 2])
+            & (gs[1:] == gs[:-1])
+        )
+
+    same = same_rows(order)
+    ks, gs = key[order], g[order]
+    if ((ks[1:] == ks[:-1]) & (gs[1:] == gs[:-1]) & ~same).any():  # two positions share a key
+        order = np.lexsort((bits[:, 2], bits[:, 1], bits[:, 0], g))
+        same = same_rows(order)
     new = np.concatenate(([True], ~same))
     gid = np.cumsum(new) - 1
     labels = np.empty(len(v), dtype=np.int64)
@@ -153,18 +163,23 @@ def close_pairs(p: np.ndarray, weld: float) -> tuple[np.ndarray, np.ndarray]:
     return np.concatenate(out_i), np.concatenate(out_j)
 
 
-def merge_vertices(v: np.ndarray, weld: float | None):
-    """Cluster vertices. Returns (labels (N,) cluster per vertex, positions (K, 3),
-    first (K,) smallest vertex index in each cluster, spread: largest distance of a vertex
-    from its cluster's position)."""
-    labels, rep = unique_positions(v)
+def merge_vertices(v: np.ndarray, weld: float | None, group: np.ndarray | None = None):
+    """Cluster vertices (within their `group` only, when given). Returns (labels (N,) cluster
+    per vertex, positions (K, 3), first (K,) smallest vertex index in each cluster, the number
+    of distinct positions before welding)."""
+    labels, rep = unique_positions(v, group)
     positions = v[rep] + 0.0
     first = rep
+    distinct = len(positions)
     if weld is None or len(positions) < 2:
-        return labels, positions, first, 0.0
+        return labels, positions, first, distinct
     i, j = close_pairs(positions, float(weld))
+    if group is not None and len(i):
+        g = np.asarray(group)[rep]
+        keep = g[i] == g[j]
+        i, j = i[keep], j[keep]
     if len(i) == 0:
-        return labels, positions, first, 0.0
+        return labels, positions, first, distinct
     root = components(len(positions), i, j)
     roots, cid = np.unique(root, return_inverse=True)  # roots ascend: clusters in key order
     counts = np.bincount(cid)
@@ -172,6 +187,4 @@ def merge_vertices(v: np.ndarray, weld: float | None):
     merged = np.where(counts[:, None] == 1, positions[roots], merged)  # singletons stay bit-exact
     new_first = np.full(len(roots), len(v), dtype=np.int64)
     np.minimum.at(new_first, cid, first)
-    labels = cid[labels]
-    spread = float(np.sqrt(((v - merged[labels]) ** 2).sum(axis=1).max()))
-    return labels, merged, new_first, spread
+    return cid[labels], merged, new_first, distinct

@@ -26,7 +26,7 @@ from urllib.parse import unquote_to_bytes
 
 import numpy as np
 
-from rigc.frontend.meshes import base
+from rigc.meshes import base
 
 _COMPONENT = {5120: "i1", 5121: "u1", 5122: "i2", 5123: "u2", 5125: "u4", 5126: "f4"}
 _NCOMP = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
@@ -537,9 +537,9 @@ class _Reader:
     def _mesh(self):
         uses = self._mesh_uses()
         plan = self._plan(uses)
-        verts, faces = [], []
+        verts, faces, bodies = [], [], []
         offset = 0
-        for (pos, tris, skin_attr), mats, skin, who in plan:
+        for (pos, tris, skin_attr), mats, skin, who, use in plan:
             if len(pos) and np.abs(pos).max() > base.MAX_COORDINATE:
                 raise base.fail(
                     f"{who} POSITION has a coordinate of {np.abs(pos).max():g}; rigc reads coordinates up to {base.MAX_COORDINATE:g} in size"
@@ -549,9 +549,10 @@ class _Reader:
                 v = pos @ mat[:3, :3].T + mat[:3, 3]
                 _finite(v, f"{who}, placed by its node transforms,")
                 placed.append((v, tris[:, ::-1] if np.linalg.det(mat[:3, :3]) < 0 else tris))
-            for v, t in placed:
+            for k, (v, t) in enumerate(placed):  # a body per node instance of a mesh
                 verts.append(v)
                 faces.append(t + offset)
+                bodies.append(np.full((len(t), 2), (use, k)))
                 offset += len(v)
         for mode, k in sorted(self.skipped_modes.items()):
             self.notes.append(f"{base.plural(k, 'primitive')} of {mode} ignored (not surfaces)")
@@ -560,6 +561,7 @@ class _Reader:
             np.concatenate(faces),
             self.notes,
             where_vertex=lambda i: f"vertex {i:,} (after node transforms)",
+            bodies=np.unique(np.concatenate(bodies), axis=0, return_inverse=True)[1].reshape(-1),
         )
 
     def _mesh_uses(self) -> list:
@@ -604,12 +606,12 @@ class _Reader:
         return uses
 
     def _plan(self, uses: list) -> list:
-        """((positions, triangles, skin attributes), matrices, skin, name) per primitive to place;
+        """((positions, triangles, skin attributes), matrices, skin, name, use) per primitive to place;
         each distinct (mesh, primitive, weights) decoded once; the counts checked as they grow."""
         cache: dict = {}
         total_v = total_t = 0
         plan = []
-        for m, mats, weights, skin in uses:
+        for use, (m, mats, weights, skin) in enumerate(uses):
             mesh = self._item(self.meshes, m, "mesh", "a node")
             prims = mesh.get("primitives")
             if not isinstance(prims, list):
@@ -628,7 +630,7 @@ class _Reader:
                 total_v += copies * len(got[0])
                 total_t += copies * len(got[1])
                 base.check_counts(total_v, total_t)
-                plan.append((got, mats, skin, f"mesh {m}{_name(mesh)} primitive {p}"))
+                plan.append((got, mats, skin, f"mesh {m}{_name(mesh)} primitive {p}", use))
         if not plan:
             if self.skipped_modes:
                 raise base.fail("the file has points or lines only, no faces")
@@ -716,3 +718,14 @@ def _skinned_at_rest(pos, tris, skin_attr, skin, who: str) -> tuple[np.ndarray, 
     flip = np.linalg.det(blend[tris[:, 0], :3, :3]) < 0
     _finite(v, f"{who}, skinned at rest,")
     return v, np.where(flip[:, None], tris[:, ::-1], tris)
+
+
+FORMAT = base.Format(
+    {
+        ".glb": "Binary glTF 2.0. glTF is Y-up and in metres; rigc applies the node transforms and "
+        "nothing else (no axis or unit conversion): model units are metres if the rig's are.",
+        ".gltf": "glTF 2.0 JSON; buffers must be embedded (data: URIs): a separate .bin is refused. "
+        "Y-up, metres, as for .glb.",
+    },
+    read_gltf,
+)

@@ -1,0 +1,36 @@
+"""The mesh stage: mesh files of mesh parts read by extension (a registry of format modules:
+`formats`), cleaned as DCC importers do (`hygiene`), repaired on request (`repair`), checked to
+be a closed, manifold, outward-wound solid (`solid`); the maths and tolerances every stage
+shares (`measure`). Below the front end, which turns a part's file into model data with it.
+
+Entry points: `load_mesh(path, weld=None, repair=None)` -> SolidMesh, or MeshFileError; and
+`unsupported_message(ext)`, what to do with a file rigc cannot read. A spec without mesh parts
+must not pay for numpy and the readers (`rigc validate` runs on every commit), so this module
+is light and imports `rigc.meshes.load` on first use; the import under TYPE_CHECKING is that
+same edge, there for import-linter (which checks it against the layers) and for readers.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+from typing import TYPE_CHECKING
+
+from rigc.meshes.errors import MeshFileError
+
+if TYPE_CHECKING:
+    from rigc.meshes import load
+
+__all__ = ["MeshFileError", "load_mesh", "unsupported_message"]
+
+
+def load_mesh(
+    path: str | os.PathLike, weld: float | None = None, repair: str | None = None
+) -> load.SolidMesh:
+    """A mesh file read, cleaned, repaired if asked and checked (see rigc.meshes.load)."""
+    return importlib.import_module("rigc.meshes.load").load_mesh(path, weld, repair)
+
+
+def unsupported_message(ext: str) -> str | None:
+    """What to say of a mesh file extension rigc does not read, or None when it reads it."""
+    return importlib.import_module("rigc.meshes.load").unsupported_message(ext)

@@ -1,0 +1,91 @@
+"""Mesh maths and the tolerances built on it, in one place for every stage: the size of a set of
+points, triangle normals, signed volumes, and what counts as float noise.
+
+Every tolerance is relative to a size (the bounding-box diagonal of the points concerned), so a
+rig in millimetres and the same rig in metres are judged alike.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+NOISE = 1e-9
+"""Float noise, relative to a mesh's size: vertices closer than NOISE x size are one vertex, and a
+triangle thinner than that is a line. Float32 coordinates carry ~6e-8 relative error, float64
+~1e-16: CAD exporters leave cracks of 1e-16..1e-10 of the part's size between faces that should
+share an edge (trimesh's own test models, a quadruped's legs), so 1e-9 closes them, while the
+smallest real feature of a part (a 0.1 mm chamfer on a 1 m link is 1e-4) is five orders above."""
+
+FLAT = 1e-12
+"""A closed shell whose |volume| is below FLAT x size^3 encloses nothing (two-sided faces, or
+all faces in one plane)."""
+
+
+def column_bounds(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(min, max) of each column of an (N, k) array, in its dtype.
+
+    Column by column: numpy reduces `a.min(axis=0)` of a C-ordered (N, 3) array through a slow
+    strided loop (~9x slower for 300k points); a strided column reduces at full speed.
+    """
+    columns = range(points.shape[1])
+    return (
+        np.array([points[:, k].min() for k in columns], dtype=points.dtype),
+        np.array([points[:, k].max() for k in columns], dtype=points.dtype),
+    )
+
+
+def diagonal(points: np.ndarray, floor: float = 0.0) -> float:
+    """The bounding-box diagonal of the points (model units), at least `floor`: the scale of
+    every relative tolerance."""
+    p = np.asarray(points, dtype=np.float64)
+    if len(p) == 0:
+        return floor
+    lo, hi = column_bounds(p)
+    return max(float(np.linalg.norm(hi - lo)), floor)
+
+
+def triangle_normals(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Unnormalised normals (F, 3) = cross(b - a, c - a), twice the area long, in float64.
+    Written out per component: np.cross on (F, 3) arrays is ~3x slower for the same products."""
+    p = np.asarray(points, dtype=np.float64)
+    a, b, c = (np.take(p, faces[:, k], axis=0) for k in range(3))
+    u, w = b - a, c - a
+    out = np.empty_like(u)
+    out[:, 0] = u[:, 1] * w[:, 2] - u[:, 2] * w[:, 1]
+    out[:, 1] = u[:, 2] * w[:, 0] - u[:, 0] * w[:, 2]
+    out[:, 2] = u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]
+    return out
+
+
+def unit_normals(tri: np.ndarray) -> np.ndarray:
+    """(F, 3, 3) triangle corners -> (F, 3) unit normals (float64); degenerate faces get +Y."""
+    n = triangle_normals(tri.reshape(-1, 3), np.arange(3 * len(tri)).reshape(-1, 3))
+    length = np.linalg.norm(n, axis=1)
+    ok = length > 1e-30
+    out = np.zeros_like(n)
+    out[:, 1] = 1.0
+    out[ok] = n[ok] / length[ok, None]
+    return out
+
+
+def signed_volumes(points: np.ndarray, faces: np.ndarray, shell: np.ndarray, n_shells: int) -> np.ndarray:
+    """Enclosed volume of each closed shell (faces labelled by `shell`), positive when wound
+    outward. Summed about the bounding box's centre: far from the origin, a x (b x c) of each
+    face is huge and the sum cancels to noise."""
+    p = np.asarray(points, dtype=np.float64)
+    lo, hi = column_bounds(p)
+    q = p - (lo + hi) / 2.0
+    a, b, d = q[faces[:, 0]], q[faces[:, 1]], q[faces[:, 2]]
+    det = (
+        a[:, 0] * (b[:, 1] * d[:, 2] - b[:, 2] * d[:, 1])
+        + a[:, 1] * (b[:, 2] * d[:, 0] - b[:, 0] * d[:, 2])
+        + a[:, 2] * (b[:, 0] * d[:, 1] - b[:, 1] * d[:, 0])
+    )
+    return np.bincount(shell, weights=det, minlength=n_shells) / 6.0
+
+
+def signed_volume(points: np.ndarray, faces: np.ndarray) -> float:
+    """Enclosed volume of a closed triangle mesh, positive when it is wound outward."""
+    if len(faces) == 0:
+        return 0.0
+    return float(signed_volumes(points, faces, np.zeros(len(faces), dtype=np.int64), 1)[0])

@@ -1,0 +1,78 @@
+"""`repair:` (opt-in) for a mesh part the hygiene leaves open: `holes` fills its holes, `hull`
+replaces it by its convex hull.
+
+`holes` uses MeshFix (pymeshfix, Attene's hole filler): each boundary loop is closed by a
+triangulated patch that is refined and smoothed to the surrounding surface, nothing else of the
+mesh is touched (only `fill_small_boundaries` is run, not MeshFix's whole clean-up, which also
+removes small components and self-intersections and would move or drop real geometry). Measured
+on the robot meshes of bench/meshes.py, against trimesh's `fill_holes` (closes only holes of 3
+or 4 edges: most real holes stay open) and manifold3d's `Mesh.merge` (joins open edges that
+coincide within its precision, fills nothing): see bench/RESULTS.md, "Real meshes".
+
+`hull`: the convex hull (manifold3d's QuickHull, already a dependency): always closed, and the
+part's outline at its largest, which is what a collision proxy wants.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rigc.meshes.base import fail, plural
+from rigc.meshes.hygiene import Cleaned, compacted
+
+REPAIRS = ("holes", "hull")
+
+
+def repair_mesh(cleaned: Cleaned, how: str) -> tuple[Cleaned, str]:
+    """(the repaired mesh, one sentence saying what was done)."""
+    if how == "hull":
+        return _hull(cleaned)
+    return fill_holes(cleaned)
+
+
+def fill_holes(cleaned: Cleaned) -> tuple[Cleaned, str]:
+    """Every hole closed by pymeshfix's boundary filler; the rest of the mesh as it was."""
+    import pymeshfix  # heavy: only for parts that ask for `repair: holes`
+
+    boundary = _boundary_edges(cleaned.faces)
+    if boundary == 0:
+        return cleaned, "repair: holes found no hole to fill"
+    tin = pymeshfix.PyTMesh(False)
+    tin.set_quiet(True)
+    tin.load_array(
+        np.ascontiguousarray(cleaned.positions), np.ascontiguousarray(cleaned.faces, dtype=np.int32)
+    )
+    holes = tin.n_boundaries
+    tin.fill_small_boundaries(nbe=0, refine=True)
+    v, f = tin.return_arrays()
+    v = np.ascontiguousarray(v, dtype=np.float64)
+    f = np.ascontiguousarray(f, dtype=np.int64)
+    if len(f) == 0:
+        raise fail("repair: holes could not fill the mesh's holes (nothing was left of it)")
+    added = len(f) - len(cleaned.faces)
+    what = (
+        f"repair: holes filled {plural(holes, 'hole')} ({plural(boundary, 'boundary edge')}) "
+        f"with {plural(added, 'new face')}"
+    )
+    return compacted(v, f, v, cleaned.size, cleaned.changes), what
+
+
+def _hull(cleaned: Cleaned) -> tuple[Cleaned, str]:
+    from manifold3d import Manifold  # heavy: only for parts that ask for `repair: hull`
+
+    mesh = Manifold.hull_points(np.ascontiguousarray(cleaned.positions)).to_mesh64()
+    v = np.ascontiguousarray(mesh.vert_properties[:, :3], dtype=np.float64)
+    f = np.ascontiguousarray(mesh.tri_verts, dtype=np.int64)
+    if len(f) < 4:
+        raise fail("repair: hull found no convex hull: the mesh is flat (all its vertices in one plane)")
+    what = (
+        f"repair: hull replaced the mesh ({plural(len(cleaned.faces), 'face')}) by its convex hull "
+        f"({plural(len(f), 'face')})"
+    )
+    return compacted(v, f, v, cleaned.size, cleaned.changes), what
+
+
+def _boundary_edges(faces: np.ndarray) -> int:
+    e = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1)
+    _, counts = np.unique(e, axis=0, return_counts=True)
+    return int((counts == 1).sum())

@@ -1,0 +1,297 @@
+"""From a raw triangle mesh to a closed, manifold, outward-wound solid, or one clear error that
+lists every defect.
+
+Order: the hygiene (rigc.meshes.hygiene: noise merged, zero-area and duplicate faces dropped,
+`weld`), then `repair` if the part asks for it (rigc.meshes.repair), then every remaining defect
+found in one pass over the edges and reported at once: boundary edges (holes, cracks), edges of
+three or more faces, edges whose two faces run the same way along them (inconsistent winding),
+and a negative volume; each with an example location in the file's coordinates, and a `weld`
+that closes the mesh when one does (tried, not guessed). Then orient: a mesh whose signed
+volume is negative is reversed as a whole; a shell that still encloses negative volume is kept
+when it lies inside a positive shell (a cavity) and reversed otherwise; positive shells are
+never turned, even when they overlap (stacked primitives); `flipped` tells the caller.
+manifold3d is not consulted: fed open or non-manifold triangles it has returned "no error"
+while silently dropping faces.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from rigc.meshes.base import MeshFileError, RawMesh, fail, fmt_point, plural
+from rigc.meshes.hygiene import Cleaned, clean
+from rigc.meshes.measure import FLAT, signed_volume, signed_volumes
+from rigc.meshes.repair import REPAIRS, repair_mesh
+from rigc.meshes.weld import close_pairs, components
+
+
+@dataclass(frozen=True, eq=False)
+class SolidMesh:
+    """A closed, manifold, consistently outward-wound triangle mesh.
+
+    vertices float64 (K, 3) (merged; in order of first use by `faces`), faces int64 (M, 3) in
+    the file's face order (less what the hygiene dropped), volume > 0 (model units cubed),
+    flipped: some or all of the file's faces were wound inside out and have been reversed;
+    changes: what the hygiene merged or dropped, one sentence each (worth a warning each).
+    """
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    volume: float
+    flipped: bool
+    changes: tuple[str, ...] = ()
+    notes: tuple[str, ...] = ()  # what the reader ignored or changed (RawMesh.notes)
+    repaired: str | None = None  # what `repair` did, one sentence (None without `repair`)
+
+
+def solid_mesh(raw: RawMesh, weld: float | None = None, repair: str | None = None) -> SolidMesh:
+    """The hygiene, `repair` if asked, then the check that the result is a solid."""
+    if repair is not None and repair not in REPAIRS:
+        raise fail(f"repair must be one of {', '.join(REPAIRS)}, not {repair!r}")
+    cleaned = clean(raw, weld)
+    repaired = None
+    if repair is not None:
+        cleaned, repaired = repair_mesh(cleaned, repair)
+    problems = defects(cleaned)
+    if problems:
+        hint = ""
+        if problems[0].startswith("not closed"):
+            hint = _suggest_weld(raw, weld, cleaned) if repair is None else ""
+            if not hint and repair is None:
+                hint = "; fill the holes with `repair: holes`, or use `repair: hull`"
+        raise fail("the mesh is " + "; it is also ".join(problems) + hint)
+    faces, volume, flipped = _orient(cleaned.positions, cleaned.faces)
+    positions = cleaned.positions
+    # vertices in order of first use, faces in the file's order
+    nv = len(positions)
+    order_first = np.full(nv, faces.size, dtype=np.int64)
+    np.minimum.at(order_first, faces.ravel(), np.arange(faces.size))
+    used = order_first < faces.size
+    new_order = np.argsort(order_first, kind="stable")[: int(used.sum())]
+    rank = np.full(nv, -1, dtype=np.int64)
+    rank[new_order] = np.arange(len(new_order))
+    return SolidMesh(
+        np.ascontiguousarray(positions[new_order]),
+        np.ascontiguousarray(rank[faces]),
+        float(volume),
+        bool(flipped),
+        cleaned.changes,
+        tuple(raw.notes),
+        repaired,
+    )
+
+
+def defects(cleaned: Cleaned) -> list[str]:
+    """Every defect that keeps the mesh from being a solid, one phrase each ("not closed: ...",
+    "not manifold: ...", "not consistently wound: ...", and the sign of its volume when there
+    are others), each with an example edge in the file's coordinates; [] for a closed,
+    manifold, consistently wound mesh."""
+    faces, origin = cleaned.faces, cleaned.origin
+    nv = len(cleaned.positions)
+    d0, d1 = faces.ravel(), faces[:, [1, 2, 0]].ravel()
+    lo, hi = np.minimum(d0, d1), np.maximum(d0, d1)
+    key = lo * nv + hi
+    # one sort of the 3M edge keys; runs of equal keys are the undirected edges
+    order = np.argsort(key, kind="stable")
+    ks = key[order]
+    run_start = np.flatnonzero(np.concatenate(([True], ks[1:] != ks[:-1])))
+    run_len = np.diff(np.concatenate((run_start, [len(ks)])))
+    per_edge = np.empty(len(key), dtype=np.int64)
+    per_edge[order] = np.repeat(run_len, run_len)
+
+    def edge(e: int) -> str:
+        return f"the edge from {fmt_point(origin[d0[e]])} to {fmt_point(origin[d1[e]])}"
+
+    problems = []
+    boundary, nonmanifold = per_edge == 1, per_edge > 2
+    if boundary.any():
+        nb = int((run_len == 1).sum())
+        problems.append(
+            f"not closed: it has {plural(nb, 'boundary edge')} (holes or cracks in the surface), "
+            f"e.g. {edge(int(np.argmax(boundary)))}"
+        )
+    if nonmanifold.any():
+        nn = int((run_len > 2).sum())
+        twins = _opposite_twins(faces)
+        problems.append(
+            f"not manifold: {plural(nn, 'edge is', 'edges are')} shared by more than two faces, "
+            f"e.g. {edge(int(np.argmax(nonmanifold)))}"
+            + (
+                f" ({plural(twins, 'face is', 'faces are')} the same triangle wound both ways)"
+                if twins
+                else ""
+            )
+        )
+    pairs = run_start[run_len == 2]
+    first, second = order[pairs], order[pairs + 1]
+    forward = d0 < d1
+    wrong = forward[first] == forward[second]
+    if wrong.any():
+        e = int(np.minimum(first[wrong], second[wrong]).min())
+        problems.append(
+            f"not consistently wound: {plural(int(wrong.sum()), 'edge joins', 'edges join')} faces whose "
+            f"corners run the same way along it (some faces are flipped), e.g. {edge(e)}; make the face "
+            "normals consistent in your modelling tool"
+        )
+    if problems:
+        volume = signed_volume(cleaned.positions, faces)
+        if volume < 0:
+            problems.append(f"wound inside out: its faces enclose a negative volume ({volume:.3g})")
+    return problems
+
+
+def _opposite_twins(faces: np.ndarray) -> int:
+    """How many faces have a twin with the same corners wound the other way (a two-sided face)."""
+    s = np.sort(faces, axis=1)
+    _, inverse, counts = np.unique(s, axis=0, return_inverse=True, return_counts=True)
+    return int((counts[inverse.reshape(-1)] > 1).sum())
+
+
+def _orient(p: np.ndarray, faces: np.ndarray):
+    """Shells, their volumes and orientation. Returns (faces, volume, flipped)."""
+    nv = len(p)
+    shell_of_vertex = _shells(nv, faces)
+    roots, vshell = np.unique(shell_of_vertex, return_inverse=True)
+    fshell = vshell[faces[:, 0]]
+    n_shells = len(roots)
+    vol = signed_volumes(p, faces, fshell, n_shells)
+    lo = np.full((n_shells, 3), np.inf)
+    hi = np.full((n_shells, 3), -np.inf)
+    np.minimum.at(lo, vshell, p)
+    np.maximum.at(hi, vshell, p)
+    size = np.linalg.norm(hi - lo, axis=1)
+    flat = np.abs(vol) <= FLAT * size**3
+    if flat.any():
+        s = int(np.argmax(flat))
+        where = f" (the shell around {fmt_point((lo[s] + hi[s]) / 2)})" if n_shells > 1 else ""
+        what = (
+            f"{plural(int(flat.sum()), 'shell')} of the mesh's {n_shells} enclose"
+            if n_shells > 1
+            else "the mesh encloses"
+        )
+        raise fail(f"{what} no volume{where}: it is flat (two-sided faces, or all in one plane)")
+    # inside out as a whole (negative total): turn every shell first
+    whole = vol.sum() < 0
+    if whole:
+        vol = -vol
+    negative = vol < 0
+    reverse = np.full(n_shells, whole)
+    if negative.any():
+        # a negative shell inside a positive one is a cavity (a hollow part); one that is not
+        # inside any positive shell is inside out. Positive shells are never turned, even when
+        # they overlap (stacked primitives are common and mean "the union")
+        lone = negative & ~_inside_positive(p, faces, fshell, vshell, lo, hi, vol)
+        reverse ^= lone
+        vol = np.where(lone, -vol, vol)
+    if reverse.any():
+        rf = reverse[fshell]
+        faces = faces.copy()
+        faces[rf] = faces[rf][:, ::-1]
+    volume = float(vol.sum())
+    if not volume > 0:
+        raise fail("the mesh encloses no volume")
+    return faces, volume, bool(reverse.any())
+
+
+def _shells(nv: int, faces: np.ndarray) -> np.ndarray:
+    a = np.concatenate([faces[:, 0], faces[:, 1]])
+    b = np.concatenate([faces[:, 1], faces[:, 2]])
+    return components(nv, a, b)
+
+
+def _inside_positive(p, faces, fshell, vshell, lo, hi, vol) -> np.ndarray:
+    """For each negative shell, whether one of its vertices lies inside a positive shell
+    (generalized winding number of that shell > 1/2; only shells whose bounding box contains
+    the vertex are evaluated). False for positive shells."""
+    n_shells = len(vol)
+    order = np.argsort(fshell, kind="stable")
+    fs = faces[order]
+    bounds = np.searchsorted(fshell[order], np.arange(n_shells + 1))
+    probe_vertex = np.full(n_shells, len(p), dtype=np.int64)
+    np.minimum.at(probe_vertex, vshell, np.arange(len(p)))
+    out = np.zeros(n_shells, dtype=bool)
+    for s in np.flatnonzero(vol < 0).tolist():
+        q = p[probe_vertex[s]]
+        boxes = np.flatnonzero((lo <= q).all(axis=1) & (hi >= q).all(axis=1) & (vol > 0))
+        for t in boxes.tolist():
+            if abs(_winding(p, fs[bounds[t] : bounds[t + 1]], q)) > 0.5:
+                out[s] = True
+                break
+    return out
+
+
+def _winding(p, tri, q) -> float:
+    """Generalized winding number of the closed triangle set `tri` at point q."""
+    a = p[tri[:, 0]] - q
+    b = p[tri[:, 1]] - q
+    c = p[tri[:, 2]] - q
+    la, lb, lc = (np.linalg.norm(x, axis=1) for x in (a, b, c))
+    det = np.einsum("ij,ij->i", a, np.cross(b, c))
+    den = (
+        la * lb * lc
+        + np.einsum("ij,ij->i", a, b) * lc
+        + np.einsum("ij,ij->i", a, c) * lb
+        + np.einsum("ij,ij->i", b, c) * la
+    )
+    return float(np.arctan2(det, den).sum() * 2.0 / (4.0 * np.pi))
+
+
+def _suggest_weld(raw: RawMesh, weld: float | None, cleaned: Cleaned) -> str:
+    """'; try `weld: Y`, which closes it (...)' when such a weld closes the mesh, checked by
+    running the hygiene and the whole check with it; else ''.
+
+    Candidates come from the distances between boundary vertices (found within a radius
+    growing 4x from the noise level up to 1% of the mesh's size): a weld that closes a crack
+    must merge some of them, so it is just above one of those distances. The 1-2-5 values just
+    above them are tried, smallest first (at most 8 tries, each a full check). A crack's corner
+    vertex may have only edge-adjacent partners and a crack's far ends none at all, so no
+    distance is excluded and no vertex needs a partner: only the full check decides.
+    """
+    faces, p = cleaned.faces, cleaned.positions
+    nv = len(p)
+    d0, d1 = faces.ravel(), faces[:, [1, 2, 0]].ravel()
+    ekey, counts = np.unique(np.minimum(d0, d1) * nv + np.maximum(d0, d1), return_counts=True)
+    open_keys = ekey[counts == 1]
+    bverts = np.unique(np.concatenate([open_keys // nv, open_keys % nv]))
+    if len(bverts) > 2_000_000 or cleaned.size <= 0:
+        return ""
+    pb = p[bverts]
+    r = cleaned.size * 4e-9
+    distances = np.zeros(0)
+    while r <= cleaned.size * 1e-2 and len(distances) < 64:
+        try:
+            i, j = close_pairs(pb, r)
+        except MeshFileError:
+            break
+        distances = np.linalg.norm(pb[i] - pb[j], axis=1)
+        r *= 4
+    floor = 2 * (weld or 0.0)
+    candidates = sorted({_nice_above(max(d * 1.01, floor), 1)[0] for d in distances.tolist() if d > 0})
+    for candidate in candidates[:8]:
+        try:
+            trial = clean(raw, candidate)
+            if defects(trial):
+                continue
+            _orient(trial.positions, trial.faces)
+        except MeshFileError:
+            continue
+        merged, dropped = trial.welded
+        drops = f" and drops {plural(dropped, 'face')} that collapse" if dropped else ""
+        return f"; try `weld: {candidate:g}`, which closes it (it merges {plural(merged, 'vertex', 'vertices')}{drops})"
+    return ""
+
+
+def _nice_above(x: float, n: int) -> list[float]:
+    """The first n values 1, 2, 5 x 10^k above x."""
+    if not x > 0:
+        return []
+    k = int(np.floor(np.log10(x)))
+    out = []
+    for e in range(k, k + 3):
+        for m in (1, 2, 5):
+            y = float(f"{m}e{e}")
+            if y > x and len(out) < n:
+                out.append(y)
+    return out
