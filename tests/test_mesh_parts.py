@@ -48,9 +48,9 @@ DEFECTS = {
     "triangle_soup.stl": ["is not closed", "30 boundary edges"],
     "cube_cracked.obj": ["is not closed", "try `weld:"],
     "cubes_sharing_an_edge.obj": ["is not manifold", "shared by more than two faces"],
-    "cube_duplicated_face.obj": ["is not manifold", "duplicated"],
+    "cube_with_a_two_sided_face.obj": ["is not manifold", "the same triangle wound both ways"],
+    "box_every_defect.obj": ["is not closed", "also not manifold", "also not consistently wound"],
     "cube_one_face_reversed.obj": ["is not consistently wound"],
-    "degenerate_face.obj": ["degenerate face"],
     "flat_tetrahedron.obj": ["encloses no volume"],
     "points_only.ply": ["points or lines only, no faces"],
     "lines_only.obj": ["points or lines only, no faces"],
@@ -139,7 +139,7 @@ def _imported_by_validate(spec: Path) -> list[str]:
     code = (
         "import sys; from rigc.cli import main; rc = main(['validate', '-q', sys.argv[1]]); "
         "print(rc, sorted(m for m in ('pxr', 'manifold3d', 'OpenImageIO', 'trimesh', 'numpy', "
-        "'rigc.meshes.files') if m in sys.modules))"
+        "'collada', 'pymeshfix', 'rigc.meshes.load') if m in sys.modules))"
     )
     res = subprocess.run([sys.executable, "-c", code, str(spec)], capture_output=True, text=True, check=True)
     return res.stdout.split(maxsplit=1)
@@ -148,7 +148,7 @@ def _imported_by_validate(spec: Path) -> list[str]:
 def test_validate_reads_meshes_without_pxr_or_manifold3d():
     assert _imported_by_validate(ROOT / "examples" / "obj_parts.yaml") == [
         "0",
-        "['numpy', 'rigc.meshes.files']\n",
+        "['numpy', 'rigc.meshes.load']\n",
     ]
 
 

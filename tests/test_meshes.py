@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rigc.meshes import base, weld
+from rigc.meshes import base, formats, weld
 from rigc.meshes.base import MAX_FILE_BYTES, MAX_TRIANGLES, MeshFileError, RawMesh
 from rigc.meshes.formats import FORMAT_NOTES, SUPPORTED, read_mesh, read_mesh_bytes
 from rigc.meshes.solid import solid_mesh
@@ -79,6 +79,7 @@ def test_good_file_reads_and_matches_manifold3d(name):
     solid = solid_mesh(raw, e["weld"])
     assert len(solid.faces) == e["triangles"]
     assert solid.flipped == e["flipped"]
+    assert solid.changes == tuple(e.get("changes", ())), "the hygiene's warnings, word for word"
     if e["volume"] is not None:
         assert solid.volume == pytest.approx(e["volume"], rel=1e-6)
     else:
@@ -153,7 +154,7 @@ THIRD_PARTY = {
     "tp_two_objects_mixed_case_names.stl": (24, 2.0, ()),
     "tp_simple_pole.glb": (580, 48.6755358150717, ()),  # 11 outward shells, 4 inside others: none turned
     "tp_rabbit.obj": (1252, 6.648506089242197, ()),  # 9 outward shells, 3 inside others
-    "tp_featuretype.STL": (3476, None, ("is not closed", "576 boundary edges", "try `weld: 2e-15`")),
+    "tp_featuretype.STL": (3476, 11.627733431196729, ()),  # cracks 1e-16 wide: merged as float noise
     "tp_multibody.stl": (32, None, ("is not consistently wound", "12 edges")),
     "tp_Mesh_PrimitiveMode_04.gltf": (0, None, ("separate file", "'Mesh_PrimitiveMode_04.bin'")),
 }
@@ -179,10 +180,14 @@ def test_third_party_file(name):
     assert m.volume() == pytest.approx(solid.volume, rel=1e-6)
 
 
-def test_suggested_weld_closes_the_real_cracked_file():
-    raw = read_mesh(MESHES / "tp_featuretype.STL")
-    solid = solid_mesh(raw, 2e-15)
-    assert solid.volume == pytest.approx(11.6277, rel=1e-4)  # its .ply twin in trimesh: 11.6277
+def test_float_noise_closes_the_real_cracked_file_with_a_warning():
+    """trimesh loads tp_featuretype.STL as closed; its cracks are 1e-16 wide: the noise merge
+    closes them (its .ply twin in trimesh encloses 11.6277) and says so."""
+    solid = solid_mesh(read_mesh(MESHES / "tp_featuretype.STL"))
+    assert solid.volume == pytest.approx(11.6277, rel=1e-4)
+    assert solid.changes == (
+        "merged 288 vertices closer than 5.76e-09 (float noise: 1e-9 of the mesh's size) to another",
+    )
 
 
 # ---------------------------------------------------------------------------------- OBJ
@@ -584,9 +589,9 @@ def test_close_pairs_with_a_grid_too_large_for_63_bits():
 def test_weld_is_single_linkage():
     """Points 0.6 weld apart in a chain all become one vertex: closer than weld is transitive."""
     p = np.c_[np.arange(10) * 0.6, np.zeros(10), np.zeros(10)]
-    labels, pos, first, spread = weld.merge_vertices(p, 1.0)
-    assert len(pos) == 1 and (labels == 0).all()
-    assert np.allclose(pos[0], [2.7, 0, 0]) and spread == pytest.approx(2.7)
+    labels, pos, first, distinct = weld.merge_vertices(p, 1.0)
+    assert len(pos) == 1 and (labels == 0).all() and distinct == 10
+    assert np.allclose(pos[0], [2.7, 0, 0])
 
 
 def test_components_matches_a_simple_reference():
@@ -618,10 +623,19 @@ def test_cracked_cube_suggestion_works():
         solid_mesh(raw, 1e-7)  # too small: still cracked, and told what would work
 
 
-def test_weld_too_large_collapses_faces_or_is_refused():
+def test_a_weld_drops_the_faces_it_collapses_or_is_refused_when_too_large():
+    """Merge by distance as DCCs do: a weld longer than some edges drops the faces that
+    collapse and says how many; one longer than the whole mesh leaves nothing; a weld that would
+    compare billions of pairs is refused up front."""
     raw = read_mesh(MESHES / "icosphere.obj")
-    with pytest.raises(MeshFileError, match=r"weld 0\.5 collapses \d+ faces"):
-        solid_mesh(raw, 0.5)
+    solid = solid_mesh(raw, 0.28)  # its edges are 0.276..0.325 long: the shortest collapse
+    assert solid.changes == (
+        "weld 0.28 merged 101 vertices into others and dropped 240 faces that collapsed",
+    )
+    assert len(solid.faces) == 80 and 0 < solid.volume < 0.3  # 320 faces, 3.9 before
+    with pytest.raises(MeshFileError) as info:
+        solid_mesh(raw, 5.0)
+    assert str(info.value) == "the mesh has no faces of any area (every face is a point or a line)"
     pts = np.random.default_rng(1).uniform(0, 1, (30000, 3))
     with pytest.raises(MeshFileError, match="weld 10 is too large for this mesh"):
         weld.close_pairs(pts, 10.0)
@@ -665,7 +679,7 @@ def test_file_level_errors(tmp_path):
     cases = {
         tmp_path / "missing.obj": "cannot be read: No such file or directory",
         tmp_path
-        / "part.fbx": "'.fbx' files are not supported; rigc reads .obj, .stl, .ply, .off, .glb, .gltf: export the part as .glb or .obj",
+        / "part.fbx": "'.fbx' files are not supported; rigc reads .obj, .stl, .ply, .off, .glb, .gltf, .dae: export the part as .glb or .obj",
         tmp_path / "part": "has no file extension",
     }
     (tmp_path / "folder.obj").mkdir()

@@ -16,6 +16,8 @@ no other file is opened (pycollada's loader for referenced files is given one th
 from __future__ import annotations
 
 import io
+import re
+import warnings
 
 import numpy as np
 
@@ -29,15 +31,19 @@ def read_dae(data: bytes) -> base.RawMesh:
     head = data[:4096].lstrip(b"\xef\xbb\xbf \t\r\n")
     if not head.startswith(b"<"):
         raise base.fail(f"the file is not a Collada file: it is not XML{base.looks_like(data, 'Collada')}")
+    with warnings.catch_warnings():  # pycollada builds np.matrix objects (PendingDeprecationWarning)
+        warnings.simplefilter("ignore", PendingDeprecationWarning)
+        return _read(collada, DaeError, data)
+
+
+def _read(collada, DaeError, data: bytes) -> base.RawMesh:
     try:
         doc = collada.Collada(
             io.BytesIO(data),
             ignore=[collada.common.DaeUnsupportedError, collada.common.DaeBrokenRefError],
             aux_file_loader=_no_other_file,
         )
-    except DaeError as exc:
-        raise base.fail(f"the file is not a valid Collada file: {_short(exc)}") from None
-    except Exception as exc:  # lxml's XMLSyntaxError and pycollada's own ValueErrors on bad data
+    except (DaeError, ValueError, KeyError, IndexError, SyntaxError) as exc:  # lxml's are SyntaxErrors
         raise base.fail(f"the file is not a valid Collada file: {_short(exc)}") from None
     unit = float(doc.assetInfo.unitmeter or 1.0) if doc.assetInfo is not None else 1.0
     if not (np.isfinite(unit) and unit > 0):
@@ -111,7 +117,9 @@ def _no_other_file(name: str):
 
 
 def _short(exc: Exception) -> str:
-    text = " ".join(str(exc).split()) or type(exc).__name__
+    """pycollada's message without its class names ("DaeMalformedError: XML Parsing Error: x")."""
+    text = " ".join(str(exc).split())
+    text = re.sub(r"^(Dae\w*Error: |XML Parsing Error: )+", "", text) or "unreadable XML"
     return text if len(text) <= 160 else text[:157] + "..."
 
 

@@ -56,12 +56,13 @@ def solid_mesh(raw: RawMesh, weld: float | None = None, repair: str | None = Non
         cleaned, repaired = repair_mesh(cleaned, repair)
     problems = defects(cleaned)
     if problems:
-        hint = ""
-        if problems[0].startswith("not closed"):
-            hint = _suggest_weld(raw, weld, cleaned) if repair is None else ""
-            if not hint and repair is None:
-                hint = "; fill the holes with `repair: holes`, or use `repair: hull`"
-        raise fail("the mesh is " + "; it is also ".join(problems) + hint)
+        if problems[0].startswith("not closed") and repair is None:
+            hint = (
+                _suggest_weld(raw, weld, cleaned)
+                or "; fill the holes with `repair: holes`, or use `repair: hull`"
+            )
+            problems[0] += hint
+        raise fail("the mesh is " + "; it is also ".join(problems))
     faces, volume, flipped = _orient(cleaned.positions, cleaned.faces)
     positions = cleaned.positions
     # vertices in order of first use, faces in the file's order

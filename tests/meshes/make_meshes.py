@@ -358,6 +358,116 @@ def _single_mesh_glb(v, tris, gltf=False):
     return g.gltf() if gltf else g.glb()
 
 
+# ----------------------------------------------------------------------------- defect classes
+def defect_classes(cv, cq, ct, cvol, rng):
+    """One file per class of defect the hygiene fixes or the solid check lists (the messages they
+    give are asserted in tests/test_meshes.py)."""
+    # open only by float noise: every face has its own corners, off by up to 1e-11 (the noise
+    # level of this 3.46-wide cube is 3.46e-9)
+    lines, k = [], 0
+    for q in cq:
+        for i in q:
+            lines.append("v " + " ".join(num(c) for c in cv[i] + rng.uniform(-1e-11, 1e-11, 3)))
+        lines.append(f"f {k + 1} {k + 2} {k + 3} {k + 4}")
+        k += 4
+    good(
+        "cube_open_by_float_noise.obj",
+        ("\n".join(lines) + "\n").encode(),
+        None,
+        12,
+        approx_volume=cvol,
+        changes=["merged 16 vertices closer than 3.46e-09 (float noise: 1e-9 of the mesh's size) to another"],
+    )
+    # slivers a weld collapses: the cracked cube (corners off by up to 1e-5) with a strip of two
+    # thin triangles along one edge, between the two faces' copies of its corners
+    v = [cv[i] + rng.uniform(-1e-5, 1e-5, 3) for q in cq for i in q]
+    polys = [[4 * f, 4 * f + 1, 4 * f + 2, 4 * f + 3] for f in range(6)]
+    # face 0 is (0 3 2 1), face 2 is (0 1 5 4): their copies of corners 0 and 1
+    a0, a1, b0, b1 = 0, 3, 8, 9
+    slivers = [[a0, b0, a1], [a1, b0, b1]]
+    good(
+        "cube_slivers_weld.obj",
+        obj_text(np.array(v), polys + slivers).encode(),
+        None,
+        12,
+        approx_volume=cvol,
+        weld=1e-4,
+        changes=["weld 0.0001 merged 16 vertices into others and dropped 2 faces that collapsed"],
+    )
+    # zero-area faces (a repeated corner; three corners on a line in a T-junction) and a
+    # duplicated face: the cube's triangles, the edge (0, 1) of its face (0 1 5 4) split at its
+    # midpoint 8 on that side only, and the zero-area sliver (0, 1, 8) that closes the T
+    tv = np.concatenate([cv, [(cv[0] + cv[1]) / 2]])
+    tris = [list(t) for t in ct]
+    side = [t for t in tris if sorted(t) == sorted([0, 1, 5]) or (0 in t and 1 in t and 5 in t)]
+    assert len(side) == 1, side
+    tris.remove(side[0])
+    a, b, c = side[0]  # runs 0 -> 1 -> 5
+    tris += [[0, 8, c], [8, 1, c], [0, 1, 8], [0, 0, 3], list(ct[3])]
+    good(
+        "cube_zero_area_and_duplicated.obj",
+        obj_text(tv, tris).encode(),
+        cvol,
+        14,
+        changes=[
+            "dropped 2 faces of zero area (a repeated corner, or three corners on a line); "
+            "split 1 face across them to keep the surface closed",
+            "dropped 1 duplicated face (the same triangle twice)",
+        ],
+    )
+    # holes: the open box again, for `repair: holes` and `repair: hull` (tests/test_mesh_parts.py)
+    # every defect at once: a box with its top missing, one side face flipped, and a fin (a
+    # triangle hung on an edge: three faces there)
+    fin_v = np.concatenate([cv, [[0.0, -1.0, -3.0]]])
+    polys = [list(cq[0]), list(cq[2]), list(cq[3][::-1]), list(cq[4]), list(cq[5]), [0, 1, 8]]
+    bad(
+        "box_every_defect.obj",
+        obj_text(fin_v, polys).encode(),
+        "solid",
+        "is not closed",
+        "it is also not manifold",
+        "it is also not consistently wound",
+    )
+    # Collada: a cube in millimetres placed by a node's translation, and a mirrored instance
+    good("cube_mm_nodes.dae", dae_cubes(cv * 1000.0, ct), 2 * cvol, 24, centre=[0.0, 0.0, 0.0])
+    # closed bodies touching along an edge: two nodes place one cube twice, sharing the edge x=1, y=1
+    g = GltfBuilder()
+    pos = g.accessor(cv.astype(np.float32), 5126, "VEC3")
+    idx = g.accessor(ct.astype(np.uint16).ravel(), 5123, "SCALAR")
+    g.mesh([{"attributes": {"POSITION": pos}, "indices": idx}])
+    g.doc["nodes"] = [{"mesh": 0}, {"mesh": 0, "translation": [2.0, 2.0, 0.0]}]
+    g.doc["scenes"] = [{"nodes": [0, 1]}]
+    good("cubes_touching_along_an_edge.glb", g.glb(), 2 * cvol, 24, f32=True)
+
+
+def dae_cubes(v, tris) -> bytes:
+    """A Collada file in millimetres (<unit meter="0.001">): one cube geometry instanced by two
+    nodes, one moved 3000 mm along +X, one mirrored in X and moved -3000 mm (a negative scale)."""
+    floats = " ".join(repr(float(c)) for c in v.ravel())
+    idx = " ".join(str(int(i)) for i in tris.ravel())
+    node = '<node id="{0}" name="{0}">{1}<instance_geometry url="#cube"/></node>'
+    return f"""<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <asset><unit name="millimeter" meter="0.001"/><up_axis>Z_UP</up_axis></asset>
+  <library_geometries>
+    <geometry id="cube" name="cube"><mesh>
+      <source id="cube-pos"><float_array id="cube-pos-array" count="{v.size}">{floats}</float_array>
+        <technique_common><accessor source="#cube-pos-array" count="{len(v)}" stride="3">
+          <param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>
+        </accessor></technique_common></source>
+      <vertices id="cube-vtx"><input semantic="POSITION" source="#cube-pos"/></vertices>
+      <triangles count="{len(tris)}"><input semantic="VERTEX" source="#cube-vtx" offset="0"/><p>{idx}</p></triangles>
+    </mesh></geometry>
+  </library_geometries>
+  <library_visual_scenes><visual_scene id="scene">
+    {node.format("right", "<translate>3000 0 0</translate>")}
+    {node.format("left", "<translate>-3000 0 0</translate><scale>-1 1 1</scale>")}
+  </visual_scene></library_visual_scenes>
+  <scene><instance_visual_scene url="#scene"/></scene>
+</COLLADA>
+""".encode()
+
+
 # ----------------------------------------------------------------------------- cases
 def good(name, data, vol, tris, flipped=False, weld=None, **extra):
     (HERE / name).write_bytes(data)
@@ -485,6 +595,7 @@ def main():
         "triangles": 12,
         "flipped": False,
         "weld": 1e-4,
+        "changes": ["weld 0.0001 merged 16 vertices into others"],
     }
     # bad OBJ
     open_box = obj_text(cv, cq[:5]).encode()
@@ -581,12 +692,19 @@ def main():
         "shared by more than two faces",
         "(1, 1, -1)",
     )
-    bad(
+    good(
         "cube_duplicated_face.obj",
         obj_text(cv, list(cq) + [cq[0]]).encode(),
+        cvol,
+        12,
+        changes=["dropped 2 duplicated faces (the same triangle twice)"],
+    )
+    bad(
+        "cube_with_a_two_sided_face.obj",
+        obj_text(cv, list(ct) + [ct[0][::-1]]).encode(),
         "solid",
         "is not manifold",
-        "duplicated",
+        "the same triangle wound both ways",
     )
     flat_v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0.2, 0.2, 0]], dtype=float)  # a squashed tetrahedron
     bad(
@@ -601,7 +719,14 @@ def main():
         "solid",
         "encloses no volume",
     )
-    bad("degenerate_face.obj", (obj_text(cv, list(cq)) + "f 1 1 2\n").encode(), "solid", "degenerate face")
+    good(
+        "degenerate_face.obj",
+        (obj_text(cv, list(cq)) + "f 1 1 2\n").encode(),
+        cvol,
+        12,
+        changes=["dropped 1 face of zero area (a repeated corner, or three corners on a line)"],
+    )
+    defect_classes(cv, cq, ct, cvol, np.random.default_rng(22))  # its own stream: the other files stay
 
     # --- STL
     good("icosphere_ascii.stl", stl_ascii(iv, it), ivol, len(it), f32=False)
@@ -943,8 +1068,10 @@ def main():
     bad("garbage.ply", bytes(rng.integers(0, 256, 700, dtype=np.uint8)), "read", "is not a PLY file")
     bad("garbage.glb", bytes(rng.integers(0, 256, 700, dtype=np.uint8)), "read", "is not a glTF file")
     bad("garbage.gltf", b"<html><body>404 Not Found</body></html>\n", "read", "is not a glTF file")
-    for ext in ("off", "glb", "gltf"):
+    for ext in ("off", "glb", "gltf", "dae"):
         bad(f"empty.{ext}", b"", "read", "is empty")
+    bad("garbage.dae", b"<COLLADA><library_geometries>", "read", "is not a valid Collada file")
+    bad("not_xml.dae", stl_ascii(cv, ct), "read", "is not a Collada file: it is not XML", "ASCII STL")
 
     (HERE / "manifest.json").write_text(json.dumps(MANIFEST, indent=1, sort_keys=True) + "\n")
 
