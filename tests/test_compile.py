@@ -16,9 +16,11 @@ from hypothesis import strategies as st
 from support import assert_same_bytes_in_two_processes, usdskel_posed
 
 from rigc.backends import write_outputs
+from rigc.backends.obj import shortest_digits, vertex_lines
 from rigc.compiler import compile_rig
 from rigc.frontend import load_rig
 from rigc.geometry.parts import build_part_solids
+from rigc.meshes.formats import read_mesh
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
@@ -140,7 +142,8 @@ def test_obj_output_groups_and_pose(compiled, tmp_path):
     write_outputs(compiled, [obj], pose=pose)
     text = obj.read_text()
     verts = np.array([line.split()[1:] for line in text.splitlines() if line.startswith("v ")], float)
-    np.testing.assert_allclose(verts, compiled.posed_points(pose), atol=2e-6 * model_size(compiled) + 1e-6)
+    posed = compiled.posed_points(pose).astype(np.float32)  # float64 posed: written as float32
+    assert np.array_equal(verts.astype(np.float32), posed), "lossless, posed too"
     groups = [line.split()[1] for line in text.splitlines() if line.startswith("g ")]
     assert groups == [p.name for k, p in enumerate(compiled.rig.parts) if (compiled.face_part == k).any()]
     assert sum(line.startswith("f ") for line in text.splitlines()) == len(compiled.faces)
@@ -294,6 +297,37 @@ def test_obj_part_textured_and_quads(tmp_path):
     assert len(c.faces) == 12
     assert_closed_manifold(c.points, c.faces, union_volume(c.rig))
     assert abs(trimesh.Trimesh(c.points, c.faces, process=False).volume - 1.0) < 1e-6
+
+
+def test_every_written_obj_reads_back_to_the_compiled_vertices_exactly(compiled, tmp_path):
+    """Lossless OBJ: read back by rigc's own OBJ reader (float64, as most tools parse) and
+    rounded to float32, the file gives the compiled points bit for bit, and the faces index them
+    (one vertex per compiled vertex: nothing merged or split by the text)."""
+    obj = tmp_path / "rest.obj"
+    write_outputs(compiled, [obj])
+    raw = read_mesh(obj)
+    assert raw.vertices.astype(np.float32).tobytes() == np.ascontiguousarray(compiled.points).tobytes()
+    assert np.array_equal(raw.faces, compiled.faces)
+
+
+def test_obj_numbers_are_the_shortest_text_of_each_float32():
+    """Each coordinate's text is the shortest that reads back exactly: checked against trying
+    every digit count one value at a time (the slow definition), on values of every kind."""
+    rng = np.random.default_rng(5)
+    x = np.concatenate(
+        [
+            rng.normal(size=3000) * 10.0 ** rng.integers(-8, 6, 3000),
+            [0.0, -0.0, 0.1, 0.5, 1 / 3, 1e-30, -2.5e7, 123456.79, 0.30000001, 3.4e38],
+        ]
+    ).astype(np.float32)
+    digits = shortest_digits(x)
+    for value, d in zip(x.tolist(), digits.tolist(), strict=True):
+        want = next(k for k in range(1, 10) if np.float32(float(f"%.{k}g" % value)) == np.float32(value))
+        assert d == want, (value, d, want)
+    text = vertex_lines(x[:3000].reshape(-1, 3))
+    back = np.array([line.split()[1:] for line in text.splitlines()], dtype=np.float64).astype(np.float32)
+    assert back.tobytes() == x[:3000].reshape(-1, 3).tobytes()
+    assert vertex_lines(np.array([[0.1, 0.5, 1 / 3]], np.float32)) == "v 0.1 0.5 0.33333334\n"
 
 
 # --- property test: random rigs ------------------------------------------------------------
