@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from support import run_rigc
 
 from rigc.cli import main
 from rigc.compiler import compile_rig
@@ -178,3 +179,131 @@ def test_negative_scale_mirrors_a_mesh_part_with_faces_outward(tmp_path: Path, s
     )
     want = np.unique(np.round(plain.points.astype(np.float64) * flip, 5), axis=0)
     assert np.array_equal(np.unique(np.round(mirrored.points.astype(np.float64), 5), axis=0), want)
+
+
+# ---- hygiene, repair, the space hint, warnings once --------------------------------------------
+
+
+def _spec(tmp_path: Path, parts: str, files: tuple[str, ...], poses: str = "") -> Path:
+    for name in files:
+        (tmp_path / name).write_bytes((MESHES / name).read_bytes())
+    spec = tmp_path / "part.yaml"
+    spec.write_text(
+        "rigc: 1\nname: part\nskeleton:\n  - {name: root, at: [0, 0, 0], tail: [0, 1, 0]}\n"
+        f"  - {{name: arm, parent: root, at: [3, 1, 0], tail: [1, 0, 0]}}\nparts:\n{parts}{poses}"
+    )
+    return spec
+
+
+def test_repair_holes_and_hull_close_an_open_box_and_the_summary_says_so(tmp_path, capsys):
+    spec = _spec(
+        tmp_path,
+        "  - {name: lid, bone: root, mesh: {file: open_box.obj, space: model, repair: holes}}\n"
+        "  - {name: proxy, bone: arm, mesh: {file: open_box.obj, repair: hull}, at: [0.5, 0, 0]}\n",
+        ("open_box.obj",),
+    )
+    c = compile_rig(load_rig(spec))
+    for k in range(2):
+        faces = c.faces[c.part_faces(k)]
+        assert signed_volume(c.points.astype(np.float64), faces) == pytest.approx(8.0, rel=1e-6)
+    assert main(["compile", str(spec), "-o", str(tmp_path / "x.usda")]) == 0
+    summary = capsys.readouterr().err.splitlines()[-1]
+    assert (
+        ", repaired: lid (holes: filled 1 hole (4 boundary edges) with 2 new faces), "
+        "proxy (hull: its convex hull, 12 faces instead of 10) -> "
+    ) in summary
+
+
+def test_an_open_mesh_names_repair_when_no_weld_closes_it(tmp_path, capsys):
+    spec = _spec(
+        tmp_path, "  - {name: lid, bone: root, mesh: {file: open_box.obj, space: model}}\n", ("open_box.obj",)
+    )
+    assert main(["validate", str(spec)]) == 2
+    assert capsys.readouterr().err == (
+        f"{spec}:7:42: error: part 'lid': mesh file 'open_box.obj': the mesh is not closed: it has 4 boundary "
+        "edges (holes or cracks in the surface), e.g. the edge from (-1, -1, -1) to (-1, 1, -1); fill the holes "
+        "with `repair: holes`, or use `repair: hull`\n"
+    )
+
+
+def test_every_defect_is_listed_at_once_with_an_example_each(tmp_path, capsys):
+    spec = _spec(
+        tmp_path,
+        "  - {name: box, bone: root, mesh: {file: box_every_defect.obj}}\n",
+        ("box_every_defect.obj",),
+    )
+    assert main(["validate", str(spec)]) == 2
+    assert capsys.readouterr().err == (
+        f"{spec}:7:42: error: part 'box': mesh file 'box_every_defect.obj': the mesh is not closed: it has 6 "
+        "boundary edges (holes or cracks in the surface), e.g. the edge from (1, -1, 1) to (-1, -1, 1); fill the "
+        "holes with `repair: holes`, or use `repair: hull`; it is also not manifold: 1 edge is shared by more "
+        "than two faces, e.g. the edge from (1, -1, -1) to (-1, -1, -1); it is also not consistently wound: 3 "
+        "edges join faces whose corners run the same way along it (some faces are flipped), e.g. the edge from "
+        "(1, 1, -1) to (1, -1, -1); make the face normals consistent in your modelling tool\n"
+    )
+
+
+def test_a_crack_with_slivers_gets_a_weld_hint_that_closes_it(tmp_path, capsys):
+    """The hint is tried, not guessed: compiling with it gives a closed cube, the collapsed
+    slivers dropped with a warning that counts them."""
+    spec = _spec(
+        tmp_path,
+        "  - {name: c, bone: root, mesh: {file: cube_slivers_weld.obj}}\n",
+        ("cube_slivers_weld.obj",),
+    )
+    assert main(["validate", str(spec)]) == 2
+    err = capsys.readouterr().err
+    assert (
+        "; try `weld: 2e-05`, which closes it (it merges 16 vertices and drops 2 faces that collapse); "
+        in err
+    )
+    spec.write_text(
+        spec.read_text().replace("file: cube_slivers_weld.obj", "file: cube_slivers_weld.obj, weld: 2e-05")
+    )
+    assert main(["validate", str(spec)]) == 0
+    assert capsys.readouterr().err == (
+        f"{spec}:7:40: warning: part 'c': mesh file 'cube_slivers_weld.obj': weld 2e-05 merged 16 vertices into "
+        "others and dropped 2 faces that collapsed\n"
+        f"{spec}: ok (2 joints, 1 parts, 0 poses)\n"
+    )
+
+
+def test_a_bone_space_mesh_in_model_coordinates_gets_a_hint(tmp_path, capsys):
+    """A cube exported where the arm bone is in model space (head at (3, 1, 0)) but left in the
+    default `space: bone` would sit 3 units off: the warning says to add `space: model`."""
+    v = np.array([[x, y, z] for x in (3.0, 3.5) for y in (0.75, 1.25) for z in (-0.25, 0.25)])
+    faces = [(1, 2, 4, 3), (5, 7, 8, 6), (1, 5, 6, 2), (3, 4, 8, 7), (1, 3, 7, 5), (2, 6, 8, 4)]
+    text = "".join(f"v {a} {b} {c}\n" for a, b, c in v) + "".join(
+        "f " + " ".join(map(str, q)) + "\n" for q in faces
+    )
+    (tmp_path / "hand.obj").write_text(text)
+    spec = _spec(tmp_path, "  - {name: hand, bone: arm, mesh: {file: hand.obj}}\n", ())
+    assert main(["validate", str(spec)]) == 0
+    assert capsys.readouterr().err.splitlines()[0] == (
+        f"{spec}:7:42: warning: part 'hand': mesh file 'hand.obj' looks like it is in model coordinates: its "
+        "bounds lie 3.09 from the bone's head (the bone frame's origin), but around bone 'arm' in model space; "
+        "add `space: model` to the part's mesh"
+    )
+    spec.write_text(spec.read_text().replace("file: hand.obj", "file: hand.obj, space: model"))
+    assert main(["validate", str(spec)]) == 0
+    assert "warning" not in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "command", [["render", "--all"], ["render", "--sheet"], ["check", "--update"], ["compile"]]
+)
+def test_mesh_warnings_are_printed_once_per_command_not_per_pose_or_view(tmp_path, command):
+    spec = _spec(
+        tmp_path,
+        "  - {name: prop, bone: root, mesh: {file: degenerate_face.obj}}\n",
+        ("degenerate_face.obj",),
+        poses="poses:\n  up: {arm: {z: 30}}\n  down: {arm: {z: -30}}\n",
+    )
+    out = {
+        "render": ["-o", tmp_path / ("r.png" if "--sheet" in command else "r")],
+        "compile": ["-o", tmp_path / "x.glb"],
+    }
+    extra = out.get(command[0], ["--golden", tmp_path / "g", "--view", "front", "side"])
+    res = run_rigc(*command, spec, *extra)
+    assert res.returncode == 0, res.stderr
+    assert res.stderr.count("dropped 1 face of zero area") == 1, res.stderr

@@ -132,7 +132,7 @@ def compile_job(job: CompileJob) -> JobResult[Dependencies]:
     if not job.quiet:
         names = ", ".join(str(p) for p in paths)
         lines.append(
-            f"rigc: {rig.name}: {len(rig.joints)} joints, {len(rig.parts)} parts, {len(compiled.faces)} triangles{smooth_summary(compiled)} -> {names} ({time.perf_counter() - start:.2f} s)"
+            f"rigc: {rig.name}: {len(rig.joints)} joints, {len(rig.parts)} parts, {len(compiled.faces)} triangles{smooth_summary(compiled)}{repair_summary(rig)} -> {names} ({time.perf_counter() - start:.2f} s)"
         )
     deps = [str(Path(job.spec)), *map(str, sorted({p.file for p in rig.parts if p.file is not None}))]
     rule = Dependencies(tuple(str(t) for t in files_written(paths)), tuple(deps))
@@ -146,6 +146,12 @@ def smooth_summary(compiled: CompiledRig) -> str:
         return ""
     shown = ", ".join(smooth[:4]) + (", ..." if len(smooth) > 4 else "")
     return f", smooth: {len(smooth)} joints ({shown}), {compiled.blended_vertices} of {len(compiled.points)} vertices blend"
+
+
+def repair_summary(rig: Rig) -> str:
+    """', repaired: hand (repair: holes filled 2 holes ...), base (...)' or '' when no part asked."""
+    done = [f"{p.name} ({p.mesh.repaired})" for p in rig.parts if p.mesh is not None and p.mesh.repaired]
+    return f", repaired: {', '.join(done)}" if done else ""
 
 
 def output_paths(rig: Rig, outputs: tuple[str, ...] | None) -> list[Path]:

@@ -36,8 +36,8 @@ def fill_holes(cleaned: Cleaned) -> tuple[Cleaned, str]:
 
     boundary = _boundary_edges(cleaned.faces)
     if boundary == 0:
-        return cleaned, "repair: holes found no hole to fill"
-    tin = pymeshfix.PyTMesh(False)
+        return cleaned, "holes: found no hole to fill"
+    tin = pymeshfix.PyTMesh()
     tin.set_quiet(True)
     tin.load_array(
         np.ascontiguousarray(cleaned.positions), np.ascontiguousarray(cleaned.faces, dtype=np.int32)
@@ -51,7 +51,7 @@ def fill_holes(cleaned: Cleaned) -> tuple[Cleaned, str]:
         raise fail("repair: holes could not fill the mesh's holes (nothing was left of it)")
     added = len(f) - len(cleaned.faces)
     what = (
-        f"repair: holes filled {plural(holes, 'hole')} ({plural(boundary, 'boundary edge')}) "
+        f"holes: filled {plural(holes, 'hole')} ({plural(boundary, 'boundary edge')}) "
         f"with {plural(added, 'new face')}"
     )
     return compacted(v, f, v, cleaned.size, cleaned.changes), what
@@ -65,10 +65,7 @@ def _hull(cleaned: Cleaned) -> tuple[Cleaned, str]:
     f = np.ascontiguousarray(mesh.tri_verts, dtype=np.int64)
     if len(f) < 4:
         raise fail("repair: hull found no convex hull: the mesh is flat (all its vertices in one plane)")
-    what = (
-        f"repair: hull replaced the mesh ({plural(len(cleaned.faces), 'face')}) by its convex hull "
-        f"({plural(len(f), 'face')})"
-    )
+    what = f"hull: its convex hull, {plural(len(f), 'face')} instead of {len(cleaned.faces):,}"
     return compacted(v, f, v, cleaned.size, cleaned.changes), what
 
 
