@@ -880,3 +880,15 @@ def test_too_much_ear_clipping_is_refused():
         MeshFileError, match=r"1 concave polygon with up to 6,002 corners, too many to triangulate"
     ):
         base.triangulate(p, np.arange(len(p)), np.array([len(p)]))
+
+
+def test_closed_gltf_bodies_touching_along_an_edge_load_closed():
+    """Issue 17: two node instances of one cube share an edge (x = y = 1). Merged across the
+    bodies, that edge has four faces and the scene was refused; each body is closed, so the
+    scene loads as two closed shells, as trimesh loads it."""
+    raw = read_mesh(MESHES / "cubes_touching_along_an_edge.glb")
+    solid = solid_mesh(raw)
+    assert len(solid.faces) == 24 and solid.volume == pytest.approx(16.0) and solid.changes == ()
+    one_body = RawMesh(raw.vertices, raw.faces)  # what the reader gave before bodies existed
+    with pytest.raises(MeshFileError, match="1 edge is shared by more than two faces"):
+        solid_mesh(one_body)

@@ -1,0 +1,94 @@
+"""Real robot meshes (tests/meshes/real/README.md: sources, commits, licences): what rigc makes of
+each, word for word: loaded as is, loaded with the hygiene's warning, refused with every defect
+and the weld that closes it, repaired on request."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rigc.meshes.errors import MeshFileError
+from rigc.meshes.formats import read_mesh
+from rigc.meshes.solid import solid_mesh
+
+REAL = Path(__file__).resolve().parent / "meshes" / "real"
+Z_UP = "the file says Z_UP; coordinates are read as stored (no axis conversion)"
+
+# file: (triangles, volume (m^3, as the file's units), the hygiene's warnings, the reader's notes)
+LOADS = {
+    "franka_fer_collision_link0.stl": (200, 0.00299646943748871, (), ()),
+    "franka_fer_visual_finger.dae": (624, 1.122098834251984e-05, (), (Z_UP,)),
+    "unitree_go1_depthCamera.dae": (1232, 1.2680094098981874e-05, (), (Z_UP,)),
+    "unitree_g1_left_hand_thumb_0_link.STL": (
+        176,
+        1.1218927143635282e-05,
+        ("merged 4 vertices closer than 4.04e-11 (float noise: 1e-9 of the mesh's size) to another",),
+        (),
+    ),
+}
+
+
+@pytest.mark.parametrize("name", sorted(LOADS))
+def test_a_real_mesh_loads_with_exactly_these_warnings(name):
+    triangles, volume, changes, notes = LOADS[name]
+    solid = solid_mesh(read_mesh(REAL / name))
+    assert len(solid.faces) == triangles
+    assert solid.volume == pytest.approx(volume, rel=1e-9)
+    assert solid.changes == changes and solid.notes == notes and not solid.flipped
+
+
+def test_a_cad_mesh_with_cracks_gets_the_weld_that_closes_it():
+    """Unitree G1's ankle link: two cracks 1e-8 wide (10 boundary edges). The hint is a weld the
+    check has run with; with it the link loads, keeping every face."""
+    raw = read_mesh(REAL / "unitree_g1_left_ankle_pitch_link.STL")
+    with pytest.raises(MeshFileError) as info:
+        solid_mesh(raw)
+    assert str(info.value) == (
+        "the mesh is not closed: it has 10 boundary edges (holes or cracks in the surface), e.g. the edge "
+        "from (-0.00475529, 0.00555782, 0.00154508) to (-0.00499999, 0.00555782, -7.0373e-09); try "
+        "`weld: 2e-08`, which closes it (it merges 3 vertices)"
+    )
+    welded = solid_mesh(raw, 2e-08)
+    assert len(welded.faces) == len(raw.faces) == 1422
+    assert welded.changes == ("weld 2e-08 merged 3 vertices into others",)
+
+
+def test_repair_holes_fills_a_real_cad_mesh_and_keeps_its_shape():
+    """`repair: holes` closes the ankle link with 6 new faces, every original face kept, the
+    volume that of the welded link within 0.1% (the patches are the cracks' area, near zero)."""
+    raw = read_mesh(REAL / "unitree_g1_left_ankle_pitch_link.STL")
+    repaired = solid_mesh(raw, repair="holes")
+    assert repaired.repaired == "holes: filled 2 holes (10 boundary edges) with 6 new faces"
+    assert len(repaired.faces) == 1428
+    assert repaired.volume == pytest.approx(solid_mesh(raw, 2e-08).volume, rel=1e-3)
+    lo, hi = raw.vertices.min(0), raw.vertices.max(0)
+    assert np.allclose(repaired.vertices.min(0), lo) and np.allclose(repaired.vertices.max(0), hi)
+
+
+def test_a_mesh_with_an_edge_of_four_faces_is_refused_and_hull_takes_it():
+    raw = read_mesh(REAL / "unitree_g1_dex1_col_1.stl")
+    with pytest.raises(MeshFileError) as info:
+        solid_mesh(raw, repair="holes")  # holes cannot help: the mesh has none
+    assert str(info.value) == (
+        "the mesh is not manifold: 1 edge is shared by more than two faces, e.g. the edge from "
+        "(0.0912778, -0.0263904, 0.0104) to (0.0912778, -0.0263904, -0.0104)"
+    )
+    hull = solid_mesh(raw, repair="hull")
+    assert hull.repaired == "hull: its convex hull, 222 faces instead of 1,516"
+    assert hull.volume == pytest.approx(1.7407584097116548e-05, rel=1e-9)
+
+
+def test_collada_applies_the_unit_and_the_node_transforms():
+    """tests/meshes/cube_mm_nodes.dae: one 2000 mm cube instanced at +3000 mm and, mirrored in X,
+    at -3000 mm; read in metres, both instances outward (no inversion), two bodies."""
+    raw = read_mesh(REAL.parent / "cube_mm_nodes.dae")
+    assert raw.notes == (
+        "coordinates scaled by the file's unit (0.001 m) into metres",
+        Z_UP,
+    )
+    assert raw.bodies is not None and set(raw.bodies.tolist()) == {0, 1}
+    solid = solid_mesh(raw)
+    assert np.allclose(solid.vertices.min(0), [-4, -1, -1]) and np.allclose(solid.vertices.max(0), [4, 1, 1])
+    assert solid.volume == pytest.approx(16.0) and not solid.flipped
