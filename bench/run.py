@@ -59,6 +59,7 @@ SECTIONS = (
     ("sensitivity", "What `rigc check` catches (bench/sensitivity.py)"),
     ("view_latency", "Edit to view in `rigc view` (bench/view_latency.py)"),
     ("skinning", "Smooth skinning: quality and cost (bench/skinning.py)"),
+    ("meshes", "Real meshes in: hygiene, repair, the largest (bench/meshes.py)"),
 )
 TARGET_RATIO = 1.3
 TARGET_GROWTH = 12.0

@@ -21,6 +21,7 @@ from rigc.frontend.context import SpecContext
 from rigc.frontend.mesh_parts import check_mesh_spaces, read_part_mesh
 from rigc.frontend.values import PALETTE, color, is_number, num, scale3, show, vec3
 from rigc.frontend.yaml_source import Path_
+from rigc.meshes.keys import REPAIRS
 from rigc.model import AXES, SHAPES, Joint, Part, Pose, Rig
 
 
@@ -422,7 +423,9 @@ def _check_mesh_part(ctx: SpecContext, i: int, item: dict, name: Any) -> _MeshPa
     if resolved is None:
         return _MeshPart(None, space, None)
     weld = float(spec["weld"]) if is_number(spec.get("weld")) else None
-    repair = spec.get("repair") if isinstance(spec.get("repair"), str) else None
+    repair = spec.get("repair")
+    if repair is not None and repair not in REPAIRS:
+        return _MeshPart(resolved, space, None)  # the schema names the value; the file is not read
     data = read_part_mesh(ctx, path, resolved, f"part '{name}': mesh file '{label}'", weld, repair)
     return _MeshPart(resolved, space, data)
 

@@ -19,8 +19,9 @@ import numpy as np
 
 from rigc.meshes.base import fail, plural
 from rigc.meshes.hygiene import Cleaned, compacted
+from rigc.meshes.keys import REPAIRS
 
-REPAIRS = ("holes", "hull")
+__all__ = ["REPAIRS", "repair_mesh"]
 
 
 def repair_mesh(cleaned: Cleaned, how: str) -> tuple[Cleaned, str]:
