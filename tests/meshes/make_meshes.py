@@ -358,21 +358,26 @@ def _single_mesh_glb(v, tris, gltf=False):
     return g.gltf() if gltf else g.glb()
 
 
+def cube_with_own_corners(cv, cq, rng, offset: float) -> bytes:
+    """An OBJ cube whose faces each have their own corners, each moved by up to `offset`."""
+    lines, k = [], 0
+    for q in cq:
+        for i in q:
+            lines.append("v " + " ".join(num(c) for c in cv[i] + rng.uniform(-offset, offset, 3)))
+        lines.append(f"f {k + 1} {k + 2} {k + 3} {k + 4}")
+        k += 4
+    return ("\n".join(lines) + "\n").encode()
+
+
 # ----------------------------------------------------------------------------- defect classes
 def defect_classes(cv, cq, ct, cvol, rng):
     """One file per class of defect the hygiene fixes or the solid check lists (the messages they
     give are asserted in tests/test_meshes.py)."""
     # open only by float noise: every face has its own corners, off by up to 1e-11 (the noise
     # level of this 3.46-wide cube is 3.46e-9)
-    lines, k = [], 0
-    for q in cq:
-        for i in q:
-            lines.append("v " + " ".join(num(c) for c in cv[i] + rng.uniform(-1e-11, 1e-11, 3)))
-        lines.append(f"f {k + 1} {k + 2} {k + 3} {k + 4}")
-        k += 4
     good(
         "cube_open_by_float_noise.obj",
-        ("\n".join(lines) + "\n").encode(),
+        cube_with_own_corners(cv, cq, rng, 1e-11),
         None,
         12,
         approx_volume=cvol,
@@ -579,13 +584,7 @@ def main():
     good("two_cubes_one_inside_out.obj", obj_text(sep_v, sep_p).encode(), cvol + 1.0, 24, flipped=True)
     # a cube whose faces each have their own vertices, offset by up to 2e-5: needs a weld
     rng = np.random.default_rng(7)
-    cr_lines, k = [], 0
-    for q in cq:
-        for i in q:
-            cr_lines.append("v " + " ".join(num(c) for c in cv[i] + rng.uniform(-1e-5, 1e-5, 3)))
-        cr_lines.append(f"f {k + 1} {k + 2} {k + 3} {k + 4}")
-        k += 4
-    cracked = ("\n".join(cr_lines) + "\n").encode()
+    cracked = cube_with_own_corners(cv, cq, rng, 1e-5)
     bad("cube_cracked.obj", cracked, "solid", "is not closed", "boundary edge", "try `weld:")
     (HERE / "cube_cracked_welded.obj").write_bytes(cracked)
     MANIFEST["cube_cracked_welded.obj"] = {
