@@ -67,14 +67,21 @@ def test_repair_holes_fills_a_real_cad_mesh_and_keeps_its_shape():
     assert np.allclose(repaired.vertices.min(0), lo) and np.allclose(repaired.vertices.max(0), hi)
 
 
-def test_a_mesh_with_an_edge_of_four_faces_is_refused_and_hull_takes_it():
+def test_a_mesh_with_an_edge_of_four_faces_is_refused_and_either_repair_takes_it():
+    """Unitree G1's gripper collision mesh: two bodies touching along one edge (four faces there).
+    Refused as it is; `repair: holes` cuts it apart along that edge (MeshFix's loader), which
+    leaves two closed bodies and every face; `repair: hull` takes its convex hull."""
     raw = read_mesh(REAL / "unitree_g1_dex1_col_1.stl")
     with pytest.raises(MeshFileError) as info:
-        solid_mesh(raw, repair="holes")  # holes cannot help: the mesh has none
+        solid_mesh(raw)
     assert str(info.value) == (
         "the mesh is not manifold: 1 edge is shared by more than two faces, e.g. the edge from "
         "(0.0912778, -0.0263904, 0.0104) to (0.0912778, -0.0263904, -0.0104)"
     )
+    cut = solid_mesh(raw, repair="holes")
+    assert cut.repaired == "holes: cut the mesh apart along 1 edge of more than two faces"
+    assert len(cut.faces) == len(raw.faces) == 1516
+    assert cut.volume == pytest.approx(1.1525272614863633e-05, rel=1e-9)
     hull = solid_mesh(raw, repair="hull")
     assert hull.repaired == "hull: its convex hull, 222 faces instead of 1,516"
     assert hull.volume == pytest.approx(1.7407584097116548e-05, rel=1e-9)

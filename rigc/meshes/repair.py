@@ -1,8 +1,9 @@
 """`repair:` (opt-in) for a mesh part the hygiene leaves open: `holes` fills its holes, `hull`
 replaces it by its convex hull.
 
-`holes` uses MeshFix (pymeshfix, Attene's hole filler): each boundary loop is closed by a
-triangulated patch that is refined and smoothed to the surrounding surface, nothing else of the
+`holes` uses MeshFix (pymeshfix, Attene's hole filler): loading cuts the mesh apart along edges
+of more than two faces (each becomes boundary), then each boundary loop is closed by a
+triangulated patch that is refined and smoothed to the surrounding surface; nothing else of the
 mesh is touched (only `fill_small_boundaries` is run, not MeshFix's whole clean-up, which also
 removes small components and self-intersections and would move or drop real geometry). Measured
 on the robot meshes of bench/meshes.py, against trimesh's `fill_holes` (closes only holes of 3
@@ -35,8 +36,8 @@ def fill_holes(cleaned: Cleaned) -> tuple[Cleaned, str]:
     """Every hole closed by pymeshfix's boundary filler; the rest of the mesh as it was."""
     import pymeshfix  # heavy: only for parts that ask for `repair: holes`
 
-    boundary = _boundary_edges(cleaned.faces)
-    if boundary == 0:
+    boundary, singular = _open_and_singular_edges(cleaned.faces)
+    if boundary == 0 and singular == 0:
         return cleaned, "holes: found no hole to fill"
     tin = pymeshfix.PyTMesh()
     tin.set_quiet(True)
@@ -51,10 +52,12 @@ def fill_holes(cleaned: Cleaned) -> tuple[Cleaned, str]:
     if len(f) == 0:
         raise fail("repair: holes could not fill the mesh's holes (nothing was left of it)")
     added = len(f) - len(cleaned.faces)
-    what = (
-        f"holes: filled {plural(holes, 'hole')} ({plural(boundary, 'boundary edge')}) "
-        f"with {plural(added, 'new face')}"
-    )
+    done = [f"cut the mesh apart along {plural(singular, 'edge')} of more than two faces"] if singular else []
+    if holes:
+        done.append(
+            f"filled {plural(holes, 'hole')} ({plural(boundary, 'boundary edge')}) with {plural(added, 'new face')}"
+        )
+    what = "holes: " + " and ".join(done)
     return compacted(v, f, v, cleaned.size, cleaned.changes), what
 
 
@@ -70,7 +73,8 @@ def _hull(cleaned: Cleaned) -> tuple[Cleaned, str]:
     return compacted(v, f, v, cleaned.size, cleaned.changes), what
 
 
-def _boundary_edges(faces: np.ndarray) -> int:
+def _open_and_singular_edges(faces: np.ndarray) -> tuple[int, int]:
+    """(edges of one face, edges of three or more faces)."""
     e = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1)
     _, counts = np.unique(e, axis=0, return_counts=True)
-    return int((counts == 1).sum())
+    return int((counts == 1).sum()), int((counts > 2).sum())
