@@ -1,4 +1,4 @@
-# expect: 11:18 mesh file 'meshes/cube.fbx': '.fbx' files are not supported; rigc reads .obj, .stl, .ply, .off, .glb, .gltf: export the part as .glb or .obj
+# expect: 11:18 mesh file 'meshes/cube.fbx': '.fbx' files are not supported; rigc reads .obj, .stl, .ply, .off, .glb, .gltf, .dae: export the part as .glb or .obj
 rigc: 1
 name: bad
 skeleton:
