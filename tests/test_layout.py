@@ -54,6 +54,8 @@ def test_import_contracts_are_kept():
         ("model.py", "import rigc.cli", "rigc's stages import downwards only"),  # upwards
         ("geometry/parts.py", "import rigc.geometry.union", "no import cycles"),  # a cycle in a layer
         ("backends/obj.py", "import rigc.render.scene", "rigc's stages import downwards only"),  # siblings
+        ("meshes/load.py", "import rigc.frontend", "rigc's stages import downwards only"),  # below the front end
+        ("meshes/measure.py", "import rigc.geometry", "rigc's stages import downwards only"),  # and the passes
     ],
 )
 def test_import_contracts_catch_a_bad_import(tmp_path, module, line, broken):
@@ -75,6 +77,11 @@ DEFINED_ONCE = {
     "the joint-limits record": r'"free": not ',
     "quaternions from matrices": r"^def quaternions_from_matrices",
     "the display path's default": r"display_path or str\(",
+    "signed volume": r"^def signed_volume\(",
+    "triangle normals": r"^def triangle_normals\(",
+    "a bounding-box diagonal": r"^def diagonal\(",
+    "float noise of a mesh": r"^NOISE = ",
+    "column bounds": r"^def column_bounds\(",
 }
 NEVER = {
     "faces regrouped by part (the compiled rig has part face ranges)": r"argsort\(compiled\.face_part",

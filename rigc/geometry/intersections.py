@@ -27,6 +27,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from rigc.meshes.measure import diagonal
+
 _CHUNK = 1 << 18  # candidate pairs per vectorized block
 _MAX_CELLS = 64  # a piece covering more grid cells than this moves to a coarser level
 _CELL_FACTOR = 4.0  # grid cell / median triangle extent (1x: 0.66 s, 2x: 0.54, 4x: 0.35, 8x: 0.26 CPU s
@@ -41,7 +43,7 @@ def intersecting_pairs(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
     if len(f) < 2:
         return np.zeros((0, 2), dtype=np.int64)
     p = p - 0.5 * (p.min(axis=0) + p.max(axis=0))
-    eps = _TOUCH * float(np.linalg.norm(p.max(axis=0) - p.min(axis=0)))
+    eps = _TOUCH * diagonal(p)
     tri = np.stack([np.take(p, f[:, k], axis=0) for k in range(3)], axis=1)  # (F, 3, 3)
     extent = (tri.max(axis=1) - tri.min(axis=1)).max(axis=1)
     h0 = _CELL_FACTOR * float(np.median(extent))

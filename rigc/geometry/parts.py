@@ -13,6 +13,7 @@ import numpy as np
 
 from rigc.geometry.skeleton import Skeleton
 from rigc.geometry.transforms import rotation_xyz
+from rigc.meshes.measure import triangle_normals
 from rigc.model import Part, Rig
 
 
@@ -227,7 +228,7 @@ def _laddered(solid, heights: tuple[float, ...]):
     ]
     tris = np.concatenate([np.stack(t, axis=1) for t in ladder])
     points = np.concatenate(new_points)
-    normal = np.cross(points[tris[:, 1]] - points[tris[:, 0]], points[tris[:, 2]] - points[tris[:, 0]])
+    normal = triangle_normals(points, tris)
     outward = points[tris].mean(axis=1) * np.array([1.0, 0.0, 1.0])
     if np.einsum("ij,ij->i", normal, outward).mean() < 0:
         tris = tris[:, [0, 2, 1]]

@@ -32,6 +32,7 @@ import numpy as np
 
 from rigc.geometry.fields import Fields, merge_fields, seam_fields, vertices_by_bone
 from rigc.geometry.seams import Seams
+from rigc.meshes.measure import diagonal
 
 _KEY = np.int64(1 << 32)  # (low vertex, high vertex) packed in one int64: vertex ids < 2^32
 
@@ -111,7 +112,7 @@ def refine_near_seams(
         return Refined(pts, f_all, fp_all, np.zeros((0, 2), dtype=np.int64), fields, 0)
     in_zone = _rings(f_all, steep, len(pts), 4)
     zone = _Zone.extract(pts, f_all[in_zone], fp_all[in_zone], pb, fields, seams)
-    rounds = zone.refine(band, 1e-6 * float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0))), max_rounds)
+    rounds = zone.refine(band, 1e-6 * diagonal(pts), max_rounds)
     n_new = len(zone.points) - len(zone.to_global)
     to_global = np.concatenate([zone.to_global, len(pts) + np.arange(n_new)])
     parents = to_global[np.concatenate(zone.parent_rows)]
