@@ -54,8 +54,16 @@ def test_import_contracts_are_kept():
         ("model.py", "import rigc.cli", "rigc's stages import downwards only"),  # upwards
         ("geometry/parts.py", "import rigc.geometry.union", "no import cycles"),  # a cycle in a layer
         ("backends/obj.py", "import rigc.render.scene", "rigc's stages import downwards only"),  # siblings
-        ("meshes/load.py", "import rigc.frontend", "rigc's stages import downwards only"),  # below the front end
-        ("meshes/measure.py", "import rigc.geometry", "rigc's stages import downwards only"),  # and the passes
+        (
+            "meshes/load.py",
+            "import rigc.frontend",
+            "rigc's stages import downwards only",
+        ),  # below the front end
+        (
+            "meshes/measure.py",
+            "import rigc.geometry",
+            "rigc's stages import downwards only",
+        ),  # and the passes
     ],
 )
 def test_import_contracts_catch_a_bad_import(tmp_path, module, line, broken):
@@ -181,3 +189,21 @@ def test_the_real_gltf_joint_limit_is_65536():
         gltf_backend.check_joint_count(over)
     (diag,) = info.value.diagnostics
     assert "65536 joints" in diag.message and "65537" in diag.message
+
+
+def test_the_mesh_stage_has_no_hidden_cycle():
+    """Issue 17: `rigc.meshes` loaded its readers by name and they imported names back from it.
+    Now no module of the stage imports from the package's own module (only submodules of it),
+    and the one by-name load there is also written under TYPE_CHECKING, so import-linter sees it."""
+    package = PACKAGE / "meshes"
+    submodules = {p.stem for p in package.glob("*.py")} - {"__init__"}
+    for path in package.glob("*.py"):
+        if path.name == "__init__.py":
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module == "rigc.meshes":
+                assert {a.name for a in node.names} <= submodules, (
+                    f"{path.name} imports from rigc.meshes itself"
+                )
+    init = (package / "__init__.py").read_text()
+    assert 'import_module("rigc.meshes.load")' in init and "    from rigc.meshes import load\n" in init
