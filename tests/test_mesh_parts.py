@@ -268,24 +268,48 @@ def test_a_crack_with_slivers_gets_a_weld_hint_that_closes_it(tmp_path, capsys):
     )
 
 
-def test_a_bone_space_mesh_in_model_coordinates_gets_a_hint(tmp_path, capsys):
-    """A cube exported where the arm bone is in model space (head at (3, 1, 0)) but left in the
-    default `space: bone` would sit 3 units off: the warning says to add `space: model`."""
-    v = np.array([[x, y, z] for x in (3.0, 3.5) for y in (0.75, 1.25) for z in (-0.25, 0.25)])
+def _box_obj(path: Path, lo, hi) -> None:
+    v = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
     faces = [(1, 2, 4, 3), (5, 7, 8, 6), (1, 5, 6, 2), (3, 4, 8, 7), (1, 3, 7, 5), (2, 6, 8, 4)]
-    text = "".join(f"v {a} {b} {c}\n" for a, b, c in v) + "".join(
-        "f " + " ".join(map(str, q)) + "\n" for q in faces
+    path.write_text(
+        "".join(f"v {a} {b} {c}\n" for a, b, c in v) + "".join(f"f {a} {b} {c} {d}\n" for a, b, c, d in faces)
     )
-    (tmp_path / "hand.obj").write_text(text)
+
+
+HINT = (
+    "looks like it is in model coordinates: its bounds hold bone '{}' where it is in model space, not "
+    "where the bone frame puts it (from the origin along +Y); add `space: model` to the part's mesh"
+)
+
+
+def test_a_bone_space_mesh_in_model_coordinates_gets_a_hint(tmp_path, capsys):
+    """A box exported around the arm bone in model space (head (3, 1, 0), tail (4, 1, 0)) but
+    left in the default `space: bone` would sit 3 units off: the warning says to add
+    `space: model`, and with it there is no warning."""
+    _box_obj(tmp_path / "hand.obj", (2.9, 0.75, -0.25), (4.1, 1.25, 0.25))
     spec = _spec(tmp_path, "  - {name: hand, bone: arm, mesh: {file: hand.obj}}\n", ())
     assert main(["validate", str(spec)]) == 0
     assert capsys.readouterr().err.splitlines()[0] == (
-        f"{spec}:7:42: warning: part 'hand': mesh file 'hand.obj' looks like it is in model coordinates: its "
-        "bounds lie 3.09 from the bone's head (the bone frame's origin), but around bone 'arm' in model space; "
-        "add `space: model` to the part's mesh"
+        f"{spec}:7:42: warning: part 'hand': mesh file 'hand.obj' " + HINT.format("arm")
     )
     spec.write_text(spec.read_text().replace("file: hand.obj", "file: hand.obj, space: model"))
     assert main(["validate", str(spec)]) == 0
+    assert "warning" not in capsys.readouterr().err
+
+
+def test_a_model_space_mesh_on_a_bone_along_z_gets_the_hint_and_a_bone_frame_one_does_not(tmp_path, capsys):
+    """The issue's glTF on a bone pointing +Z from the origin: in model coordinates it runs along
+    +Z and holds the bone there, not along the bone frame's +Y; the same box along +Y (a real
+    bone-frame mesh) gets no warning."""
+    (tmp_path / "up.yaml").write_text(
+        "rigc: 1\nname: up\nskeleton:\n  - {name: mast, at: [0, 0, 0], tail: [0, 0, 2]}\n"
+        "parts:\n  - {name: pole, bone: mast, mesh: {file: pole.obj}}\n"
+    )
+    _box_obj(tmp_path / "pole.obj", (-0.1, -0.1, -0.1), (0.1, 0.1, 2.1))
+    assert main(["validate", str(tmp_path / "up.yaml")]) == 0
+    assert HINT.format("mast") in capsys.readouterr().err
+    _box_obj(tmp_path / "pole.obj", (-0.1, -0.1, -0.1), (0.1, 2.1, 0.1))
+    assert main(["validate", str(tmp_path / "up.yaml")]) == 0
     assert "warning" not in capsys.readouterr().err
 
 

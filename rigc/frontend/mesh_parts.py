@@ -13,6 +13,7 @@ import math
 from pathlib import Path
 
 from rigc import meshes
+from rigc.frontend.bones import bone_lengths
 from rigc.frontend.context import SpecContext
 from rigc.frontend.yaml_source import Path_
 from rigc.model import Joint, MeshData, Part, Vec3
@@ -43,10 +44,12 @@ def check_mesh_spaces(
     ctx: SpecContext, joints: tuple[Joint, ...], parts: list[Part], heads: list[Vec3], tails: list[Vec3]
 ) -> None:
     """Warn when a `space: bone` mesh placed by default looks as if it were in model
-    coordinates: its bounds lie far from the bone's head (where a bone-frame mesh sits, at the
-    origin) but around the bone itself in model space. That is how an exported robot link or a
-    scene-placed glTF looks; the part would otherwise come out displaced, or lying on its side."""
+    coordinates: its bounds hold the bone (head and tail) where it is in model space, but not
+    where a bone-frame mesh holds it (from the origin along +Y, the bone's length). That is how
+    an exported robot link or a scene-placed glTF looks; left in the bone frame it would come out
+    displaced, or lying on its side (a bone along model +Z turns the mesh's +Y onto it)."""
     index = {ctx.entry_name("parts", i): i for i, _ in ctx.items("parts")}
+    lengths = bone_lengths(heads, tails)
     for part in parts:
         i = index.get(part.name)
         if part.shape != "mesh" or part.space != "bone" or part.mesh is None or i is None:
@@ -58,15 +61,20 @@ def check_mesh_spaces(
         size = math.dist(lo, hi)
         if not size > 0:
             continue
-        origin = _box_distance(lo, hi, (0.0, 0.0, 0.0))
-        bone = min(_box_distance(lo, hi, heads[part.bone]), _box_distance(lo, hi, tails[part.bone]))
-        if origin > 2.0 * size and bone <= 0.25 * size:
+        near = 0.25 * size
+
+        def holds(a, b, lo=lo, hi=hi, near=near) -> bool:
+            return _box_distance(lo, hi, a) <= near and _box_distance(lo, hi, b) <= near
+
+        in_model = holds(heads[part.bone], tails[part.bone])
+        in_bone = holds((0.0, 0.0, 0.0), (0.0, lengths[part.bone], 0.0))
+        if in_model and not in_bone:
             ctx.warning(
                 ("parts", i, "mesh", "file"),
                 "mesh-space",
                 f"part '{part.name}': mesh file '{part.file_label}' looks like it is in model coordinates: "
-                f"its bounds lie {origin:.3g} from the bone's head (the bone frame's origin), but around "
-                f"bone '{joints[part.bone].name}' in model space; add `space: model` to the part's mesh",
+                f"its bounds hold bone '{joints[part.bone].name}' where it is in model space, not where the "
+                "bone frame puts it (from the origin along +Y); add `space: model` to the part's mesh",
             )
 
 
