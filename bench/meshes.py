@@ -16,7 +16,9 @@ filler alone (`PyTMesh.fill_small_boundaries`, what `repair: holes` runs), pymes
 clean-up (`clean_from_arrays`: fills, removes self-intersections and small components),
 trimesh's `repair.fill_holes` (needs networkx), manifold3d's `Mesh.merge` (joins open edges that
 coincide). "closed": rigc's own check passes on the result; "faces kept": the share of the
-file's faces still there, corner for corner (1.0: only faces were added).
+file's faces still there, corner for corner (1.0: only faces were added); "vertices lost": the
+share of the file's vertices with no vertex of the result within 1e-3 of the mesh's size (what
+the filler threw away), over the files it closed.
 """
 
 from __future__ import annotations
@@ -39,6 +41,7 @@ from rigc.meshes.errors import MeshFileError  # noqa: E402
 from rigc.meshes.formats import SUPPORTED, read_mesh  # noqa: E402
 from rigc.meshes.hygiene import Cleaned, clean, compacted  # noqa: E402
 from rigc.meshes.solid import _orient, defects, solid_mesh  # noqa: E402
+from rigc.meshes.weld import close_pairs  # noqa: E402
 
 DEFAULT = (ROOT / "tests" / "meshes" / "real", ROOT / "tests" / "meshes")
 
@@ -85,6 +88,19 @@ def _faces_kept(c: Cleaned, v, f) -> float:
 
     own = keys(c.positions, c.faces)
     return len(own & keys(v, f)) / len(own)
+
+
+def _lost(c: Cleaned, v) -> float:
+    """Share of the file's vertices with no vertex of the result within 1e-3 of the mesh's size
+    (what a filler threw away or moved)."""
+    v = np.asarray(v, np.float64)
+    p = np.concatenate([c.positions, v])
+    i, j = close_pairs(p, 1e-3 * c.size, max_pairs=100_000_000)
+    n = len(c.positions)
+    cross = (i < n) != (j < n)
+    hit = np.zeros(n, dtype=bool)
+    hit[np.where(i[cross] < n, i[cross], j[cross])] = True
+    return 1.0 - float(hit.mean())
 
 
 def _fillers():
@@ -135,7 +151,7 @@ def compare_fillers(files: list[Path]) -> dict:
             opened.append(c)
     out = {"files": len(opened)}
     for name, fill in _fillers().items():
-        closed, kept, times, failed = 0, [], [], ""
+        closed, kept, lost, times, failed = 0, [], [], [], ""
         for c in opened:
             t = time.perf_counter()
             try:
@@ -147,10 +163,13 @@ def compare_fillers(files: list[Path]) -> dict:
             if _closed(c, v, f):
                 closed += 1
                 kept.append(_faces_kept(c, v, f))
+                lost.append(_lost(c, v))
         out[name] = {
             "closed": closed,
             "kept_median": statistics.median(kept) if kept else None,
             "kept_min": min(kept) if kept else None,
+            "lost_median": statistics.median(lost) if lost else None,
+            "lost_max": max(lost) if lost else None,
             "ms": 1000 * statistics.median(times) if times else None,
             "note": failed,
         }
@@ -219,17 +238,18 @@ def report(result: dict) -> str:
         "",
         f"Hole fillers on the {result['fillers']['files']} files the hygiene leaves open or non-manifold:",
         "",
-        "| filler | closed | faces kept (median / worst) | time (median) |",
-        "|---|---:|---:|---:|",
+        "| filler | closed | faces kept (median / worst) | vertices lost (median / worst) | time (median) |",
+        "|---|---:|---:|---:|---:|",
     ]
     for name, r in result["fillers"].items():
         if name == "files":
             continue
         if r["note"]:
-            lines.append(f"| {name} | {r['note']} | | |")
+            lines.append(f"| {name} | {r['note']} | | | |")
             continue
         kept = f"{r['kept_median']:.4f} / {r['kept_min']:.4f}" if r["kept_median"] is not None else "-"
-        lines.append(f"| {name} | {r['closed']} | {kept} | {r['ms']:.1f} ms |")
+        lost = f"{r['lost_median']:.4f} / {r['lost_max']:.4f}" if r["lost_median"] is not None else "-"
+        lines.append(f"| {name} | {r['closed']} | {kept} | {lost} | {r['ms']:.1f} ms |")
     big = result["largest"]
     lines += [
         "",

@@ -263,7 +263,7 @@ def _suggest_weld(raw: RawMesh, weld: float | None, cleaned: Cleaned) -> str:
     distances = np.zeros(0)
     while r <= cleaned.size * 1e-2 and len(distances) < 64:
         try:
-            i, j = close_pairs(pb, r)
+            i, j = close_pairs(pb, r, max_pairs=1_000_000)  # a hint, not a weld: stay cheap
         except MeshFileError:
             break
         distances = np.linalg.norm(pb[i] - pb[j], axis=1)

@@ -95,8 +95,9 @@ def components(n: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return parent
 
 
-def close_pairs(p: np.ndarray, weld: float) -> tuple[np.ndarray, np.ndarray]:
-    """All pairs (i < j or i > j, each pair once) of rows of p closer than weld."""
+def close_pairs(p: np.ndarray, weld: float, max_pairs: int = MAX_WELD_PAIRS) -> tuple[np.ndarray, np.ndarray]:
+    """All pairs (i < j or i > j, each pair once) of rows of p closer than weld; refused (a
+    MeshFileError) when more than `max_pairs` candidate pairs would have to be compared."""
     k = len(p)
     if k < 2:
         return np.zeros(0, np.int64), np.zeros(0, np.int64)
@@ -134,7 +135,7 @@ def close_pairs(p: np.ndarray, weld: float) -> tuple[np.ndarray, np.ndarray]:
         b = pos_c[hit]
         total += int((bcount[hit] * bcount[b]).sum())
         jobs.append((bstart[hit], bcount[hit], bstart[b], bcount[b], False))
-    if total > MAX_WELD_PAIRS:
+    if total > max_pairs:
         raise fail(
             f"weld {weld:g} is too large for this mesh: up to {int(bcount.max()):,} vertices fall "
             f"within one weld-sized cell; use a weld well below the mesh's smallest feature"
