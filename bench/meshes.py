@@ -213,6 +213,8 @@ def largest(files: list[Path]) -> dict:
 
 def measure(folders=DEFAULT) -> dict:
     files = corpus(folders)
+    # first: a child's ru_maxrss starts from this process's size at fork, so measure while it is small
+    big = largest(files)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         counts = {
@@ -225,7 +227,7 @@ def measure(folders=DEFAULT) -> dict:
         "folders": [str(f) for f in folders],
         "loads": counts,
         "fillers": fillers,
-        "largest": largest(files),
+        "largest": big,
     }
 
 
