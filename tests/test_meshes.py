@@ -892,3 +892,13 @@ def test_closed_gltf_bodies_touching_along_an_edge_load_closed():
     one_body = RawMesh(raw.vertices, raw.faces)  # what the reader gave before bodies existed
     with pytest.raises(MeshFileError, match="1 edge is shared by more than two faces"):
         solid_mesh(one_body)
+
+
+def test_one_solid_split_over_two_gltf_nodes_still_loads():
+    """Bodies are kept apart only when that helps: a closed cube whose two halves are two scene
+    objects (open each, closed together) loads as one closed solid, as it did before bodies."""
+    raw = read_mesh(MESHES / "cubes_touching_along_an_edge.glb")
+    one = RawMesh(raw.vertices[:8], raw.faces[:12])
+    halves = RawMesh(one.vertices, one.faces, bodies=np.repeat([0, 1], 6))
+    solid = solid_mesh(halves)
+    assert len(solid.faces) == 12 and solid.volume == pytest.approx(8.0)

@@ -37,7 +37,8 @@ class RawMesh:
     harmless things the reader ignored or changed that a caller may want to mention. `bodies`
     (M,) int64, or None for one body: the scene object each face belongs to (a glTF or Collada
     node's mesh instance); vertices are merged within a body only, so two closed bodies that
-    touch along an edge stay two closed bodies.
+    touch along an edge stay two closed bodies (rigc.meshes.solid merges them whole when only
+    the whole is closed).
     """
 
     vertices: np.ndarray

@@ -50,11 +50,14 @@ def solid_mesh(raw: RawMesh, weld: float | None = None, repair: str | None = Non
     """The hygiene, `repair` if asked, then the check that the result is a solid."""
     if repair is not None and repair not in REPAIRS:
         raise fail(f"repair must be one of {', '.join(REPAIRS)}, not {repair!r}")
-    cleaned = clean(raw, weld)
-    repaired = None
-    if repair is not None:
-        cleaned, repaired = repair_mesh(cleaned, repair)
+    cleaned, repaired = _cleaned(raw, weld, repair)
     problems = defects(cleaned)
+    if problems and raw.bodies is not None:
+        # one solid split over several scene objects (a body per material, say): whole, it may close
+        whole = RawMesh(raw.vertices, raw.faces, raw.notes)
+        merged, merged_repair = _cleaned(whole, weld, repair)
+        if not defects(merged):
+            cleaned, repaired, problems = merged, merged_repair, []
     if problems:
         if problems[0].startswith("not closed") and repair is None:
             hint = (
@@ -82,6 +85,11 @@ def solid_mesh(raw: RawMesh, weld: float | None = None, repair: str | None = Non
         tuple(raw.notes),
         repaired,
     )
+
+
+def _cleaned(raw: RawMesh, weld: float | None, repair: str | None) -> tuple[Cleaned, str | None]:
+    cleaned = clean(raw, weld)
+    return repair_mesh(cleaned, repair) if repair is not None else (cleaned, None)
 
 
 def defects(cleaned: Cleaned) -> list[str]:
