@@ -30,6 +30,13 @@ LOADS = {
 }
 
 
+def refusal(raw, **kw) -> str:
+    """The message a mesh is refused with (it must be refused)."""
+    with pytest.raises(MeshFileError) as info:
+        solid_mesh(raw, **kw)
+    return str(info.value)
+
+
 @pytest.mark.parametrize("name", sorted(LOADS))
 def test_a_real_mesh_loads_with_exactly_these_warnings(name):
     triangles, volume, changes, notes = LOADS[name]
@@ -43,9 +50,7 @@ def test_a_cad_mesh_with_cracks_gets_the_weld_that_closes_it():
     """Unitree G1's ankle link: two cracks 1e-8 wide (10 boundary edges). The hint is a weld the
     check has run with; with it the link loads, keeping every face."""
     raw = read_mesh(REAL / "unitree_g1_left_ankle_pitch_link.STL")
-    with pytest.raises(MeshFileError) as info:
-        solid_mesh(raw)
-    assert str(info.value) == (
+    assert refusal(raw) == (
         "the mesh is not closed: it has 10 boundary edges (holes or cracks in the surface), e.g. the edge "
         "from (-0.00475529, 0.00555782, 0.00154508) to (-0.00499999, 0.00555782, -7.0373e-09); try "
         "`weld: 2e-08`, which closes it (it merges 3 vertices)"
@@ -72,9 +77,7 @@ def test_a_mesh_with_an_edge_of_four_faces_is_refused_and_either_repair_takes_it
     Refused as it is; `repair: holes` cuts it apart along that edge (MeshFix's loader), which
     leaves two closed bodies and every face; `repair: hull` takes its convex hull."""
     raw = read_mesh(REAL / "unitree_g1_dex1_col_1.stl")
-    with pytest.raises(MeshFileError) as info:
-        solid_mesh(raw)
-    assert str(info.value) == (
+    assert refusal(raw) == (
         "the mesh is not manifold: 1 edge is shared by more than two faces, e.g. the edge from "
         "(0.0912778, -0.0263904, 0.0104) to (0.0912778, -0.0263904, -0.0104)"
     )
