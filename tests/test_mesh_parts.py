@@ -331,3 +331,23 @@ def test_mesh_warnings_are_printed_once_per_command_not_per_pose_or_view(tmp_pat
     res = run_rigc(*command, spec, *extra)
     assert res.returncode == 0, res.stderr
     assert res.stderr.count("dropped 1 face of zero area") == 1, res.stderr
+
+
+def test_the_schema_offers_exactly_the_repairs_the_mesh_stage_has():
+    from rigc.meshes.keys import REPAIRS
+
+    schema = json.loads((ROOT / "schemas" / "rigc-1.schema.json").read_text())
+    found = []
+
+    def walk(node):
+        if isinstance(node, dict):
+            if "repair" in node.get("properties", {}):
+                found.append(tuple(node["properties"]["repair"]["enum"]))
+            for value in node.values():
+                walk(value)
+        elif isinstance(node, list):
+            for value in node:
+                walk(value)
+
+    walk(schema)
+    assert found == [REPAIRS]

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rigc.meshes.base import RawMesh, fail, plural
-from rigc.meshes.measure import NOISE, diagonal, triangle_normals
+from rigc.meshes.measure import NOISE, diagonal, row_ids, triangle_normals
 from rigc.meshes.weld import merge_vertices
 
 
@@ -197,7 +197,7 @@ def _drop_duplicates(faces: np.ndarray) -> tuple[np.ndarray, int]:
     k = np.argmin(faces, axis=1)
     r = np.arange(len(faces))
     canon = np.stack([faces[r, k], faces[r, (k + 1) % 3], faces[r, (k + 2) % 3]], axis=1)
-    _, first = np.unique(canon, axis=0, return_index=True)
+    _, first = np.unique(row_ids(canon), return_index=True)
     if len(first) == len(faces):
         return faces, 0
     keep = np.zeros(len(faces), dtype=bool)

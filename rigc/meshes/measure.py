@@ -89,3 +89,16 @@ def signed_volume(points: np.ndarray, faces: np.ndarray) -> float:
     if len(faces) == 0:
         return 0.0
     return float(signed_volumes(points, faces, np.zeros(len(faces), dtype=np.int64), 1)[0])
+
+
+def row_ids(rows: np.ndarray) -> np.ndarray:
+    """An int64 id per row of an (M, 3) array of vertex indices, equal for equal rows: the three
+    indices packed into one integer when they fit 21 bits each (a 1-D np.unique is ~10x faster
+    than np.unique(axis=0)), else np.unique(axis=0)'s own labels."""
+    rows = np.asarray(rows, dtype=np.int64)
+    if len(rows) == 0:
+        return np.zeros(0, dtype=np.int64)
+    top = int(rows.max()) + 1
+    if top < 2**21:
+        return (rows[:, 0] * top + rows[:, 1]) * top + rows[:, 2]
+    return np.unique(rows, axis=0, return_inverse=True)[1].reshape(-1)

@@ -22,7 +22,7 @@ import numpy as np
 
 from rigc.meshes.base import MeshFileError, RawMesh, fail, fmt_point, plural
 from rigc.meshes.hygiene import Cleaned, clean
-from rigc.meshes.measure import FLAT, signed_volume, signed_volumes
+from rigc.meshes.measure import FLAT, row_ids, signed_volume, signed_volumes
 from rigc.meshes.repair import REPAIRS, repair_mesh
 from rigc.meshes.weld import close_pairs, components
 
@@ -153,9 +153,8 @@ def defects(cleaned: Cleaned) -> list[str]:
 
 def _opposite_twins(faces: np.ndarray) -> int:
     """How many faces have a twin with the same corners wound the other way (a two-sided face)."""
-    s = np.sort(faces, axis=1)
-    _, inverse, counts = np.unique(s, axis=0, return_inverse=True, return_counts=True)
-    return int((counts[inverse.reshape(-1)] > 1).sum())
+    _, inverse, counts = np.unique(row_ids(np.sort(faces, axis=1)), return_inverse=True, return_counts=True)
+    return int((counts[inverse] > 1).sum())
 
 
 def _orient(p: np.ndarray, faces: np.ndarray):
