@@ -70,6 +70,7 @@ SECTIONS = (
     ("skinning", "Smooth skinning: quality and cost (bench/skinning.py)"),
     ("robots", "Real robots: import urdf + compile (bench/robots.py)"),
     ("cluster", "Batches on a Dask cluster (bench/cluster.py)"),
+    ("meshes", "Real meshes in: hygiene, repair, the largest (bench/meshes.py)"),
 )
 # rigc total / floor (median of pair ratios), by rig; the mesh rig (500k input triangles) is
 # held to the 100k..1m bound

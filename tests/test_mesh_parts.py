@@ -11,13 +11,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from support import run_rigc
 
 from rigc.cli import main
 from rigc.compiler import compile_rig
 from rigc.frontend import load_rig
-from rigc.frontend.meshes import files
-from rigc.frontend.meshes.solid import solid_mesh
 from rigc.geometry.quality import signed_volume
+from rigc.meshes import formats
+from rigc.meshes.solid import solid_mesh
 
 ROOT = Path(__file__).resolve().parents[1]
 MESHES = ROOT / "tests" / "meshes"
@@ -48,9 +49,9 @@ DEFECTS = {
     "triangle_soup.stl": ["is not closed", "30 boundary edges"],
     "cube_cracked.obj": ["is not closed", "try `weld:"],
     "cubes_sharing_an_edge.obj": ["is not manifold", "shared by more than two faces"],
-    "cube_duplicated_face.obj": ["is not manifold", "duplicated"],
+    "cube_with_a_two_sided_face.obj": ["is not manifold", "the same triangle wound both ways"],
+    "box_every_defect.obj": ["is not closed", "also not manifold", "also not consistently wound"],
     "cube_one_face_reversed.obj": ["is not consistently wound"],
-    "degenerate_face.obj": ["degenerate face"],
     "flat_tetrahedron.obj": ["encloses no volume"],
     "points_only.ply": ["points or lines only, no faces"],
     "lines_only.obj": ["points or lines only, no faces"],
@@ -86,7 +87,7 @@ def test_closed_files_of_every_format_compile_and_keep_their_volume(tmp_path, na
 
     weld = MANIFEST.get(name, {}).get("weld")
     c = compile_rig(load_rig(spec_with_mesh(tmp_path, name, weld)))
-    solid = solid_mesh(files.read_mesh(MESHES / name), weld)
+    solid = solid_mesh(formats.read_mesh(MESHES / name), weld)
     own = Manifold(
         Mesh(vert_properties=solid.vertices.astype(np.float32), tri_verts=solid.faces.astype(np.uint32))
     ).volume()
@@ -121,7 +122,7 @@ def test_a_crack_closed_by_the_suggested_weld_compiles(tmp_path, capsys):
 
 
 def test_a_mesh_file_over_the_size_limit_is_refused(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(files, "MAX_FILE_BYTES", 1000)
+    monkeypatch.setattr(formats, "MAX_FILE_BYTES", 1000)
     spec = spec_with_mesh(tmp_path, "icosphere_binary.stl")
     assert main(["validate", str(spec)]) == 2
     assert "rigc reads mesh files of up to 0 MiB" in capsys.readouterr().err
@@ -139,7 +140,7 @@ def _imported_by_validate(spec: Path) -> list[str]:
     code = (
         "import sys; from rigc.cli import main; rc = main(['validate', '-q', sys.argv[1]]); "
         "print(rc, sorted(m for m in ('pxr', 'manifold3d', 'OpenImageIO', 'trimesh', 'numpy', "
-        "'rigc.frontend.meshes.files') if m in sys.modules))"
+        "'collada', 'pymeshfix', 'rigc.meshes.load') if m in sys.modules))"
     )
     res = subprocess.run([sys.executable, "-c", code, str(spec)], capture_output=True, text=True, check=True)
     return res.stdout.split(maxsplit=1)
@@ -148,7 +149,7 @@ def _imported_by_validate(spec: Path) -> list[str]:
 def test_validate_reads_meshes_without_pxr_or_manifold3d():
     assert _imported_by_validate(ROOT / "examples" / "obj_parts.yaml") == [
         "0",
-        "['numpy', 'rigc.frontend.meshes.files']\n",
+        "['numpy', 'rigc.meshes.load']\n",
     ]
 
 
@@ -178,3 +179,175 @@ def test_negative_scale_mirrors_a_mesh_part_with_faces_outward(tmp_path: Path, s
     )
     want = np.unique(np.round(plain.points.astype(np.float64) * flip, 5), axis=0)
     assert np.array_equal(np.unique(np.round(mirrored.points.astype(np.float64), 5), axis=0), want)
+
+
+# ---- hygiene, repair, the space hint, warnings once --------------------------------------------
+
+
+def _spec(tmp_path: Path, parts: str, files: tuple[str, ...], poses: str = "") -> Path:
+    for name in files:
+        (tmp_path / name).write_bytes((MESHES / name).read_bytes())
+    spec = tmp_path / "part.yaml"
+    spec.write_text(
+        "rigc: 1\nname: part\nskeleton:\n  - {name: root, at: [0, 0, 0], tail: [0, 1, 0]}\n"
+        f"  - {{name: arm, parent: root, at: [3, 1, 0], tail: [1, 0, 0]}}\nparts:\n{parts}{poses}"
+    )
+    return spec
+
+
+def test_repair_holes_and_hull_close_an_open_box_and_the_summary_says_so(tmp_path, capsys):
+    spec = _spec(
+        tmp_path,
+        "  - {name: lid, bone: root, mesh: {file: open_box.obj, space: model, repair: holes}}\n"
+        "  - {name: proxy, bone: arm, mesh: {file: open_box.obj, repair: hull}, at: [0.5, 0, 0]}\n",
+        ("open_box.obj",),
+    )
+    c = compile_rig(load_rig(spec))
+    for k in range(2):
+        faces = c.faces[c.part_faces(k)]
+        assert signed_volume(c.points.astype(np.float64), faces) == pytest.approx(8.0, rel=1e-6)
+    assert main(["compile", str(spec), "-o", str(tmp_path / "x.usda")]) == 0
+    summary = capsys.readouterr().err.splitlines()[-1]
+    assert (
+        ", repaired: lid (holes: filled 1 hole (4 boundary edges) with 2 new faces), "
+        "proxy (hull: its convex hull, 12 faces instead of 10) -> "
+    ) in summary
+
+
+def test_an_open_mesh_names_repair_when_no_weld_closes_it(tmp_path, capsys):
+    spec = _spec(
+        tmp_path, "  - {name: lid, bone: root, mesh: {file: open_box.obj, space: model}}\n", ("open_box.obj",)
+    )
+    assert main(["validate", str(spec)]) == 2
+    assert capsys.readouterr().err == (
+        f"{spec}:7:42: error: part 'lid': mesh file 'open_box.obj': the mesh is not closed: it has 4 boundary "
+        "edges (holes or cracks in the surface), e.g. the edge from (-1, -1, -1) to (-1, 1, -1); fill the holes "
+        "with `repair: holes`, or use `repair: hull`\n"
+    )
+
+
+def test_every_defect_is_listed_at_once_with_an_example_each(tmp_path, capsys):
+    spec = _spec(
+        tmp_path,
+        "  - {name: box, bone: root, mesh: {file: box_every_defect.obj}}\n",
+        ("box_every_defect.obj",),
+    )
+    assert main(["validate", str(spec)]) == 2
+    assert capsys.readouterr().err == (
+        f"{spec}:7:42: error: part 'box': mesh file 'box_every_defect.obj': the mesh is not closed: it has 6 "
+        "boundary edges (holes or cracks in the surface), e.g. the edge from (1, -1, 1) to (-1, -1, 1); fill the "
+        "holes with `repair: holes`, or use `repair: hull`; it is also not manifold: 1 edge is shared by more "
+        "than two faces, e.g. the edge from (1, -1, -1) to (-1, -1, -1); it is also not consistently wound: 3 "
+        "edges join faces whose corners run the same way along it (some faces are flipped), e.g. the edge from "
+        "(1, 1, -1) to (1, -1, -1); make the face normals consistent in your modelling tool\n"
+    )
+
+
+def test_a_crack_with_slivers_gets_a_weld_hint_that_closes_it(tmp_path, capsys):
+    """The hint is tried, not guessed: compiling with it gives a closed cube, the collapsed
+    slivers dropped with a warning that counts them."""
+    spec = _spec(
+        tmp_path,
+        "  - {name: c, bone: root, mesh: {file: cube_slivers_weld.obj}}\n",
+        ("cube_slivers_weld.obj",),
+    )
+    assert main(["validate", str(spec)]) == 2
+    err = capsys.readouterr().err
+    assert (
+        "; try `weld: 2e-05`, which closes it (it merges 16 vertices and drops 2 faces that collapse); "
+        in err
+    )
+    spec.write_text(
+        spec.read_text().replace("file: cube_slivers_weld.obj", "file: cube_slivers_weld.obj, weld: 2e-05")
+    )
+    assert main(["validate", str(spec)]) == 0
+    assert capsys.readouterr().err == (
+        f"{spec}:7:40: warning: part 'c': mesh file 'cube_slivers_weld.obj': weld 2e-05 merged 16 vertices into "
+        "others and dropped 2 faces that collapsed\n"
+        f"{spec}: ok (2 joints, 1 parts, 0 poses)\n"
+    )
+
+
+def _box_obj(path: Path, lo, hi) -> None:
+    v = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    faces = [(1, 2, 4, 3), (5, 7, 8, 6), (1, 5, 6, 2), (3, 4, 8, 7), (1, 3, 7, 5), (2, 6, 8, 4)]
+    path.write_text(
+        "".join(f"v {a} {b} {c}\n" for a, b, c in v) + "".join(f"f {a} {b} {c} {d}\n" for a, b, c, d in faces)
+    )
+
+
+HINT = (
+    "looks like it is in model coordinates: its bounds hold bone '{}' where it is in model space, not "
+    "where the bone frame puts it (from the origin along +Y); add `space: model` to the part's mesh"
+)
+
+
+def test_a_bone_space_mesh_in_model_coordinates_gets_a_hint(tmp_path, capsys):
+    """A box exported around the arm bone in model space (head (3, 1, 0), tail (4, 1, 0)) but
+    left in the default `space: bone` would sit 3 units off: the warning says to add
+    `space: model`, and with it there is no warning."""
+    _box_obj(tmp_path / "hand.obj", (2.9, 0.75, -0.25), (4.1, 1.25, 0.25))
+    spec = _spec(tmp_path, "  - {name: hand, bone: arm, mesh: {file: hand.obj}}\n", ())
+    assert main(["validate", str(spec)]) == 0
+    assert capsys.readouterr().err.splitlines()[0] == (
+        f"{spec}:7:42: warning: part 'hand': mesh file 'hand.obj' " + HINT.format("arm")
+    )
+    spec.write_text(spec.read_text().replace("file: hand.obj", "file: hand.obj, space: model"))
+    assert main(["validate", str(spec)]) == 0
+    assert "warning" not in capsys.readouterr().err
+
+
+def test_a_model_space_mesh_on_a_bone_along_z_gets_the_hint_and_a_bone_frame_one_does_not(tmp_path, capsys):
+    """The issue's glTF on a bone pointing +Z from the origin: in model coordinates it runs along
+    +Z and holds the bone there, not along the bone frame's +Y; the same box along +Y (a real
+    bone-frame mesh) gets no warning."""
+    (tmp_path / "up.yaml").write_text(
+        "rigc: 1\nname: up\nskeleton:\n  - {name: mast, at: [0, 0, 0], tail: [0, 0, 2]}\n"
+        "parts:\n  - {name: pole, bone: mast, mesh: {file: pole.obj}}\n"
+    )
+    _box_obj(tmp_path / "pole.obj", (-0.1, -0.1, -0.1), (0.1, 0.1, 2.1))
+    assert main(["validate", str(tmp_path / "up.yaml")]) == 0
+    assert HINT.format("mast") in capsys.readouterr().err
+    _box_obj(tmp_path / "pole.obj", (-0.1, -0.1, -0.1), (0.1, 2.1, 0.1))
+    assert main(["validate", str(tmp_path / "up.yaml")]) == 0
+    assert "warning" not in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "command", [["render", "--all"], ["render", "--sheet"], ["check", "--update"], ["compile"]]
+)
+def test_mesh_warnings_are_printed_once_per_command_not_per_pose_or_view(tmp_path, command):
+    spec = _spec(
+        tmp_path,
+        "  - {name: prop, bone: root, mesh: {file: degenerate_face.obj}}\n",
+        ("degenerate_face.obj",),
+        poses="poses:\n  up: {arm: {z: 30}}\n  down: {arm: {z: -30}}\n",
+    )
+    out = {
+        "render": ["-o", tmp_path / ("r.png" if "--sheet" in command else "r")],
+        "compile": ["-o", tmp_path / "x.glb"],
+    }
+    extra = out.get(command[0], ["--golden", tmp_path / "g", "--view", "front", "side"])
+    res = run_rigc(*command, spec, *extra)
+    assert res.returncode == 0, res.stderr
+    assert res.stderr.count("dropped 1 face of zero area") == 1, res.stderr
+
+
+def test_the_schema_offers_exactly_the_repairs_the_mesh_stage_has():
+    from rigc.meshes.keys import REPAIRS
+
+    schema = json.loads((ROOT / "schemas" / "rigc-1.schema.json").read_text())
+    found = []
+
+    def walk(node):
+        if isinstance(node, dict):
+            if "repair" in node.get("properties", {}):
+                found.append(tuple(node["properties"]["repair"]["enum"]))
+            for value in node.values():
+                walk(value)
+        elif isinstance(node, list):
+            for value in node:
+                walk(value)
+
+    walk(schema)
+    assert found == [REPAIRS]
