@@ -217,16 +217,14 @@ def test_import_cli_errors(tmp_path):
         in res.stderr
     )
     assert not (tmp_path / "full.yaml").exists()
-    # the Collada fingers: rigc's readers refuse them today, so nothing is written
+    # the Collada fingers (read through pycollada since the mesh stage): the full r2d2 imports and compiles
     res = run_rigc(
         "import", "urdf", full, "-o", "full.yaml", "--package", f"urdf_tutorial={source.parent}", cwd=tmp_path
     )
-    assert res.returncode == 2 and "Traceback" not in res.stderr
-    assert (
-        "full.yaml:123:18: error: mesh file 'r2d2/meshes/l_finger.dae': '.dae' files are not supported"
-        in res.stderr
-    )
-    assert not (tmp_path / "full.yaml").exists()
+    assert res.returncode == 0 and "Traceback" not in res.stderr, res.stderr
+    assert "l_finger.dae" in (tmp_path / "full.yaml").read_text()
+    res = run_rigc("compile", "full.yaml", "--root", source.parent.parent, "-o", "full.usda", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
 
 
 def test_rest_outside_limits_warned_on_a_quadruped(tmp_path):
