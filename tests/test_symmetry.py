@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from rigc.commands.expand import to_yaml
@@ -321,6 +321,18 @@ def _nearest(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def test_random_twins_pose_as_mirror_images(rig, data, tmp_path_factory):
     plane, skeleton, parts = rig
     normal = "xyz".index(plane)
+    # Two round parts of one size meet with exactly coplanar faces, and manifold3d's booleans
+    # resolve exact coplanarity by a symbolic perturbation that is not mirror-symmetric: the
+    # twin side is the same surface but triangulated differently (found by hypothesis: two
+    # 3-segment capsules of radius 0.062 end to end). Specs with such contacts keep the
+    # property as a surface, not vertex by vertex; here every round part has its own size.
+    round_parts = [
+        (k, tuple(sorted(p[k].items())), p.get("segments"))
+        for p in parts
+        for k in ("capsule", "cylinder")
+        if k in p
+    ]
+    assume(len(set(round_parts)) == len(round_parts))
 
     def value(lim):
         inside = (
