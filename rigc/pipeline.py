@@ -57,17 +57,19 @@ def build(
     *,
     check: Callable[[Rig], None] | None = None,
     catch_bugs: bool = False,
+    source: bytes | None = None,
 ) -> Built:
     """Load, validate and compile `spec` (mesh files under `root`, default the spec's folder).
 
     `check(rig)` runs between the front end and the compiler, for what a command must refuse
     before paying for a compile (an unknown `--pose`); its UsageError or SpecError propagates or
-    is reported like the front end's own.
+    is reported like the front end's own. `source`: the spec's content as an editor holds it
+    (rigc view's edits before a save), compiled instead of the file's.
     """
     start = time.perf_counter()
     shown = str(spec)
     try:
-        rig = load_rig(spec, root=root)
+        rig = load_rig(spec, root=root, source=source)
         if check is not None:
             check(rig)
         compiled = compile_rig(rig)

@@ -19,15 +19,21 @@ from rigc.model import Rig
 
 
 @paused_gc()  # the semantic checks add as many small objects again as the YAML load
-def load_rig(path: str | Path, root: str | Path | None = None, display_path: str | None = None) -> Rig:
+def load_rig(
+    path: str | Path,
+    root: str | Path | None = None,
+    display_path: str | None = None,
+    source: bytes | None = None,
+) -> Rig:
     """Parse, validate and model a spec file. Raises SpecError with every diagnostic found.
 
     `root` is the asset root for mesh files (default: the spec's folder); `display_path` is how
-    messages name the spec (default: `path` as given).
+    messages name the spec (default: `path` as given); `source` is the file's content when the
+    caller holds edits not yet saved (rigc view), read instead of the file.
     """
     spec_path = Path(path).absolute()
     shown = display_path or str(path)
-    data, positions = load_yaml(spec_path, shown)
+    data, positions = load_yaml(spec_path, shown, source)
     asset_root = Path(root).absolute() if root is not None else spec_path.parent
     ctx = SpecContext(data, positions, shown, spec_path, asset_root)
     check_schema(ctx)

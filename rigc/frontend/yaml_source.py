@@ -245,10 +245,11 @@ def _too_large(root: yaml.Node) -> yaml.Node | None:
 
 
 @paused_gc()
-def load_yaml(path: str | Path, shown: str) -> tuple[Any, Positions]:
+def load_yaml(path: str | Path, shown: str, source: bytes | None = None) -> tuple[Any, Positions]:
     """Load one YAML document, returning plain data and where each part of it came from.
 
-    `shown` is the path as the user wrote it, for diagnostics. Raises SpecError for anything
+    `shown` is the path as the user wrote it, for diagnostics; `source`, when given, is the
+    file's content as an editor holds it (rigc view's unsaved edits), read instead of the file. Raises SpecError for anything
     unreadable: missing file, oversized file, malformed YAML, disallowed tags, duplicate keys,
     alias bombs, empty documents.
     """
@@ -257,10 +258,10 @@ def load_yaml(path: str | Path, shown: str) -> tuple[Any, Positions]:
         return SpecError([Diagnostic.error(shown, line, col, code, message)])
 
     try:
-        size = Path(path).stat().st_size
+        size = Path(path).stat().st_size if source is None else len(source)
         if size > MAX_FILE_BYTES:
             raise fail(1, 1, "file-too-large", f"file is {size} bytes; the limit is {MAX_FILE_BYTES} bytes")
-        raw = Path(path).read_bytes()
+        raw = Path(path).read_bytes() if source is None else source
     except SpecError:
         raise
     except OSError as exc:

@@ -221,7 +221,11 @@ class ChainSolver:
             push = np.einsum("bin,bi->bn", jac, e)
             free = ~(((v <= self.lo) & (push < 0)) | ((v >= self.hi) & (push > 0)))
             jf = jac * free[:, None, :]
-            step = np.einsum("bin,bi->bn", jf, np.linalg.solve(jf @ jf.transpose(0, 2, 1) + damping, e[:, :, None])[:, :, 0])
+            step = np.einsum(
+                "bin,bi->bn",
+                jf,
+                np.linalg.solve(jf @ jf.transpose(0, 2, 1) + damping, e[:, :, None])[:, :, 0],
+            )
             step = np.degrees(step)
             largest = np.abs(step).max(axis=1, keepdims=True)
             step *= np.minimum(1.0, MAX_STEP / np.maximum(largest, 1e-300))

@@ -127,3 +127,56 @@ def frame_all_poses(compiled: CompiledRig) -> Framing:
 
 def _floats(v: np.ndarray) -> tuple[float, float, float]:
     return (float(v[0]), float(v[1]), float(v[2]))
+
+
+def pick_joint(
+    compiled: CompiledRig,
+    world: np.ndarray,
+    origin: np.ndarray,
+    direction: np.ndarray,
+    bones: bool = False,
+) -> int | None:
+    """The joint a click ray selects: the nearest triangle the ray hits in the posed mesh (its
+    first corner's strongest joint), or with `bones`, the posed bone segment passing nearest the
+    ray (within 3% of the skeleton's size). Möller-Trumbore over all triangles at once."""
+    origin, direction = np.asarray(origin, float), np.asarray(direction, float)
+    direction = direction / max(float(np.linalg.norm(direction)), 1e-300)
+    skel = compiled.skeleton
+    if bones:
+        seg = skeleton_segments(skel, world).astype(np.float64)
+        a, b = seg[:, 0], seg[:, 1]
+        dist = _ray_segment_distance(origin, direction, a, b)
+        best = int(np.argmin(dist))
+        if dist[best] <= 0.03 * skel.size:
+            return best
+    transforms = world @ np.linalg.inv(skel.rest_world)
+    joint_of = compiled.influences.joints[:, 0]
+    pts = (
+        np.einsum("vij,vj->vi", transforms[joint_of][:, :3, :3], compiled.points)
+        + transforms[joint_of][:, :3, 3]
+    )
+    tri = pts[compiled.faces]
+    e1, e2 = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+    p = np.cross(direction, e2)
+    det = np.einsum("fi,fi->f", e1, p)
+    ok = np.abs(det) > 1e-15
+    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+    s = origin - tri[:, 0]
+    u = np.einsum("fi,fi->f", s, p) * inv
+    q = np.cross(s, e1)
+    v = (q @ direction) * inv
+    t = np.einsum("fi,fi->f", e2, q) * inv
+    hit = ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
+    if not hit.any():
+        return None
+    face = int(np.flatnonzero(hit)[np.argmin(t[hit])])
+    return int(joint_of[compiled.faces[face, 0]])
+
+
+def _ray_segment_distance(o: np.ndarray, d: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance from a ray (unit d) to each segment a-b, sampled at 16 points per segment."""
+    ts = np.linspace(0.0, 1.0, 16)
+    pts = a[:, None] + (b - a)[:, None] * ts[None, :, None]  # (J, 16, 3)
+    rel = pts - o
+    along = np.maximum(rel @ d, 0.0)
+    return np.linalg.norm(rel - along[..., None] * d, axis=-1).min(axis=1)

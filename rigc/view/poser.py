@@ -18,10 +18,13 @@ import traceback
 from collections.abc import Callable, Sequence
 from typing import Any
 
+import numpy as np
+
 from rigc.compiler import CompiledRig
 from rigc.diagnostics import Diagnostic
 from rigc.view.controls import EchoGuard, FolderControls, SelectorControls, make_controls
 from rigc.view.layout import COLOR_BY, Framing, frame_all_poses
+from rigc.view.manipulate import Manipulator
 from rigc.view.pose import PoseState
 from rigc.view.scene import ViewScene
 
@@ -38,7 +41,14 @@ class Poser:
         color_by: str = "part",
         layout: str = "auto",
         echo: Callable[[str], None] = print,
+        spec: str | None = None,
+        root: str | None = None,
+        editable: bool = False,
+        token: str | None = None,
+        client_path: Callable[[int], str | None] | None = None,
     ):
+        """`spec` (and `root`): the file the page edits (rigc.view.manipulate); editing needs
+        `editable` and, with a `token`, a page whose websocket path (`client_path`) carries it."""
         self.server, self.layout, self.color_by, self.echo = server, layout, color_by, echo
         # The server is already listening: a page event may arrive while the GUI is being built.
         # Everything a callback touches exists before the first callback is registered, and
@@ -55,6 +65,7 @@ class Poser:
             self.guard = EchoGuard()
             self.framing: Framing = frame_all_poses(compiled)
             self.scene = ViewScene(server)
+            self.scene.on_click = self._clicked
             self._build_top(compiled)
             self.controls: FolderControls | SelectorControls = make_controls(
                 server, self.state, self.lock, self.request_refresh, layout
@@ -62,6 +73,7 @@ class Poser:
             self.scene.show(compiled, color_by, self.state.world(compiled.skeleton))
             self.scene.frame(self.framing, clients=True)
             self._show_status(compiled, compiled.warnings, "")
+            self.manip = Manipulator(self, spec, root, editable, token, client_path)
         self._worker = threading.Thread(target=self._refresh_loop, name="rigc-view-refresh", daemon=True)
         self._worker.start()
 
@@ -104,10 +116,23 @@ class Poser:
             if self.pose_dropdown.value != name:
                 self.pose_dropdown.value = name
 
-    def refresh_now(self) -> int:
-        """Pose the scene from the state; returns the number of bones sent."""
+    def world(self) -> np.ndarray:
+        """The posed world matrices (J, 4, 4) of the page's pose."""
         with self.lock:
-            return self.scene.set_world(self.state.world(self.compiled.skeleton))
+            return self.state.world(self.compiled.skeleton)
+
+    def refresh_now(self) -> int:
+        """Pose the scene from the state (and the gizmos); returns the number of bones sent."""
+        with self.lock:
+            sent = self.scene.set_world(self.state.world(self.compiled.skeleton))
+            manip = getattr(self, "manip", None)
+            if manip is not None and sent:
+                manip.place()
+            return sent
+
+    def _clicked(self, event: Any) -> None:
+        if getattr(self, "manip", None) is not None:
+            self.manip.clicked(event.ray_origin, event.ray_direction)
 
     def request_refresh(self) -> None:
         """Coalesced: the worker poses the scene from the state as it is when it gets there."""
@@ -194,6 +219,7 @@ class Poser:
             self.scene.frame(framing, clients=_moved(self.framing, framing))
             self.framing = framing
             self._show_status(compiled, compiled.warnings, note)
+            self.manip.rebind()
 
     def show_problems(self, diagnostics: Sequence[Diagnostic]) -> None:
         """A spec that no longer compiles: its diagnostics in the page; the last good rig stays."""
