@@ -1,4 +1,5 @@
-"""`rigc view SPEC [--pose NAME] [--host 127.0.0.1] [--port N] [--root DIR] [--color-by part|bone]`.
+"""`rigc view SPEC [--pose NAME] [--host 127.0.0.1] [--port N] [--root DIR] [--color-by part|bone]
+[--read-only] [--edit]`.
 
 The interactive poser (rigc.view) in the browser: compiles the spec, serves the page on
 127.0.0.1 unless another host is asked for, prints the URL, recompiles on every save of the
@@ -19,7 +20,15 @@ from rigc.render.scene import COLOR_BY
 from rigc.view.controls import FOLDER_JOINTS_MAX
 from rigc.view.poser import Poser
 from rigc.view.reload import LiveReload
-from rigc.view.server import page_url, require_viser, start_server, stop_server
+from rigc.view.server import (
+    client_path,
+    edit_token,
+    is_loopback,
+    page_url,
+    require_viser,
+    start_server,
+    stop_server,
+)
 
 DEFAULT_PORT = 8080
 
@@ -35,6 +44,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         choices=("auto", "folders", "selector"),
         default="auto",
         help=f"joint sliders: a folder per joint, or a joint dropdown with one slider per axis (auto: folders up to {FOLDER_JOINTS_MAX} joints)",
+    )
+    parser.add_argument(
+        "--read-only", action="store_true", help="no editing or saving from the page, even on loopback"
+    )
+    parser.add_argument(
+        "--edit",
+        action="store_true",
+        help="allow editing from another --host: the printed URL carries a token every edit must present",
     )
     options.add_common(parser)
 
@@ -72,6 +89,11 @@ def _serve(args: argparse.Namespace) -> int:
     compiled = build(args.spec, args.root, check=usable).require()
     rig = compiled.rig
     print_diagnostics(compiled.warnings, args.format)
+    if args.read_only and args.edit:
+        raise UsageError("rigc view: --read-only and --edit contradict each other; pass one")
+    loopback = is_loopback(args.host)
+    editable = not args.read_only and (loopback or args.edit)
+    token = edit_token() if editable and not loopback else None
     server = start_server(args.host, args.port)
     poser = None
     try:
@@ -82,9 +104,15 @@ def _serve(args: argparse.Namespace) -> int:
             color_by=args.color_by,
             layout=args.layout,
             echo=lambda text: print(text, flush=True),
+            spec=args.spec,
+            root=args.root,
+            editable=editable,
+            token=token,
+            client_path=lambda client_id: client_path(server, client_id),
         )
-        url = page_url(args.host, server.get_port())
-        print(f"rigc: {rig.name}: the poser is at {url} (Ctrl-C to stop)", flush=True)
+        url = page_url(args.host, server.get_port(), token)
+        mode = "editing on" if editable else "read-only"
+        print(f"rigc: {rig.name}: the poser is at {url} ({mode}; Ctrl-C to stop)", flush=True)
         reload = LiveReload(poser, args.spec, args.root, _to_stderr, quiet=args.quiet, fmt=args.format)
         reload.run()
     finally:

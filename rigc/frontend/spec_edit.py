@@ -11,7 +11,7 @@ in the style of the mapping that gets it: `, key: value` before a flow mapping's
 line at the mapping's indentation after its last entry's line (after any comment on that line).
 A removed key takes its `, key: value` (flow) or its lines (block). New values are written in
 flow style (`[0, 1.05, 0]`, `{x: [-30, 60]}`), except a mapping of mappings inserted into a block
-mapping (a new `poses:` entry), written as a block one level deep.
+mapping (a new `poses:` entry), written as block levels down to its last mappings.
 
 Measured against ruamel.yaml's round trip on examples/biped.yaml: span edits keep every other
 byte by construction, while a round trip re-emits the document (it re-indents flow sequences in
@@ -193,9 +193,11 @@ def _insert_many(doc: _Text, mapping: Any, items: dict[str, Any]) -> _Span:
 
 
 def _block_entry(key: str, value: Any, indent: int, nl: str) -> str:
+    """`key: value` as block lines: a mapping whose values are all mappings opens a block level
+    (two more spaces); anything else is written in flow style on the key's line."""
     pad = " " * indent
     if isinstance(value, dict) and value and all(isinstance(v, dict) for v in value.values()):
-        inner = "".join(f"{pad}  {k}: {flow(v)}{nl}" for k, v in value.items())
+        inner = "".join(_block_entry(k, v, indent + 2, nl) for k, v in value.items())
         return f"{pad}{key}:{nl}{inner}"
     return f"{pad}{key}: {flow(value)}{nl}"
 

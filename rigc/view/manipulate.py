@@ -23,6 +23,8 @@ from __future__ import annotations
 
 import math
 import re
+import threading
+import traceback
 from collections.abc import Callable
 from typing import Any
 
@@ -81,6 +83,9 @@ class Manipulator:
         self._saved_pose: tuple[np.ndarray, np.ndarray] | None = None
         self._solver: ChainSolver | None = None
         self._drag_key: tuple | None = None
+        self._pending: tuple | None = None
+        self._pending_lock = threading.Lock()
+        self._busy = False
         self.message = ""
         self._build_gui()
 
@@ -278,31 +283,55 @@ class Manipulator:
             disable_rotations=not rotate, depth_test=False,
         )  # fmt: skip
         new._rigc_key = key
-        if name.endswith("rotate"):
-            new.on_update(lambda e: self._page(e, lambda: self._ring_moved(e.target, e.client)))
-        else:
-            new.on_update(lambda e: self._page(e, lambda: self._handle_moved(e.target, e.client)))
-        new.on_drag_end(lambda _e: self._drag_ended())
+        which = name.rsplit("/", 1)[-1]
+        new.on_update(lambda e: self._gizmo_event(which, e))
         return new
 
-    def _ring_moved(self, target: Any, client: Any) -> None:
-        if self.mode == "edit":
-            self._edit_move("at", np.asarray(target.position, dtype=np.float64), client)
-        else:
-            self.turn(target.wxyz)
+    def _gizmo_event(self, which: str, event: Any) -> None:
+        """A gizmo moved in the page. Events come ~20 times a second while a drag lasts and an
+        edit-mode move recompiles (~0.1 s on the biped): only the latest waiting event is
+        handled, by whichever thread is already handling one (no backlog after the mouse stops)."""
+        if self._writing.active:
+            return
+        target = event.target
+        item = (
+            which,
+            np.array(target.wxyz, float),
+            np.array(target.position, float),
+            event.client,
+            event.phase,
+        )
+        with self._pending_lock:
+            ended = self._pending is not None and self._pending[4] == "end"
+            self._pending = item if not ended else self._pending
+            if self._busy:
+                return
+            self._busy = True
+        while True:
+            with self._pending_lock:
+                item, self._pending = self._pending, None
+                if item is None:
+                    self._busy = False
+                    return
+            try:
+                self._gizmo_moved(*item)
+            except Exception:  # keep the page's gizmos working after a bug: say it on the terminal
+                traceback.print_exc()
 
-    def _handle_moved(self, target: Any, client: Any) -> None:
-        position = np.asarray(target.position, dtype=np.float64)
-        if self.mode == "edit":
-            self._edit_move("tail", position, client)
-        else:
-            self.reach(position)
-
-    def _drag_ended(self) -> None:
+    def _gizmo_moved(
+        self, which: str, wxyz: np.ndarray, position: np.ndarray, client: Any, phase: str
+    ) -> None:
         with self.poser.lock:
-            self._solver = None
-            self._drag_key = None
-            self.place()
+            if self.mode == "edit":
+                self._edit_move("at" if which == "rotate" else "tail", position, client)
+            elif which == "rotate":
+                self.turn(wxyz)
+            else:
+                self.reach(position)
+            if phase == "end":
+                self._solver = None
+                self._drag_key = None
+                self.place()
 
     def turn(self, wxyz: Any) -> np.ndarray:
         """The rotation gizmo turned to `wxyz` (world): the joint takes the in-limit angles

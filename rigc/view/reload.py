@@ -89,7 +89,11 @@ class LiveReload:
         """Reload if something changed since the last step; True if it did."""
         if not self.watch.changed():
             return False
-        result = build(self.spec, self.root, catch_bugs=True)
+        manip = getattr(self.poser, "manip", None)
+        if manip is not None:
+            manip.reloaded()  # another editor's save replaces the page's text; the page's own does not
+        source = manip.source() if manip is not None else None
+        result = build(self.spec, self.root, catch_bugs=True, source=source)
         if result.bug is not None:
             self.poser.show_bug(result.bug)
             self.report(result.bug.rstrip("\n"))

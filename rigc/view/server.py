@@ -12,6 +12,8 @@ from __future__ import annotations
 import contextlib
 import errno
 import io
+import ipaddress
+import secrets
 import socket
 from typing import Any
 
@@ -67,6 +69,34 @@ def stop_server(server: Any) -> None:
         server.stop()
 
 
-def page_url(host: str, port: int) -> str:
+def page_url(host: str, port: int, token: str | None = None) -> str:
+    """The page's URL; with a token, viser's `?websocket=` parameter points the page's websocket
+    at the path /TOKEN, which the server sees for every client (`client_path`)."""
+    if host in ("0.0.0.0", "::"):
+        host = socket.gethostname()  # a wildcard is not an address a browser can open
     shown = f"[{host}]" if ":" in host else host
-    return f"http://{shown}:{port}/"
+    if token is None:
+        return f"http://{shown}:{port}/"
+    return f"http://{shown}:{port}/?websocket=ws://{shown}:{port}/{token}"
+
+
+def is_loopback(host: str) -> bool:
+    """Whether --host serves this machine only (editing is on there by default)."""
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+def edit_token() -> str:
+    return secrets.token_urlsafe(16)
+
+
+def client_path(server: Any, client_id: int) -> str | None:
+    """The path of a client's websocket request (viser 1.1.1 keeps the connection in its
+    websocket server; the page's `?websocket=` URL sets the path)."""
+    connection = server._websock_server._live_connections.get(client_id)
+    request = getattr(connection, "request", None)
+    return None if request is None else request.path

@@ -1,0 +1,343 @@
+"""`rigc view`'s direct manipulation and editing without a browser: the gizmo, IK and edit-mode
+entry points the page's callbacks call (rigc.view.manipulate), through viser's server-side
+handles, and the span edits behind "Save" (rigc.frontend.spec_edit)."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from rigc.frontend.spec_edit import DELETE, apply_edit
+from rigc.golden.fingerprint import fingerprint, model_size
+from rigc.model import Pose
+from rigc.pipeline import build
+from rigc.view.document import HISTORY
+from rigc.view.ik import ChainSolver, chain, default_anchor
+from rigc.view.manipulate import Manipulator, _matrix, _wxyz
+from rigc.view.poser import Poser
+from rigc.view.server import start_server, stop_server
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
+BIPED = ROOT / "examples" / "biped.yaml"
+
+
+@pytest.fixture
+def serve():
+    """serve(spec, **poser options) -> an editable Poser on its own server (port 0)."""
+    started = []
+
+    def make(spec, **kwargs):
+        compiled = build(spec).require()
+        server = start_server("127.0.0.1", 0)
+        kwargs.setdefault("editable", True)
+        poser = Poser(server, compiled, echo=lambda _t: None, spec=str(spec), **kwargs)
+        started.append((server, poser))
+        return poser
+
+    yield make
+    for server, poser in started:
+        poser.stop()
+        stop_server(server)
+
+
+@pytest.fixture
+def biped_copy(tmp_path):
+    spec = tmp_path / "biped.yaml"
+    shutil.copy(BIPED, spec)
+    return spec
+
+
+def _copy_example(spec: Path, tmp_path: Path) -> Path:
+    out = tmp_path / spec.name
+    shutil.copy(spec, out)
+    if (spec.parent / "meshes").is_dir():
+        shutil.copytree(spec.parent / "meshes", tmp_path / "meshes", dirs_exist_ok=True)
+    return out
+
+
+def _within_limits(rig, rotations: np.ndarray) -> bool:
+    for i, joint in enumerate(rig.joints):
+        for a, lim in enumerate(joint.limits):
+            value = rotations[i, a]
+            if lim is None and value != 0.0:
+                return False
+            if lim is not None and not lim[0] <= value <= lim[1]:
+                return False
+    return True
+
+
+def _random_rotation(rng) -> np.ndarray:
+    q = rng.normal(size=4)
+    return q / np.linalg.norm(q)
+
+
+# ---- gizmo and IK never leave the limits -------------------------------------------------------
+
+
+@pytest.mark.parametrize("spec", EXAMPLES, ids=lambda p: p.stem)
+def test_gizmo_and_ik_updates_never_leave_the_limits(spec, tmp_path, serve):
+    poser = serve(_copy_example(spec, tmp_path))
+    rig, manip = poser.compiled.rig, poser.manip
+    rng = np.random.default_rng(7)
+    size = poser.compiled.skeleton.size
+    for joint in rng.permutation(len(rig.joints))[:8]:
+        manip.select(int(joint))
+        for _ in range(6):
+            manip.turn(_random_rotation(rng))  # any orientation: the joint takes the nearest in-limit
+            assert _within_limits(rig, poser.state.rotations)
+        # the gizmo was set back to what the angles give
+        world = poser.world()
+        assert np.allclose(_matrix(manip.ring.wxyz), world[joint, :3, :3], atol=1e-6)
+        if rig.joints[int(joint)].parent >= 0:
+            for _ in range(4):
+                manip.reach(world[joint, :3, 3] + rng.normal(size=3) * size * 0.5)
+                assert _within_limits(rig, poser.state.rotations)
+        # sliders follow the gizmo
+        sliders = poser.controls.sliders_of(int(joint))
+        for a, axis in enumerate("xyz"):
+            if axis in sliders:
+                assert sliders[axis].value == pytest.approx(poser.state.rotations[joint, a], abs=1e-9)
+
+
+def test_a_locked_axis_has_no_ring_and_a_ring_stops_at_the_limit(biped_copy, serve):
+    poser = serve(biped_copy)
+    rig, manip = poser.compiled.rig, poser.manip
+    shin = rig.joint_index("shin_l")  # dof {x: [0, 150]}
+    manip.select(shin)
+    assert manip.ring._rigc_key[1] == (True, False, False)
+    frame = poser.world()[shin, :3, :3]
+    for degrees in (40.0, 170.0, -30.0):
+        c, s = np.cos(np.radians(degrees)), np.sin(np.radians(degrees))
+        turned = frame @ np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+        manip.turn(_wxyz(turned))
+        expected = min(max(degrees, 0.0), 150.0)
+        assert poser.state.rotations[shin, 0] == pytest.approx(expected, abs=1e-6)
+        assert poser.state.rotations[shin, 1:].tolist() == [0.0, 0.0]
+        frame = poser.world()[shin, :3, :3] @ np.array(
+            [[1, 0, 0], [0, np.cos(np.radians(-expected)), -np.sin(np.radians(-expected))],
+             [0, np.sin(np.radians(-expected)), np.cos(np.radians(-expected))]]
+        )  # fmt: skip
+
+
+def test_the_gizmo_follows_the_sliders(biped_copy, serve):
+    poser = serve(biped_copy)
+    spine = poser.compiled.rig.joint_index("spine")
+    poser.manip.select(spine)
+    poser.controls.sliders_of(spine)["x"].value = 45.0
+    poser.settle()
+    assert np.allclose(_matrix(poser.manip.ring.wxyz), poser.world()[spine, :3, :3], atol=1e-6)
+
+
+# ---- IK reaches what is reachable ----------------------------------------------------------------
+
+
+@pytest.mark.parametrize("spec", EXAMPLES, ids=lambda p: p.stem)
+def test_ik_reaches_every_reachable_target(spec):
+    compiled = build(spec).require()
+    rig, skel = compiled.rig, compiled.skeleton
+    size = model_size(compiled)
+    rng = np.random.default_rng(3)
+    rest = np.zeros((len(rig.joints), 3))
+    translate = np.zeros(3)
+    world = skel.rest_world
+    tried = 0
+    for joint in range(len(rig.joints)):
+        anchor = default_anchor(rig, joint)
+        if rig.joints[joint].parent < 0 or len(chain(rig, joint, anchor)) == 0:
+            continue
+        solver = ChainSolver(rig, skel, joint, anchor, size)
+        if not solver.vars:
+            continue
+        for _ in range(5):
+            pose = rest.copy()
+            for k, a in solver.vars:
+                lim = rig.joints[solver.chain[k]].limits[a]
+                pose[solver.chain[k], a] = rng.uniform(lim[0], lim[1])
+            target = solver.tail_of(world, pose, translate)
+            result = solver.solve(world, rest, translate, target)
+            assert result.error <= 1e-4 * size, (rig.joints[joint].name, result.error / size)
+            assert _within_limits(rig, result.rotations)
+            tried += 1
+    assert tried >= 5
+
+
+def test_an_unreachable_target_ends_at_the_nearest_reachable_pose(biped_copy, serve):
+    poser = serve(biped_copy)
+    rig, manip = poser.compiled.rig, poser.manip
+    hand = rig.joint_index("hand_l")
+    manip.select(hand)
+    assert rig.joints[manip.anchor].name == "chest"
+    far = poser.world()[hand, :3, 3] + np.array([10.0, 0.0, 0.0])  # far along the arm
+    error = manip.reach(far)
+    assert _within_limits(rig, poser.state.rotations)
+    world = poser.world()
+    tail = world[hand, :3, 3] + world[hand, :3, 1] * poser.compiled.skeleton.lengths[hand]
+    reach = np.linalg.norm(tail - world[rig.joint_index("chest"), :3, 3])
+    assert error == pytest.approx(np.linalg.norm(far - tail))
+    assert reach > 0.5  # the arm stretched out towards it
+    manip.set_anchor(rig.joint_index("clavicle_l"))
+    assert rig.joints[manip.anchor].name == "clavicle_l"
+
+
+# ---- span edits keep every other byte --------------------------------------------------------------
+
+
+def _diff_bytes(a: bytes, b: bytes) -> tuple[bytes, bytes]:
+    """The differing middle of two byte strings (common prefix and suffix removed)."""
+    p = 0
+    while p < min(len(a), len(b)) and a[p] == b[p]:
+        p += 1
+    s = 0
+    while s < min(len(a), len(b)) - p and a[-1 - s] == b[-1 - s]:
+        s += 1
+    return a[p : len(a) - s], b[p : len(b) - s]
+
+
+def test_an_edit_of_one_value_changes_only_its_bytes(biped_copy, serve):
+    original = biped_copy.read_bytes()
+    poser = serve(biped_copy)
+    manip = poser.manip
+    manip.set_mode("edit")
+    manip.select(0)
+    assert manip.move_head([0.0, 1.05, 0.0])
+    assert manip.save_skeleton()
+    old, new = _diff_bytes(original, biped_copy.read_bytes())
+    assert (old, new) == (b"", b"5")  # "at: [0, 1.0, 0]" -> "at: [0, 1.05, 0]"
+    saved = biped_copy.read_bytes()
+    assert saved == original.replace(b"    at: [0, 1.0, 0]\n", b"    at: [0, 1.05, 0]\n", 1)
+
+
+def test_span_edits_keep_comments_style_and_blank_lines():
+    text = (
+        "# top comment\r\n"
+        "skeleton:\r\n"
+        "  - name: a   # the root\r\n"
+        "    at: [0, 1.0, 0]  # head\r\n"
+        "\r\n"
+        "  - {name: b, parent: a, at: [0, 0.5, 0], dof: {x: [-10, 10], 'y': [-5, 5]}}\r\n"
+    )
+    edited = apply_edit(text, ("skeleton", 0, "tail"), [0, 0.2, 0])
+    assert edited == text.replace("  # head\r\n", "  # head\r\n    tail: [0, 0.2, 0]\r\n")
+    edited = apply_edit(text, ("skeleton", 1, "dof", "x"), DELETE)
+    assert "dof: {'y': [-5, 5]}}" in edited and edited.count("\r\n") == text.count("\r\n")
+    edited = apply_edit(text, ("skeleton", 1, "roll"), 12.5)
+    assert edited.endswith("dof: {x: [-10, 10], 'y': [-5, 5]}, roll: 12.5}\r\n")
+    assert apply_edit(text, ("skeleton", 0, "at"), [0.0, 1, 0.0]) == text  # equal values: no change
+    edited = apply_edit(text, ("poses", "p"), {"a": {"x": 1.5}})
+    assert edited == text + "poses:\r\n  p:\r\n    a: {x: 1.5}\r\n"
+
+
+# ---- save pose, refusals, undo -------------------------------------------------------------------
+
+
+def test_a_saved_pose_compiles_to_the_fingerprint_the_page_showed(biped_copy, serve):
+    poser = serve(biped_copy)
+    rig, manip = poser.compiled.rig, poser.manip
+    hand = rig.joint_index("hand_l")
+    manip.select(hand)
+    world = poser.world()
+    manip.reach(world[hand, :3, 3] + np.array([0.0, 0.25, 0.15]))
+    manip.select(rig.joint_index("head"))
+    manip.turn(_wxyz(poser.world()[rig.joint_index("head"), :3, :3] @ _matrix([0.96, 0.0, 0.28, 0.0])))
+    assert manip.save_pose("reach")
+    shown = Pose("page", tuple(map(tuple, poser.state.rotations)), tuple(poser.state.translate), 0)
+    page_print = fingerprint(poser.compiled, shown)
+    saved = build(biped_copy).require()
+    file_print = fingerprint(saved, "reach")
+    for joint, values in page_print["joints"].items():
+        assert file_print["joints"][joint] == values, joint
+    assert file_print["mesh"] == page_print["mesh"]
+    assert "reach" in saved.rig.pose_names()
+    # saving it again with the same pose changes nothing
+    before = biped_copy.read_bytes()
+    assert manip.save_pose("reach")
+    assert biped_copy.read_bytes() == before
+
+
+def test_a_file_changed_on_disk_is_not_overwritten(biped_copy, serve):
+    poser = serve(biped_copy)
+    manip = poser.manip
+    manip.set_mode("edit")
+    manip.select(0)
+    assert manip.move_head([0.0, 1.1, 0.0])
+    other = biped_copy.read_text().replace("name: biped", "name: biped  # changed elsewhere")
+    biped_copy.write_text(other)
+    assert not manip.save_skeleton()
+    assert "changed on disk" in manip.message
+    assert biped_copy.read_text() == other
+    assert not manip.save_pose("p2")
+    assert biped_copy.read_text() == other
+
+
+def test_undo_restores_the_file_bytes_exactly(biped_copy, serve):
+    original = biped_copy.read_bytes()
+    poser = serve(biped_copy)
+    manip = poser.manip
+    manip.set_mode("edit")
+    manip.select(poser.compiled.rig.joint_index("chest"))  # no pose turns it
+    assert manip.set_limit(1, None)  # lock y
+    assert manip.set_limit(0, (-25.0, 55.5))
+    assert manip.set_roll(10.0)
+    assert manip.save_skeleton()
+    assert biped_copy.read_bytes() != original
+    assert manip.undo() and manip.undo() and manip.undo()
+    assert biped_copy.read_bytes() == original
+    assert manip.redo()
+    assert b"dof: {x: [-20, 40], z: [-20, 20]}" in biped_copy.read_bytes()
+
+
+def test_fifty_undo_steps(biped_copy, serve):
+    poser = serve(biped_copy)
+    manip = poser.manip
+    manip.set_mode("edit")
+    manip.select(0)
+    assert HISTORY >= 50
+    texts = [manip.document.text]
+    for k in range(55):
+        assert manip.set_roll(float(k + 1))
+        texts.append(manip.document.text)
+    for k in range(55):
+        assert manip.undo()
+        assert manip.document.text == texts[-2 - k]
+    assert manip.document.encode() == biped_copy.read_bytes()
+
+
+def test_an_invalid_edit_is_refused_and_the_last_good_state_stays(biped_copy, serve):
+    poser = serve(biped_copy)
+    manip = poser.manip
+    manip.set_mode("edit")
+    spine = poser.compiled.rig.joint_index("spine")
+    manip.select(spine)
+    before = (manip.document.text, poser.compiled)
+    assert not manip.set_limit(0, (50.0, -20.0))
+    assert "has min > max" in manip.message and f"{biped_copy}:21:" in manip.message
+    assert (manip.document.text, poser.compiled) == before
+    assert not manip.document.dirty
+
+
+def test_read_only_and_token_pages_refuse_edits(biped_copy, serve):
+    original = biped_copy.read_bytes()
+    poser = serve(biped_copy, editable=False)
+    assert not poser.manip.save_pose("p") and biped_copy.read_bytes() == original
+    assert poser.manip.mode_dropdown.options == ("pose",)
+    paths = {1: "/", 2: "/secret"}
+    token = serve(biped_copy, token="secret", client_path=paths.get).manip
+    assert token.allowed(SimpleNamespace(client_id=1)) is not None
+    assert token.allowed(SimpleNamespace(client_id=2)) is None
+    event = SimpleNamespace(client=SimpleNamespace(client_id=1))
+    token._edit(event, lambda: token.save_pose("p"))
+    assert "token" in token.message and biped_copy.read_bytes() == original
+
+
+def test_a_click_selects_the_part_under_it(biped_copy, serve):
+    poser = serve(biped_copy)
+    manip: Manipulator = poser.manip
+    joint = manip.clicked([0.0, 1.2, 3.0], [0.0, 0.0, -1.0])
+    assert poser.compiled.rig.joints[joint].name == "spine" and manip.selected == joint
+    assert manip.select_dropdown.value == "spine"
+    assert manip.ring.visible and manip.handle.visible
