@@ -92,7 +92,7 @@ def test_gizmo_and_ik_updates_never_leave_the_limits(spec, tmp_path, serve):
             assert _within_limits(rig, poser.state.rotations)
         # the gizmo was set back to what the angles give
         world = poser.world()
-        assert np.allclose(_matrix(manip.ring.wxyz), world[joint, :3, :3], atol=1e-6)
+        assert all(np.allclose(_matrix(r.wxyz), world[joint, :3, :3], atol=1e-6) for r in manip.rings)
         if rig.joints[int(joint)].parent >= 0:
             for _ in range(4):
                 manip.reach(world[joint, :3, 3] + rng.normal(size=3) * size * 0.5)
@@ -109,7 +109,7 @@ def test_a_locked_axis_has_no_ring_and_a_ring_stops_at_the_limit(biped_copy, ser
     rig, manip = poser.compiled.rig, poser.manip
     shin = rig.joint_index("shin_l")  # dof {x: [0, 150]}
     manip.select(shin)
-    assert manip.ring._rigc_key[1] == (True, False, False)
+    assert [r.visible for r in manip.rings] == [True, False, False]
     frame = poser.world()[shin, :3, :3]
     for degrees in (40.0, 170.0, -30.0):
         c, s = np.cos(np.radians(degrees)), np.sin(np.radians(degrees))
@@ -130,7 +130,7 @@ def test_the_gizmo_follows_the_sliders(biped_copy, serve):
     poser.manip.select(spine)
     poser.controls.sliders_of(spine)["x"].value = 45.0
     poser.settle()
-    assert np.allclose(_matrix(poser.manip.ring.wxyz), poser.world()[spine, :3, :3], atol=1e-6)
+    assert np.allclose(_matrix(poser.manip.rings[0].wxyz), poser.world()[spine, :3, :3], atol=1e-6)
 
 
 # ---- IK reaches what is reachable ----------------------------------------------------------------
@@ -340,4 +340,4 @@ def test_a_click_selects_the_part_under_it(biped_copy, serve):
     joint = manip.clicked([0.0, 1.2, 3.0], [0.0, 0.0, -1.0])
     assert poser.compiled.rig.joints[joint].name == "spine" and manip.selected == joint
     assert manip.select_dropdown.value == "spine"
-    assert manip.ring.visible and manip.handle.visible
+    assert all(r.visible for r in manip.rings) and manip.handle.visible

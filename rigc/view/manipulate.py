@@ -128,9 +128,9 @@ class Manipulator:
         for a in range(3):
             self.free_boxes[a].on_update(lambda e, a=a: self._edit(e, lambda: self._limits_from_page(a)))
             self.limit_sliders[a].on_update(lambda e, a=a: self._edit(e, lambda: self._limits_from_page(a)))
-        scene = self.poser.server.scene
-        self.ring = scene.add_transform_controls("/manipulate/rotate", visible=False)
-        self.handle = scene.add_transform_controls("/manipulate/reach", visible=False)
+        self.rings: list[Any] = [None, None, None]  # one gizmo per axis: see place()
+        self.mover: Any = None
+        self.handle: Any = None
         self._names: dict[int, str] = {i: j.name for i, j in enumerate(rig.joints)}
 
     def _page(self, event: Any, action: Callable[[], None]) -> None:
@@ -195,7 +195,7 @@ class Manipulator:
     def _chosen(self) -> None:
         rig = self.poser.compiled.rig
         value = self.select_dropdown.value
-        self.select(None if value == NONE else rig.joint_index(value))
+        self.select(rig.joint_index(value) if any(j.name == value for j in rig.joints) else None)
 
     def _show_anchor(self) -> None:
         rig = self.poser.compiled.rig
@@ -209,7 +209,10 @@ class Manipulator:
             self.anchor_dropdown.visible = self.mode == "pose"
 
     def _anchor_chosen(self) -> None:
-        self.set_anchor(self.poser.compiled.rig.joint_index(self.anchor_dropdown.value))
+        value = self.anchor_dropdown.value
+        rig = self.poser.compiled.rig
+        if any(j.name == value for j in rig.joints):
+            self.set_anchor(rig.joint_index(value))
 
     def set_anchor(self, joint: int) -> None:
         with self.poser.lock:
@@ -243,47 +246,55 @@ class Manipulator:
     # ---- gizmos -----------------------------------------------------------------------------
 
     def place(self) -> None:
-        """Gizmos where the selected joint is: rings on its free axes at its head (edit mode:
-        arrows at its head and tail); hidden without a selection."""
+        """Gizmos where the selected joint is: in pose mode a ring per free axis at its head and
+        an IK handle at its tail; in edit mode arrows at its head (`at`) and at its tail.
+
+        viser's gizmo (drei's PivotControls) draws the ring about an axis when the OTHER two axes
+        are active, so one gizmo cannot show the rings of, say, x and y without z's: each axis
+        gets its own gizmo, active on the other two, with only rotations enabled."""
         poser = self.poser
-        self._names = {i: j.name for i, j in enumerate(poser.compiled.rig.joints)}
+        rig = poser.compiled.rig
+        self._names = {i: j.name for i, j in enumerate(rig.joints)}
         with poser.lock, poser.server.atomic(), self._writing.writing():
+            size = poser.compiled.skeleton.size
+            for a in range(3):
+                axes = tuple(b != a for b in range(3))
+                self.rings[a] = self._controls(
+                    self.rings[a], f"/manipulate/ring_{AXES[a]}", 0.12 * size, axes, True
+                )
+            self.mover = self._controls(self.mover, "/manipulate/head", 0.1 * size, (True,) * 3, False)
+            self.handle = self._controls(self.handle, "/manipulate/reach", 0.06 * size, (True,) * 3, False)
             if self.selected is None:
-                self.ring.visible = self.handle.visible = False
+                for gizmo in (*self.rings, self.mover, self.handle):
+                    gizmo.visible = False
                 return
             i = self.selected
-            joint = poser.compiled.rig.joints[i]
+            joint = rig.joints[i]
             world = poser.world()
-            size = poser.compiled.skeleton.size
-            free = tuple(lim is not None for lim in joint.limits)
             edit = self.mode == "edit"
-            self.ring = self._controls(
-                self.ring, "/manipulate/rotate", 0.12 * size, free if not edit else (True, True, True),
-                rotate=not edit,
-            )  # fmt: skip
-            self.handle = self._controls(
-                self.handle, "/manipulate/reach", 0.06 * size, (True,) * 3, rotate=False
-            )
-            self.ring.position = world[i, :3, 3]
-            self.ring.wxyz = _wxyz(world[i, :3, :3]) if not edit else (1.0, 0.0, 0.0, 0.0)
-            self.ring.visible = any(free) or edit
-            self.handle.position = world[i, :3, 3] + world[i, :3, 1] * poser.compiled.skeleton.lengths[i]
+            head = world[i, :3, 3]
+            frame = _wxyz(world[i, :3, :3])
+            for a, ring in enumerate(self.rings):
+                ring.position, ring.wxyz = head, frame
+                ring.visible = not edit and joint.limits[a] is not None
+            self.mover.position, self.mover.wxyz = head, (1.0, 0.0, 0.0, 0.0)
+            self.mover.visible = edit
+            self.handle.position = head + world[i, :3, 1] * poser.compiled.skeleton.lengths[i]
             self.handle.wxyz = (1.0, 0.0, 0.0, 0.0)
-            chain_moves = self.mode == "pose" and joint.parent >= 0
-            self.handle.visible = chain_moves or edit
+            self.handle.visible = edit or joint.parent >= 0
 
     def _controls(self, handle: Any, name: str, scale: float, axes: tuple, rotate: bool) -> Any:
-        """Re-add a gizmo when its kind changes (viser sets axes and modes only at creation)."""
+        """A gizmo, re-added only when its kind changes (viser sets axes and modes at creation)."""
         key = (scale, axes, rotate)
-        if getattr(handle, "_rigc_key", None) == key:
+        if handle is not None and getattr(handle, "_rigc_key", None) == key:
             return handle
         scene = self.poser.server.scene
         new = scene.add_transform_controls(
             name, scale=scale, active_axes=axes, disable_axes=rotate, disable_sliders=rotate,
-            disable_rotations=not rotate, depth_test=False,
+            disable_rotations=not rotate, depth_test=False, visible=False,
         )  # fmt: skip
         new._rigc_key = key
-        which = name.rsplit("/", 1)[-1]
+        which = "rotate" if rotate else name.rsplit("/", 1)[-1]
         new.on_update(lambda e: self._gizmo_event(which, e))
         return new
 
@@ -322,8 +333,10 @@ class Manipulator:
         self, which: str, wxyz: np.ndarray, position: np.ndarray, client: Any, phase: str
     ) -> None:
         with self.poser.lock:
-            if self.mode == "edit":
-                self._edit_move("at" if which == "rotate" else "tail", position, client)
+            if self.mode == "edit" and which != "rotate":
+                self._edit_move("at" if which == "head" else "tail", position, client)
+            elif self.mode == "edit":
+                return
             elif which == "rotate":
                 self.turn(wxyz)
             else:
@@ -375,8 +388,8 @@ class Manipulator:
             poser.refresh_now()
             with poser.server.atomic(), self._writing.writing():
                 world = poser.world()
-                self.ring.position = world[i, :3, 3]
-                self.ring.wxyz = _wxyz(world[i, :3, :3])
+                for ring in self.rings:
+                    ring.position, ring.wxyz = world[i, :3, 3], _wxyz(world[i, :3, :3])
             return result.error
 
     # ---- modes ------------------------------------------------------------------------------

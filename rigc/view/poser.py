@@ -67,13 +67,14 @@ class Poser:
             self.scene = ViewScene(server)
             self.scene.on_click = self._clicked
             self._build_top(compiled)
+            self.manip = Manipulator(self, spec, root, editable, token, client_path)
             self.controls: FolderControls | SelectorControls = make_controls(
                 server, self.state, self.lock, self.request_refresh, layout
             )
             self.scene.show(compiled, color_by, self.state.world(compiled.skeleton))
             self.scene.frame(self.framing, clients=True)
             self._show_status(compiled, compiled.warnings, "")
-            self.manip = Manipulator(self, spec, root, editable, token, client_path)
+            self.manip.place()
         self._worker = threading.Thread(target=self._refresh_loop, name="rigc-view-refresh", daemon=True)
         self._worker.start()
 
