@@ -79,6 +79,13 @@ class Browser:
         png = self.page.screenshot(clip=VIEW_BOX, animations="disabled")
         return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(np.int16)
 
+    def view_full(self) -> np.ndarray:
+        """The whole page as (H, W, 3) int16 RGB (page pixel coordinates)."""
+        from PIL import Image
+
+        png = self.page.screenshot(animations="disabled")
+        return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(np.int16)
+
     def wait_view_change(self, before: np.ndarray, timeout: float = 30.0) -> np.ndarray | None:
         """The view once more than 500 pixels differ from `before` by more than 40 levels."""
         return wait_until(lambda: _changed(self.view(), before), timeout, interval=0.0)
@@ -143,3 +150,37 @@ def slider_parts(page: Any, folder: Any, label: str) -> tuple[Any, Any]:
     return root.locator('[role="slider"]'), root.locator("xpath=..").locator(
         "input.mantine-NumberInput-input"
     )
+
+
+# ---- the 3D view: where a model point is on the page, and dragging gizmos ----------------------
+
+
+def project(camera: Any, point: Any) -> tuple[float, float]:
+    """Page pixel of a model-space point seen by a viser client's camera (the canvas fills the
+    viewport; three.js's fov is vertical)."""
+    pos, look, up = (
+        np.asarray(v, dtype=np.float64) for v in (camera.position, camera.look_at, camera.up_direction)
+    )
+    forward = (look - pos) / np.linalg.norm(look - pos)
+    right = np.cross(forward, up)
+    right /= np.linalg.norm(right)
+    upward = np.cross(right, forward)
+    d = np.asarray(point, dtype=np.float64) - pos
+    depth = d @ forward
+    half = np.tan(camera.fov / 2.0) * depth
+    w, h = VIEWPORT["width"], VIEWPORT["height"]
+    return (w / 2 + (d @ right) / half * h / 2, h / 2 - (d @ upward) / half * h / 2)
+
+
+def drag(page: Any, points: list[tuple[float, float]], pause: float = 0.03) -> None:
+    """Press at the first point, move through the others, release at the last."""
+    page.mouse.move(float(points[0][0]) - 2.0, float(points[0][1]))
+    time.sleep(pause)
+    page.mouse.move(float(points[0][0]), float(points[0][1]))  # hovered first, as a hand would
+    time.sleep(0.2)
+    page.mouse.down()
+    time.sleep(0.1)
+    for x, y in points[1:]:
+        page.mouse.move(float(x), float(y))
+        time.sleep(pause)
+    page.mouse.up()

@@ -57,3 +57,10 @@ def assert_same_bytes_in_two_processes(spec: Path, folder: Path, extensions: tup
         outs[run] = {f.name: f.read_bytes() for f in [*files, *companions]}
     for name, data in outs["a"].items():
         assert data == outs["b"][name], f"{name} differs between two compiles"
+
+
+def start_rigc(*args: object) -> subprocess.Popen:
+    """`rigc ARGS...` as a running process (a server: `rigc view`), its output as text pipes."""
+    return subprocess.Popen(
+        [*RIGC, *map(str, args)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )

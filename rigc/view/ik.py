@@ -115,8 +115,10 @@ def angles_from_rotation(rig: Rig, joint: int, target: np.ndarray, current: np.n
     if float(np.abs(residual(x0)).max()) < 1e-12:
         return start
     solved = least_squares(residual, x0, bounds=(lo, hi), method="trf", xtol=1e-12, ftol=1e-12)
+    v = np.clip(solved.x, lo, hi)
+    v = np.where(np.abs(v - lo) < 1e-6, lo, np.where(np.abs(v - hi) < 1e-6, hi, v))  # at a limit: on it
     out = start.copy()
-    out[axes] = np.clip(solved.x, lo, hi)
+    out[axes] = v
     return out
 
 

@@ -84,6 +84,7 @@ class Manipulator:
         self._solver: ChainSolver | None = None
         self._drag_key: tuple | None = None
         self._pending: tuple | None = None
+        self._dragged: Any = None  # the gizmo the page is dragging, if any
         self._pending_lock = threading.Lock()
         self._busy = False
         self.message = ""
@@ -275,13 +276,20 @@ class Manipulator:
             head = world[i, :3, 3]
             frame = _wxyz(world[i, :3, :3])
             for a, ring in enumerate(self.rings):
-                ring.position, ring.wxyz = head, frame
+                self._put(ring, head, frame)
                 ring.visible = not edit and joint.limits[a] is not None
-            self.mover.position, self.mover.wxyz = head, (1.0, 0.0, 0.0, 0.0)
+            self._put(self.mover, head, (1.0, 0.0, 0.0, 0.0))
             self.mover.visible = edit
-            self.handle.position = head + world[i, :3, 1] * poser.compiled.skeleton.lengths[i]
-            self.handle.wxyz = (1.0, 0.0, 0.0, 0.0)
+            tail = head + world[i, :3, 1] * poser.compiled.skeleton.lengths[i]
+            self._put(self.handle, tail, (1.0, 0.0, 0.0, 0.0))
             self.handle.visible = edit or joint.parent >= 0
+
+    def _put(self, gizmo: Any, position: Any, wxyz: Any) -> None:
+        """Move a gizmo, unless the page is dragging it: its client composes the drag onto the
+        orientation it grabbed, and a write from here mid-drag would compound (a ring past its
+        limit shows so until the mouse is released, then snaps back to the joint)."""
+        if gizmo is not self._dragged:
+            gizmo.position, gizmo.wxyz = position, wxyz
 
     def _controls(self, handle: Any, name: str, scale: float, axes: tuple, rotate: bool) -> Any:
         """A gizmo, re-added only when its kind changes (viser sets axes and modes at creation)."""
@@ -305,6 +313,7 @@ class Manipulator:
         if self._writing.active:
             return
         target = event.target
+        self._dragged = target if event.phase != "end" else None
         item = (
             which,
             np.array(target.wxyz, float),
@@ -389,7 +398,7 @@ class Manipulator:
             with poser.server.atomic(), self._writing.writing():
                 world = poser.world()
                 for ring in self.rings:
-                    ring.position, ring.wxyz = world[i, :3, 3], _wxyz(world[i, :3, :3])
+                    self._put(ring, world[i, :3, 3], _wxyz(world[i, :3, :3]))
             return result.error
 
     # ---- modes ------------------------------------------------------------------------------

@@ -65,7 +65,10 @@ class Poser:
             self.guard = EchoGuard()
             self.framing: Framing = frame_all_poses(compiled)
             self.scene = ViewScene(server)
-            self.scene.on_click = self._clicked
+            # Clicks anywhere in the view, picked by their ray (rigc.view.layout.pick_joint): a
+            # per-mesh on_click makes viser's client take the pointer from a gizmo drawn over
+            # the mesh, so a ring over a leg could not be grabbed.
+            server.scene.on_click()(self._clicked)
             self._build_top(compiled)
             self.manip = Manipulator(self, spec, root, editable, token, client_path)
             self.controls: FolderControls | SelectorControls = make_controls(

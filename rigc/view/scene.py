@@ -47,7 +47,6 @@ class ViewScene:
         self.skeleton_visible = False
         self._compiled: CompiledRig | None = None
         self._sent: list[tuple[np.ndarray, np.ndarray]] = []  # per mesh: bone wxyz, positions
-        self.on_click: Any = None  # called with each click event on the rig (meshes, skeleton)
 
     def show(self, compiled: CompiledRig, color_by: str, world: np.ndarray) -> None:
         """Replace the rig shown (same slot names, never a removal) and pose it."""
@@ -84,9 +83,6 @@ class ViewScene:
                 thickness_units="screen",
                 visible=self.skeleton_visible,
             )
-            if self.on_click is not None:
-                for handle in self.meshes:  # viser's line segments take no clicks: the ray picks bones
-                    handle.on_click(self.on_click)
             self.groups, self._compiled = groups, compiled
             self._sent = [(rest_q[g.bone_joints].copy(), rest_p[g.bone_joints].copy()) for g in groups]
             self.set_world(world)
