@@ -155,8 +155,9 @@ def test_an_edit_of_the_roots_offset_saves_into_the_file_and_moves_the_mesh(page
     head = poser.world()[0, :3, 3]
     grab = _up_arrow(poser, browser, manip.mover, head)
     drag(browser.page, [tuple(grab), *[(grab[0], grab[1] - 6 * k) for k in range(1, 11)]])
-    assert wait_until(lambda: poser.compiled.rig.joints[0].at[1] > 1.02, 30), poser.compiled.rig.joints[0].at
+    assert wait_until(lambda: not manip.busy, 30)  # the drag's last event handled
     at = poser.compiled.rig.joints[0].at
+    assert at[1] > 1.02 and at[0] == at[2] == 0.0, at  # the up arrow moved the hips up only
     browser.page.get_by_role("button", name="Save skeleton").click()
     assert wait_until(lambda: spec.read_text() != original, 20)
     saved = spec.read_text()

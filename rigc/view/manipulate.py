@@ -306,6 +306,12 @@ class Manipulator:
         new.on_update(lambda e: self._gizmo_event(which, e))
         return new
 
+    @property
+    def busy(self) -> bool:
+        """A gizmo drag is under way or its last event is still being handled."""
+        with self._pending_lock:
+            return self._busy or self._pending is not None or self._dragged is not None
+
     def _gizmo_event(self, which: str, event: Any) -> None:
         """A gizmo moved in the page. Events come ~20 times a second while a drag lasts and an
         edit-mode move recompiles (~0.1 s on the biped): only the latest waiting event is
