@@ -4,18 +4,28 @@
 
 view-biped-walk.png: the walk pose chosen in the page's dropdown, the hips' sliders open (root translate included).
 view-biped-sit.png: the sit pose with the skeleton shown and the pose copied as YAML.
+view-gizmo.png: the left forearm selected: its rings (x and y; z is locked) at the elbow, the IK
+    handle at the wrist, the forearm turned by the gizmo.
+view-ik-drag.png: the left hand dragged up by its IK handle, the arm chain (clavicle to hand)
+    following within its limits, the anchor (chest) in the page.
+view-edit-mode.png: edit mode on the hips: the head arrows moved the root up 5 cm (`at`), the
+    "Edit joint" folder with roll and per-axis limits, the unsaved-edit note.
 """
 
 from __future__ import annotations
 
+import shutil
 import sys
+import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
 from browser_support import Browser, choose_pose, expand_folder, wait_until
 
 from rigc.compiler import compile_rig
 from rigc.frontend import load_rig
+from rigc.pipeline import build
 from rigc.view.poser import Poser
 from rigc.view.server import page_url, start_server, stop_server
 
@@ -48,6 +58,56 @@ def main(out: Path) -> None:
         poser.stop()
         stop_server(server)
 
+    manipulation(out)
+
+
+def manipulation(out: Path) -> None:
+    """The gizmo, the IK drag and edit mode, on a copy of the biped (edits stay in the copy)."""
+    tmp = Path(tempfile.mkdtemp(prefix="rigc-shots-"))
+    spec = tmp / "biped.yaml"
+    shutil.copy(ROOT / "examples" / "biped.yaml", spec)
+    server = start_server("127.0.0.1", 0)
+    poser = Poser(server, build(spec).require(), echo=lambda _text: None, spec=str(spec), editable=True)
+    manip = poser.manip
+    rig = poser.compiled.rig
+    browser = Browser()
+    try:
+        browser.open(page_url("127.0.0.1", server.get_port()))
+        page = browser.page
+        forearm = rig.joint_index("forearm_l")
+        page.get_by_label("Selected", exact=True).click()
+        page.get_by_role("option", name="forearm_l", exact=True).click()
+        wait_until(lambda: manip.selected == forearm, 30)
+        poser.controls.sliders_of(forearm)["x"].value = 60.0
+        poser.settle()
+        manip.place()
+        time.sleep(2.5)
+        page.screenshot(path=out / "view-gizmo.png")
+        hand = rig.joint_index("hand_l")
+        manip.select(hand)
+        world = poser.world()
+        tail = world[hand, :3, 3] + world[hand, :3, 1] * poser.compiled.skeleton.lengths[hand]
+        for k in range(1, 11):  # a drag, as the page sends it
+            manip.reach(tail + np.array([-0.02, 0.035, 0.02]) * k)
+        manip.place()
+        time.sleep(2.5)
+        page.screenshot(path=out / "view-ik-drag.png")
+        manip.set_mode("edit")
+        manip.select(0)
+        manip.move_head([0.0, 1.05, 0.0])
+        page.get_by_label("Show skeleton").check()
+        time.sleep(2.5)
+        page.screenshot(path=out / "view-edit-mode.png")
+    finally:
+        browser.close()
+        poser.stop()
+        stop_server(server)
+        shutil.rmtree(tmp, ignore_errors=True)
+
 
 if __name__ == "__main__":
-    main(Path(sys.argv[1] if len(sys.argv) > 1 else ROOT / "docs"))
+    target = Path(sys.argv[1] if len(sys.argv) > 1 else ROOT / "docs")
+    if "--manipulation" in sys.argv:
+        manipulation(Path(sys.argv[1]) if not sys.argv[1].startswith("--") else ROOT / "docs")
+    else:
+        main(target)

@@ -13,10 +13,12 @@ A removed key takes its `, key: value` (flow) or its lines (block). New values a
 flow style (`[0, 1.05, 0]`, `{x: [-30, 60]}`), except a mapping of mappings inserted into a block
 mapping (a new `poses:` entry), written as block levels down to its last mappings.
 
-Measured against ruamel.yaml's round trip on examples/biped.yaml: span edits keep every other
-byte by construction, while a round trip re-emits the document (it re-indents flow sequences in
-block context and normalises spacing inside flow mappings), so span edits were chosen. One edit
-of the biped (compose with libyaml + diff) takes about 2 ms.
+Measured against ruamel.yaml's round trip (its PyPI release here, not a dependency) (load, change `skeleton[0].at[1]`, dump): with the
+examples' indentation given to it (mapping 2, sequence 4, offset 2; its default re-indents every
+list entry) it changed only that line in all six examples, but it normalises spacing inside flow
+collections (`[1,  2]` -> `[1, 2]`), moves a trailing comment's column, ends a CRLF file's last
+line with LF, and took 50-330 ms per edit against 1-7 ms here. Span edits keep every other byte
+by construction and need no style settings, so they were chosen.
 
 Numbers are written as the shortest decimal that reads back as the same float (`repr`), with an
 integral value written without `.0`; rounding is the caller's business (rigc.view rounds before
@@ -26,6 +28,7 @@ it shows a value, so what is written is what the page showed).
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -54,10 +57,7 @@ class _Text:
 
     def __init__(self, text: str):
         self.text = text
-        self.starts = [0]
-        for i, ch in enumerate(text):
-            if ch == "\n":
-                self.starts.append(i + 1)
+        self.starts = [0, *(m.end() for m in re.finditer("\n", text))]
         self.newline = "\r\n" if "\r\n" in text else "\n"
 
     def offset(self, mark: Any) -> int:

@@ -5,7 +5,9 @@ one skinned mesh per colour with its own bones, bone poses, skeleton lines, fram
 (the slider state: limits, clamping, carrying it over a reload, "Copy pose as YAML"),
 `server` (starting and stopping viser quietly on the asked host and port), `scene` (the viser
 scene: lights, mesh slots, bone updates), `controls` (the joint sliders), `poser` (the page:
-ties them together), `reload` (watching the spec and its mesh files, recompiling on save).
+ties them together), `reload` (watching the spec and its mesh files, recompiling on save),
+`manipulate` (selection, rotation rings, the IK handle, edit mode, saving into the spec), `ik`
+(gizmo angles and the IK solver), `document` (the page's text, undo and redo, the guarded save).
 
 Only `server` imports viser, inside its functions: nothing else in rigc loads it, and without it
 `rigc view` says which extra to install.

@@ -1,22 +1,27 @@
 """Direct manipulation's numbers: a gizmo's rotation back to a joint's angles, and inverse
 kinematics for dragging a joint's tail, both always inside the spec's limits.
 
-Both are small bounded least-squares problems solved with scipy's `least_squares` (method "trf",
-the limits as bounds, so no iterate ever leaves them):
 - Gizmo: the joint's pose rotation is S = Rz(z) * Ry(y) * Rx(x) in its own frame F (its parent's
   posed frame times its offset), and the gizmo shows F * S. A ring drag gives a new orientation G;
   the angles are those whose S is nearest F^T * G (Frobenius), over the free axes only, within
-  their limits. Without locked axes or limits in the way that is exactly the ZYX Euler
-  decomposition, used as the start.
+  their limits: scipy's `least_squares` (trf, the limits as bounds, at most 3 unknowns), started
+  from the ZYX Euler decomposition (exact when no limit or locked axis is in the way).
 - IK: the chain from below the anchor down to the dragged joint; unknowns are the chain's free
-  axes; residuals are the tail's offset from the target plus a light pull towards the angles the
-  drag started from (weight `PULL` x model size per radian), which picks the nearest of the many
-  poses that reach (3 equations, ~10 unknowns) and damps jumps. The Jacobian is analytic: for an
-  axis a through head h, d(tail)/d(angle) = a x (tail - h). An unreachable target ends at the
-  reachable pose nearest to it, at the limits where they stop the chain.
+  axes, the residual is the tail's offset from the target. Damped least squares (lambda = 1% of
+  the chain's reach), each step clamped to 20 degrees and projected onto the limits (an unknown at
+  a limit that the step pushes outward is frozen for that step), so no iterate leaves them. A
+  local descent from a straight elbow at its limit misses many targets, so 15 fixed in-limit
+  restarts are solved alongside the current pose in one batch of numpy matrix products (one
+  Python loop over the chain's joints per iteration, never per restart); the current pose's
+  answer is kept unless a restart gets clearly nearer, so a drag stays continuous. The Jacobian
+  is analytic: for an axis a through head h, d(tail)/d(angle) = a x (tail - h). An unreachable
+  target ends at the reachable pose nearest to it.
 
-Measured (bench/view_ik.py, this 2-core machine): ~400 solves/s on the biped's arm (10 unknowns),
-~200/s on a 500-joint rig's leg-and-spine chain; the Jacobian in numpy over the chain's joints.
+Measured (bench/view_edit.py, this shared 2-core machine): every reachable target reached within
+1e-4 of the model size; 130-340 solves/s during a drag on the biped's arm, leg and neck, 40-100
+from rest with restarts doing the work; against scipy's `least_squares` (trf, bounds) on the same
+targets: 9-27 solves/s and only 22-25% of the arm's and leg's targets reached (it stalls at the
+limits from rest).
 """
 
 from __future__ import annotations
@@ -31,7 +36,7 @@ from rigc.geometry.transforms import rotation_xyz
 from rigc.model import Limit, Rig
 
 RESTARTS = 15  # in-limit starting poses solved alongside the current one
-DAMPING = 0.01  # of the model size: damped least squares' lambda
+DAMPING = 0.01  # of the chain's reach: damped least squares' lambda
 MAX_STEP = 20.0  # degrees per unknown and iteration
 MAX_ITERATIONS = 60
 STOP = 1e-7  # of the model size: close enough
@@ -157,6 +162,9 @@ class ChainSolver:
         self.hi = np.array([rig.joints[self.chain[k]].limits[a][1] for k, a in self.vars])
         self.offsets = skeleton.offsets[self.chain]
         self.length = float(skeleton.lengths[joint])
+        # the chain's own scale (a 1-unit leg on a 100-unit rig): damping relative to the model
+        # would be a hundred times too strong there and stall the descent
+        self.reach = float(np.linalg.norm(self.offsets[1:, :3, 3], axis=1).sum()) + self.length
         # Restarts: the same in-limit poses on every solve (deterministic), so a target that a
         # local descent from the current pose misses (a straight elbow at its limit) is found.
         rng = np.random.default_rng(0)
@@ -206,7 +214,7 @@ class ChainSolver:
         ks, axs = self.ks, self.axs
         v = np.vstack([np.clip(start[ks, axs], self.lo, self.hi), self.starts])  # (B, n)
         angles = np.broadcast_to(start, (len(v), *start.shape)).copy()
-        damping = (DAMPING * self.size) ** 2 * np.eye(3)
+        damping = (DAMPING * max(self.reach, 1e-9)) ** 2 * np.eye(3)
         done = STOP * self.size
         best = np.full(len(v), np.inf)
         iterations = 0

@@ -261,7 +261,7 @@ class Manipulator:
             for a in range(3):
                 axes = tuple(b != a for b in range(3))
                 self.rings[a] = self._controls(
-                    self.rings[a], f"/manipulate/ring_{AXES[a]}", 0.12 * size, axes, True
+                    self.rings[a], f"/manipulate/ring_{AXES[a]}", 0.16 * size, axes, True
                 )
             self.mover = self._controls(self.mover, "/manipulate/head", 0.1 * size, (True,) * 3, False)
             self.handle = self._controls(self.handle, "/manipulate/reach", 0.06 * size, (True,) * 3, False)
