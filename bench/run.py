@@ -8,7 +8,8 @@ For every size, in a fresh worker process (so its peak RSS is that size's own):
 - the naive way: `trimesh.boolean.union([acc, part])` part by part, time-boxed.
 Then start-up latency (bench/startup.py), the renderer's scaling in triangles and pixels
 (bench/render_bench.py), the batch -j comparison (bench/batch.py), what `rigc check` catches
-(bench/sensitivity.py), `rigc view`'s edit-to-view latency (bench/view_latency.py), and everything
+(bench/sensitivity.py), `rigc view`'s edit-to-view latency (bench/view_latency.py), its IK and
+save-to-view numbers (bench/view_edit.py), and everything
 into bench/RESULTS.md (also printed).
 
     .venv/bin/python bench/run.py [--sizes 10k,100k,1m] [--reps 3] [--naive-timeout 120]
@@ -58,6 +59,7 @@ TOTAL_STAGES = "load+validate + compile_rig (skeleton, parts, union, binding, wa
 SECTIONS = (
     ("sensitivity", "What `rigc check` catches (bench/sensitivity.py)"),
     ("view_latency", "Edit to view in `rigc view` (bench/view_latency.py)"),
+    ("view_edit", "Direct manipulation in `rigc view`: IK and save to view (bench/view_edit.py)"),
     ("skinning", "Smooth skinning: quality and cost (bench/skinning.py)"),
 )
 TARGET_RATIO = 1.3

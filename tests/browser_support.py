@@ -37,6 +37,17 @@ VIEW_BOX = {"x": 100, "y": 40, "width": 800, "height": 720}
 HIDE_TOASTS = ".mantine-Notifications-root { display: none !important; }"
 
 
+def require_chromium() -> None:
+    """At the top of a browser test module: skip it without Chromium, except under CI=true, where a
+    missing browser is a failure (.ci/run installs it)."""
+    import pytest
+
+    if not os.path.exists(CHROMIUM):
+        if os.environ.get("CI") == "true":
+            raise RuntimeError(f"{CHROMIUM} is missing: .ci/run installs Debian's chromium package")
+        pytest.skip(f"no Chromium at {CHROMIUM}", allow_module_level=True)
+
+
 class Browser:
     """One Chromium with one page; `requests` lists (kind, url, allowed) of everything it asked for."""
 

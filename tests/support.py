@@ -3,9 +3,12 @@ skinning, compiling in fresh processes."""
 
 from __future__ import annotations
 
+import contextlib
 import subprocess
 import sys
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -64,3 +67,26 @@ def start_rigc(*args: object) -> subprocess.Popen:
     return subprocess.Popen(
         [*RIGC, *map(str, args)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
     )
+
+
+@contextlib.contextmanager
+def posers() -> Iterator[Callable[..., Any]]:
+    """make(compiled, **Poser options) -> a Poser on its own viser server (127.0.0.1, any free
+    port); every one made is stopped when the block ends."""
+    from rigc.view.poser import Poser
+    from rigc.view.server import start_server, stop_server
+
+    started = []
+
+    def make(compiled: Any, **kwargs: Any) -> Any:
+        server = start_server("127.0.0.1", 0)
+        poser = Poser(server, compiled, echo=lambda _text: None, **kwargs)
+        started.append((server, poser))
+        return poser
+
+    try:
+        yield make
+    finally:
+        for server, poser in started:
+            poser.stop()
+            stop_server(server)

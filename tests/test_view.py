@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from support import posers
 
 from rigc.compiler import compile_rig
 from rigc.frontend import load_rig
@@ -49,18 +50,8 @@ def compiled_examples():
 @pytest.fixture
 def serve():
     """serve(compiled, **poser options) -> a Poser on its own server (port 0), stopped after."""
-    started = []
-
-    def make(compiled, **kwargs):
-        server = start_server("127.0.0.1", 0)
-        poser = Poser(server, compiled, echo=lambda _text: None, **kwargs)
-        started.append((server, poser))
-        return poser
-
-    yield make
-    for server, poser in started:
-        poser.stop()
-        stop_server(server)
+    with posers() as make:
+        yield make
 
 
 def _matrices(wxyz: np.ndarray, positions: np.ndarray) -> np.ndarray:

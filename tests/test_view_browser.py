@@ -6,17 +6,16 @@ where a missing browser is a failure: .ci/run installs it.
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
 import pytest
 from browser_support import (
-    CHROMIUM,
     Browser,
     choose_pose,
     expand_folder,
     mesh_pixels,
+    require_chromium,
     slider_parts,
     wait_until,
 )
@@ -29,10 +28,7 @@ from rigc.view.server import page_url, start_server, stop_server
 pytestmark = pytest.mark.browser
 ROOT = Path(__file__).resolve().parents[1]
 
-if not os.path.exists(CHROMIUM):
-    if os.environ.get("CI") == "true":
-        raise RuntimeError(f"{CHROMIUM} is missing: .ci/run installs Debian's chromium package")
-    pytest.skip(f"no Chromium at {CHROMIUM}", allow_module_level=True)
+require_chromium()
 
 
 @pytest.fixture(scope="module")

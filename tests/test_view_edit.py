@@ -10,6 +10,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from support import posers
 
 from rigc.frontend.spec_edit import DELETE, apply_edit
 from rigc.golden.fingerprint import fingerprint, model_size
@@ -18,8 +19,6 @@ from rigc.pipeline import build
 from rigc.view.document import HISTORY
 from rigc.view.ik import ChainSolver, chain, default_anchor
 from rigc.view.manipulate import Manipulator, _matrix, _wxyz
-from rigc.view.poser import Poser
-from rigc.view.server import start_server, stop_server
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
@@ -28,21 +27,11 @@ BIPED = ROOT / "examples" / "biped.yaml"
 
 @pytest.fixture
 def serve():
-    """serve(spec, **poser options) -> an editable Poser on its own server (port 0)."""
-    started = []
-
-    def make(spec, **kwargs):
-        compiled = build(spec).require()
-        server = start_server("127.0.0.1", 0)
-        kwargs.setdefault("editable", True)
-        poser = Poser(server, compiled, echo=lambda _t: None, spec=str(spec), **kwargs)
-        started.append((server, poser))
-        return poser
-
-    yield make
-    for server, poser in started:
-        poser.stop()
-        stop_server(server)
+    """serve(spec, **poser options) -> an editable Poser of `spec` on its own server (port 0)."""
+    with posers() as make:
+        yield lambda spec, **kwargs: make(
+            build(spec).require(), spec=str(spec), **{"editable": True, **kwargs}
+        )
 
 
 @pytest.fixture

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from browser_support import CHROMIUM, Browser, drag, project, wait_until
+from browser_support import Browser, drag, project, require_chromium, wait_until
 from support import start_rigc
 
 from rigc.pipeline import build
@@ -24,10 +24,7 @@ from rigc.view.server import page_url, start_server, stop_server
 pytestmark = pytest.mark.browser
 ROOT = Path(__file__).resolve().parents[1]
 
-if not os.path.exists(CHROMIUM):
-    if os.environ.get("CI") == "true":
-        raise RuntimeError(f"{CHROMIUM} is missing: .ci/run installs Debian's chromium package")
-    pytest.skip(f"no Chromium at {CHROMIUM}", allow_module_level=True)
+require_chromium()
 
 
 @pytest.fixture(scope="module")

@@ -18,10 +18,10 @@ kinematics for dragging a joint's tail, both always inside the spec's limits.
   target ends at the reachable pose nearest to it.
 
 Measured (bench/view_edit.py, this shared 2-core machine): every reachable target reached within
-1e-4 of the model size; 130-340 solves/s during a drag on the biped's arm, leg and neck, 40-100
-from rest with restarts doing the work; against scipy's `least_squares` (trf, bounds) on the same
-targets: 9-27 solves/s and only 22-25% of the arm's and leg's targets reached (it stalls at the
-limits from rest).
+1e-4 of the model size; on the biped's arm, leg and neck 135-180 solves/s from rest and 200-320
+during a drag; on the 500-joint rig 200-260 on a leg and 70-80 on a 20-joint stretch of spine (60
+unknowns). scipy's `least_squares` (trf, bounds) on the same targets: 17-28 solves/s (1 on the
+spine), and only 22-25% of the arm's and leg's targets reached (it stalls at the limits).
 """
 
 from __future__ import annotations
