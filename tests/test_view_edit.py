@@ -10,7 +10,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from support import posers
+from support import posers, run_rigc
 
 from rigc.frontend.spec_edit import DELETE, apply_edit
 from rigc.golden.fingerprint import fingerprint, model_size
@@ -330,3 +330,39 @@ def test_a_click_selects_the_part_under_it(biped_copy, serve):
     assert poser.compiled.rig.joints[joint].name == "spine" and manip.selected == joint
     assert manip.select_dropdown.value == "spine"
     assert all(r.visible for r in manip.rings) and manip.handle.visible
+
+
+def test_read_only_and_edit_together_are_a_usage_error():
+    res = run_rigc("view", BIPED, "--port", "0", "--read-only", "--edit")
+    assert res.returncode == 2 and res.stderr.count("\n") == 1, res.stderr
+    assert "--read-only and --edit" in res.stderr
+
+
+def test_live_reload_keeps_the_selection_and_takes_another_editors_save(biped_copy, serve):
+    import os
+
+    from rigc.view.reload import LiveReload
+
+    poser = serve(biped_copy)
+    manip = poser.manip
+    reload = LiveReload(poser, str(biped_copy), None, lambda _t: None, quiet=True)
+    rig = poser.compiled.rig
+    manip.select(rig.joint_index("hand_l"))
+    manip.set_anchor(rig.joint_index("upper_arm_l"))
+    manip.set_mode("edit")
+    assert manip.set_roll(15.0) and manip.document.dirty
+    # the page's own save: the reload changes nothing the page holds
+    assert manip.save_skeleton()
+    os.utime(biped_copy, ns=(1, 1))
+    assert reload.step()
+    assert rig.joints[manip.selected].name == "hand_l" and manip.anchor_name == "upper_arm_l"
+    assert manip.document.step_back() is not None  # history kept
+    assert poser.compiled.rig.joints[manip.selected].roll == 15.0
+    # another editor's save: the page takes the file as it is and drops its unsaved edits
+    assert manip.set_roll(30.0) and manip.document.dirty
+    other = biped_copy.read_text().replace("roll: 15", "roll: 5")
+    biped_copy.write_text(other)
+    assert reload.step()
+    assert not manip.document.dirty and manip.document.text == other
+    assert poser.compiled.rig.joints[manip.selected].roll == 5.0
+    assert "changed on disk" in manip.message

@@ -183,6 +183,7 @@ class Manipulator:
         with self.poser.lock:
             self.selected = joint
             rig = self.poser.compiled.rig
+            self._names = {i: j.name for i, j in enumerate(rig.joints)}  # for rebind() after a reload
             name = NONE if joint is None else rig.joints[joint].name
             with self._writing.writing():
                 if self.select_dropdown.value != name:
@@ -238,6 +239,7 @@ class Manipulator:
 
     @property
     def select_dropdown_name(self) -> str | None:
+        """The selected joint's name in the rig it was selected on."""
         return None if self.selected is None else self._names[self.selected]
 
     @property
@@ -255,7 +257,6 @@ class Manipulator:
         gets its own gizmo, active on the other two, with only rotations enabled."""
         poser = self.poser
         rig = poser.compiled.rig
-        self._names = {i: j.name for i, j in enumerate(rig.joints)}
         with poser.lock, poser.server.atomic(), self._writing.writing():
             size = poser.compiled.skeleton.size
             for a in range(3):
