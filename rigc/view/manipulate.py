@@ -29,8 +29,10 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+import yaml
 
 from rigc.frontend.spec_edit import EditError
+from rigc.frontend.yaml_source import _CoreSchemaLoader
 from rigc.geometry.transforms import quaternions_from_matrices, rotation_xyz
 from rigc.model import AXES
 from rigc.pipeline import build
@@ -665,10 +667,6 @@ class Manipulator:
 
 def _poses_data(spec_path: Any, text: str) -> dict:
     """The `poses:` mapping of the page's text as plain data (for keeping an entry's shape)."""
-    import yaml
-
-    from rigc.frontend.yaml_source import _CoreSchemaLoader
-
     data = yaml.load(text, Loader=_CoreSchemaLoader)
     poses = data.get("poses") if isinstance(data, dict) else None
     return poses if isinstance(poses, dict) else {}
