@@ -34,6 +34,7 @@ sys.path.insert(0, str(HERE))
 
 import gen  # noqa: E402
 
+from rigc.geometry.skeleton import posed_world  # noqa: E402
 from rigc.golden.fingerprint import model_size  # noqa: E402
 from rigc.pipeline import build  # noqa: E402
 from rigc.view.ik import _RAD, ChainSolver, default_anchor  # noqa: E402
@@ -108,8 +109,6 @@ def _chain_numbers(label: str, compiled, joint: int, anchor: int) -> dict:
     rotations = rest.copy()
     t0 = time.perf_counter()
     for target in path:
-        from rigc.geometry.skeleton import posed_world
-
         world = posed_world(skel, rotations, zero)
         rotations = solver.solve(world, rotations, zero, target).rotations
     drag = len(path) / (time.perf_counter() - t0)
