@@ -3,9 +3,12 @@ skinning, compiling in fresh processes."""
 
 from __future__ import annotations
 
+import contextlib
 import subprocess
 import sys
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -67,3 +70,33 @@ def assert_same_bytes_in_two_processes(spec: Path, folder: Path, extensions: tup
         outs[run] = {f.name: f.read_bytes() for f in [*files, *companions]}
     for name, data in outs["a"].items():
         assert data == outs["b"][name], f"{name} differs between two compiles"
+
+
+def start_rigc(*args: object) -> subprocess.Popen:
+    """`rigc ARGS...` as a running process (a server: `rigc view`), its output as text pipes."""
+    return subprocess.Popen(
+        [*RIGC, *map(str, args)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+
+
+@contextlib.contextmanager
+def posers() -> Iterator[Callable[..., Any]]:
+    """make(compiled, **Poser options) -> a Poser on its own viser server (127.0.0.1, any free
+    port); every one made is stopped when the block ends."""
+    from rigc.view.poser import Poser
+    from rigc.view.server import start_server, stop_server
+
+    started = []
+
+    def make(compiled: Any, **kwargs: Any) -> Any:
+        server = start_server("127.0.0.1", 0)
+        poser = Poser(server, compiled, echo=lambda _text: None, **kwargs)
+        started.append((server, poser))
+        return poser
+
+    try:
+        yield make
+    finally:
+        for server, poser in started:
+            poser.stop()
+            stop_server(server)
