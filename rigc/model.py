@@ -58,6 +58,8 @@ class Joint:
     frame: tuple[Vec3, Vec3] | None = None  # explicit rest frame: unit local +X, +Y in model axes;
     # None = derived from head, tail and roll
     generated_from: Generated | None = field(default=None, compare=False)  # None: written in the spec
+    entry: int = field(default=-1, compare=False)  # index of the skeleton entry as written that holds
+    # this joint's values (its own, or the one it is generated from); -1: not from a spec
 
     @property
     def slides_any(self) -> bool:

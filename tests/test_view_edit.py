@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 from support import posers, run_rigc
 
+from rigc.frontend import load_rig
 from rigc.frontend.spec_edit import DELETE, apply_edit
 from rigc.golden.fingerprint import fingerprint, model_size
 from rigc.model import Pose
@@ -271,7 +272,10 @@ def test_undo_restores_the_file_bytes_exactly(biped_copy, serve):
     manip.select(poser.compiled.rig.joint_index("chest"))  # no pose turns it
     assert manip.set_limit(1, None)  # lock y
     assert manip.set_limit(0, (-25.0, 55.5))
-    assert manip.set_roll(10.0)
+    assert not manip.set_roll(10.0)  # a centre joint of the symmetric biped: refused, as the front end says
+    assert "is not symmetric across the plane" in manip.message
+    manip.select(poser.compiled.rig.joint_index("forearm_l"))  # a side joint: its twin follows
+    assert manip.set_roll(10.0), manip.message
     assert manip.save_skeleton()
     assert biped_copy.read_bytes() != original
     assert manip.undo() and manip.undo() and manip.undo()
@@ -284,7 +288,7 @@ def test_fifty_undo_steps(biped_copy, serve):
     poser = serve(biped_copy)
     manip = poser.manip
     manip.set_mode("edit")
-    manip.select(0)
+    manip.select(poser.compiled.rig.joint_index("forearm_l"))  # a side joint: any roll mirrors
     assert HISTORY >= 50
     texts = [manip.document.text]
     for k in range(55):
@@ -304,7 +308,10 @@ def test_an_invalid_edit_is_refused_and_the_last_good_state_stays(biped_copy, se
     manip.select(spine)
     before = (manip.document.text, poser.compiled)
     assert not manip.set_limit(0, (50.0, -20.0))
-    assert "has min > max" in manip.message and f"{biped_copy}:21:" in manip.message
+    lines = biped_copy.read_text().splitlines()
+    entry = poser.compiled.rig.joints[spine].line
+    dof_line = next(n for n in range(entry, len(lines) + 1) if "dof:" in lines[n - 1])
+    assert "has min > max" in manip.message and f"{biped_copy}:{dof_line}:" in manip.message
     assert (manip.document.text, poser.compiled) == before
     assert not manip.document.dirty
 
@@ -366,3 +373,26 @@ def test_live_reload_keeps_the_selection_and_takes_another_editors_save(biped_co
     assert not manip.document.dirty and manip.document.text == other
     assert poser.compiled.rig.joints[manip.selected].roll == 5.0
     assert "changed on disk" in manip.message
+
+
+def test_a_twin_is_edited_through_its_written_entry_and_both_sides_move(biped_copy, serve):
+    """The symmetric biped writes only the left arm: a limit set on the right forearm (a twin)
+    is written, mirrored, into forearm_l's entry, and both forearms get it (mirror images)."""
+    poser = serve(biped_copy)
+    manip = poser.manip
+    manip.set_mode("edit")
+    rig = poser.compiled.rig
+    right = rig.joint_index("forearm_r")
+    assert rig.joints[right].generated_from is not None
+    manip.select(right)
+    lo, hi = rig.joints[right].limits[0]
+    assert manip.set_limit(0, (lo + 10.0, hi)), manip.message
+    sign = rig.joints[right].generated_from.signs[0]
+    rig = poser.compiled.rig
+    assert rig.joints[rig.joint_index("forearm_r")].limits[0] == (lo + 10.0, hi)
+    left = rig.joints[rig.joint_index("forearm_l")].limits[0]
+    assert left == ((lo + 10.0, hi) if sign > 0 else (-hi + 0.0, -(lo + 10.0) + 0.0))
+    assert manip.save_skeleton(), manip.message
+    saved = load_rig(biped_copy)
+    assert saved.joints[saved.joint_index("forearm_r")].limits[0] == (lo + 10.0, hi)
+    assert "name: forearm_r" not in biped_copy.read_text()  # still written once, on the left

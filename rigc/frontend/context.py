@@ -25,6 +25,7 @@ class SpecContext:
     # (("skeleton", k), ("parts", k), ("poses", name[, joint])), and their model records.
     notes: dict[Path_, str] = field(default_factory=dict)
     generated: dict[tuple[str, int], Generated] = field(default_factory=dict)
+    written: dict[tuple[str, int], int] = field(default_factory=dict)  # expanded entry -> written index
     _reported: set = field(default_factory=set)  # (line, column, code) of errors so far
     _expansion_errors: set = field(default_factory=set)  # (line, column) of the expansion's errors
 

@@ -57,6 +57,7 @@ class Expansion:
     positions: Positions
     notes: dict[Path_, str]  # ("skeleton", k), ("parts", k), ("poses", p[, joint]) -> how generated
     generated: dict[tuple[str, int], Generated]  # ("skeleton" | "parts", k) -> its origin
+    written: dict[tuple[str, int], int]  # ("skeleton" | "parts", k) -> index of its written entry
 
 
 @dataclass(frozen=True)
@@ -108,6 +109,11 @@ def expand_spec(ctx: SpecContext) -> Expansion | None:
     mirrors = data.get("mirror_poses") if isinstance(data.get("mirror_poses"), dict) else {}
     positions, notes = _positions(ctx.positions, joints, part_entries, pose_sources, mirrors)
     generated = {}
+    written = {
+        (section, k): e.src
+        for section, entries in (("skeleton", joints), ("parts", part_entries))
+        for k, e in enumerate(entries)
+    }
     bone_dict = {_name(e.data): id(e.data) for e in joints}
     for section, entries in (("skeleton", joints), ("parts", part_entries)):
         for k, e in enumerate(entries):
@@ -124,7 +130,7 @@ def expand_spec(ctx: SpecContext) -> Expansion | None:
                     link=e.link,
                     scale=e.scale,
                 )
-    return Expansion(out, positions, notes, generated)
+    return Expansion(out, positions, notes, generated, written)
 
 
 # ---- symmetry ---------------------------------------------------------------------------------

@@ -262,6 +262,7 @@ def _build_joints(ctx: SpecContext, entries: list[tuple[int, dict]], root: int) 
                 slides=joint_slides(dof),
                 frame=check_frame(ctx, i, item),  # checked in check_skeleton: no new errors here
                 generated_from=ctx.generated.get(("skeleton", i)),
+                entry=ctx.written.get(("skeleton", i), i),
             )
         )
     return Joints(tuple(joints), index_of)

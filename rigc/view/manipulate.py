@@ -34,7 +34,7 @@ import yaml
 from rigc.frontend.spec_edit import EditError
 from rigc.frontend.yaml_source import _CoreSchemaLoader
 from rigc.geometry.transforms import quaternions_from_matrices, rotation_xyz
-from rigc.model import AXES
+from rigc.model import AXES, REST
 from rigc.pipeline import build
 from rigc.view.document import SaveRefused, SpecDocument, joint_edit, pose_value, rounded_angle, written_entry
 from rigc.view.ik import ChainSolver, ancestors, angles_from_rotation, default_anchor
@@ -426,7 +426,7 @@ class Manipulator:
             state = poser.state
             if mode == "edit":
                 self._saved_pose = (state.rotations.copy(), state.translate.copy())
-                poser.apply_pose("rest")
+                poser.apply_pose(REST)
             elif self._saved_pose is not None:
                 rotations, translate = self._saved_pose
                 for j in range(len(state.rig.joints)):
@@ -576,7 +576,7 @@ class Manipulator:
             if doc is None:
                 self.say("Refused: this page is read-only.")
                 return False
-            if not _NAME.match(name or "") or name == "rest":
+            if not _NAME.match(name or "") or name == REST:
                 self.say(f"Refused: '{name}' is not a pose name (letters, digits, _; not 'rest').")
                 return False
             self._rounded_state()
