@@ -3,6 +3,7 @@ skinning, compiling in fresh processes."""
 
 from __future__ import annotations
 
+import ast
 import contextlib
 import subprocess
 import sys
@@ -100,3 +101,30 @@ def posers() -> Iterator[Callable[..., Any]]:
         for server, poser in started:
             poser.stop()
             stop_server(server)
+
+
+PACKAGE = Path(__file__).resolve().parents[1] / "rigc"
+
+
+def modules_importing(*tops: str) -> set[str]:
+    """rigc's source files (as rigc/...) with an import of any of the top-level packages `tops`
+    anywhere in them (lazy imports included)."""
+    found = set()
+    for path in sorted(PACKAGE.rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else []
+            names += [node.module or ""] if isinstance(node, ast.ImportFrom) else []
+            if any(n.split(".")[0] in tops for n in names):
+                found.add(str(path.relative_to(PACKAGE.parent)))
+    return found
+
+
+def loaded_after(calls: list[list[str]], modules: tuple[str, ...], setup: str = "") -> list[str]:
+    """Which of `modules` a fresh Python has loaded after running rigc's CLI `main` on each
+    argument list of `calls` (after `setup`, a line of Python)."""
+    code = f"import sys; from rigc.cli import main; {setup}\n"
+    code += "".join(f"main({args!r})\n" for args in calls)
+    code += f"print(sorted(m for m in {modules!r} if m in sys.modules))"
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stdout + res.stderr
+    return ast.literal_eval(res.stdout.strip().splitlines()[-1])

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
-from support import RIGC, run_rigc
+from support import RIGC, loaded_after, modules_importing, run_rigc
 
 from rigc.ci.shard import parse_shard, select, shard_of
 from rigc.diagnostics import EXIT_BUG, UsageError
@@ -376,23 +376,9 @@ def test_a_worker_with_another_rigc_version_is_refused_before_any_job(tmp_path):
 
 
 def test_only_the_cluster_module_imports_dask(tmp_path):
-    import ast
-
-    importers = set()
-    for path in sorted((ROOT / "rigc").rglob("*.py")):
-        for node in ast.walk(ast.parse(path.read_text())):
-            names = [a.name for a in node.names] if isinstance(node, ast.Import) else []
-            names += [node.module or ""] if isinstance(node, ast.ImportFrom) else []
-            if any(n.split(".")[0] in ("dask", "distributed") for n in names):
-                importers.add(str(path.relative_to(ROOT)))
-    assert importers == {"rigc/ci/cluster.py"}
-    code = (
-        "import sys; from rigc.cli import main; "
-        f"main(['compile', '-q', {str(ROOT / 'examples' / 'robot_arm.yaml')!r}, '-o', {str(tmp_path / 'a.obj')!r}]); "
-        "print(sorted(m for m in ('dask', 'distributed') if m in sys.modules))"
-    )
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert res.stdout.strip().splitlines()[-1] == "[]", res.stdout + res.stderr
+    assert modules_importing("dask", "distributed") == {"rigc/ci/cluster.py"}
+    call = ["compile", "-q", str(ROOT / "examples" / "robot_arm.yaml"), "-o", str(tmp_path / "a.obj")]
+    assert loaded_after([call], ("dask", "distributed")) == []
 
 
 def test_progress_shows_done_failed_running_and_workers_on_a_terminal_and_json_lines(monkeypatch):

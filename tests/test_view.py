@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from support import RIGC, posers
+from support import RIGC, loaded_after, modules_importing, posers
 
 from rigc.compiler import compile_rig
 from rigc.frontend import load_rig
@@ -520,14 +520,7 @@ def test_without_viser_rigc_view_names_the_extra_and_exits_2():
 
 
 def test_viser_is_imported_only_by_rigc_view_server():
-    importers = []
-    for path in sorted((ROOT / "rigc").rglob("*.py")):
-        for node in ast.walk(ast.parse(path.read_text())):
-            names = [a.name for a in node.names] if isinstance(node, ast.Import) else []
-            names += [node.module or ""] if isinstance(node, ast.ImportFrom) else []
-            if any(n == "viser" or n.startswith("viser.") for n in names):
-                importers.append(str(path.relative_to(ROOT)))
-    assert set(importers) == {"rigc/view/server.py"}
+    assert modules_importing("viser") == {"rigc/view/server.py"}
 
 
 def test_only_the_view_command_imports_rigc_view():
@@ -542,13 +535,8 @@ def test_only_the_view_command_imports_rigc_view():
 
 
 def test_other_commands_never_load_viser(tmp_path):
-    code = (
-        "import sys; from rigc.cli import main; import rigc.commands.view; "
-        f"main(['info', '-q', {str(BIPED)!r}]); main(['compile', '-q', {str(BIPED)!r}, '-o', {str(tmp_path / 'b.obj')!r}]); "
-        "print('viser' in sys.modules)"
-    )
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert res.stdout.strip().splitlines()[-1] == "False", res.stdout + res.stderr
+    calls = [["info", "-q", str(BIPED)], ["compile", "-q", str(BIPED), "-o", str(tmp_path / "b.obj")]]
+    assert loaded_after(calls, ("viser",), setup="import rigc.commands.view") == []
 
 
 def test_rigc_view_serves_prints_the_url_reloads_on_save_and_ctrl_c_exits_0(biped_copy):
