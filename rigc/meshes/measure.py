@@ -75,12 +75,14 @@ def signed_volumes(points: np.ndarray, faces: np.ndarray, shell: np.ndarray, n_s
     p = np.asarray(points, dtype=np.float64)
     lo, hi = column_bounds(p)
     q = p - (lo + hi) / 2.0
-    a, b, d = q[faces[:, 0]], q[faces[:, 1]], q[faces[:, 2]]
-    det = (
-        a[:, 0] * (b[:, 1] * d[:, 2] - b[:, 2] * d[:, 1])
-        + a[:, 1] * (b[:, 2] * d[:, 0] - b[:, 0] * d[:, 2])
-        + a[:, 2] * (b[:, 0] * d[:, 1] - b[:, 1] * d[:, 0])
-    )
+    # corners gathered one coordinate column at a time: the same numbers as gathering (F, 3)
+    # rows, ~3x faster
+    x, y, z = (np.ascontiguousarray(q[:, k]) for k in range(3))
+    i0, i1, i2 = (np.ascontiguousarray(faces[:, k]) for k in range(3))
+    a0, a1, a2 = np.take(x, i0), np.take(y, i0), np.take(z, i0)
+    b0, b1, b2 = np.take(x, i1), np.take(y, i1), np.take(z, i1)
+    d0, d1, d2 = np.take(x, i2), np.take(y, i2), np.take(z, i2)
+    det = a0 * (b1 * d2 - b2 * d1) + a1 * (b2 * d0 - b0 * d2) + a2 * (b0 * d1 - b1 * d0)
     return np.bincount(shell, weights=det, minlength=n_shells) / 6.0
 
 

@@ -22,7 +22,7 @@ import numpy as np
 
 from rigc.meshes.base import MeshFileError, RawMesh, fail, fmt_point, plural
 from rigc.meshes.hygiene import Cleaned, clean
-from rigc.meshes.measure import FLAT, row_ids, signed_volume, signed_volumes
+from rigc.meshes.measure import FLAT, column_bounds, row_ids, signed_volume, signed_volumes
 from rigc.meshes.repair import REPAIRS, repair_mesh
 from rigc.meshes.weld import close_pairs, components
 
@@ -96,7 +96,9 @@ def defects(cleaned: Cleaned) -> list[str]:
     """Every defect that keeps the mesh from being a solid, one phrase each ("not closed: ...",
     "not manifold: ...", "not consistently wound: ...", and the sign of its volume when there
     are others), each with an example edge in the file's coordinates; [] for a closed,
-    manifold, consistently wound mesh."""
+    manifold, consistently wound mesh (at once when the hygiene proved it, `Cleaned.solid`)."""
+    if cleaned.solid:
+        return []
     faces, origin = cleaned.faces, cleaned.origin
     nv = len(cleaned.positions)
     d0, d1 = faces.ravel(), faces[:, [1, 2, 0]].ravel()
@@ -165,10 +167,13 @@ def _orient(p: np.ndarray, faces: np.ndarray):
     fshell = vshell[faces[:, 0]]
     n_shells = len(roots)
     vol = signed_volumes(p, faces, fshell, n_shells)
-    lo = np.full((n_shells, 3), np.inf)
-    hi = np.full((n_shells, 3), -np.inf)
-    np.minimum.at(lo, vshell, p)
-    np.maximum.at(hi, vshell, p)
+    if n_shells == 1:  # the usual case: the bounds of every point (the same numbers, ~10x faster)
+        lo, hi = (b[None] for b in column_bounds(p))
+    else:
+        lo = np.full((n_shells, 3), np.inf)
+        hi = np.full((n_shells, 3), -np.inf)
+        np.minimum.at(lo, vshell, p)
+        np.maximum.at(hi, vshell, p)
     size = np.linalg.norm(hi - lo, axis=1)
     flat = np.abs(vol) <= FLAT * size**3
     if flat.any():

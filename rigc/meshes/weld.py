@@ -30,6 +30,7 @@ from __future__ import annotations
 import numpy as np
 
 from rigc.meshes.base import fail
+from rigc.meshes.measure import column_bounds
 
 MAX_WELD_PAIRS = 60_000_000
 _OFFSETS = [
@@ -83,7 +84,8 @@ def components(n: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         live = pa != pb
         if not live.any():
             break
-        a, b, pa, pb = a[live], b[live], pa[live], pb[live]
+        if not live.all():  # (all are, the first time round: no copy then)
+            a, b, pa, pb = a[live], b[live], pa[live], pb[live]
         lo = np.minimum(pa, pb)
         hi = np.maximum(pa, pb)
         np.minimum.at(parent, hi, lo)  # hook each root on the smallest root it touches
@@ -96,20 +98,28 @@ def components(n: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def close_pairs(p: np.ndarray, weld: float, max_pairs: int = MAX_WELD_PAIRS) -> tuple[np.ndarray, np.ndarray]:
-    """All pairs (i < j or i > j, each pair once) of rows of p closer than weld; refused (a
-    MeshFileError) when more than `max_pairs` candidate pairs would have to be compared."""
+    """All pairs (i < j or i > j, each pair once, in no particular order) of rows of p closer
+    than weld; refused (a MeshFileError) when the grid below would compare more than
+    `max_pairs` candidate pairs.
+
+    First tried along one axis (`_projected_pairs`): when that proves the grid would not be
+    refused and finds few candidates, its pairs are the answer (the same set); else the grid.
+    """
     k = len(p)
     if k < 2:
         return np.zeros(0, np.int64), np.zeros(0, np.int64)
     cell = weld * (1.0 + 2.0**-20)
-    lo = p.min(axis=0)
-    qf = np.floor((p - lo) / cell)
-    if qf.max() >= 2.0**52:
+    lo, hi = column_bounds(p)
+    # floor((p - lo) / cell) is monotone in p, so its largest value is that of the upper corner
+    if np.floor((hi - lo) / cell).max() >= 2.0**52:
         raise fail(
             f"weld {weld:g} is too small for coordinates this large (up to {np.abs(p).max():g}); "
             "leave weld out to merge only exact duplicates"
         )
-    q = qf.astype(np.int64) + 1
+    projected = _projected_pairs(p, weld, cell, lo, hi, max_pairs)
+    if projected is not None:
+        return projected
+    q = np.floor((p - lo) / cell).astype(np.int64) + 1
     dims = q.max(axis=0) + 2
     d1, d2 = np.uint64(dims[1]), np.uint64(dims[2])
     with np.errstate(over="ignore"):
@@ -162,6 +172,44 @@ def close_pairs(p: np.ndarray, weld: float, max_pairs: int = MAX_WELD_PAIRS) -> 
     if not out_i:
         return np.zeros(0, np.int64), np.zeros(0, np.int64)
     return np.concatenate(out_i), np.concatenate(out_j)
+
+
+def _projected_pairs(p, weld, cell, lo, hi, max_pairs) -> tuple[np.ndarray, np.ndarray] | None:
+    """`close_pairs` by one sort along _KEY_DIRECTION, or None when the grid must decide.
+
+    The trick: a unit direction shortens every distance, so two points closer than weld have
+    projections closer than weld (plus a bound on the rounding of the projections); in sorted
+    projections the candidate pairs are found with one `searchsorted`, and each is tested with
+    the grid's own exact distance test, so the pairs are the same set. The same count at the
+    width of two grid cells (2 sqrt 3 cells: the farthest two points of neighbouring cells
+    can be) bounds the grid's candidate count (at most N + 2 pairs of them), so the grid's
+    refusal is kept exactly: above `max_pairs` the grid runs, and refuses as before.
+    Why: the hygiene merges float noise (1e-9 of the mesh's size) on every mesh part, where
+    the grid's 14 cell lookups cost 12.7 ms for a 25k-vertex part and this 1.5 ms (the noise
+    is far below the spacing of vertices: no candidate, or a handful).
+    """
+    n = len(p)
+    # |computed - exact| of a projection is below 3 ulp of the point's norm; 16 ulp of the
+    # largest norm on each side covers both ends of a difference and its own rounding
+    slack = 16 * 2.0**-52 * float(np.sqrt(3.0) * np.abs(np.stack([lo, hi])).max())
+    key = p @ _KEY_DIRECTION
+    order = np.argsort(key, kind="stable")
+    ks = key[order]
+    reach = np.searchsorted(ks, ks + (2.0 * np.sqrt(3.0) * cell * (1.0 + 2.0**-30) + slack), side="right")
+    if n + 2 * int((reach - np.arange(n) - 1).sum()) > max_pairs:
+        return None  # the grid might refuse: let it decide
+    within = np.searchsorted(ks, ks + (weld * (1.0 + 2.0**-30) + slack), side="right") - np.arange(n) - 1
+    total = int(within.sum())
+    if total > 4 * n:
+        return None  # a real weld with many candidates: the grid is faster
+    rows = np.flatnonzero(within)
+    count = within[rows]
+    i = np.repeat(rows, count)
+    j = i + 1 + (np.arange(total) - np.repeat(np.cumsum(count) - count, count))
+    i, j = order[i], order[j]
+    d = p[i] - p[j]
+    close = np.einsum("ij,ij->i", d, d) < weld * weld
+    return i[close], j[close]
 
 
 def merge_vertices(v: np.ndarray, weld: float | None, group: np.ndarray | None = None):
