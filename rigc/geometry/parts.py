@@ -63,7 +63,7 @@ def canonical_solid(part: Part, skel: Skeleton, spheres: dict | None = None):
     `spheres` caches Manifold.sphere by (radius, segments) across calls: capsules of one
     radius but different lengths hull the same ball (immutable, so sharing is exact).
     """
-    from manifold3d import Manifold, Mesh
+    from manifold3d import Manifold
 
     segs = _round_segments(part)
 
@@ -90,14 +90,32 @@ def canonical_solid(part: Part, skel: Skeleton, spheres: dict | None = None):
             [sphere.translate((0.0, -span / 2, 0.0)), sphere.translate((0.0, span / 2, 0.0))]
         )
     if part.shape == "mesh":
-        assert part.mesh is not None, "the front end reads every mesh part"
-        return Manifold(
-            Mesh(
-                vert_properties=np.ascontiguousarray(part.mesh.vertices, dtype=np.float32),
-                tri_verts=np.ascontiguousarray(part.mesh.faces, dtype=np.uint32),
-            )
-        )
+        return mesh_solid(part)[0]
     raise ValueError(f"unknown shape {part.shape}")
+
+
+def mesh_solid(part: Part) -> tuple[object, int]:
+    """(a mesh part's Manifold, the original id its triangles carry through booleans).
+
+    The trick: the id is reserved and given to the Mesh (`run_original_id`), so the solid is
+    an original from its construction. Why: `as_original()` copies the whole solid and
+    recomputes its normals and coplanar faces, which the construction has just done on the
+    same triangles (measured on the bench's 10 x 50k-triangle mesh rig: ~90 ms, a third of
+    building the solids); built this way the part stage does what any union of mesh files must
+    (`Manifold(Mesh(...))`, the bench's floor) and no more.
+    """
+    from manifold3d import Manifold, Mesh
+
+    assert part.mesh is not None, "the front end reads every mesh part"
+    original = int(Manifold.reserve_ids(1))
+    solid = Manifold(
+        Mesh(
+            vert_properties=np.ascontiguousarray(part.mesh.vertices, dtype=np.float32),
+            tri_verts=np.ascontiguousarray(part.mesh.faces, dtype=np.uint32),
+            run_original_id=np.array([original], dtype=np.uint32),
+        )
+    )
+    return solid, original
 
 
 def _shape_key(part: Part, skel: Skeleton) -> tuple | None:
@@ -129,7 +147,8 @@ def build_part_instances(rig: Rig, skel: Skeleton) -> PartInstances:
     canonical solid gives exactly the same placed solids. A capsule's sphere + hull costs
     milliseconds each; a 600-part rig would otherwise spend seconds here. Each canonical solid
     is made an original (its own id) once, so a union's triangle runs name the part by
-    (original id, run transform) without a costly `as_original()` per placed part.
+    (original id, run transform) without a costly `as_original()` per placed part; a mesh
+    part is an original from its construction (`mesh_solid`).
     """
     solids = []
     shapes: dict[tuple, object] = {}
@@ -139,12 +158,12 @@ def build_part_instances(rig: Rig, skel: Skeleton) -> PartInstances:
     for k, part in enumerate(rig.parts):
         key = _shape_key(part, skel)
         if key is None:
-            solid = canonical_solid(part, skel).as_original()
+            solid, ids[k] = mesh_solid(part)
         else:
             solid = shapes.get(key)
             if solid is None:
                 solid = shapes[key] = canonical_solid(part, skel, spheres).as_original()
-        ids[k] = solid.original_id()
+            ids[k] = solid.original_id()
         solids.append(solid.transform(np.ascontiguousarray(placements[k, :3, :4])))
     return PartInstances(solids, ids, placements)
 
