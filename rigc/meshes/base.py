@@ -320,7 +320,7 @@ def triangulate(vertices: np.ndarray, corners: np.ndarray, counts: np.ndarray) -
     takes its other diagonal; a larger polygon that fails is ear-clipped in its best-fit
     plane. Returns (faces (T, 3) int64, number of polygons re-triangulated that way).
     """
-    counts = counts.astype(np.int64)
+    counts = counts.astype(np.int64, copy=False)
     if len(counts) == 0:
         return np.zeros((0, 3), np.int64), 0
     corners = corners.astype(np.int64, copy=False)
@@ -437,7 +437,13 @@ def _reflex_inside(xy: np.ndarray, reflex: np.ndarray, a: int, b: int, c: int) -
 
 
 def check_vertices(vertices: np.ndarray, where_vertex=None) -> None:
-    """Every coordinate finite and of a sane size (else volumes overflow)."""
+    """Every coordinate finite and of a sane size (else volumes overflow).
+
+    Proven first by two whole-array reductions (a NaN makes the comparison false, an infinity
+    is above the limit): ~0.1 ms for 25k vertices instead of ~1.3 ms for the per-vertex masks,
+    which then run only to name the first bad vertex."""
+    if vertices.size == 0 or float(np.maximum(-vertices.min(), vertices.max())) <= MAX_COORDINATE:
+        return  # (np.maximum keeps a NaN, where Python's max may drop it)
     bad = ~np.isfinite(vertices).all(axis=1)
     if bad.any():
         i = int(np.argmax(bad))

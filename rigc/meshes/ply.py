@@ -85,7 +85,9 @@ def read_ply(data: bytes) -> base.RawMesh:
         columns = _ascii_body(data[body:], elements, wanted, header_lines)
     else:
         columns = _binary_body(data, body, elements, wanted, "<" if fmt == "binary_little_endian" else ">")
-    vertices = np.stack([columns[("vertex", a)] for a in "xyz"], axis=1).astype(np.float64)
+    vertices = np.empty((len(columns[("vertex", "x")]), 3))  # each column converted in place, no stack
+    for k, a in enumerate("xyz"):
+        vertices[:, k] = columns[("vertex", a)]
     extra_notes = [
         f"{base.plural(n, el + ' line')} had more values than the header declares (ignored)"
         for (el, key), n in sorted(columns.items())
@@ -104,7 +106,7 @@ def read_ply(data: bytes) -> base.RawMesh:
         _check_indices(items, counts, nv, noun)
         base.check_counts(nv, int((counts - 2).sum()))
         base.check_vertices(vertices, None)
-        faces, clipped = base.triangulate(vertices, items.astype(np.int64), counts)
+        faces, clipped = base.triangulate(vertices, items.astype(np.int64, copy=False), counts)
         notes = [f"{base.plural(clipped, 'concave polygon')} ear-clipped into triangles"] if clipped else []
         notes += extra_notes
     else:
@@ -132,6 +134,8 @@ def _index_prop(el: _Element) -> str:
 
 
 def _check_indices(items: np.ndarray, counts, nv: int, noun: str) -> None:
+    if len(items) == 0 or (items.min() >= 0 and items.max() < nv):
+        return  # (two reductions prove it; the mask below only names the first bad index)
     bad = (items < 0) | (items >= nv)
     if bad.any():
         k = int(np.argmax(bad))
@@ -366,7 +370,10 @@ def _binary_element(data: bytes, offset: int, el: _Element, bo: str, names) -> t
             cols = {}
             for i, p in enumerate(el.props):
                 if p.name in names and p.count_type is not None:
-                    items = rec[f"l{i}"].reshape(-1)
+                    items = rec[f"l{i}"]
+                    # one copy out of the records: to int64 at once when the indices are integers
+                    # (what the caller wants; reshaping the strided field first copied it twice)
+                    items = (items.astype(np.int64) if items.dtype.kind in "iu" else items).reshape(-1)
                     cols[(el.name, p.name)] = (items, np.full(el.count, lens[i], np.int64))
             return offset + dt.itemsize * el.count, cols
     return _scan_records(data, offset, el, bo, names)
