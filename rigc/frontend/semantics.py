@@ -9,16 +9,14 @@ from __future__ import annotations
 
 import heapq
 import math
-import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from rigc import meshes
 from rigc.diagnostics import did_you_mean
 from rigc.frontend.bones import bone_lengths, derive_heads_tails
 from rigc.frontend.context import SpecContext
-from rigc.frontend.mesh_parts import check_mesh_spaces, read_part_mesh
+from rigc.frontend.mesh_parts import MeshReads, check_mesh_spaces, locate_mesh_file, read_part_mesh
 from rigc.frontend.robot import (
     check_facing,
     check_frame,
@@ -337,6 +335,7 @@ def check_parts(ctx: SpecContext, joints: Joints | None) -> list[Part]:
     used: dict[str, int] = {}  # part name -> spec position of the part that has it
     explicit: set[str] = set()  # names written in the spec, not defaults
     per_bone: dict[str, int] = {}
+    reads = MeshReads(ctx)
     for i, item in ctx.items("parts"):
         base = ("parts", i)
         bone = item.get("bone")
@@ -355,7 +354,7 @@ def check_parts(ctx: SpecContext, joints: Joints | None) -> list[Part]:
         shape = _part_shape(ctx, i, item, name)
         if shape is None:
             continue
-        mesh = _check_mesh_part(ctx, i, item, name) if shape == "mesh" else None
+        mesh = _check_mesh_part(ctx, i, item, name, reads) if shape == "mesh" else None
         if (
             joints is None
             or not isinstance(bone, str)
@@ -415,7 +414,7 @@ class _MeshPart:
     data: Any  # rigc.model.MeshData read from the file, or None
 
 
-def _check_mesh_part(ctx: SpecContext, i: int, item: dict, name: Any) -> _MeshPart:
+def _check_mesh_part(ctx: SpecContext, i: int, item: dict, name: Any, reads: MeshReads) -> _MeshPart:
     """`space: model` takes no placement; the file must exist inside the asset root and hold a
     closed, manifold mesh after the hygiene, `weld` and `repair` (read here, so `validate`
     rejects what `compile` would)."""
@@ -441,32 +440,14 @@ def _check_mesh_part(ctx: SpecContext, i: int, item: dict, name: Any) -> _MeshPa
     repair = spec.get("repair")
     if repair is not None and repair not in REPAIRS:
         return _MeshPart(resolved, space, None)  # the schema names the value; the file is not read
-    data = read_part_mesh(ctx, path, resolved, f"part '{name}': mesh file '{label}'", weld, repair)
+    data = read_part_mesh(ctx, path, resolved, f"part '{name}': mesh file '{label}'", weld, repair, reads)
     return _MeshPart(resolved, space, data)
 
 
 def _resolve_mesh_file(ctx: SpecContext, path: Path_, label: str) -> Path | None:
-    candidate = Path(label) if os.path.isabs(label) else ctx.spec_path.parent / label
-    try:
-        resolved = candidate.resolve(strict=True)
-    except (OSError, RuntimeError):
-        ctx.error(path, "mesh-missing", f"mesh file '{label}' does not exist (looked for {candidate})")
-        return None
-    root = ctx.asset_root.resolve()
-    if not resolved.is_relative_to(root):
-        ctx.error(
-            path,
-            "outside-root",
-            f"mesh file '{label}' resolves to {resolved}, outside the asset root {root}; move it inside or pass --root",
-        )
-        return None
-    if not resolved.is_file():
-        ctx.error(path, "mesh-unreadable", f"mesh file '{label}' is not a regular file")
-        return None
-    refused = meshes.unsupported_message(resolved.suffix)
-    if refused:
-        ctx.error(path, "mesh-format", f"mesh file '{label}': {refused}")
-        return None
+    resolved, problem = locate_mesh_file(ctx, label)
+    if problem is not None:
+        ctx.error(path, *problem)
     return resolved
 
 
