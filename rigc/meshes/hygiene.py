@@ -129,6 +129,9 @@ def clean(raw: RawMesh, weld: float | None = None) -> Cleaned:
         changes.append(f"dropped {plural(dups, 'duplicated face')} (the same triangle twice)")
     if len(faces) == 0:
         raise fail("the mesh has no faces of any area (every face is a point or a line)")
+    if not (zero_faces or welded[1] or dups):
+        # no face dropped: every merged position is a corner of some face (no compaction pass)
+        return Cleaned(positions, faces, vu[first], size, tuple(changes), welded, solid)
     return compacted(positions, faces, vu[first], size, tuple(changes), welded, solid)
 
 

@@ -68,12 +68,16 @@ def solid_mesh(raw: RawMesh, weld: float | None = None, repair: str | None = Non
         raise fail("the mesh is " + "; it is also ".join(problems))
     faces, volume, flipped = _orient(cleaned.positions, cleaned.faces)
     positions = cleaned.positions
-    # vertices in order of first use, faces in the file's order
+    # vertices in order of first use, faces in the file's order. The first uses are distinct
+    # slots of faces.ravel(), so scattering each vertex into its slot and reading the slots in
+    # order sorts them (a counting sort: half the time of an argsort); unused vertices all land
+    # in the one slot past the end, which is cut off
     nv = len(positions)
     order_first = np.full(nv, faces.size, dtype=np.int64)
     np.minimum.at(order_first, faces.ravel(), np.arange(faces.size))
-    used = order_first < faces.size
-    new_order = np.argsort(order_first, kind="stable")[: int(used.sum())]
+    slots = np.full(faces.size + 1, -1, dtype=np.int64)
+    slots[order_first] = np.arange(nv)
+    new_order = slots[:-1][slots[:-1] >= 0]
     rank = np.full(nv, -1, dtype=np.int64)
     rank[new_order] = np.arange(len(new_order))
     return SolidMesh(

@@ -75,10 +75,14 @@ def unique_positions(v: np.ndarray, group: np.ndarray | None = None) -> tuple[np
 
 
 def components(n: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Connected components of n nodes with edges (a[k], b[k]): each node's smallest member."""
-    parent = np.arange(n, dtype=np.int64)
-    a = np.asarray(a, dtype=np.int64)
-    b = np.asarray(b, dtype=np.int64)
+    """Connected components of n nodes with edges (a[k], b[k]): each node's smallest member.
+
+    In 32-bit indices when n allows (half the memory traffic of the gathers: measured 1.4x
+    faster on a 25k-vertex part's 100k edges); the result is int64 either way."""
+    index = np.int32 if n < 2**31 else np.int64
+    parent = np.arange(n, dtype=index)
+    a = np.asarray(a, dtype=index)
+    b = np.asarray(b, dtype=index)
     while len(a):
         pa, pb = parent[a], parent[b]
         live = pa != pb
@@ -94,7 +98,7 @@ def components(n: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
             if np.array_equal(nxt, parent):
                 break
             parent = nxt
-    return parent
+    return parent.astype(np.int64, copy=False)
 
 
 def close_pairs(p: np.ndarray, weld: float, max_pairs: int = MAX_WELD_PAIRS) -> tuple[np.ndarray, np.ndarray]:
@@ -178,14 +182,15 @@ def _projected_pairs(p, weld, cell, lo, hi, max_pairs) -> tuple[np.ndarray, np.n
     """`close_pairs` by one sort along _KEY_DIRECTION, or None when the grid must decide.
 
     The trick: a unit direction shortens every distance, so two points closer than weld have
-    projections closer than weld (plus a bound on the rounding of the projections); in sorted
-    projections the candidate pairs are found with one `searchsorted`, and each is tested with
-    the grid's own exact distance test, so the pairs are the same set. The same count at the
-    width of two grid cells (2 sqrt 3 cells: the farthest two points of neighbouring cells
-    can be) bounds the grid's candidate count (at most N + 2 pairs of them), so the grid's
-    refusal is kept exactly: above `max_pairs` the grid runs, and refuses as before.
+    projections closer than weld (plus a bound on the rounding of the projections), and so do
+    two points in neighbouring grid cells at 2 sqrt 3 cells (their farthest apart). In sorted
+    projections the pairs within that width are counted with one `searchsorted`: the count
+    bounds the grid's candidate count (at most N + 2 x the pairs), so above `max_pairs` the
+    grid runs (and refuses, as before: this never answers where it would refuse). Otherwise
+    those pairs are the candidates (a superset of the close ones), each tested with the grid's
+    own exact distance test, so the result is the same set of pairs.
     Why: the hygiene merges float noise (1e-9 of the mesh's size) on every mesh part, where
-    the grid's 14 cell lookups cost 12.7 ms for a 25k-vertex part and this 1.5 ms (the noise
+    the grid's 14 cell lookups cost 12.7 ms for a 25k-vertex part and this ~1 ms (the noise
     is far below the spacing of vertices: no candidate, or a handful).
     """
     n = len(p)
@@ -193,15 +198,15 @@ def _projected_pairs(p, weld, cell, lo, hi, max_pairs) -> tuple[np.ndarray, np.n
     # largest norm on each side covers both ends of a difference and its own rounding
     slack = 16 * 2.0**-52 * float(np.sqrt(3.0) * np.abs(np.stack([lo, hi])).max())
     key = p @ _KEY_DIRECTION
-    order = np.argsort(key, kind="stable")
-    ks = key[order]
-    reach = np.searchsorted(ks, ks + (2.0 * np.sqrt(3.0) * cell * (1.0 + 2.0**-30) + slack), side="right")
-    if n + 2 * int((reach - np.arange(n) - 1).sum()) > max_pairs:
-        return None  # the grid might refuse: let it decide
-    within = np.searchsorted(ks, ks + (weld * (1.0 + 2.0**-30) + slack), side="right") - np.arange(n) - 1
+    # the hygiene's distinct positions come sorted by this very key (`unique_positions`)
+    ascending = bool((key[1:] >= key[:-1]).all())
+    order = np.arange(n) if ascending else np.argsort(key, kind="stable")
+    ks = key if ascending else key[order]
+    width = 2.0 * np.sqrt(3.0) * cell * (1.0 + 2.0**-30) + slack  # > weld + slack
+    within = np.searchsorted(ks, ks + width, side="right") - np.arange(n) - 1
     total = int(within.sum())
-    if total > 4 * n:
-        return None  # a real weld with many candidates: the grid is faster
+    if n + 2 * total > max_pairs or total > 4 * n:
+        return None  # the grid might refuse, or a real weld has many candidates: the grid decides
     rows = np.flatnonzero(within)
     count = within[rows]
     i = np.repeat(rows, count)
