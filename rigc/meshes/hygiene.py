@@ -12,6 +12,14 @@ across their long edge split at the middle corner, so the surface stays closed w
 sliver sat in a T-junction (what Blender's "degenerate dissolve" does); (5) a face that repeats
 another with the same corners in the same cyclic order dropped. Opposite-wound twins are two
 faces, not a duplicate: they stay, and the solid check names them.
+
+Speed: nearly every mesh part is clean, so each step first proves cheaply that it has nothing to
+do and runs in full only when the proof fails (the full steps alone write the messages):
+projected noise pairs (rigc.meshes.weld), a squared-height prefilter before the line test
+(`_thin_candidates`), and one edge sort (`edges_pair_up`) that proves the mesh a solid, which
+also rules out duplicated faces and lets rigc.meshes.solid skip its defect count. Measured on
+the bench's 50k-face mesh parts (side by side, medians): `clean` 12 ms instead of 44 ms, with
+the same result (tests/test_mesh_fast_paths.py).
 """
 
 from __future__ import annotations
@@ -157,8 +165,8 @@ def edges_pair_up(faces: np.ndarray, nv: int) -> bool:
     property holds exactly when the sorted keys come in pairs (2k, 2k + 1). Why: nearly every
     mesh part is clean, and this one pass proves it where the duplicate search and the defect
     count (which names each defect and its place, for the message) took two sorts and a dozen
-    passes; measured on a 50k-face part: 1.4 ms instead of 13 ms. On False the full checks run
-    (they alone produce the messages).
+    passes; measured on a 50k-face part (side by side, medians): 1.7 ms instead of 16 ms. On
+    False the full checks run (they alone produce the messages).
     """
     if len(faces) == 0 or nv >= 2**31:
         return False
@@ -250,7 +258,8 @@ def _thin_candidates(p: np.ndarray, faces: np.ndarray, noise: float) -> np.ndarr
     The trick: squared areas and edge lengths from coordinate columns (no square roots, no
     (F, 3, 3) temporaries, in blocks that stay in cache), so the exact test runs on these few
     rows only. Why: every mesh part goes through the test and almost no face is a line;
-    measured on a 50k-face part: XX ms instead of 9.6 ms for the test on every face.
+    measured on a 50k-face part (side by side, medians): `_drop_collinear` 4.0 ms instead of 24 ms
+    with the test on every face.
     """
     xs, ys, zs = (np.ascontiguousarray(p[:, k]) for k in range(3))
     # the third edge is the difference of the first two, so |e3|^2 <= 2 |e1|^2 + 2 |e2|^2 and

@@ -76,7 +76,7 @@ def signed_volumes(points: np.ndarray, faces: np.ndarray, shell: np.ndarray, n_s
     lo, hi = column_bounds(p)
     q = p - (lo + hi) / 2.0
     # corners gathered one coordinate column at a time: the same numbers as gathering (F, 3)
-    # rows, ~3x faster
+    # rows, in 0.47x the time (50k faces)
     x, y, z = (np.ascontiguousarray(q[:, k]) for k in range(3))
     i0, i1, i2 = (np.ascontiguousarray(faces[:, k]) for k in range(3))
     a0, a1, a2 = np.take(x, i0), np.take(y, i0), np.take(z, i0)

@@ -11,7 +11,9 @@ volume is negative is reversed as a whole; a shell that still encloses negative 
 when it lies inside a positive shell (a cavity) and reversed otherwise; positive shells are
 never turned, even when they overlap (stacked primitives); `flipped` tells the caller.
 manifold3d is not consulted: fed open or non-manifold triangles it has returned "no error"
-while silently dropping faces.
+while silently dropping faces. A mesh the hygiene proved a solid (`Cleaned.solid`) skips the
+defect count; one shell takes its bounds from two column reductions (`_orient`). Measured on a
+50k-face part (side by side, medians): `_orient` 5.6 ms instead of 19 ms.
 """
 
 from __future__ import annotations

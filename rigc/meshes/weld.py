@@ -75,21 +75,16 @@ def unique_positions(v: np.ndarray, group: np.ndarray | None = None) -> tuple[np
 
 
 def components(n: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Connected components of n nodes with edges (a[k], b[k]): each node's smallest member.
-
-    In 32-bit indices when n allows (half the memory traffic of the gathers: measured 1.4x
-    faster on a 25k-vertex part's 100k edges); the result is int64 either way."""
-    index = np.int32 if n < 2**31 else np.int64
-    parent = np.arange(n, dtype=index)
-    a = np.asarray(a, dtype=index)
-    b = np.asarray(b, dtype=index)
+    """Connected components of n nodes with edges (a[k], b[k]): each node's smallest member."""
+    parent = np.arange(n, dtype=np.int64)
+    a = np.asarray(a, dtype=np.int64)
+    b = np.asarray(b, dtype=np.int64)
     while len(a):
         pa, pb = parent[a], parent[b]
         live = pa != pb
         if not live.any():
             break
-        if not live.all():  # (all are, the first time round: no copy then)
-            a, b, pa, pb = a[live], b[live], pa[live], pb[live]
+        a, b, pa, pb = a[live], b[live], pa[live], pb[live]
         lo = np.minimum(pa, pb)
         hi = np.maximum(pa, pb)
         np.minimum.at(parent, hi, lo)  # hook each root on the smallest root it touches
@@ -98,7 +93,7 @@ def components(n: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
             if np.array_equal(nxt, parent):
                 break
             parent = nxt
-    return parent.astype(np.int64, copy=False)
+    return parent
 
 
 def close_pairs(p: np.ndarray, weld: float, max_pairs: int = MAX_WELD_PAIRS) -> tuple[np.ndarray, np.ndarray]:
@@ -190,8 +185,8 @@ def _projected_pairs(p, weld, cell, lo, hi, max_pairs) -> tuple[np.ndarray, np.n
     those pairs are the candidates (a superset of the close ones), each tested with the grid's
     own exact distance test, so the result is the same set of pairs.
     Why: the hygiene merges float noise (1e-9 of the mesh's size) on every mesh part, where
-    the grid's 14 cell lookups cost 12.7 ms for a 25k-vertex part and this ~1 ms (the noise
-    is far below the spacing of vertices: no candidate, or a handful).
+    measured on a 25k-vertex part (side by side, medians): 0.9 ms instead of the grid's 11.3 ms
+    (the noise is far below the spacing of vertices: no candidate, or a handful).
     """
     n = len(p)
     # |computed - exact| of a projection is below 3 ulp of the point's norm; 16 ulp of the
