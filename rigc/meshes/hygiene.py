@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rigc.meshes.base import RawMesh, fail, plural
-from rigc.meshes.measure import NOISE, diagonal, row_ids, triangle_normals
+from rigc.meshes.measure import BLOCK, NOISE, diagonal, row_ids, triangle_normals
 from rigc.meshes.weld import merge_vertices
 
 
@@ -256,7 +256,7 @@ def _thin_candidates(p: np.ndarray, faces: np.ndarray, noise: float) -> np.ndarr
     is not clearly above noise^2 (a margin of 1e-6, far above the rounding of either form).
 
     The trick: squared areas and edge lengths from coordinate columns (no square roots, no
-    (F, 3, 3) temporaries, in blocks that stay in cache), so the exact test runs on these few
+    (F, 3, 3) temporaries, in blocks of `BLOCK` faces), so the exact test runs on these few
     rows only. Why: every mesh part goes through the test and almost no face is a line;
     measured on a 50k-face part (side by side, medians): `_drop_collinear` 4.0 ms instead of 24 ms
     with the test on every face.
@@ -266,7 +266,7 @@ def _thin_candidates(p: np.ndarray, faces: np.ndarray, noise: float) -> np.ndarr
     # the longest squared edge is below 2 (|e1|^2 + |e2|^2): a bound that needs no third edge
     limit = 2.0 * (noise * (1.0 + 1e-6)) ** 2
     out = []
-    block = 1 << 15
+    block = BLOCK
     for s in range(0, len(faces), block):
         f = faces[s : s + block]
         i0, i1, i2 = f[:, 0], f[:, 1], f[:, 2]

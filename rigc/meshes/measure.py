@@ -16,6 +16,12 @@ triangle thinner than that is a line. Float32 coordinates carry ~6e-8 relative e
 share an edge (trimesh's own test models, a quadruped's legs), so 1e-9 closes them, while the
 smallest real feature of a part (a 0.1 mm chamfer on a 1 m link is 1e-4) is five orders above."""
 
+BLOCK = 1 << 13
+"""Faces per block in the mesh stage's per-face arithmetic: each temporary is then 64 KB, below
+glibc's threshold for giving an allocation its own fresh pages (128 KB). Larger temporaries are
+mapped anew each time and every first touch of a page faults: measured on a 50k-face part, the
+line prefilter took 7.9 ms in blocks of 32k faces and 1.6 ms in blocks of 8k."""
+
 FLAT = 1e-12
 """A closed shell whose |volume| is below FLAT x size^3 encloses nothing (two-sided faces, or
 all faces in one plane)."""
@@ -75,14 +81,17 @@ def signed_volumes(points: np.ndarray, faces: np.ndarray, shell: np.ndarray, n_s
     p = np.asarray(points, dtype=np.float64)
     lo, hi = column_bounds(p)
     q = p - (lo + hi) / 2.0
-    # corners gathered one coordinate column at a time: the same numbers as gathering (F, 3)
-    # rows, in 0.47x the time (50k faces)
+    # corners gathered one coordinate column at a time and in blocks of BLOCK faces: the same
+    # numbers as gathering (F, 3) rows at once, in 0.32x the time (50k faces, medians)
     x, y, z = (np.ascontiguousarray(q[:, k]) for k in range(3))
-    i0, i1, i2 = (np.ascontiguousarray(faces[:, k]) for k in range(3))
-    a0, a1, a2 = np.take(x, i0), np.take(y, i0), np.take(z, i0)
-    b0, b1, b2 = np.take(x, i1), np.take(y, i1), np.take(z, i1)
-    d0, d1, d2 = np.take(x, i2), np.take(y, i2), np.take(z, i2)
-    det = a0 * (b1 * d2 - b2 * d1) + a1 * (b2 * d0 - b0 * d2) + a2 * (b0 * d1 - b1 * d0)
+    det = np.empty(len(faces))
+    for s in range(0, len(faces), BLOCK):
+        f = faces[s : s + BLOCK]
+        i0, i1, i2 = f[:, 0], f[:, 1], f[:, 2]
+        a0, a1, a2 = np.take(x, i0), np.take(y, i0), np.take(z, i0)
+        b0, b1, b2 = np.take(x, i1), np.take(y, i1), np.take(z, i1)
+        d0, d1, d2 = np.take(x, i2), np.take(y, i2), np.take(z, i2)
+        det[s : s + BLOCK] = a0 * (b1 * d2 - b2 * d1) + a1 * (b2 * d0 - b0 * d2) + a2 * (b0 * d1 - b1 * d0)
     return np.bincount(shell, weights=det, minlength=n_shells) / 6.0
 
 
