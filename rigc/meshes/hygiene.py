@@ -174,14 +174,22 @@ def edges_pair_up(faces: np.ndarray, nv: int) -> bool:
     # fit (a uint32 sort is twice as fast as an int64 one)
     dtype = np.uint32 if 2 * nv * nv < 2**32 else np.int64
     f = [np.ascontiguousarray(faces[:, k], dtype=dtype) for k in range(3)]
-    d0, d1 = np.concatenate(f), np.concatenate([f[1], f[2], f[0]])
-    key = np.minimum(d0, d1)
-    key *= dtype(2 * nv)
-    key += 2 * np.maximum(d0, d1)
-    key += d0 > d1
-    s = np.sort(key)
-    first, second = s[0::2], s[1::2]
-    return len(s) % 2 == 0 and bool(((first & 1) == 0).all()) and bool((second == first + 1).all())
+    n = len(faces)
+    key = np.empty(3 * n, dtype=dtype)  # written in place, block by block (see measure.BLOCK)
+    for k in range(3):
+        for s in range(0, n, BLOCK):
+            a, b = f[k][s : s + BLOCK], f[(k + 1) % 3][s : s + BLOCK]
+            out = key[k * n + s : k * n + s + len(a)]
+            np.minimum(a, b, out=out)
+            out *= dtype(2 * nv)
+            out += 2 * np.maximum(a, b)
+            out += a > b
+    key.sort()
+    for s in range(0, 3 * n, 2 * BLOCK):
+        first, second = key[s : s + 2 * BLOCK : 2], key[s + 1 : s + 2 * BLOCK : 2]
+        if len(first) != len(second) or (first & 1).any() or not ((second - first) == 1).all():
+            return False
+    return True
 
 
 def _first_group(group: np.ndarray | None, first: np.ndarray) -> np.ndarray | None:
