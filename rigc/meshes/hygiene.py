@@ -72,15 +72,7 @@ def clean(raw: RawMesh, weld: float | None = None) -> Cleaned:
         raise fail("the mesh has no faces")
     if f.min() < 0 or f.max() >= len(v):
         raise ValueError("RawMesh faces refer to vertices that do not exist")
-    used = np.zeros(len(v), dtype=bool)
-    used[f.ravel()] = True
-    if used.all():  # the usual case: no renumbering (the same arrays, without two copies)
-        vu, fu = v, f
-    else:
-        used_idx = np.flatnonzero(used)
-        remap = np.full(len(v), -1, dtype=np.int64)
-        remap[used_idx] = np.arange(len(used_idx))
-        vu, fu = v[used_idx], remap[f]
+    vu, fu = _used(v, f)
     if not np.isfinite(vu).all():
         raise fail("the mesh has a vertex coordinate that is not a finite number")
     group = None
@@ -141,6 +133,18 @@ def clean(raw: RawMesh, weld: float | None = None) -> Cleaned:
         # no face dropped: every merged position is a corner of some face (no compaction pass)
         return Cleaned(positions, faces, vu[first], size, tuple(changes), welded, solid)
     return compacted(positions, faces, vu[first], size, tuple(changes), welded, solid)
+
+
+def _used(v: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(the vertices some face uses, the faces on them), in their order."""
+    used = np.zeros(len(v), dtype=bool)
+    used[f.ravel()] = True
+    if used.all():  # the usual case: no renumbering (the same arrays, without two copies)
+        return v, f
+    used_idx = np.flatnonzero(used)
+    remap = np.full(len(v), -1, dtype=np.int64)
+    remap[used_idx] = np.arange(len(used_idx))
+    return v[used_idx], remap[f]
 
 
 def compacted(
