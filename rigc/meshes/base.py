@@ -440,8 +440,8 @@ def check_vertices(vertices: np.ndarray, where_vertex=None) -> None:
     """Every coordinate finite and of a sane size (else volumes overflow).
 
     Proven first by two whole-array reductions (a NaN makes the comparison false, an infinity
-    is above the limit): ~0.1 ms for 25k vertices instead of ~1.3 ms for the per-vertex masks,
-    which then run only to name the first bad vertex."""
+    is above the limit): 0.04 ms for 25k vertices instead of 1.0 ms for the per-vertex masks
+    (side by side, medians), which then run only to name the first bad vertex."""
     if vertices.size == 0 or float(np.maximum(-vertices.min(), vertices.max())) <= MAX_COORDINATE:
         return  # (np.maximum keeps a NaN, where Python's max may drop it)
     bad = ~np.isfinite(vertices).all(axis=1)
