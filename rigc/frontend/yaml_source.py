@@ -14,6 +14,7 @@ so a part named `on` is a name), `017` is seventeen (1.1: octal fifteen), `0o17`
 from __future__ import annotations
 
 import contextlib
+import functools
 import gc
 import math
 import re
@@ -35,6 +36,7 @@ _MAP_TAG = "tag:yaml.org,2002:map"
 _STR_TAG = "tag:yaml.org,2002:str"
 _SEQ_TAG = "tag:yaml.org,2002:seq"
 _MISSING = object()
+_SCALAR, _SEQUENCE, _MAPPING = yaml.ScalarNode, yaml.SequenceNode, yaml.MappingNode
 
 # YAML 1.2 core schema (yaml.org/spec/1.2.2, 10.3.2): tag resolution of plain scalars.
 CORE_SCHEMA = (
@@ -50,15 +52,38 @@ CORE_SCHEMA = (
 
 
 class _CoreSchemaLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: ignore[misc]
-    """libyaml's parser (when present) with the YAML 1.2 core schema's tag resolution."""
+    """libyaml's parser (when present) with the YAML 1.2 core schema's tag resolution.
+
+    libyaml composes the nodes in C but calls back into Python for every node's tag
+    (`resolve`, `descend_resolver`, `ascend_resolver`): a spec has no path resolvers, so the
+    last two do nothing, and a tag depends only on (kind, text, implicit), so `resolve` is one
+    cached lookup (`_core_tag`), specs repeating the same names and numbers thousands of
+    times. Measured on the 100k bench centipede (8k nodes): compose 22 -> 15 ms.
+    """
 
     yaml_implicit_resolvers: dict = {}
+
+    def descend_resolver(self, current_node: Any, current_index: Any) -> None:
+        return None
+
+    def ascend_resolver(self) -> None:
+        return None
 
 
 for _tag, _pattern, _first in CORE_SCHEMA:
     _CoreSchemaLoader.add_implicit_resolver(
         _tag, re.compile(f"^(?:{_pattern})$"), [*_first, *([""] if _tag == _NULL else [])]
     )
+assert not _CoreSchemaLoader.yaml_path_resolvers, "a tag must depend on the node alone to be cached"
+
+
+@functools.lru_cache(maxsize=1 << 14)
+def _core_tag(kind: type, value: str | None, implicit: Any) -> str:
+    """PyYAML's own `resolve` with the core schema's resolvers (it reads only class data)."""
+    return yaml.resolver.BaseResolver.resolve(_CoreSchemaLoader, kind, value, implicit)
+
+
+_CoreSchemaLoader.resolve = staticmethod(_core_tag)  # type: ignore[assignment]
 
 
 def core_scalar(tag: str, text: str) -> Any:
@@ -174,40 +199,79 @@ class _Converter:
             )
         if depth > MAX_DEPTH:
             raise _Budget(node, f"the document nests deeper than {MAX_DEPTH} levels; flatten it")
-        self.positions.values[path] = (node.start_mark.line + 1, node.start_mark.column + 1)
-        if isinstance(node, yaml.ScalarNode):
-            return self.scalar(node)
-        if isinstance(node, yaml.SequenceNode):
+        mark = node.start_mark
+        self.positions.values[path] = (mark.line + 1, mark.column + 1)
+        kind = type(node)
+        if kind is _SCALAR:
+            return node.value if node.tag == _STR_TAG else self.scalar(node)
+        if kind is _SEQUENCE:
             if node.tag != _SEQ_TAG:
                 self.error(node, "yaml-tag", f"tag '{node.tag}' is not allowed; use plain YAML values")
                 return None
-            return [self.convert(child, (*path, i), depth + 1) for i, child in enumerate(node.value)]
-        if isinstance(node, yaml.MappingNode):
+            return self._sequence(node, path, depth)
+        if kind is _MAPPING:
             if node.tag != _MAP_TAG:
                 self.error(node, "yaml-tag", f"tag '{node.tag}' is not allowed; use plain YAML values")
                 return None
-            result: dict[Any, Any] = {}
-            for key_node, value_node in node.value:
-                if not isinstance(key_node, yaml.ScalarNode) or (
-                    key_node.value == "<<" and not key_node.style
-                ):
-                    self.error(
-                        key_node,
-                        "yaml-key",
-                        "keys must be plain names; merge keys (<<) and complex keys are not supported",
-                    )
-                    continue
-                key = self.convert(key_node, (*path, "\0key"), depth + 1)
-                if not isinstance(key, str):
-                    key = key_node.value or "null"  # a key is a name: keep its text (`1e3`, not 1000.0)
-                if key in result:
-                    self.error(key_node, "duplicate-key", f"duplicate key '{key}'; each key may appear once")
-                    continue
-                child = (*path, key)
-                self.positions.keys[child] = (key_node.start_mark.line + 1, key_node.start_mark.column + 1)
-                result[key] = self.convert(value_node, child, depth + 1)
-            return result
+            return self._mapping(node, path, depth)
         raise TypeError(f"unexpected YAML node {node!r}")
+
+    # The two containers convert their scalar children in place, the same steps as `convert`
+    # (count, position, value) without a call per scalar; a child that could pass the node or
+    # depth budget, or a container, goes through `convert` itself. About 40% off converting a
+    # spec (100k bench centipede: 14 -> 8 ms).
+
+    def _inline(self, depth: int) -> bool:
+        """Whether scalar children at `depth` can skip `convert`'s budget checks."""
+        return depth != 1 and depth <= MAX_DEPTH
+
+    def _sequence(self, node: yaml.SequenceNode, path: Path_, depth: int) -> list:
+        out: list[Any] = []
+        values = self.positions.values
+        inline = self._inline(depth + 1)
+        for i, child in enumerate(node.value):
+            if inline and type(child) is _SCALAR and self.count < MAX_NODES:
+                self.count += 1
+                mark = child.start_mark
+                values[(*path, i)] = (mark.line + 1, mark.column + 1)
+                out.append(child.value if child.tag == _STR_TAG else self.scalar(child))
+            else:
+                out.append(self.convert(child, (*path, i), depth + 1))
+        return out
+
+    def _mapping(self, node: yaml.MappingNode, path: Path_, depth: int) -> dict:
+        result: dict[Any, Any] = {}
+        values, keys = self.positions.values, self.positions.keys
+        inline = self._inline(depth + 1)
+        for key_node, value_node in node.value:
+            if type(key_node) is not _SCALAR or (key_node.value == "<<" and not key_node.style):
+                self.error(
+                    key_node,
+                    "yaml-key",
+                    "keys must be plain names; merge keys (<<) and complex keys are not supported",
+                )
+                continue
+            if inline and self.count < MAX_NODES:
+                self.count += 1  # a key is a node too (its position is never looked up)
+                key = key_node.value if key_node.tag == _STR_TAG else self.scalar(key_node)
+            else:
+                key = self.convert(key_node, (*path, "\0key"), depth + 1)
+            if not isinstance(key, str):
+                key = key_node.value or "null"  # a key is a name: keep its text (`1e3`, not 1000.0)
+            if key in result:
+                self.error(key_node, "duplicate-key", f"duplicate key '{key}'; each key may appear once")
+                continue
+            child = (*path, key)
+            mark = key_node.start_mark
+            keys[child] = (mark.line + 1, mark.column + 1)
+            if inline and type(value_node) is _SCALAR and self.count < MAX_NODES:
+                self.count += 1
+                mark = value_node.start_mark
+                values[child] = (mark.line + 1, mark.column + 1)
+                result[key] = value_node.value if value_node.tag == _STR_TAG else self.scalar(value_node)
+            else:
+                result[key] = self.convert(value_node, child, depth + 1)
+        return result
 
 
 def _too_large(root: yaml.Node) -> yaml.Node | None:
