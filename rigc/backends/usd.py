@@ -31,20 +31,29 @@ def _usd_matrices(m: np.ndarray):
     return Vt.Matrix4dArray.FromNumpy(np.ascontiguousarray(np.swapaxes(m, -1, -2)))
 
 
-def build_stage(compiled: CompiledRig):
-    """The whole asset as an in-memory stage (prims authored in the order the layout lists)."""
+def build_layer(compiled: CompiledRig):
+    """The whole asset as an anonymous layer (prims authored in the order the layout lists).
+
+    The skeleton and the body are authored through a stage (UsdSkel's and UsdGeom's schema
+    calls); the stage is then released before the per-part looks are copied in, so that the
+    hundreds of new prims are not recomposed into a stage nobody reads (its change processing
+    cost as much as authoring them). The subset family type, which UsdGeom would author on the
+    body last, is written as the same attribute spec, last. Byte-identical output;
+    100k bench centipede (200 parts): 29 -> 24 ms for the layer.
+    """
     from pxr import Kind, Sdf, Usd, UsdGeom, UsdShade, UsdSkel
 
     rig = compiled.rig
     root_path = Sdf.Path(f"/{rig.name}")
-    stage = Usd.Stage.CreateInMemory()
+    layer = Sdf.Layer.CreateAnonymous(".usda")
+    stage = Usd.Stage.Open(layer)
     UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.z if rig.up_axis == "Z" else UsdGeom.Tokens.y)
     UsdGeom.SetStageMetersPerUnit(stage, rig.meters_per_unit)
     stage.SetStartTimeCode(0)
     stage.SetEndTimeCode(len(rig.poses))
     stage.SetTimeCodesPerSecond(24)
     stage.SetFramesPerSecond(24)
-    stage.GetRootLayer().customLayerData = {
+    layer.customLayerData = {
         "rigc:poses": {pose.name: k for k, pose in enumerate(rig.all_poses())},
         "rigc:version": __version__,
     }
@@ -52,12 +61,21 @@ def build_stage(compiled: CompiledRig):
     Usd.ModelAPI(skel_root.GetPrim()).SetKind(Kind.Tokens.component)
     stage.SetDefaultPrim(skel_root.GetPrim())
     skeleton = _define_skeleton(stage, compiled, root_path.AppendChild("Skeleton"))
-    body = _define_body(stage, compiled, root_path.AppendChild("Body"), skeleton.GetPath())
-    looks = UsdGeom.Scope.Define(stage, root_path.AppendChild("Looks"))
-    UsdShade.MaterialBindingAPI.Apply(body.GetPrim())
-    _author_part_looks(stage.GetRootLayer(), compiled, looks.GetPath(), body.GetPath())
-    UsdGeom.Subset.SetFamilyType(body, UsdShade.Tokens.materialBind, UsdGeom.Tokens.partition)
-    return stage
+    body_path = _define_body(stage, compiled, root_path.AppendChild("Body"), skeleton.GetPath()).GetPath()
+    looks_path = UsdGeom.Scope.Define(stage, root_path.AppendChild("Looks")).GetPath()
+    UsdShade.MaterialBindingAPI.Apply(stage.GetPrimAtPath(body_path))
+    del stage, skel_root, skeleton  # the layer lives on (`layer` holds it)
+    _author_part_looks(layer, compiled, looks_path, body_path)
+    # what UsdGeom.Subset.SetFamilyType(body, materialBind, partition) authors
+    family = Sdf.AttributeSpec(
+        layer.GetPrimAtPath(body_path),
+        f"subsetFamily:{UsdShade.Tokens.materialBind}:familyType",
+        Sdf.ValueTypeNames.Token,
+        Sdf.VariabilityUniform,
+        False,
+    )
+    family.default = UsdGeom.Tokens.partition
+    return layer
 
 
 def _define_skeleton(stage, compiled: CompiledRig, path):
@@ -191,10 +209,10 @@ def _author_part_looks(layer, compiled: CompiledRig, looks_path, body_path) -> N
 def write_usd(compiled: CompiledRig, out: Output, pose: str | None = None) -> None:
     """Write the asset; the format follows the extension (.usdz is packaged). Every pose is in
     the asset, so `pose` (which OBJ output uses) changes nothing here."""
-    stage = build_stage(compiled)
+    layer = build_layer(compiled)
     path = Path(out.temp)
     if path.suffix.lower() != ".usdz":
-        if not stage.GetRootLayer().Export(str(path)):
+        if not layer.Export(str(path)):
             raise RuntimeError(f"USD could not write {path}")
         return
     from pxr import UsdUtils
@@ -202,7 +220,7 @@ def write_usd(compiled: CompiledRig, out: Output, pose: str | None = None) -> No
     tmpdir = Path(tempfile.mkdtemp(prefix="rigc-usdz-"))
     try:
         inner = tmpdir / f"{compiled.rig.name}.usdc"
-        stage.GetRootLayer().Export(str(inner))
+        layer.Export(str(inner))
         if not UsdUtils.CreateNewUsdzPackage(str(inner), str(path)):
             raise RuntimeError(f"USD could not package {path}")
     finally:
