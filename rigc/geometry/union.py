@@ -200,23 +200,52 @@ def sliver_mask(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
 def runs_to_parts(mesh, shape_ids: np.ndarray, placements: np.ndarray) -> np.ndarray:
     """The part of each triangle run: its original id names the canonical shape, its transform
     the placement. (Exactly coincident copies of one shape are one solid: the first part
-    listed takes it.) A loop over runs (about one per part), never over triangles."""
+    listed takes it.) Never a loop over triangles.
+
+    All (run, candidate part) pairs at once: the parts sorted by shape id (stable, so each
+    run's candidates stay in spec order), each run's candidates a range of them found by
+    `searchsorted`, one transform error per pair and each run's first smallest error by a
+    segmented minimum. About 8x faster than a loop over the runs (100k bench centipede: 200
+    runs, 4.0 -> 0.5 ms). Up to PAIRS_AT_ONCE pairs per block, so a rig of thousands of copies
+    of one shape stays bounded in memory.
+    """
     run_ids = np.asarray(mesh.run_original_id, dtype=np.int64)
     run_xf = np.swapaxes(np.asarray(mesh.run_transform, dtype=np.float64).reshape(-1, 4, 3), 1, 2)
     if len(run_xf) == 0:  # manifold3d leaves it empty when every run is untransformed
         run_xf = np.broadcast_to(np.eye(4)[:3], (len(run_ids), 3, 4))
+    by_shape = np.argsort(shape_ids, kind="stable")
+    sorted_ids = np.asarray(shape_ids)[by_shape]
+    lo = np.searchsorted(sorted_ids, run_ids, side="left")
+    counts = np.searchsorted(sorted_ids, run_ids, side="right") - lo
+    unknown = np.flatnonzero(counts == 0)
+    if len(unknown):
+        oid = run_ids[unknown[0]]
+        raise RuntimeError(f"manifold3d returned a triangle run with an unknown original id {oid}")
+    flat = np.ascontiguousarray(placements[:, :3, :4]).reshape(-1, 12)
+    run_flat = np.ascontiguousarray(run_xf).reshape(-1, 12)
     run_part = np.empty(len(run_ids), dtype=np.int64)
-    flat = placements[:, :3, :4]
-    for r, (oid, xf) in enumerate(zip(run_ids, run_xf, strict=True)):
-        candidates = np.flatnonzero(shape_ids == oid)
-        if len(candidates) == 0:
-            raise RuntimeError(f"manifold3d returned a triangle run with an unknown original id {oid}")
-        error = np.abs(flat[candidates] - xf).max(axis=(1, 2))
-        best = int(np.argmin(error))  # argmin keeps the first of equal errors
-        if error[best] > 1e-4 * (1.0 + np.abs(xf).max()):
-            raise RuntimeError(f"triangle run {r}: its transform matches no part placement")
-        run_part[r] = candidates[best]
+    r0 = 0
+    while r0 < len(run_ids):  # blocks of runs with at most PAIRS_AT_ONCE pairs (at least one run)
+        cum = np.cumsum(counts[r0:])
+        r1 = r0 + max(1, int(np.searchsorted(cum, PAIRS_AT_ONCE, side="right")))
+        n = counts[r0:r1]
+        starts = np.concatenate([[0], np.cumsum(n)[:-1]])
+        pair_run = np.repeat(np.arange(r0, r1), n)
+        pair_part = by_shape[np.repeat(lo[r0:r1] - starts, n) + np.arange(int(n.sum()))]
+        error = np.abs(flat[pair_part] - run_flat[pair_run]).max(axis=1)
+        least = np.minimum.reduceat(error, starts)
+        first = np.flatnonzero(error == np.repeat(least, n))  # argmin's first of equal errors
+        best = first[np.searchsorted(first, starts)]
+        run_part[r0:r1] = pair_part[best]
+        tolerance = 1e-4 * (1.0 + np.abs(run_flat[r0:r1]).max(axis=1))
+        far = np.flatnonzero(least > tolerance)
+        if len(far):
+            raise RuntimeError(f"triangle run {r0 + int(far[0])}: its transform matches no part placement")
+        r0 = r1
     return run_part
+
+
+PAIRS_AT_ONCE = 1 << 16  # (run, candidate) pairs per block of `runs_to_parts`
 
 
 def _mesh_arrays(mesh, run_part: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
