@@ -123,7 +123,9 @@ def _define_body(stage, compiled: CompiledRig, path, skeleton_path):
     points = compiled.points.astype(np.float32)
     body.CreatePointsAttr(Vt.Vec3fArray.FromNumpy(points))
     body.CreateFaceVertexCountsAttr(Vt.IntArray.FromNumpy(np.full(len(compiled.faces), 3, dtype=np.int32)))
-    body.CreateFaceVertexIndicesAttr(Vt.IntArray.FromNumpy(compiled.faces.reshape(-1).astype(np.int32)))
+    body.CreateFaceVertexIndicesAttr(
+        Vt.IntArray.FromNumpy(np.ascontiguousarray(compiled.faces, dtype=np.int32).reshape(-1))
+    )
     body.CreateSubdivisionSchemeAttr(UsdGeom.Tokens.none)
     body.CreateOrientationAttr(UsdGeom.Tokens.rightHanded)
     body.CreateDoubleSidedAttr(False)
@@ -131,7 +133,8 @@ def _define_body(stage, compiled: CompiledRig, path, skeleton_path):
     body.CreateExtentAttr(Vt.Vec3fArray.FromNumpy(np.stack([lo, hi])))
     colors = np.array([p.color for p in compiled.rig.parts], dtype=np.float32)
     display = body.CreateDisplayColorPrimvar(UsdGeom.Tokens.uniform)
-    display.Set(Vt.Vec3fArray.FromNumpy(colors[compiled.face_part]))
+    # faces are sorted by part: each part's colour repeated over its run (a gather cost 3x)
+    display.Set(Vt.Vec3fArray.FromNumpy(np.repeat(colors, np.diff(compiled.part_face_start), axis=0)))
     binding = UsdSkel.BindingAPI.Apply(body.GetPrim())
     binding.CreateSkeletonRel().SetTargets([skeleton_path])
     influences = compiled.influences  # elementSize 1 when rigid, up to 4 when smooth
@@ -181,29 +184,31 @@ def _author_part_looks(layer, compiled: CompiledRig, looks_path, body_path) -> N
     """Per part: a UsdPreviewSurface material under Looks and a GeomSubset under Body bound to it.
 
     Each is a copy of a template spec (`Sdf.CopySpec`, which also re-targets the material's
-    connection to its own shader), in one change block: the same scene description that
-    UsdShade's and UsdGeom's schema calls make, ~4x cheaper for hundreds of parts.
+    connection to its own shader): the same scene description that UsdShade's and UsdGeom's
+    schema calls make, ~4x cheaper for hundreds of parts. The layer has no stage by now, so no
+    change block either (one cost 6% here, batching notices nobody listens to); the subsets'
+    indices are slices of one arange (faces are sorted by part).
     """
     from pxr import Gf, Sdf, Vt
 
     templates = _look_templates()
     material_template, subset_template = Sdf.Path("/Material"), Sdf.Path("/Subset")
-    with Sdf.ChangeBlock():
-        for k, part in enumerate(compiled.rig.parts):
-            span = compiled.part_faces(k)  # faces are sorted by part: its indices are one range
-            if span.stop == span.start:
-                continue  # wholly inside other parts: no faces, so no subset (a warning says so)
-            material_path = looks_path.AppendChild(part.name)
-            Sdf.CopySpec(templates, material_template, layer, material_path)
-            color = material_path.AppendChild("PreviewSurface").AppendProperty("inputs:diffuseColor")
-            layer.GetAttributeAtPath(color).default = Gf.Vec3f(*part.color)
-            subset_path = body_path.AppendChild(part.name)
-            Sdf.CopySpec(templates, subset_template, layer, subset_path)
-            layer.GetAttributeAtPath(subset_path.AppendProperty("indices")).default = Vt.IntArray.FromNumpy(
-                np.arange(span.start, span.stop, dtype=np.int32)
-            )
-            binding = layer.GetRelationshipAtPath(subset_path.AppendProperty("material:binding"))
-            binding.targetPathList.explicitItems = [material_path]
+    start = compiled.part_face_start.tolist()
+    face_index = np.arange(len(compiled.faces), dtype=np.int32)
+    for k, part in enumerate(compiled.rig.parts):
+        if start[k + 1] == start[k]:
+            continue  # wholly inside other parts: no faces, so no subset (a warning says so)
+        material_path = looks_path.AppendChild(part.name)
+        Sdf.CopySpec(templates, material_template, layer, material_path)
+        color = material_path.AppendChild("PreviewSurface").AppendProperty("inputs:diffuseColor")
+        layer.GetAttributeAtPath(color).default = Gf.Vec3f(*part.color)
+        subset_path = body_path.AppendChild(part.name)
+        Sdf.CopySpec(templates, subset_template, layer, subset_path)
+        layer.GetAttributeAtPath(subset_path.AppendProperty("indices")).default = Vt.IntArray.FromNumpy(
+            face_index[start[k] : start[k + 1]]
+        )
+        binding = layer.GetRelationshipAtPath(subset_path.AppendProperty("material:binding"))
+        binding.targetPathList.explicitItems = [material_path]
 
 
 def write_usd(compiled: CompiledRig, out: Output, pose: str | None = None) -> None:
