@@ -7,6 +7,7 @@ Mesh parts arrive already read and checked closed by the front end (rigc.model.M
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
@@ -130,9 +131,14 @@ def build_part_instances(rig: Rig, skel: Skeleton) -> PartInstances:
     milliseconds each; a 600-part rig would otherwise spend seconds here. Each canonical solid
     is made an original (its own id) once, so a union's triangle runs name the part by
     (original id, run transform) without a costly `as_original()` per placed part.
+
+    The canonical primitives are also kept across compiles in one process (`_SHAPES`, the
+    last SHAPE_CACHE shapes): `rigc view` recompiles on every edit and a batch compiles many
+    specs, mostly of the same shapes. A shared solid keeps its original id; the union's
+    canonical order already makes the output independent of the ids. A fresh process builds
+    every shape once, as before (10k bench centipede, 4 shapes: 6 ms, then 0.3 ms).
     """
     solids = []
-    shapes: dict[tuple, object] = {}
     spheres: dict[tuple, object] = {}
     ids = np.empty(len(rig.parts), dtype=np.int64)
     placements = part_matrices(rig.parts, skel)
@@ -141,12 +147,21 @@ def build_part_instances(rig: Rig, skel: Skeleton) -> PartInstances:
         if key is None:
             solid = canonical_solid(part, skel).as_original()
         else:
-            solid = shapes.get(key)
+            solid = _SHAPES.get(key)
             if solid is None:
-                solid = shapes[key] = canonical_solid(part, skel, spheres).as_original()
+                solid = canonical_solid(part, skel, spheres).as_original()
+                _SHAPES[key] = solid
+                if len(_SHAPES) > SHAPE_CACHE:
+                    _SHAPES.popitem(last=False)
+            else:
+                _SHAPES.move_to_end(key)
         ids[k] = solid.original_id()
         solids.append(solid.transform(np.ascontiguousarray(placements[k, :3, :4])))
     return PartInstances(solids, ids, placements)
+
+
+SHAPE_CACHE = 256  # canonical primitive solids kept across compiles (a 36-segment capsule: tens of kB)
+_SHAPES: OrderedDict[tuple, object] = OrderedDict()  # _shape_key -> original canonical Manifold
 
 
 def canonical_bounds(part: Part, skel: Skeleton) -> np.ndarray:
