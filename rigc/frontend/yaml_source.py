@@ -77,6 +77,7 @@ for _tag, _pattern, _first in CORE_SCHEMA:
 assert not _CoreSchemaLoader.yaml_path_resolvers, "a tag must depend on the node alone to be cached"
 
 
+# bounded: what it holds is at most the text of the specs loaded (16 MB a file, 16k texts)
 @functools.lru_cache(maxsize=1 << 14)
 def _core_tag(kind: type, value: str | None, implicit: Any) -> str:
     """PyYAML's own `resolve` with the core schema's resolvers (it reads only class data)."""
