@@ -44,7 +44,7 @@ def schema_path() -> Path:
     raise FileNotFoundError(f"{SCHEMA_FILE} not found next to the rigc package")
 
 
-CODEGEN_REVISION = b"1"  # bump when the way the cached code is made below changes
+CODEGEN_REVISION = b"2"  # bump when the way the cached code is made below changes
 # The generated module imports these two names from fastjsonschema, whose package import costs
 # ~20 ms (it pulls in urllib for remote $refs); validation needs only something to raise.
 _EXCEPTIONS_IMPORT = "from fastjsonschema import JsonSchemaValueException, JsonSchemaValuesException\n"
@@ -116,7 +116,14 @@ def _fastjsonschema_version() -> bytes:
 
 def _generate_validator_code(schema_bytes: bytes) -> str:
     """fastjsonschema's code for the schema, with its exceptions defined in the code itself and
-    the root validator bound to `rigc_validate`."""
+    the root validator bound to `rigc_validate`.
+
+    The generated code names every list item and mapping value it descends into by formatting
+    a path with `**locals()` (a dict of all the function's locals, for each skeleton entry,
+    part and pose), only for its error messages. rigc asks the fast validator yes or no and
+    takes every message from jsonschema, so the names stay unformatted templates: 100k bench
+    centipede, the fast validator 4.0 -> 2.3 ms.
+    """
     import fastjsonschema
 
     schema = json.loads(schema_bytes)
@@ -124,6 +131,7 @@ def _generate_validator_code(schema_bytes: bytes) -> str:
     code = fastjsonschema.compile_to_code(schema)
     if _EXCEPTIONS_IMPORT in code:
         code = code.replace(_EXCEPTIONS_IMPORT, _EXCEPTIONS, 1)
+    code = code.replace(".format(**locals())", "")
     root = re.search(r"^def (\w+)\(", code, re.MULTILINE)  # the root schema's function comes first
     if root is None:
         raise RuntimeError("fastjsonschema's generated code has no validation function")
