@@ -155,3 +155,19 @@ def test_shape_cache_gives_the_same_mesh_as_a_fresh_build(monkeypatch):
     parts_module._SHAPES.clear()
     compile_rig(rig)
     assert len(parts_module._SHAPES) == 1  # the bound holds
+
+
+def test_check_finite_flat_pass_defers_to_the_path_walk():
+    from rigc.frontend.semantics import check_finite
+
+    def codes(data) -> list[tuple[str, str]]:
+        ctx = SpecContext(data, Positions(), "s.yaml", Path("/s.yaml"), Path("/"))
+        check_finite(ctx, data, ())
+        return [(d.code, d.message) for d in ctx.diags]
+
+    assert codes({"a": [1.0, 2, "x", None, True, {"b": [0.5]}]}) == []
+    assert codes({"a": [1.0, {"b": float("inf")}]}) == [("not-finite", "a[1].b: inf is not a finite number")]
+    assert codes({"a": np.float64("nan")}) == [
+        ("not-finite", "a: nan is not a finite number")
+    ]  # a float subclass
+    assert codes({"a": (1.0, 2.0), "b": 10**301})[0][0] == "not-finite"  # an odd type, then the huge int

@@ -76,7 +76,13 @@ def check_rig(ctx: SpecContext) -> Rig | None:
 
 
 def check_finite(ctx: SpecContext, value: Any, path: Path_) -> None:
-    """No .inf, .nan or integer too large for a float, anywhere in the spec."""
+    """No .inf, .nan or integer too large for a float, anywhere in the spec.
+
+    A spec almost never has one, so one flat pass without paths (`_plainly_finite`) answers
+    first; only when it finds one, or a value of another type, the walk that names paths runs
+    (100k bench centipede: 5.2 -> 0.6 ms on a loaded machine)."""
+    if not path and _plainly_finite(value):
+        return
     if isinstance(value, float) and not math.isfinite(value):
         ctx.error(path, "not-finite", f"{ctx.where(path)}: {value} is not a finite number")
     elif isinstance(value, int) and not isinstance(value, bool) and abs(value) > 1e300:
@@ -87,6 +93,29 @@ def check_finite(ctx: SpecContext, value: Any, path: Path_) -> None:
     elif isinstance(value, list):
         for i, v in enumerate(value):
             check_finite(ctx, v, (*path, i))
+
+
+def _plainly_finite(root: Any) -> bool:
+    """True if `root` holds only finite floats, ints within 1e300, and strings, booleans,
+    None, lists and dicts of them; False if anything else is there (which check_finite then
+    examines, path by path)."""
+    stack = [root]
+    while stack:
+        v = stack.pop()
+        t = type(v)
+        if t is float:
+            if not math.isfinite(v):
+                return False
+        elif t is list:
+            stack.extend(v)
+        elif t is dict:
+            stack.extend(v.values())
+        elif t is int:
+            if abs(v) > 1e300:
+                return False
+        elif not (t is str or t is bool or v is None):
+            return False
+    return True
 
 
 # ---- skeleton ---------------------------------------------------------------------------------
@@ -208,13 +237,22 @@ def _check_cycles(
     return ok
 
 
+_DOF_KEYS = (*AXES, *SLIDES)
+
+
 def _check_dof_order(ctx: SpecContext, i: int, item: dict) -> None:
     dof = item.get("dof")
     if not isinstance(dof, dict):
         return
-    for axis in (*AXES, *SLIDES):
+    for axis in _DOF_KEYS:
         lim = dof.get(axis)
-        if isinstance(lim, list) and len(lim) == 2 and all(is_number(v) for v in lim) and lim[0] > lim[1]:
+        if (
+            isinstance(lim, list)
+            and len(lim) == 2
+            and is_number(lim[0])
+            and is_number(lim[1])
+            and lim[0] > lim[1]
+        ):
             ctx.error(
                 ("skeleton", i, "dof", axis),
                 "limit-order",
