@@ -7,6 +7,7 @@ Mesh parts arrive already read and checked closed by the front end (rigc.model.M
 
 from __future__ import annotations
 
+import atexit
 from collections import OrderedDict
 from dataclasses import dataclass
 
@@ -162,6 +163,9 @@ def build_part_instances(rig: Rig, skel: Skeleton) -> PartInstances:
 
 SHAPE_CACHE = 256  # canonical primitive solids kept across compiles (a 36-segment capsule: tens of kB)
 _SHAPES: OrderedDict[tuple, object] = OrderedDict()  # _shape_key -> original canonical Manifold
+# emptied before the interpreter tears modules down: solids still alive when manifold3d's
+# bindings are finalized make nanobind print "leaked instances" on exit
+atexit.register(_SHAPES.clear)
 
 
 def canonical_bounds(part: Part, skel: Skeleton) -> np.ndarray:
