@@ -31,20 +31,29 @@ def _usd_matrices(m: np.ndarray):
     return Vt.Matrix4dArray.FromNumpy(np.ascontiguousarray(np.swapaxes(m, -1, -2)))
 
 
-def build_stage(compiled: CompiledRig):
-    """The whole asset as an in-memory stage (prims authored in the order the layout lists)."""
+def build_layer(compiled: CompiledRig):
+    """The whole asset as an anonymous layer (prims authored in the order the layout lists).
+
+    The skeleton and the body are authored through a stage (UsdSkel's and UsdGeom's schema
+    calls); the stage is then released before the per-part looks are copied in, so that the
+    hundreds of new prims are not recomposed into a stage nobody reads (its change processing
+    cost as much as authoring them). The subset family type, which UsdGeom would author on the
+    body last, is written as the same attribute spec, last. Byte-identical output;
+    100k bench centipede (200 parts): 29 -> 24 ms for the layer.
+    """
     from pxr import Kind, Sdf, Usd, UsdGeom, UsdShade, UsdSkel
 
     rig = compiled.rig
     root_path = Sdf.Path(f"/{rig.name}")
-    stage = Usd.Stage.CreateInMemory()
+    layer = Sdf.Layer.CreateAnonymous(".usda")
+    stage = Usd.Stage.Open(layer)
     UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.z if rig.up_axis == "Z" else UsdGeom.Tokens.y)
     UsdGeom.SetStageMetersPerUnit(stage, rig.meters_per_unit)
     stage.SetStartTimeCode(0)
     stage.SetEndTimeCode(len(rig.poses))
     stage.SetTimeCodesPerSecond(24)
     stage.SetFramesPerSecond(24)
-    stage.GetRootLayer().customLayerData = {
+    layer.customLayerData = {
         "rigc:poses": {pose.name: k for k, pose in enumerate(rig.all_poses())},
         "rigc:version": __version__,
     }
@@ -52,12 +61,21 @@ def build_stage(compiled: CompiledRig):
     Usd.ModelAPI(skel_root.GetPrim()).SetKind(Kind.Tokens.component)
     stage.SetDefaultPrim(skel_root.GetPrim())
     skeleton = _define_skeleton(stage, compiled, root_path.AppendChild("Skeleton"))
-    body = _define_body(stage, compiled, root_path.AppendChild("Body"), skeleton.GetPath())
-    looks = UsdGeom.Scope.Define(stage, root_path.AppendChild("Looks"))
-    UsdShade.MaterialBindingAPI.Apply(body.GetPrim())
-    _author_part_looks(stage.GetRootLayer(), compiled, looks.GetPath(), body.GetPath())
-    UsdGeom.Subset.SetFamilyType(body, UsdShade.Tokens.materialBind, UsdGeom.Tokens.partition)
-    return stage
+    body_path = _define_body(stage, compiled, root_path.AppendChild("Body"), skeleton.GetPath()).GetPath()
+    looks_path = UsdGeom.Scope.Define(stage, root_path.AppendChild("Looks")).GetPath()
+    UsdShade.MaterialBindingAPI.Apply(stage.GetPrimAtPath(body_path))
+    del stage, skel_root, skeleton  # the layer lives on (`layer` holds it)
+    _author_part_looks(layer, compiled, looks_path, body_path)
+    # what UsdGeom.Subset.SetFamilyType(body, materialBind, partition) authors
+    family = Sdf.AttributeSpec(
+        layer.GetPrimAtPath(body_path),
+        f"subsetFamily:{UsdShade.Tokens.materialBind}:familyType",
+        Sdf.ValueTypeNames.Token,
+        Sdf.VariabilityUniform,
+        False,
+    )
+    family.default = UsdGeom.Tokens.partition
+    return layer
 
 
 def _define_skeleton(stage, compiled: CompiledRig, path):
@@ -105,7 +123,9 @@ def _define_body(stage, compiled: CompiledRig, path, skeleton_path):
     points = compiled.points.astype(np.float32)
     body.CreatePointsAttr(Vt.Vec3fArray.FromNumpy(points))
     body.CreateFaceVertexCountsAttr(Vt.IntArray.FromNumpy(np.full(len(compiled.faces), 3, dtype=np.int32)))
-    body.CreateFaceVertexIndicesAttr(Vt.IntArray.FromNumpy(compiled.faces.reshape(-1).astype(np.int32)))
+    body.CreateFaceVertexIndicesAttr(
+        Vt.IntArray.FromNumpy(np.ascontiguousarray(compiled.faces, dtype=np.int32).reshape(-1))
+    )
     body.CreateSubdivisionSchemeAttr(UsdGeom.Tokens.none)
     body.CreateOrientationAttr(UsdGeom.Tokens.rightHanded)
     body.CreateDoubleSidedAttr(False)
@@ -113,7 +133,8 @@ def _define_body(stage, compiled: CompiledRig, path, skeleton_path):
     body.CreateExtentAttr(Vt.Vec3fArray.FromNumpy(np.stack([lo, hi])))
     colors = np.array([p.color for p in compiled.rig.parts], dtype=np.float32)
     display = body.CreateDisplayColorPrimvar(UsdGeom.Tokens.uniform)
-    display.Set(Vt.Vec3fArray.FromNumpy(colors[compiled.face_part]))
+    # faces are sorted by part: each part's colour repeated over its run (a gather cost 3x)
+    display.Set(Vt.Vec3fArray.FromNumpy(np.repeat(colors, np.diff(compiled.part_face_start), axis=0)))
     binding = UsdSkel.BindingAPI.Apply(body.GetPrim())
     binding.CreateSkeletonRel().SetTargets([skeleton_path])
     influences = compiled.influences  # elementSize 1 when rigid, up to 4 when smooth
@@ -163,38 +184,40 @@ def _author_part_looks(layer, compiled: CompiledRig, looks_path, body_path) -> N
     """Per part: a UsdPreviewSurface material under Looks and a GeomSubset under Body bound to it.
 
     Each is a copy of a template spec (`Sdf.CopySpec`, which also re-targets the material's
-    connection to its own shader), in one change block: the same scene description that
-    UsdShade's and UsdGeom's schema calls make, ~4x cheaper for hundreds of parts.
+    connection to its own shader): the same scene description that UsdShade's and UsdGeom's
+    schema calls make, ~4x cheaper for hundreds of parts. The layer has no stage by now, so no
+    change block either (one cost 6% here, batching notices nobody listens to); the subsets'
+    indices are slices of one arange (faces are sorted by part).
     """
     from pxr import Gf, Sdf, Vt
 
     templates = _look_templates()
     material_template, subset_template = Sdf.Path("/Material"), Sdf.Path("/Subset")
-    with Sdf.ChangeBlock():
-        for k, part in enumerate(compiled.rig.parts):
-            span = compiled.part_faces(k)  # faces are sorted by part: its indices are one range
-            if span.stop == span.start:
-                continue  # wholly inside other parts: no faces, so no subset (a warning says so)
-            material_path = looks_path.AppendChild(part.name)
-            Sdf.CopySpec(templates, material_template, layer, material_path)
-            color = material_path.AppendChild("PreviewSurface").AppendProperty("inputs:diffuseColor")
-            layer.GetAttributeAtPath(color).default = Gf.Vec3f(*part.color)
-            subset_path = body_path.AppendChild(part.name)
-            Sdf.CopySpec(templates, subset_template, layer, subset_path)
-            layer.GetAttributeAtPath(subset_path.AppendProperty("indices")).default = Vt.IntArray.FromNumpy(
-                np.arange(span.start, span.stop, dtype=np.int32)
-            )
-            binding = layer.GetRelationshipAtPath(subset_path.AppendProperty("material:binding"))
-            binding.targetPathList.explicitItems = [material_path]
+    start = compiled.part_face_start.tolist()
+    face_index = np.arange(len(compiled.faces), dtype=np.int32)
+    for k, part in enumerate(compiled.rig.parts):
+        if start[k + 1] == start[k]:
+            continue  # wholly inside other parts: no faces, so no subset (a warning says so)
+        material_path = looks_path.AppendChild(part.name)
+        Sdf.CopySpec(templates, material_template, layer, material_path)
+        color = material_path.AppendChild("PreviewSurface").AppendProperty("inputs:diffuseColor")
+        layer.GetAttributeAtPath(color).default = Gf.Vec3f(*part.color)
+        subset_path = body_path.AppendChild(part.name)
+        Sdf.CopySpec(templates, subset_template, layer, subset_path)
+        layer.GetAttributeAtPath(subset_path.AppendProperty("indices")).default = Vt.IntArray.FromNumpy(
+            face_index[start[k] : start[k + 1]]
+        )
+        binding = layer.GetRelationshipAtPath(subset_path.AppendProperty("material:binding"))
+        binding.targetPathList.explicitItems = [material_path]
 
 
 def write_usd(compiled: CompiledRig, out: Output, pose: str | None = None) -> None:
     """Write the asset; the format follows the extension (.usdz is packaged). Every pose is in
     the asset, so `pose` (which OBJ output uses) changes nothing here."""
-    stage = build_stage(compiled)
+    layer = build_layer(compiled)
     path = Path(out.temp)
     if path.suffix.lower() != ".usdz":
-        if not stage.GetRootLayer().Export(str(path)):
+        if not layer.Export(str(path)):
             raise RuntimeError(f"USD could not write {path}")
         return
     from pxr import UsdUtils
@@ -202,7 +225,7 @@ def write_usd(compiled: CompiledRig, out: Output, pose: str | None = None) -> No
     tmpdir = Path(tempfile.mkdtemp(prefix="rigc-usdz-"))
     try:
         inner = tmpdir / f"{compiled.rig.name}.usdc"
-        stage.GetRootLayer().Export(str(inner))
+        layer.Export(str(inner))
         if not UsdUtils.CreateNewUsdzPackage(str(inner), str(path)):
             raise RuntimeError(f"USD could not package {path}")
     finally:
