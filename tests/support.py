@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import ast
 import contextlib
+import functools
+import importlib.util
 import subprocess
 import sys
 from collections.abc import Callable, Iterator
@@ -58,19 +60,33 @@ def usdskel_posed(usd_path: Path, name: str, n_times: int) -> list[np.ndarray]:
     return out
 
 
-def assert_same_bytes_in_two_processes(spec: Path, folder: Path, extensions: tuple[str, ...]) -> None:
-    """`rigc compile` of `spec` in two fresh processes writes byte-identical files (the .mtl of
-    an OBJ too)."""
+@functools.cache
+def bench_gen():
+    """bench/gen.py, the benchmark's rig generator, as a module (bench/ is not a package)."""
+    spec = importlib.util.spec_from_file_location(
+        "bench_gen", Path(__file__).resolve().parent.parent / "bench" / "gen.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def assert_same_bytes_in_two_processes(
+    spec: Path, folder: Path, extensions: tuple[str, ...], processes: int = 2
+) -> None:
+    """`rigc compile` of `spec` in two (or more) fresh processes writes byte-identical files
+    (the .mtl of an OBJ too)."""
     outs = {}
-    for run in ("a", "b"):
+    for run in "abcdefgh"[:processes]:
         d = folder / run
         d.mkdir()
         files = [d / f"x{ext}" for ext in extensions]
         run_rigc("compile", spec, "-q", *[a for f in files for a in ("-o", f)], check=True)
         companions = [d / "x.mtl"] if ".obj" in extensions else []
         outs[run] = {f.name: f.read_bytes() for f in [*files, *companions]}
-    for name, data in outs["a"].items():
-        assert data == outs["b"][name], f"{name} differs between two compiles"
+    for run, files in outs.items():
+        for name, data in outs["a"].items():
+            assert data == files[name], f"{name} differs between compiles a and {run}"
 
 
 def start_rigc(*args: object) -> subprocess.Popen:

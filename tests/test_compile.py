@@ -12,7 +12,7 @@ import trimesh
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from support import assert_same_bytes_in_two_processes, run_rigc, usdskel_posed
+from support import assert_same_bytes_in_two_processes, bench_gen, run_rigc, usdskel_posed
 
 from rigc.backends import write_outputs
 from rigc.backends.obj import shortest_digits, vertex_lines
@@ -152,6 +152,14 @@ def test_obj_output_groups_and_pose(compiled, tmp_path):
 )
 def test_byte_identical_across_processes(spec, tmp_path):
     assert_same_bytes_in_two_processes(spec, tmp_path, (".usda", ".usdc", ".obj"))
+
+
+def test_usdc_of_a_large_rig_identical_across_processes(tmp_path):
+    """A .usdc stores each spec's fields in the order they were authored; the looks once came
+    from `Sdf.CopySpec`, whose field order varies between processes, and the 100k bench
+    centipede's .usdc then differed in about a third of the runs (its text never did)."""
+    spec, _ = bench_gen().write_size("100k", tmp_path / "spec")
+    assert_same_bytes_in_two_processes(spec, tmp_path, (".usdc",), processes=4)
 
 
 def test_compile_cli_summary_and_default_output(tmp_path):

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import shutil
 import tempfile
-from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -148,67 +147,53 @@ def _define_body(stage, compiled: CompiledRig, path, skeleton_path):
     return body
 
 
-@cache
-def _look_templates():
-    """An anonymous layer holding one part's Material (with its shader) at /Material and its
-    GeomSubset at /Subset, to be copied per part (made once per process: only read)."""
-    from pxr import Gf, Sdf
-
-    layer = Sdf.Layer.CreateAnonymous()
-    token, uniform = Sdf.ValueTypeNames.Token, Sdf.VariabilityUniform
-
-    def prim(path: str, type_name: str):
-        spec = Sdf.CreatePrimInLayer(layer, path)
-        spec.specifier = Sdf.SpecifierDef
-        spec.typeName = type_name
-        return spec
-
-    material = prim("/Material", "Material")
-    shader = prim("/Material/PreviewSurface", "Shader")
-    Sdf.AttributeSpec(shader, "info:id", token, uniform).default = "UsdPreviewSurface"
-    Sdf.AttributeSpec(shader, "inputs:diffuseColor", Sdf.ValueTypeNames.Color3f).default = Gf.Vec3f(1.0)
-    Sdf.AttributeSpec(shader, "inputs:roughness", Sdf.ValueTypeNames.Float).default = 0.6
-    Sdf.AttributeSpec(shader, "outputs:surface", token)
-    surface = Sdf.AttributeSpec(material, "outputs:surface", token)
-    surface.connectionPathList.explicitItems = [Sdf.Path("/Material/PreviewSurface.outputs:surface")]
-    subset = prim("/Subset", "GeomSubset")
-    subset.SetInfo("apiSchemas", Sdf.TokenListOp.Create(prependedItems=["MaterialBindingAPI"]))
-    Sdf.AttributeSpec(subset, "elementType", token, uniform).default = "face"
-    Sdf.AttributeSpec(subset, "familyName", token, uniform).default = "materialBind"
-    Sdf.AttributeSpec(subset, "indices", Sdf.ValueTypeNames.IntArray)
-    Sdf.RelationshipSpec(subset, "material:binding", custom=False)
-    return layer
-
-
 def _author_part_looks(layer, compiled: CompiledRig, looks_path, body_path) -> None:
     """Per part: a UsdPreviewSurface material under Looks and a GeomSubset under Body bound to it.
 
-    Each is a copy of a template spec (`Sdf.CopySpec`, which also re-targets the material's
-    connection to its own shader): the same scene description that UsdShade's and UsdGeom's
-    schema calls make, ~4x cheaper for hundreds of parts. The layer has no stage by now, so no
-    change block either (one cost 6% here, batching notices nobody listens to); the subsets'
-    indices are slices of one arange (faces are sorted by part).
+    Authored as Sdf specs, field by field in a fixed order: the same scene description that
+    UsdShade's and UsdGeom's schema calls make, ~4x cheaper for hundreds of parts. Not by
+    `Sdf.CopySpec` of a template (as before): it copies a spec's fields in an order that varies
+    from process to process (pointer order of their tokens), and .usdc writes fields in the
+    order they are stored, so a large rig's .usdc bytes differed between runs while its text
+    did not. The layer has no stage by now, so no change block either (one cost 6% here,
+    batching notices nobody listens to); the subsets' indices are slices of one arange (faces
+    are sorted by part).
     """
     from pxr import Gf, Sdf, Vt
 
-    templates = _look_templates()
-    material_template, subset_template = Sdf.Path("/Material"), Sdf.Path("/Subset")
+    token, color3f, uniform = Sdf.ValueTypeNames.Token, Sdf.ValueTypeNames.Color3f, Sdf.VariabilityUniform
+    bind_api = Sdf.TokenListOp.Create(prependedItems=["MaterialBindingAPI"])
+    looks, body = layer.GetPrimAtPath(looks_path), layer.GetPrimAtPath(body_path)
     start = compiled.part_face_start.tolist()
     face_index = np.arange(len(compiled.faces), dtype=np.int32)
     for k, part in enumerate(compiled.rig.parts):
         if start[k + 1] == start[k]:
             continue  # wholly inside other parts: no faces, so no subset (a warning says so)
-        material_path = looks_path.AppendChild(part.name)
-        Sdf.CopySpec(templates, material_template, layer, material_path)
-        color = material_path.AppendChild("PreviewSurface").AppendProperty("inputs:diffuseColor")
-        layer.GetAttributeAtPath(color).default = Gf.Vec3f(*part.color)
-        subset_path = body_path.AppendChild(part.name)
-        Sdf.CopySpec(templates, subset_template, layer, subset_path)
-        layer.GetAttributeAtPath(subset_path.AppendProperty("indices")).default = Vt.IntArray.FromNumpy(
-            face_index[start[k] : start[k + 1]]
-        )
-        binding = layer.GetRelationshipAtPath(subset_path.AppendProperty("material:binding"))
-        binding.targetPathList.explicitItems = [material_path]
+        material = _prim(looks, part.name, "Material")
+        shader = _prim(material, "PreviewSurface", "Shader")
+        Sdf.AttributeSpec(shader, "info:id", token, uniform).default = "UsdPreviewSurface"
+        Sdf.AttributeSpec(shader, "inputs:diffuseColor", color3f).default = Gf.Vec3f(*part.color)
+        Sdf.AttributeSpec(shader, "inputs:roughness", Sdf.ValueTypeNames.Float).default = 0.6
+        Sdf.AttributeSpec(shader, "outputs:surface", token)
+        surface = Sdf.AttributeSpec(material, "outputs:surface", token)
+        surface.connectionPathList.explicitItems = [shader.path.AppendProperty("outputs:surface")]
+        subset = _prim(body, part.name, "GeomSubset")
+        subset.SetInfo("apiSchemas", bind_api)
+        Sdf.AttributeSpec(subset, "elementType", token, uniform).default = "face"
+        Sdf.AttributeSpec(subset, "familyName", token, uniform).default = "materialBind"
+        indices = Sdf.AttributeSpec(subset, "indices", Sdf.ValueTypeNames.IntArray)
+        indices.default = Vt.IntArray.FromNumpy(face_index[start[k] : start[k + 1]])
+        binding = Sdf.RelationshipSpec(subset, "material:binding", custom=False)
+        binding.targetPathList.explicitItems = [material.path]
+
+
+def _prim(parent, name: str, type_name: str):
+    """A `def` prim spec: specifier, then typeName (the order UsdStage.DefinePrim stores them)."""
+    from pxr import Sdf
+
+    spec = Sdf.PrimSpec(parent, name, Sdf.SpecifierDef)
+    spec.typeName = type_name
+    return spec
 
 
 def write_usd(compiled: CompiledRig, out: Output, pose: str | None = None) -> None:
