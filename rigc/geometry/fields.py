@@ -25,6 +25,7 @@ import numpy as np
 from rigc.geometry.seams import Seams
 
 _BLOCK = 1 << 22  # distance-table entries per block of the brute force
+_VERTEX_KEY = np.int64(1 << 32)  # (field, vertex) packed in one int64: vertex ids < 2^32
 
 
 @dataclass(frozen=True)
@@ -96,7 +97,10 @@ def seam_fields(
     seed_pts = pts if seed_points is None else np.asarray(seed_points, dtype=np.float64)
     verts, starts = by_bone
     out: list[tuple[np.ndarray, ...]] = []
-    for slot in np.flatnonzero(np.asarray(reach).reshape(-1) > 0):
+    # only the sides whose bone has vertices here: a refinement round's few new vertices lie on
+    # a few bones, and looping over every side cost the smooth biped 2 ms a round
+    has = np.diff(starts)[seams.pairs.reshape(-1)] > 0 if len(seams.pairs) else np.zeros(0, dtype=bool)
+    for slot in np.flatnonzero((np.asarray(reach).reshape(-1) > 0) & has):
         p, side = divmod(int(slot), 2)
         r = float(reach[p, side])
         seed_ids = seams.seeds_of(p)
@@ -125,12 +129,25 @@ def vertices_by_bone(vertex: np.ndarray, bone: np.ndarray, n_bones: int) -> tupl
 
 
 def merge_fields(a: Fields, b: Fields) -> Fields:
-    """Entries of both (no (field, vertex) in both), sorted by (field, vertex)."""
-    field, vertex = np.concatenate([a.field, b.field]), np.concatenate([a.vertex, b.vertex])
-    order = np.lexsort((vertex, field))
-    return Fields(
-        field[order],
-        vertex[order],
-        np.concatenate([a.dist, b.dist])[order],
-        np.concatenate([a.source, b.source])[order],
-    )
+    """Entries of both (no (field, vertex) in both), sorted by (field, vertex).
+
+    Both are sorted already wherever rigc merges (a refinement round's new entries, the zone's
+    entries back into the mesh's): then the two are merged by position, a search of one in the
+    other instead of a lexsort of both (the refinement merged 6 times, 9 ms on the 100k smooth
+    bench rig; about 2 ms so)."""
+    ka, kb = a.field * _VERTEX_KEY + a.vertex, b.field * _VERTEX_KEY + b.vertex
+    n = len(ka) + len(kb)
+    if np.any(np.diff(ka) <= 0) or np.any(np.diff(kb) <= 0):
+        order = np.lexsort((np.concatenate([a.vertex, b.vertex]), np.concatenate([a.field, b.field])))
+        at = np.empty(n, dtype=np.int64)
+        at[order] = np.arange(n)
+    else:
+        at = np.concatenate(
+            [np.arange(len(ka)) + np.searchsorted(kb, ka), np.arange(len(kb)) + np.searchsorted(ka, kb)]
+        )
+    out = []
+    for x, y in ((a.field, b.field), (a.vertex, b.vertex), (a.dist, b.dist), (a.source, b.source)):
+        merged = np.empty(n, dtype=np.result_type(x, y))
+        merged[at] = np.concatenate([x, y])
+        out.append(merged)
+    return Fields(*out)
