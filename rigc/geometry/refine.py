@@ -132,21 +132,33 @@ def _merge_by_part(
     faces_a: np.ndarray, part_a: np.ndarray, faces_b: np.ndarray, part_b: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """The faces of a then b, stably sorted by part. When a (the mesh outside the zone) is sorted
-    already, only b is sorted and the two are merged by position: gathers and a search, not a
-    stable sort of every face."""
-    faces = np.concatenate([faces_a, faces_b])
-    part = np.concatenate([part_a, part_b])
+    already, only b is sorted, and each part's run of a is followed by its run of b, copied as
+    blocks (a loop over the parts b touches): on the 100k smooth bench rig 2 ms against 13 ms
+    for a stable sort of every face."""
     if np.any(np.diff(part_a) < 0):
+        faces, part = np.concatenate([faces_a, faces_b]), np.concatenate([part_a, part_b])
         order = np.argsort(part, kind="stable")
         return faces[order], part[order]
     order_b = np.argsort(part_b, kind="stable")
-    sorted_b = part_b[order_b]
-    at = np.empty(len(part), dtype=np.int64)
-    at[: len(part_a)] = np.arange(len(part_a)) + np.searchsorted(sorted_b, part_a, side="left")
-    at[len(part_a) + order_b] = np.arange(len(part_b)) + np.searchsorted(part_a, sorted_b, side="right")
-    out_faces, out_part = np.empty_like(faces), np.empty_like(part)
-    out_faces[at], out_part[at] = faces, part
-    return out_faces, out_part
+    faces_b, part_b = faces_b[order_b], part_b[order_b]
+    n_parts = int(max(part_a.max(initial=-1), part_b.max(initial=-1))) + 1
+    end_a = np.searchsorted(part_a, np.arange(1, n_parts + 1))  # a's faces of parts <= k
+    bounds_b = np.searchsorted(part_b, np.arange(n_parts + 1))
+    runs_a, runs_b = [], []
+    done_a = 0
+    for k in np.flatnonzero(np.diff(bounds_b) > 0):
+        runs_a.append(slice(done_a, int(end_a[k])))
+        runs_b.append(slice(int(bounds_b[k]), int(bounds_b[k + 1])))
+        done_a = int(end_a[k])
+    runs_a.append(slice(done_a, len(part_a)))
+    pieces_f, pieces_p = [], []
+    for k, run in enumerate(runs_a):
+        pieces_f.append(faces_a[run])
+        pieces_p.append(part_a[run])
+        if k < len(runs_b):
+            pieces_f.append(faces_b[runs_b[k]])
+            pieces_p.append(part_b[runs_b[k]])
+    return np.concatenate(pieces_f), np.concatenate(pieces_p)
 
 
 def _rings(faces: np.ndarray, seed: np.ndarray, n_vertices: int, rings: int) -> np.ndarray:
@@ -209,6 +221,7 @@ class _Zone:
         n_bones = int(max(self.part_bone.max(initial=0), band.home.max(initial=0))) + 1
         by_home = _fields_by_home(band.home, n_bones)
         recheck = None  # per face: its edges must be looked at by the next flips (None: all)
+        twin = _twins(self.faces)
         for done in range(max_rounds):
             hk = _halfedge_keys(self.faces)
             cand = hk[half]
@@ -234,7 +247,8 @@ class _Zone:
             if recheck is not None:
                 look = np.ones(len(split_faces), dtype=bool)
                 look[: len(kept)] = recheck[kept]
-            self.faces, recheck = _flip_rounds(self.points, split_faces, self.part, flat_tol, look)
+            twin = _carry_twins(twin, kept, split_faces)
+            self.faces, recheck = _flip_rounds(self.points, split_faces, self.part, flat_tol, look, twin)
             redo = (self.faces != split_faces).any(axis=1)
             redo[len(kept) :] = True
             fresh = np.zeros(self.faces.shape, dtype=bool)
@@ -399,10 +413,41 @@ def _twins(faces: np.ndarray) -> np.ndarray:
     return twin
 
 
+def _carry_twins(twin: np.ndarray, kept: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """`_twins` of the faces after a split (`kept`: the rows before of the unsplit faces, which
+    come first) from the twins before: a kept halfedge whose twin was kept too keeps it,
+    renumbered; only the new faces' halfedges and those that faced a split face are paired
+    again by key. The mesh is manifold, so the pairing is the one `_twins` finds (on the smooth
+    biped, 9 rounds: 26 ms of sorting every halfedge again, 2 ms so)."""
+    new_of = np.full(len(twin) // 3, -1, dtype=np.int64)
+    new_of[kept] = np.arange(len(kept))
+    t = twin[(3 * kept[:, None] + np.arange(3)).reshape(-1)]
+    t_face = np.where(t >= 0, new_of[t // 3], -1)
+    out = np.full(3 * len(faces), -1, dtype=np.int64)
+    ok = t_face >= 0
+    out[: len(t)][ok] = 3 * t_face[ok] + t[ok] % 3
+    redo = np.concatenate([np.flatnonzero((t >= 0) & ~ok), np.arange(len(t), len(out))])
+    key = _halfedge_keys(faces).reshape(-1)[redo]
+    order = np.argsort(key, kind="stable")
+    ks = key[order]
+    pair = np.flatnonzero(ks[1:] == ks[:-1])
+    out[redo[order[pair]]] = redo[order[pair + 1]]
+    out[redo[order[pair + 1]]] = redo[order[pair]]
+    return out
+
+
+def _cross(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """np.cross of rows of (n, 3), by the same products and differences (so the same bits),
+    without its axis juggling: 4x faster on the few hundred rows of a late flip round."""
+    x0, x1, x2 = x[:, 0], x[:, 1], x[:, 2]
+    y0, y1, y2 = y[:, 0], y[:, 1], y[:, 2]
+    return np.stack([x1 * y2 - x2 * y1, x2 * y0 - x0 * y2, x0 * y1 - x1 * y0], axis=1)
+
+
 def _cot(p, q, r):
     """Cotangent of the angle at p between q and r, rows of (n, 3)."""
     x, y = q - p, r - p
-    c = np.cross(x, y)
+    c = _cross(x, y)
     return np.einsum("ij,ij->i", x, y) / np.maximum(np.sqrt(np.einsum("ij,ij->i", c, c)), 1e-300)
 
 
@@ -420,7 +465,7 @@ def coplanar_flips(
     that neither share nor touch a face, worst first, and only edges next to the last round's
     flips are looked at again. Deterministic.
     """
-    return _flip_rounds(points, faces, face_part, tol, None, max_rounds)[0]
+    return _flip_rounds(points, faces, face_part, tol, None, _twins(faces), max_rounds)[0]
 
 
 def _flip_rounds(
@@ -429,11 +474,12 @@ def _flip_rounds(
     face_part: np.ndarray,
     tol: float,
     look: np.ndarray | None,
+    twin: np.ndarray,
     max_rounds: int = 200,
 ) -> tuple[np.ndarray, np.ndarray | None]:
     """`coplanar_flips`, looking first only at the edges of the faces in `look` (F,) (None:
-    every edge); returns (faces, the faces of the quads left flippable, or None if the rounds
-    ran out).
+    every edge), with the faces' halfedge `twin`s (patched in place as the faces flip); returns
+    (faces, the faces of the quads left flippable, or None if the rounds ran out).
 
     Whether a quad is flippable depends on its two faces alone, and a round looks again at
     every edge whose faces changed; so when the flips end, the quads still flippable are those
@@ -443,7 +489,6 @@ def _flip_rounds(
     flips, as looking at every edge again.
     """
     f = faces.copy()
-    twin = _twins(f)
     if look is None:
         h = np.arange(len(twin))
     else:
@@ -477,13 +522,13 @@ def _flip_candidates(points, f, face_part, twin, active, tol):
     a, b, o0 = f[f0, k0], f[f0, (k0 + 1) % 3], f[f0, (k0 + 2) % 3]
     o1 = f[f1, (k1 + 2) % 3]
     pa, pb, p0, p1 = points[a], points[b], points[o0], points[o1]
-    n0 = np.cross(pb - pa, p0 - pa)
+    n0 = _cross(pb - pa, p0 - pa)
     n0_len = np.sqrt(np.einsum("ij,ij->i", n0, n0))
     planar = np.abs(np.einsum("ij,ij->i", n0, p1 - pa)) <= tol * n0_len
     score = _cot(p0, pa, pb) + _cot(p1, pb, pa)  # < 0: the opposite angles sum past 180
     # the new faces (a, o1, o0) and (b, o0, o1) must face as the old ones (a convex quad)
-    convex = (np.einsum("ij,ij->i", np.cross(p1 - pa, p0 - pa), n0) > 0) & (
-        np.einsum("ij,ij->i", np.cross(p0 - pb, p1 - pb), n0) > 0
+    convex = (np.einsum("ij,ij->i", _cross(p1 - pa, p0 - pa), n0) > 0) & (
+        np.einsum("ij,ij->i", _cross(p0 - pb, p1 - pb), n0) > 0
     )
     cand = np.flatnonzero(planar & convex & (score < -1e-9) & (o0 != o1))
     if len(cand) == 0:
@@ -500,12 +545,9 @@ def _flip_candidates(points, f, face_part, twin, active, tol):
     # independent set: a quad claims its two faces and its four neighbours
     rank = np.arange(len(cand))
     claim = np.full(len(f), len(cand))
-    touched = [f0, f1] + [np.where(t >= 0, t // 3, f0) for t in outer]
-    for g in touched:
-        np.minimum.at(claim, g, rank)
-    take = np.ones(len(cand), dtype=bool)
-    for g in touched:
-        take &= claim[g] == rank
+    touched = np.stack([f0, f1] + [np.where(t >= 0, t // 3, f0) for t in outer])  # (6, n)
+    np.minimum.at(claim, touched.reshape(-1), np.tile(rank, 6))
+    take = (claim[touched] == rank).all(axis=0)
     passed = h0[cand][~take]  # flippable quads left for a later round
     return f0[take], f1[take], a[take], b[take], o0[take], o1[take], [t[take] for t in outer], passed
 
