@@ -18,6 +18,7 @@ back towards its own seam, which no example has).
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,6 +26,8 @@ import numpy as np
 from rigc.geometry.seams import Seams
 
 _BLOCK = 1 << 22  # distance-table entries per block of the brute force
+_BLAS_THREADED = 1 << 18  # m n k past which OpenBLAS splits a dgemm over threads (65536 x its
+# GEMM_MULTITHREAD_THRESHOLD, 4)
 _VERTEX_KEY = np.int64(1 << 32)  # (field, vertex) packed in one int64: vertex ids < 2^32
 
 
@@ -92,7 +95,14 @@ def seam_fields(
 
     `seed_points` holds the seam vertices' positions when `points` are another vertex set (the
     new vertices of a refinement zone, measured from the union's seam vertices); sources are
-    always indices into it. A loop over fields (two per blending seam), vectorized inside."""
+    always indices into it. A loop over fields (two per blending seam), vectorized inside.
+
+    Once a field's distance table is big enough for OpenBLAS to spread its product over threads
+    (the 1M-triangle bench rig's largest: 1,092 vertices x 224 seam vertices), the rest of the
+    loop runs with one BLAS thread: waking threads for products this small cost more than they
+    do (on the shared 2-core machine, the 1M rig's fields took 0.71 to 0.81 s of wall time with
+    2 threads, 0.13 to 0.21 s with one). The products' bits are the same either way (checked on
+    all 599 of that rig's fields: OpenBLAS splits the rows, not the sum over coordinates)."""
     pts = np.asarray(points, dtype=np.float64)
     seed_pts = pts if seed_points is None else np.asarray(seed_points, dtype=np.float64)
     verts, starts = by_bone
@@ -100,23 +110,32 @@ def seam_fields(
     # only the sides whose bone has vertices here: a refinement round's few new vertices lie on
     # a few bones, and looping over every side cost the smooth biped 2 ms a round
     has = np.diff(starts)[seams.pairs.reshape(-1)] > 0 if len(seams.pairs) else np.zeros(0, dtype=bool)
-    for slot in np.flatnonzero((np.asarray(reach).reshape(-1) > 0) & has):
-        p, side = divmod(int(slot), 2)
-        r = float(reach[p, side])
-        seed_ids = seams.seeds_of(p)
-        bone = int(seams.pairs[p, side])
-        cand = verts[starts[bone] : starts[bone + 1]]
-        if len(cand) == 0 or len(seed_ids) == 0:
-            continue
-        seeds = seed_pts[seed_ids]
-        lo, hi = seeds.min(axis=0) - r, seeds.max(axis=0) + r
-        c = pts[cand]
-        cand = cand[np.all((c >= lo) & (c <= hi), axis=1)]
-        if len(cand) == 0:
-            continue
-        d, j = nearest_seed(pts[cand], seeds)
-        keep = d < r
-        out.append((np.full(int(keep.sum()), slot, dtype=np.int64), cand[keep], d[keep], seed_ids[j[keep]]))
+    with contextlib.ExitStack() as blas:
+        one_thread = False
+        for slot in np.flatnonzero((np.asarray(reach).reshape(-1) > 0) & has):
+            p, side = divmod(int(slot), 2)
+            r = float(reach[p, side])
+            seed_ids = seams.seeds_of(p)
+            bone = int(seams.pairs[p, side])
+            cand = verts[starts[bone] : starts[bone + 1]]
+            if len(cand) == 0 or len(seed_ids) == 0:
+                continue
+            seeds = seed_pts[seed_ids]
+            lo, hi = seeds.min(axis=0) - r, seeds.max(axis=0) + r
+            c = pts[cand]
+            cand = cand[np.all((c >= lo) & (c <= hi), axis=1)]
+            if len(cand) == 0:
+                continue
+            if not one_thread and min(len(cand), _BLOCK // len(seeds)) * len(seeds) * 3 > _BLAS_THREADED:
+                from threadpoolctl import threadpool_limits
+
+                blas.enter_context(threadpool_limits(limits=1, user_api="blas"))
+                one_thread = True
+            d, j = nearest_seed(pts[cand], seeds)
+            keep = d < r
+            out.append(
+                (np.full(int(keep.sum()), slot, dtype=np.int64), cand[keep], d[keep], seed_ids[j[keep]])
+            )
     if not out:
         return Fields.empty()
     return Fields(*(np.concatenate(c) for c in zip(*out, strict=True)))
