@@ -5,9 +5,10 @@
    triangles stretched past 2x or inverted, intersecting triangle pairs, share of the posed
    area in either.
 2. Cost, on the bench centipedes at 100k and 1M input triangles (bench/gen.py, and their
-   `skinning: smooth` variants): the rest of the compile (parts + union + binding) of the rigid
-   rig and of the smooth one (its smooth capsules carry extra rows into the union), and the
-   smooth steps after the union (band widths, distance fields, refinement, weights); medians.
+   `skinning: smooth` variants): the rest of the compile (all of compile_rig but the smooth
+   steps) of the rigid rig and of the smooth one (its smooth capsules carry extra rows into the
+   union), and the smooth steps (rows; band widths, distance fields, refinement, weights after
+   the union); medians (see `timings`).
 3. `sheet(path)`: the before/after contact sheet of the worst pose (docs/smooth_skinning.png).
 
     .venv/bin/python bench/skinning.py [--sheet docs/smooth_skinning.png] [--reps 3]
@@ -19,6 +20,7 @@ import argparse
 import dataclasses
 import statistics
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -75,21 +77,34 @@ def quality() -> dict:
 
 
 def timings(reps: int, out: Path) -> dict:
+    """Per size, medians over `reps` alternating runs of compile_rig (wall time): the smooth
+    steps (the `t_*` laps: rows before the union, bands, fields, refinement, weights after it)
+    and the rest of the compile, which is everything else compile_rig does for the smooth rig
+    (parts, union, binding, the union's warnings), as it does for the rigid rig.
+
+    The rest is the whole call minus the steps. It was parts + union + binding, and the steps
+    were the `smooth` stage, which starts at the binding's end, so the union's warnings (the
+    same work for a rigid rig, 44 ms at 100k) counted as smooth work and the rigid rig's rest
+    left them out."""
     result = {}
     for size in ("100k", "1m"):
         path, _ = gen.write_size(size, out)
         smooth_path = path.with_name(f"centipede_{size}_smooth.yaml")
-        runs: dict[str, list[float]] = {"rigid_rest": [], "smooth_rest": [], "smooth_steps": []}
+        runs: dict[str, list[float]] = {"rigid_rest": [], "smooth_rest": [], "smooth_steps": [], "ratio": []}
         runs.update({k: [] for k in STEPS})
         facts = {}
+        rigid_rig, smooth_rig = load_rig(path), load_rig(smooth_path)
         for _ in range(reps):  # rigid and smooth alternate, so load changes hit both
-            r = compile_rig(load_rig(path))
-            runs["rigid_rest"].append(r.timings["parts"] + r.timings["union"] + r.timings["binding"])
-            s = compile_rig(load_rig(smooth_path))
-            runs["smooth_rest"].append(
-                s.timings["parts"] - s.timings["t_rows"] + s.timings["union"] + s.timings["binding"]
-            )
-            runs["smooth_steps"].append(s.timings["smooth"] + s.timings["t_rows"])
+            t0 = time.perf_counter()
+            r = compile_rig(rigid_rig)
+            t1 = time.perf_counter()
+            s = compile_rig(smooth_rig)
+            t2 = time.perf_counter()
+            steps = sum(s.timings[k] for k in STEPS)
+            runs["rigid_rest"].append(t1 - t0)
+            runs["smooth_rest"].append(t2 - t1 - steps)
+            runs["smooth_steps"].append(steps)
+            runs["ratio"].append(steps / (t2 - t1 - steps))
             for k in STEPS:
                 runs[k].append(s.timings[k])
             facts = {
@@ -141,7 +156,8 @@ def _timing_table(t: dict) -> list[str]:
         lines.append(
             f"| centipede_{size} | {row['rigid_triangles']:,} -> {row['smooth_triangles']:,} | {row['blended']:,} | "
             f"{row['rigid_rest']:.2f} s | {row['smooth_rest']:.2f} s | {row['smooth_steps']:.2f} s ({steps}) | "
-            f"{row['smooth_steps'] / row['smooth_rest']:.2f} (vs the rigid rig's: {row['smooth_steps'] / row['rigid_rest']:.2f}) |"
+            f"{row['smooth_steps'] / row['smooth_rest']:.2f}, median of the runs' ratios {row['ratio']:.2f} "
+            f"(vs the rigid rig's: {row['smooth_steps'] / row['rigid_rest']:.2f}) |"
         )
     a, b = t["100k"], t["1m"]
     lines += [
@@ -161,9 +177,10 @@ def report(result: dict) -> str:
         "",
         *_quality_table(result["quality"]),
         "",
-        "Cost on the bench centipedes: the rest of the compile is parts + union + binding; the smooth rig's union carries",
-        "the rows added to smooth capsules. The smooth steps: planning and building those rows (before the union), then",
-        "band widths, distance fields, refinement and weights (after it).",
+        "Cost on the bench centipedes: the rest of the compile is all of compile_rig but the smooth steps (parts, union,",
+        "binding, the union's warnings); the smooth rig's union carries the rows added to smooth capsules. The smooth",
+        "steps: planning and building those rows (before the union), then band widths, distance fields, refinement and",
+        "weights (after it).",
         "",
         *_timing_table(result["timings"]),
     ]

@@ -513,43 +513,59 @@ def _flip_rounds(
 
 def _flip_candidates(points, f, face_part, twin, active, tol):
     """The quads to flip this round (an independent set, worst first) and the halfedges of the
-    flippable quads left out, or None."""
+    flippable quads left out, or None.
+
+    Corners are read through halfedge ids on the flat face array, the four corners' points in
+    one gather, and the angle and convexity tests run only on the coplanar quads (on curved
+    parts most quads are not): the same values for every quad tested, half the work."""
     h0 = active[twin[active] > active] if len(active) else active
     h1 = twin[h0]
-    f0, k0, f1, k1 = h0 // 3, h0 % 3, h1 // 3, h1 % 3
+    f0, f1 = h0 // 3, h1 // 3
     keep = face_part[f0] == face_part[f1]
-    h0, f0, k0, f1, k1 = h0[keep], f0[keep], k0[keep], f1[keep], k1[keep]
-    a, b, o0 = f[f0, k0], f[f0, (k0 + 1) % 3], f[f0, (k0 + 2) % 3]
-    o1 = f[f1, (k1 + 2) % 3]
-    pa, pb, p0, p1 = points[a], points[b], points[o0], points[o1]
+    h0, h1, f0, f1 = h0[keep], h1[keep], f0[keep], f1[keep]
+    flat = f.reshape(-1)
+    a, b, o0, o1 = flat[h0], flat[_next(h0)], flat[_prev(h0)], flat[_prev(h1)]
+    pa, pb, p0, p1 = points[np.stack([a, b, o0, o1])]
     n0 = _cross(pb - pa, p0 - pa)
     n0_len = np.sqrt(np.einsum("ij,ij->i", n0, n0))
     planar = np.abs(np.einsum("ij,ij->i", n0, p1 - pa)) <= tol * n0_len
+    test = np.flatnonzero(planar & (o0 != o1))
+    pa, pb, p0, p1, n0 = pa[test], pb[test], p0[test], p1[test], n0[test]
     score = _cot(p0, pa, pb) + _cot(p1, pb, pa)  # < 0: the opposite angles sum past 180
     # the new faces (a, o1, o0) and (b, o0, o1) must face as the old ones (a convex quad)
     convex = (np.einsum("ij,ij->i", _cross(p1 - pa, p0 - pa), n0) > 0) & (
         np.einsum("ij,ij->i", _cross(p0 - pb, p1 - pb), n0) > 0
     )
-    cand = np.flatnonzero(planar & convex & (score < -1e-9) & (o0 != o1))
-    if len(cand) == 0:
+    ok = convex & (score < -1e-9)
+    if not ok.any():
         return None
-    cand = cand[np.lexsort((h0[cand], score[cand]))]  # worst first; ties by halfedge
-    f0, k0, f1, k1 = f0[cand], k0[cand], f1[cand], k1[cand]
+    cand, score = test[ok], score[ok]
+    cand = cand[np.lexsort((h0[cand], score))]  # worst first; ties by halfedge
+    h0, h1, f0, f1 = h0[cand], h1[cand], f0[cand], f1[cand]
     a, b, o0, o1 = a[cand], b[cand], o0[cand], o1[cand]
-    outer = [
-        twin[3 * f0 + (k0 + 1) % 3],
-        twin[3 * f0 + (k0 + 2) % 3],
-        twin[3 * f1 + (k1 + 1) % 3],
-        twin[3 * f1 + (k1 + 2) % 3],
-    ]
+    outer = [twin[_next(h0)], twin[_prev(h0)], twin[_next(h1)], twin[_prev(h1)]]
     # independent set: a quad claims its two faces and its four neighbours
     rank = np.arange(len(cand))
     claim = np.full(len(f), len(cand))
     touched = np.stack([f0, f1] + [np.where(t >= 0, t // 3, f0) for t in outer])  # (6, n)
     np.minimum.at(claim, touched.reshape(-1), np.tile(rank, 6))
     take = (claim[touched] == rank).all(axis=0)
-    passed = h0[cand][~take]  # flippable quads left for a later round
+    passed = h0[~take]  # flippable quads left for a later round
     return f0[take], f1[take], a[take], b[take], o0[take], o1[take], [t[take] for t in outer], passed
+
+
+_STEP_NEXT = np.array([1, 1, -2])
+_STEP_PREV = np.array([2, -1, -1])
+
+
+def _next(h: np.ndarray) -> np.ndarray:
+    """The halfedge after h in its face (3f + k -> 3f + (k + 1) % 3)."""
+    return h + _STEP_NEXT[h % 3]
+
+
+def _prev(h: np.ndarray) -> np.ndarray:
+    """The halfedge before h in its face (3f + k -> 3f + (k + 2) % 3)."""
+    return h + _STEP_PREV[h % 3]
 
 
 def _flip(f, twin, f0, f1, a, b, o0, o1, outer) -> np.ndarray:
