@@ -131,7 +131,7 @@ def smooth_skinning(
     band = _band(seams, width, radius)
     refined = refine_near_seams(points, faces, face_part, part_bone, seams, fields, band)
     lap("refine")
-    rigid = bind_rigid(refined.faces, refined.face_part, part_bone, rank, len(refined.points)).joint_of_vertex
+    rigid = _rebind(refined, rigid, part_bone, rank)
     fields = refined.fields.subset(refined.fields.dist < radius.reshape(-1)[refined.fields.field])
     influences = smooth_weights(fields, seams.pairs, rigid, width, share, n_joints)
     influences = _trim(influences)
@@ -156,6 +156,22 @@ def smooth_skinning(
     )
 
 
+def _rebind(refined, rigid: np.ndarray, part_bone: np.ndarray, rank: np.ndarray) -> np.ndarray:
+    """The seam rule's binding of the refined mesh (`bind_rigid` of it), binding only the new
+    midpoints: splits and flips keep every original vertex's parts (sub-faces keep their
+    face's part, flips stay within a part), so those keep the union's joints (`rigid`); a
+    midpoint's parts are those of the faces around it. 1 ms instead of 6 at 100k."""
+    n_old = len(rigid)
+    if len(refined.points) == n_old:
+        return rigid
+    around = (refined.faces >= n_old).any(axis=1)
+    faces = refined.faces[around]
+    ids, local = np.unique(faces, return_inverse=True)
+    new = bind_rigid(local.reshape(-1, 3), refined.face_part[around], part_bone, rank, len(ids)).joint_of_vertex
+    first_new = int(np.searchsorted(ids, n_old))
+    return np.concatenate([np.asarray(rigid), new[first_new:].astype(np.asarray(rigid).dtype)])
+
+
 def _band(seams: Seams, width: np.ndarray, radius: np.ndarray) -> Band:
     w = np.repeat(width[seams.pairs[:, 1]], 2)
     w = np.where(np.isfinite(w) & (w > 0), w, 1.0)
@@ -164,7 +180,8 @@ def _band(seams: Seams, width: np.ndarray, radius: np.ndarray) -> Band:
 
 def _trim(influences: Influences) -> Influences:
     """Only as many influence columns as some vertex uses (USD's elementSize, at most 4)."""
-    used = max(1, int((influences.weights > 0).sum(axis=1).max(initial=1)))
+    blended = influences.weights[:, 0] < 1.0  # only those can use more than one column
+    used = max(1, int((influences.weights[blended] > 0).sum(axis=1).max(initial=1)))
     return Influences(
         np.ascontiguousarray(influences.joints[:, :used]), np.ascontiguousarray(influences.weights[:, :used])
     )
