@@ -63,14 +63,15 @@ def bone_vertices(
     return vertices_by_bone(verts, bones, n_bones)
 
 
-def nearest_seed(queries: np.ndarray, seeds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def nearest_seed(
+    queries: np.ndarray, seeds: np.ndarray, centred: tuple | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """(distance, index into seeds) of the nearest seed to each query point (rows of (n, 3)).
 
     Candidates from |q|^2 - 2 q.s + |s|^2 on centred coordinates (one matrix product per block),
-    then the distance to the chosen seed recomputed directly, so it is exact to rounding."""
-    centre = seeds.mean(axis=0)
-    s = seeds - centre
-    s2 = np.einsum("ij,ij->i", s, s)
+    then the distance to the chosen seed recomputed directly, so it is exact to rounding.
+    `centred`: `centred_seeds(seeds)`, when the same seeds are asked again."""
+    centre, s, s2 = centred_seeds(seeds) if centred is None else centred
     dist = np.empty(len(queries))
     best = np.empty(len(queries), dtype=np.int64)
     rows = max(1, _BLOCK // max(len(seeds), 1))
@@ -83,12 +84,20 @@ def nearest_seed(queries: np.ndarray, seeds: np.ndarray) -> tuple[np.ndarray, np
     return dist, best
 
 
+def centred_seeds(seeds: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(centre, seeds - centre, their squared norms): what `nearest_seed` needs of its seeds."""
+    centre = seeds.mean(axis=0)
+    s = seeds - centre
+    return centre, s, np.einsum("ij,ij->i", s, s)
+
+
 def seam_fields(
     points: np.ndarray,
     seams: Seams,
     by_bone: tuple[np.ndarray, np.ndarray],
     reach: np.ndarray,
     seed_points: np.ndarray | None = None,
+    cache: dict | None = None,
 ) -> Fields:
     """The fields of every pair side whose `reach` (P, 2) is positive: entries for the vertices
     of the side's bone (`by_bone`, e.g. from `bone_vertices`) nearer than the reach to the seam.
@@ -96,6 +105,9 @@ def seam_fields(
     `seed_points` holds the seam vertices' positions when `points` are another vertex set (the
     new vertices of a refinement zone, measured from the union's seam vertices); sources are
     always indices into it. A loop over fields (two per blending seam), vectorized inside.
+    `cache` keeps each seam's seed positions, bounds and centred copy between calls with the
+    same seed points (the refinement measures its new vertices round by round from the same
+    seams): a third of a small field's cost.
 
     Once a field's distance table is big enough for OpenBLAS to spread its product over threads
     (the 1M-triangle bench rig's largest: 1,092 vertices x 224 seam vertices), the rest of the
@@ -115,13 +127,17 @@ def seam_fields(
         for slot in np.flatnonzero((np.asarray(reach).reshape(-1) > 0) & has):
             p, side = divmod(int(slot), 2)
             r = float(reach[p, side])
-            seed_ids = seams.seeds_of(p)
             bone = int(seams.pairs[p, side])
             cand = verts[starts[bone] : starts[bone + 1]]
+            seed = None if cache is None else cache.get(p)
+            if seed is None:
+                seed = _seed_entry(seams.seeds_of(p), seed_pts)
+                if cache is not None:
+                    cache[p] = seed
+            seed_ids, seeds, low, high, centred = seed
             if len(cand) == 0 or len(seed_ids) == 0:
                 continue
-            seeds = seed_pts[seed_ids]
-            lo, hi = seeds.min(axis=0) - r, seeds.max(axis=0) + r
+            lo, hi = low - r, high + r
             c = pts[cand]
             cand = cand[np.all((c >= lo) & (c <= hi), axis=1)]
             if len(cand) == 0:
@@ -131,7 +147,7 @@ def seam_fields(
 
                 blas.enter_context(threadpool_limits(limits=1, user_api="blas"))
                 one_thread = True
-            d, j = nearest_seed(pts[cand], seeds)
+            d, j = nearest_seed(pts[cand], seeds, centred)
             keep = d < r
             out.append(
                 (np.full(int(keep.sum()), slot, dtype=np.int64), cand[keep], d[keep], seed_ids[j[keep]])
@@ -141,9 +157,19 @@ def seam_fields(
     return Fields(*(np.concatenate(c) for c in zip(*out, strict=True)))
 
 
+def _seed_entry(seed_ids: np.ndarray, seed_pts: np.ndarray) -> tuple:
+    seeds = seed_pts[seed_ids]
+    if len(seeds) == 0:
+        return seed_ids, seeds, None, None, None
+    return seed_ids, seeds, seeds.min(axis=0), seeds.max(axis=0), centred_seeds(seeds)
+
+
 def vertices_by_bone(vertex: np.ndarray, bone: np.ndarray, n_bones: int) -> tuple[np.ndarray, np.ndarray]:
-    """(vertices, starts) of (vertex, bone) pairs, as `bone_vertices` gives them."""
-    order = np.lexsort((vertex, bone))
+    """(vertices, starts) of (vertex, bone) pairs, as `bone_vertices` gives them. The pairs are
+    distinct, so one sort of an int64 (bone, vertex) key orders them as a 2-key lexsort would."""
+    vertex, bone = np.asarray(vertex, dtype=np.int64), np.asarray(bone, dtype=np.int64)
+    n_vertex = np.int64(int(vertex.max(initial=0)) + 1)
+    order = np.argsort(bone * n_vertex + vertex)
     return np.asarray(vertex)[order], np.searchsorted(np.asarray(bone)[order], np.arange(n_bones + 1))
 
 

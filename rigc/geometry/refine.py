@@ -99,10 +99,11 @@ def refine_near_seams(
     fields: Fields,
     band: Band,
     max_rounds: int = 40,
+    seed_cache: dict | None = None,
 ) -> Refined:
     """Split steep edges (see the module's doc) until none is left. `fields` must reach 1.5
     bands (so vertices just outside a band get their true z); the new vertices are measured
-    the same way, from the same seam vertices."""
+    the same way, from the same seam vertices (`seed_cache`: `seam_fields`' cache of them)."""
     pts = np.asarray(points, dtype=np.float64)
     f_all = np.asarray(faces, dtype=np.int64)
     fp_all = np.asarray(face_part, dtype=np.int64)
@@ -113,6 +114,7 @@ def refine_near_seams(
         return Refined(pts, f_all, fp_all, np.zeros((0, 2), dtype=np.int64), fields, 0)
     in_zone = _rings(f_all, steep, len(pts), 4)
     zone = _Zone.extract(pts, f_all[in_zone], fp_all[in_zone], pb, fields, seams)
+    zone.seed_cache = {} if seed_cache is None else seed_cache
     rounds = zone.refine(band, 1e-6 * diagonal(pts), max_rounds, half[in_zone])
     n_new = len(zone.points) - len(zone.to_global)
     to_global = np.concatenate([zone.to_global, len(pts) + np.arange(n_new)])
@@ -189,6 +191,7 @@ class _Zone:
     to_global: np.ndarray  # the zone's original vertices
     frozen_keys: np.ndarray  # edges on the zone's rim
     parent_rows: list
+    seed_cache: dict | None = None  # seam_fields' cache of the seams' seed points
 
     @classmethod
     def extract(cls, pts, faces, part, part_bone, fields: Fields, seams: Seams) -> _Zone:
@@ -269,7 +272,9 @@ class _Zone:
         key = np.unique(mid[mid >= 0] * n_bones + self.part_bone[self.part[f]])
         by_bone = vertices_by_bone(key // n_bones, key % n_bones, n_bones)
         reach = 1.5 * (band.reach * band.width).reshape(-1, 2)
-        fresh = seam_fields(self.points, self.seams, by_bone, reach, seed_points=self.sources)
+        fresh = seam_fields(
+            self.points, self.seams, by_bone, reach, seed_points=self.sources, cache=self.seed_cache
+        )
         self.fields = merge_fields(self.fields, fresh)
 
 

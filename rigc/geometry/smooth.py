@@ -126,10 +126,12 @@ def smooth_skinning(
     seams, width, share = band_widths(rig, skel, (points, faces, face_part), part_thickness, seam_table)
     radius = side_radius(seams, width, share)
     lap("bands")
-    fields = seam_fields(points, seams, bone_vertices(rigid, *seam_table, n_joints), FIELD_REACH * radius)
+    seeds: dict = {}  # the seams' seed points, kept for the refinement's measures
+    by_bone = bone_vertices(rigid, *seam_table, n_joints)
+    fields = seam_fields(points, seams, by_bone, FIELD_REACH * radius, cache=seeds)
     lap("fields")
     band = _band(seams, width, radius)
-    refined = refine_near_seams(points, faces, face_part, part_bone, seams, fields, band)
+    refined = refine_near_seams(points, faces, face_part, part_bone, seams, fields, band, seed_cache=seeds)
     lap("refine")
     rigid = _rebind(refined, rigid, part_bone, rank)
     fields = refined.fields.subset(refined.fields.dist < radius.reshape(-1)[refined.fields.field])
@@ -167,7 +169,9 @@ def _rebind(refined, rigid: np.ndarray, part_bone: np.ndarray, rank: np.ndarray)
     around = (refined.faces >= n_old).any(axis=1)
     faces = refined.faces[around]
     ids, local = np.unique(faces, return_inverse=True)
-    new = bind_rigid(local.reshape(-1, 3), refined.face_part[around], part_bone, rank, len(ids)).joint_of_vertex
+    new = bind_rigid(
+        local.reshape(-1, 3), refined.face_part[around], part_bone, rank, len(ids)
+    ).joint_of_vertex
     first_new = int(np.searchsorted(ids, n_old))
     return np.concatenate([np.asarray(rigid), new[first_new:].astype(np.asarray(rigid).dtype)])
 
