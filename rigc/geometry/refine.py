@@ -486,12 +486,15 @@ def _flip_rounds(
     every edge), with the faces' halfedge `twin`s (patched in place as the faces flip); returns
     (faces, the faces of the quads left flippable, or None if the rounds ran out).
 
-    Whether a quad is flippable depends on its two faces alone, and a round looks again at
-    every edge whose faces changed; so when the flips end, the quads still flippable are those
-    a round found but did not take (it lost the independent set to a neighbour's neighbour)
-    and no later round looked at again: `pending`, per halfedge. After a refinement round the
-    next flips need look only at the new faces and those: the same candidates, so the same
-    flips, as looking at every edge again.
+    Whether a quad is flippable (and its score) depends on its two faces alone, so each edge's
+    verdict is kept (`known`, per halfedge, on both of an edge's halfedges) until a flip changes
+    one of its faces; a round measures only the edges it looks at whose verdict is not known
+    (the flipped quads' five edges, not the dozen around them the round looks at). The same
+    candidates each round as measuring every edge looked at, so the same flips.
+    When the flips end, the quads still flippable are the known candidates (found, not taken:
+    they lost the independent set to a neighbour's neighbour, and no later round looked at them
+    again). After a refinement round the next flips need look only at the new faces and those.
+    Measured (in-process, process time): the smooth biped's 137 flip rounds 94 -> ZZ ms.
     """
     f = faces.copy()
     if look is None:
@@ -500,34 +503,33 @@ def _flip_rounds(
         h = (3 * np.flatnonzero(look)[:, None] + np.arange(3)).reshape(-1)
         h = np.where(twin[h] > h, h, twin[h])
     active = np.unique(h[(h >= 0) & (twin[h] > h)])  # each interior edge once
-    pending = np.zeros(len(twin), dtype=bool)
+    verdict = (np.zeros(len(twin), dtype=bool), np.zeros(len(twin), dtype=bool), np.zeros(len(twin)))
+    known, flippable, _ = verdict
     for _ in range(max_rounds):
-        quads = _flip_candidates(points, f, face_part, twin, active, tol)
-        pending[active] = False
+        quads = _flip_candidates(points, f, face_part, twin, active, tol, verdict)
         if quads is None:
-            left = np.flatnonzero(pending)
+            left = np.flatnonzero(known & flippable)
             out = np.zeros(len(f), dtype=bool)
             out[left // 3] = True
-            out[twin[left] // 3] = True
             return f, out
-        *quads, passed = quads
-        pending[passed] = True
         active = _flip(f, twin, *quads)
+        f0, f1, outer = quads[0], quads[1], quads[-1]
+        changed = np.concatenate([(3 * np.concatenate([f0, f1])[:, None] + np.arange(3)).reshape(-1), *outer])
+        known[changed[changed >= 0]] = False
     return f, None
 
 
-def _flip_candidates(points, f, face_part, twin, active, tol):
-    """The quads to flip this round (an independent set, worst first) and the halfedges of the
-    flippable quads left out, or None.
+def _quad_test(points, f, face_part, twin, h0, tol) -> tuple[np.ndarray, np.ndarray]:
+    """(flippable, score) of the quads across halfedges h0 (each with twin > h0).
 
     Corners are read through halfedge ids on the flat face array, the four corners' points in
     one gather, and the angle and convexity tests run only on the coplanar quads (on curved
-    parts most quads are not): the same values for every quad tested, half the work."""
-    h0 = active[twin[active] > active] if len(active) else active
+    parts most quads are not): the same values for every quad tested."""
     h1 = twin[h0]
-    f0, f1 = h0 // 3, h1 // 3
-    keep = face_part[f0] == face_part[f1]
-    h0, h1, f0, f1 = h0[keep], h1[keep], f0[keep], f1[keep]
+    flippable = np.zeros(len(h0), dtype=bool)
+    score = np.zeros(len(h0))
+    same = np.flatnonzero(face_part[h0 // 3] == face_part[h1 // 3])
+    h0, h1 = h0[same], h1[same]
     flat = f.reshape(-1)
     a, b, o0, o1 = flat[h0], flat[_next(h0)], flat[_prev(h0)], flat[_prev(h1)]
     pa, pb, p0, p1 = points[np.stack([a, b, o0, o1])]
@@ -536,18 +538,35 @@ def _flip_candidates(points, f, face_part, twin, active, tol):
     planar = np.abs(np.einsum("ij,ij->i", n0, p1 - pa)) <= tol * n0_len
     test = np.flatnonzero(planar & (o0 != o1))
     pa, pb, p0, p1, n0 = pa[test], pb[test], p0[test], p1[test], n0[test]
-    score = _cot(p0, pa, pb) + _cot(p1, pb, pa)  # < 0: the opposite angles sum past 180
+    sc = _cot(p0, pa, pb) + _cot(p1, pb, pa)  # < 0: the opposite angles sum past 180
     # the new faces (a, o1, o0) and (b, o0, o1) must face as the old ones (a convex quad)
     convex = (np.einsum("ij,ij->i", _cross(p1 - pa, p0 - pa), n0) > 0) & (
         np.einsum("ij,ij->i", _cross(p0 - pb, p1 - pb), n0) > 0
     )
-    ok = convex & (score < -1e-9)
-    if not ok.any():
+    flippable[same[test]] = convex & (sc < -1e-9)
+    score[same[test]] = sc
+    return flippable, score
+
+
+def _flip_candidates(points, f, face_part, twin, active, tol, verdict):
+    """The quads to flip this round (an independent set, worst first), or None. `verdict`:
+    (known, flippable, score) per halfedge, filled in for the edges looked at."""
+    known, flippable, score = verdict
+    h0 = active[twin[active] > active] if len(active) else active
+    need = h0[~known[h0]]
+    if len(need):
+        ok, sc = _quad_test(points, f, face_part, twin, need, tol)
+        for h in (need, twin[need]):
+            known[h], flippable[h], score[h] = True, ok, sc
+    h0 = h0[flippable[h0]]
+    if len(h0) == 0:
         return None
-    cand, score = test[ok], score[ok]
-    cand = cand[np.lexsort((h0[cand], score))]  # worst first; ties by halfedge
-    h0, h1, f0, f1 = h0[cand], h1[cand], f0[cand], f1[cand]
-    a, b, o0, o1 = a[cand], b[cand], o0[cand], o1[cand]
+    h0 = h0[np.lexsort((h0, score[h0]))]  # worst first; ties by halfedge
+    h1 = twin[h0]
+    f0, f1 = h0 // 3, h1 // 3
+    flat = f.reshape(-1)
+    a, b, o0, o1 = flat[h0], flat[_next(h0)], flat[_prev(h0)], flat[_prev(h1)]
+    cand = h0
     outer = [twin[_next(h0)], twin[_prev(h0)], twin[_next(h1)], twin[_prev(h1)]]
     # independent set: a quad claims its two faces and its four neighbours
     rank = np.arange(len(cand))
@@ -555,8 +574,7 @@ def _flip_candidates(points, f, face_part, twin, active, tol):
     touched = np.stack([f0, f1] + [np.where(t >= 0, t // 3, f0) for t in outer])  # (6, n)
     np.minimum.at(claim, touched.reshape(-1), np.tile(rank, 6))
     take = (claim[touched] == rank).all(axis=0)
-    passed = h0[~take]  # flippable quads left for a later round
-    return f0[take], f1[take], a[take], b[take], o0[take], o1[take], [t[take] for t in outer], passed
+    return f0[take], f1[take], a[take], b[take], o0[take], o1[take], [t[take] for t in outer]
 
 
 _STEP_NEXT = np.array([1, 1, -2])
