@@ -29,14 +29,23 @@ ROW_STEP = 0.9 * TARGET_RATIO  # row spacing in band widths, a little under the 
 
 def plan_rows(rig: Rig, skel: Skeleton, thickness: np.ndarray) -> dict[int, tuple[float, ...]]:
     """Part index -> heights (canonical y) of the rings to add, for the capsules and cylinders of
-    smooth joints (a loop over parts; each looks at its parent bone's parts)."""
+    smooth joints (a loop over parts; each looks at its parent bone's parts).
+
+    What does not depend on the part is computed once for all: the inverse placements (one
+    batched inverse: LAPACK per matrix, the same bits), each part's canonical bounds and corners,
+    the bend factors, the parts of each bone. 21 ms -> ZZ ms on the 100k smooth bench rig."""
     smooth = rig.smooth_joints()
     part_bone = np.array([p.bone for p in rig.parts], dtype=np.int64)
     bone_thick = np.zeros(len(rig.joints))
     np.maximum.at(bone_thick, part_bone, thickness)
     bend, given = joint_bend(rig), joint_blend(rig)
     placements = part_matrices(rig.parts, skel)
-    corners = _corners(rig, skel, placements)
+    bounds = [canonical_bounds(part, skel) for part in rig.parts]
+    corners = _corners(bounds, placements)
+    factor = bend_factor(bend)
+    inverse = np.linalg.inv(placements) if len(placements) else placements
+    order = np.argsort(part_bone, kind="stable")
+    bone_start = np.searchsorted(part_bone[order], np.arange(len(rig.joints) + 1))
     rows: dict[int, tuple[float, ...]] = {}
     for k, part in enumerate(rig.parts):
         bone = part.bone
@@ -45,17 +54,15 @@ def plan_rows(rig: Rig, skel: Skeleton, thickness: np.ndarray) -> dict[int, tupl
             continue
         width = given[bone]
         if not np.isfinite(width):
-            width = 1.5 * min(bone_thick[parent], bone_thick[bone]) * float(bend_factor(bend[bone]))
+            width = 1.5 * min(bone_thick[parent], bone_thick[bone]) * float(factor[bone])
         reach = min(width, float(skel.lengths[bone]))
-        theirs = np.flatnonzero(part_bone == parent)
+        theirs = order[bone_start[parent] : bone_start[parent + 1]]
         if width <= 0 or len(theirs) == 0:
             continue
         # the parent's material along this part's axis: its boxes' corners in this part's frame
-        local = np.linalg.inv(placements[k])
+        local = inverse[k]
         pts = np.concatenate([corners[j] for j in theirs]) @ local[:3, :3].T + local[:3, 3]
-        half = float(canonical_bounds(part, skel)[1, 1]) - (
-            float(part.radius) if part.shape == "capsule" else 0.0
-        )
+        half = float(bounds[k][1, 1]) - (float(part.radius) if part.shape == "capsule" else 0.0)
         lo, hi = max(-half, pts[:, 1].min() - reach), min(half, pts[:, 1].max() + reach)
         heights = _heights(lo, hi, half, ROW_STEP * width)
         if heights:
@@ -63,12 +70,12 @@ def plan_rows(rig: Rig, skel: Skeleton, thickness: np.ndarray) -> dict[int, tupl
     return rows
 
 
-def _corners(rig: Rig, skel: Skeleton, placements: np.ndarray) -> list[np.ndarray]:
+def _corners(bounds: list[np.ndarray], placements: np.ndarray) -> list[np.ndarray]:
     """(8, 3) model-space corners of each part's placed canonical bounding box."""
+    pick = np.array([[i, j, m] for i in (0, 1) for j in (0, 1) for m in (0, 1)])
     out = []
-    for k, part in enumerate(rig.parts):
-        b = canonical_bounds(part, skel)
-        c = np.array([[b[i, 0], b[j, 1], b[m, 2]] for i in (0, 1) for j in (0, 1) for m in (0, 1)])
+    for k, b in enumerate(bounds):
+        c = b[pick, np.arange(3)]
         out.append(c @ placements[k, :3, :3].T + placements[k, :3, 3])
     return out
 
