@@ -252,16 +252,21 @@ class _Zone:
                 look[: len(kept)] = recheck[kept]
             twin = _carry_twins(twin, kept, split_faces)
             self.faces, recheck = _flip_rounds(self.points, split_faces, self.part, flat_tol, look, twin)
-            redo = (self.faces != split_faces).any(axis=1)
-            redo[len(kept) :] = True
-            fresh = np.zeros(self.faces.shape, dtype=bool)
-            fresh[: len(kept)] = half[kept]
-            rows = np.flatnonzero(redo)
-            fresh[rows] = _steep_rows(
-                self.faces[rows], self.part_bone[self.part[rows]], self.fields, band, by_home
-            )
-            half = fresh
+            half = self._steep_after(half, kept, split_faces, band, by_home)
         raise RuntimeError("seam refinement did not converge")
+
+    def _steep_after(self, half, kept, split_faces, band: Band, by_home) -> np.ndarray:
+        """`steep_edges` of the zone's faces after a round, from `half` before it: the kept
+        faces (`kept`: their rows before; they come first) that no flip changed keep theirs."""
+        redo = (self.faces != split_faces).any(axis=1)
+        redo[len(kept) :] = True
+        fresh = np.zeros(self.faces.shape, dtype=bool)
+        fresh[: len(kept)] = half[kept]
+        rows = np.flatnonzero(redo)
+        fresh[rows] = _steep_rows(
+            self.faces[rows], self.part_bone[self.part[rows]], self.fields, band, by_home
+        )
+        return fresh
 
     def _measure(self, mid: np.ndarray, band: Band) -> None:
         """Field entries of this round's midpoints: exact distances from the seam vertices, for
