@@ -72,9 +72,13 @@ def nearest_seed(
     then the distance to the chosen seed recomputed directly, so it is exact to rounding.
     `centred`: `centred_seeds(seeds)`, when the same seeds are asked again."""
     centre, s, s2 = centred_seeds(seeds) if centred is None else centred
+    rows = max(1, _BLOCK // max(len(seeds), 1))
+    if len(queries) <= rows:  # one block (nearly always): no output arrays to fill
+        q = queries - centre
+        j = np.argmin(s2[None, :] - 2.0 * (q @ s.T), axis=1)
+        return np.sqrt(((q - s[j]) ** 2).sum(axis=1)), j
     dist = np.empty(len(queries))
     best = np.empty(len(queries), dtype=np.int64)
-    rows = max(1, _BLOCK // max(len(seeds), 1))
     for lo in range(0, len(queries), rows):
         q = queries[lo : lo + rows] - centre
         d2 = s2[None, :] - 2.0 * (q @ s.T)

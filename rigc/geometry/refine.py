@@ -607,6 +607,6 @@ def _flip(f, twin, f0, f1, a, b, o0, o1, outer) -> np.ndarray:
         ok = t >= 0
         twin[t[ok]] = h[ok]
     around = np.concatenate([f0, f1] + [t[t >= 0] // 3 for t in outer])
-    active = np.unique((3 * around[:, None] + np.arange(3)).reshape(-1))
+    active = (3 * around[:, None] + np.arange(3)).reshape(-1)
     active = np.where(twin[active] > active, active, twin[active])
-    return np.unique(active[active >= 0])
+    return np.unique(active[active >= 0])  # one unique: the set is the same either way
