@@ -437,7 +437,9 @@ def _carry_twins(twin: np.ndarray, kept: np.ndarray, faces: np.ndarray) -> np.nd
     ok = t_face >= 0
     out[: len(t)][ok] = 3 * t_face[ok] + t[ok] % 3
     redo = np.concatenate([np.flatnonzero((t >= 0) & ~ok), np.arange(len(t), len(out))])
-    key = _halfedge_keys(faces).reshape(-1)[redo]
+    flat = faces.reshape(-1)
+    u, v = flat[redo], flat[_next(redo)]
+    key = np.minimum(u, v) * _KEY + np.maximum(u, v)
     order = np.argsort(key, kind="stable")
     ks = key[order]
     pair = np.flatnonzero(ks[1:] == ks[:-1])
@@ -504,10 +506,11 @@ def _flip_rounds(
     f = faces.copy()
     if look is None:
         h = np.arange(len(twin))
+        active = h[twin > h]  # each interior edge once, sorted
     else:
         h = (3 * np.flatnonzero(look)[:, None] + np.arange(3)).reshape(-1)
         h = np.where(twin[h] > h, h, twin[h])
-    active = np.unique(h[(h >= 0) & (twin[h] > h)])  # each interior edge once
+        active = np.unique(h[(h >= 0) & (twin[h] > h)])
     verdict = (np.zeros(len(twin), dtype=bool), np.zeros(len(twin), dtype=bool), np.zeros(len(twin)))
     known, flippable, _ = verdict
     for _ in range(max_rounds):
