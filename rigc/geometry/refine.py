@@ -64,29 +64,40 @@ def steep_edges(
     """(F, 3) bool: edge k of face f (corner k to k + 1) is steep for a field of f's bone.
 
     A loop over fields, each looking at the faces of its home bone through one scratch array
-    of z per vertex (set for the field's entries, then cleared): O(faces of the bone) each."""
-    out = np.zeros(faces.shape, dtype=bool)
+    of z per vertex (set for the field's entries, then cleared): O(faces of the bone) each. The
+    faces are put in bone order once, so each field reads and marks a contiguous run of them
+    (views, not a gather and a scatter per field; nothing to reorder when the faces come in
+    bone order, as the bench centipedes' do).
+    Every field at once over the whole mesh was tried and lost (37 ms against 17 at 100k): the
+    per-field runs stay in cache."""
     order = np.argsort(face_bone, kind="stable")
     n_bones = int(max(face_bone.max(initial=0), band.home.max(initial=0))) + 1
     bone_start = np.searchsorted(face_bone[order], np.arange(n_bones + 1))
+    in_order = bool(np.all(order == np.arange(len(order))))
+    by_bone = faces if in_order else faces[order]
+    marked = np.zeros(faces.shape, dtype=bool)
     starts = np.searchsorted(fields.field, np.arange(len(band.home) + 1))
     z = np.full(n_vertices, np.nan)
+    nxt = [1, 2, 0]
     for f in np.flatnonzero(np.diff(starts) > 0):
         bone = band.home[f]
-        own = order[bone_start[bone] : bone_start[bone + 1]]
-        if len(own) == 0:
+        lo, hi = bone_start[bone], bone_start[bone + 1]
+        if hi == lo:
             continue
         entries = slice(starts[f], starts[f + 1])
         vert = fields.vertex[entries]
         z[vert] = np.minimum(fields.dist[entries] / band.width[f], band.reach[f])
-        zc = z[faces[own]]
+        zc = z[by_bone[lo:hi]]
         z[vert] = np.nan
         found = ~np.isnan(zc)
         if not found.any():
             continue
         zc = np.where(found, zc, band.reach[f])
-        nxt = [1, 2, 0]
-        out[own] |= (np.abs(zc - zc[:, nxt]) > band.target) & (found | found[:, nxt])
+        marked[lo:hi] |= (np.abs(zc - zc[:, nxt]) > band.target) & (found | found[:, nxt])
+    if in_order:
+        return marked
+    out = np.empty_like(marked)
+    out[order] = marked
     return out
 
 
