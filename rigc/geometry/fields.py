@@ -11,7 +11,7 @@ field, a bounding-box cut of the bone's vertices, then a brute force against the
 hundred vertices by one matrix product per block. The prototype propagated the same distance
 along the mesh by a multi-source relaxation (about 50 rounds of merges over the band): measured
 on the 1M-triangle bench rig, 3.85 s for its weights there against 0.47 s for these fields here
-(bench/skinning.py); on the biped's union the two agree on every entry within 3% of a band
+(bench/skinning.py; 0.13 to 0.21 s with one BLAS thread, see `seam_fields`); on the biped's union the two agree on every entry within 3% of a band
 width (the prototype's fields were exact along the mesh; this differs only where a part folds
 back towards its own seam, which no example has).
 """

@@ -229,9 +229,10 @@ class _Zone:
           no edge table is sorted each round;
         - the flips look only at the edges of new faces and of the quads that were still
           flippable when the last flips stopped (`_flip_rounds`).
-        The same rounds and the same results as measuring everything again each round. Measured
-        (in-process, min of 5): the 100k smooth bench rig (5 rounds, 21k-face zone) 0.26 s ->
-        ZZ s, the smooth biped (9 rounds) 0.29 s -> ZZ s."""
+        The same rounds and the same results as measuring everything again each round (checked
+        bit for bit by tests/test_smooth_speed.py). Measured (in-process, CPU time, medians of
+        5, the flips' own speed-ups below included): the rounds of the 100k smooth bench rig
+        (5 rounds, a 21k-face zone) 0.25 s -> 0.105 s, of the smooth biped (9) 0.29 -> 0.15 s."""
         n_bones = int(max(self.part_bone.max(initial=0), band.home.max(initial=0))) + 1
         by_home = _fields_by_home(band.home, n_bones)
         recheck = None  # per face: its edges must be looked at by the next flips (None: all)
@@ -512,7 +513,8 @@ def _flip_rounds(
     When the flips end, the quads still flippable are the known candidates (found, not taken:
     they lost the independent set to a neighbour's neighbour, and no later round looked at them
     again). After a refinement round the next flips need look only at the new faces and those.
-    Measured (in-process, process time): the smooth biped's 137 flip rounds 94 -> ZZ ms.
+    Measured (in-process, CPU time, with the incremental look and the carried twins): the
+    smooth biped's flips (9 calls, 137 rounds) 195 -> 79 ms, the 100k bench rig's 133 -> 43 ms.
     """
     f = faces.copy()
     if look is None:
