@@ -203,6 +203,7 @@ class _Zone:
     frozen_keys: np.ndarray  # edges on the zone's rim
     parent_rows: list
     seed_cache: dict | None = None  # seam_fields' cache of the seams' seed points
+    twin: np.ndarray | None = None  # (3F,) halfedge twins of `faces` when extracted
 
     @classmethod
     def extract(cls, pts, faces, part, part_bone, fields: Fields, seams: Seams) -> _Zone:
@@ -214,8 +215,12 @@ class _Zone:
         zf = Fields(
             fields.field[inside], to_local[fields.vertex[inside]], fields.dist[inside], fields.source[inside]
         )
-        keys, _, _, _, count = _edges(local, with_counts=True)
-        return cls(pts[to_global], local, part, part_bone, zf, pts, seams, to_global, keys[count == 1], [])
+        # the rim: the edges with one face in the zone, i.e. the halfedges without a twin there
+        twin = _twins(local)
+        rim = np.sort(_halfedge_keys(local).reshape(-1)[twin < 0])
+        zone = cls(pts[to_global], local, part, part_bone, zf, pts, seams, to_global, rim, [])
+        zone.twin = twin
+        return zone
 
     def refine(self, band: Band, flat_tol: float, max_rounds: int, half: np.ndarray) -> int:
         """Bisection rounds until no unfrozen edge is steep; returns how many ran. `half` (F, 3)
@@ -236,7 +241,7 @@ class _Zone:
         n_bones = int(max(self.part_bone.max(initial=0), band.home.max(initial=0))) + 1
         by_home = _fields_by_home(band.home, n_bones)
         recheck = None  # per face: its edges must be looked at by the next flips (None: all)
-        twin = _twins(self.faces)
+        twin = self.twin
         for done in range(max_rounds):
             hk = _halfedge_keys(self.faces)
             cand = hk[half]
@@ -349,17 +354,6 @@ def _edge_lengths(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
     nxt = faces[:, [1, 2, 0]]
     lo, hi = np.minimum(faces, nxt).reshape(-1), np.maximum(faces, nxt).reshape(-1)
     return np.sqrt(((points[lo] - points[hi]) ** 2).sum(axis=1)).reshape(faces.shape)
-
-
-def _edges(faces: np.ndarray, with_counts: bool = False):
-    """(unique edge keys, face_edge (F, 3): id of edge k = (f[k], f[k+1]), low ends, high ends[,
-    faces per edge])."""
-    k = _halfedge_keys(faces).reshape(-1)
-    if with_counts:
-        keys, inverse, count = np.unique(k, return_inverse=True, return_counts=True)
-        return keys, inverse.reshape(-1, 3), keys // _KEY, keys % _KEY, count
-    keys, inverse = np.unique(k, return_inverse=True)
-    return keys, inverse.reshape(-1, 3), keys // _KEY, keys % _KEY
 
 
 def _argmax_rows(values: np.ndarray, ids: np.ndarray) -> np.ndarray:
