@@ -9,7 +9,8 @@ the field does not reach counts as at the band's reach). Not by length: edges al
 How, and why it stays a valid mesh:
 - Only a zone is touched: the faces with a steep edge plus two rings. The zone's boundary edges
   are frozen (never split or flipped), so the faces outside keep their edges and the result is
-  conforming; edge tables and distances run on the zone alone. When nothing is steep (smooth
+  conforming; distances run on the zone alone, and each round costs about what it changes
+  (`_Zone.refine`). When nothing is steep (smooth
   capsules already carry rows, see rigc.geometry.rows) the refinement ends after one pass.
 - Longest-edge bisection: each face with a steep edge marks its longest edge (on a needle strip,
   the diagonal; splitting the steep sides too doubled the ring resolution each round, 19x more
