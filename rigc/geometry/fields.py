@@ -122,39 +122,56 @@ def seam_fields(
     pts = np.asarray(points, dtype=np.float64)
     seed_pts = pts if seed_points is None else np.asarray(seed_points, dtype=np.float64)
     verts, starts = by_bone
-    out: list[tuple[np.ndarray, ...]] = []
+    flat_reach = np.asarray(reach, dtype=np.float64).reshape(-1)
     # only the sides whose bone has vertices here: a refinement round's few new vertices lie on
     # a few bones, and looping over every side cost the smooth biped 2 ms a round
     has = np.diff(starts)[seams.pairs.reshape(-1)] > 0 if len(seams.pairs) else np.zeros(0, dtype=bool)
+    slots, seed_of = [], []
+    for slot in np.flatnonzero((flat_reach > 0) & has):
+        p = int(slot) // 2
+        seed = None if cache is None else cache.get(p)
+        if seed is None:
+            seed = _seed_entry(seams.seeds_of(p), seed_pts)
+            if cache is not None:
+                cache[p] = seed
+        if len(seed[0]):
+            slots.append(int(slot))
+            seed_of.append(seed)
+    if not slots:
+        return Fields.empty()
+    # the bounding-box cut of every side's bone vertices at once, in one pass over them
+    slot = np.array(slots, dtype=np.int64)
+    bone = seams.pairs.reshape(-1)[slot]
+    r = flat_reach[slot]
+    count = starts[bone + 1] - starts[bone]
+    row = np.repeat(starts[bone] - np.cumsum(count) + count, count) + np.arange(int(count.sum()))
+    of = np.repeat(np.arange(len(slot)), count)
+    low = np.stack([e[2] for e in seed_of]) - r[:, None]
+    high = np.stack([e[3] for e in seed_of]) + r[:, None]
+    c = pts[verts[row]]
+    inside = np.all((c >= low[of]) & (c <= high[of]), axis=1)
+    cand_all, queries = verts[row[inside]], c[inside]
+    bounds = np.searchsorted(of[inside], np.arange(len(slot) + 1))
+    out: list[tuple[np.ndarray, ...]] = []
     with contextlib.ExitStack() as blas:
         one_thread = False
-        for slot in np.flatnonzero((np.asarray(reach).reshape(-1) > 0) & has):
-            p, side = divmod(int(slot), 2)
-            r = float(reach[p, side])
-            bone = int(seams.pairs[p, side])
-            cand = verts[starts[bone] : starts[bone + 1]]
-            seed = None if cache is None else cache.get(p)
-            if seed is None:
-                seed = _seed_entry(seams.seeds_of(p), seed_pts)
-                if cache is not None:
-                    cache[p] = seed
-            seed_ids, seeds, low, high, centred = seed
-            if len(cand) == 0 or len(seed_ids) == 0:
-                continue
-            lo, hi = low - r, high + r
-            c = pts[cand]
-            cand = cand[np.all((c >= lo) & (c <= hi), axis=1)]
-            if len(cand) == 0:
-                continue
-            if not one_thread and min(len(cand), _BLOCK // len(seeds)) * len(seeds) * 3 > _BLAS_THREADED:
+        for k in np.flatnonzero(np.diff(bounds) > 0):
+            seed_ids, seeds, _, _, centred = seed_of[k]
+            lo, hi = bounds[k], bounds[k + 1]
+            if not one_thread and min(hi - lo, _BLOCK // len(seeds)) * len(seeds) * 3 > _BLAS_THREADED:
                 from threadpoolctl import threadpool_limits
 
                 blas.enter_context(threadpool_limits(limits=1, user_api="blas"))
                 one_thread = True
-            d, j = nearest_seed(pts[cand], seeds, centred)
-            keep = d < r
+            d, j = nearest_seed(queries[lo:hi], seeds, centred)
+            keep = d < r[k]
             out.append(
-                (np.full(int(keep.sum()), slot, dtype=np.int64), cand[keep], d[keep], seed_ids[j[keep]])
+                (
+                    np.full(int(keep.sum()), slot[k], dtype=np.int64),
+                    cand_all[lo:hi][keep],
+                    d[keep],
+                    seed_ids[j[keep]],
+                )
             )
     if not out:
         return Fields.empty()
