@@ -139,19 +139,9 @@ def seam_fields(
             seed_of.append(seed)
     if not slots:
         return Fields.empty()
-    # the bounding-box cut of every side's bone vertices at once, in one pass over them
     slot = np.array(slots, dtype=np.int64)
-    bone = seams.pairs.reshape(-1)[slot]
     r = flat_reach[slot]
-    count = starts[bone + 1] - starts[bone]
-    row = np.repeat(starts[bone] - np.cumsum(count) + count, count) + np.arange(int(count.sum()))
-    of = np.repeat(np.arange(len(slot)), count)
-    low = np.stack([e[2] for e in seed_of]) - r[:, None]
-    high = np.stack([e[3] for e in seed_of]) + r[:, None]
-    c = pts[verts[row]]
-    inside = np.all((c >= low[of]) & (c <= high[of]), axis=1)
-    cand_all, queries = verts[row[inside]], c[inside]
-    bounds = np.searchsorted(of[inside], np.arange(len(slot) + 1))
+    cand_all, queries, bounds = _box_cut(pts, by_bone, seams.pairs.reshape(-1)[slot], r, seed_of)
     out: list[tuple[np.ndarray, ...]] = []
     with contextlib.ExitStack() as blas:
         one_thread = False
@@ -176,6 +166,21 @@ def seam_fields(
     if not out:
         return Fields.empty()
     return Fields(*(np.concatenate(c) for c in zip(*out, strict=True)))
+
+
+def _box_cut(pts, by_bone, bone, r, seed_of) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(vertices, their points, bounds): the vertices of each side's `bone` inside its seam's
+    bounding box grown by the side's reach `r`, side k's at [bounds[k], bounds[k + 1]); every
+    side at once, in one pass over the bones' vertices."""
+    verts, starts = by_bone
+    count = starts[bone + 1] - starts[bone]
+    row = np.repeat(starts[bone] - np.cumsum(count) + count, count) + np.arange(int(count.sum()))
+    of = np.repeat(np.arange(len(bone)), count)
+    low = np.stack([e[2] for e in seed_of]) - r[:, None]
+    high = np.stack([e[3] for e in seed_of]) + r[:, None]
+    c = pts[verts[row]]
+    inside = np.all((c >= low[of]) & (c <= high[of]), axis=1)
+    return verts[row[inside]], c[inside], np.searchsorted(of[inside], np.arange(len(bone) + 1))
 
 
 def _seed_entry(seed_ids: np.ndarray, seed_pts: np.ndarray) -> tuple:
