@@ -244,22 +244,27 @@ class _Zone:
         recheck = None  # per face: its edges must be looked at by the next flips (None: all)
         twin = self.twin
         for done in range(max_rounds):
-            hk = _halfedge_keys(self.faces)
-            cand = hk[half]
-            steep = np.unique(cand[~_member(cand, self.frozen_keys)])
-            if len(steep) == 0:
+            # steep halfedges off the rim; a face has a steep edge if it holds one or its twin
+            hs = np.flatnonzero(half.reshape(-1))
+            hs = hs[~_member(_keys_of(self.faces, hs), self.frozen_keys)]
+            if len(hs) == 0:
                 return done
-            sel = np.flatnonzero(_member(hk, steep).any(axis=1))
-            keys = hk[sel]
-            length = _edge_lengths(self.points, self.faces[sel])
-            longest = keys[np.arange(len(sel)), _argmax_rows(length, keys)]
-            split = np.unique(longest[~_member(longest, self.frozen_keys)])  # the midpoints' numbering
+            tw = twin[hs]
+            sel = np.unique(np.concatenate([hs // 3, tw[tw >= 0] // 3]))
+            keys = _halfedge_keys(self.faces[sel])
+            col = _argmax_rows(_edge_lengths(self.points, self.faces[sel]), keys)
+            longest = keys[np.arange(len(sel)), col]
+            free = ~_member(longest, self.frozen_keys)
+            chosen, longest = 3 * sel[free] + col[free], longest[free]
+            split = np.unique(longest)  # key order: the midpoints' numbering
             a, b = split // _KEY, split % _KEY
-            mid = np.full(hk.shape, -1, dtype=np.int64)
-            if len(split):
-                at = np.searchsorted(split, hk).clip(max=len(split) - 1)
-                mid = np.where(split[at] == hk, len(self.points) + at, -1)
             n_old = len(self.points)
+            mid = np.full(3 * len(self.faces), -1, dtype=np.int64)  # per halfedge: its midpoint
+            at = n_old + np.searchsorted(split, longest)
+            mid[chosen] = at
+            tw = twin[chosen]
+            mid[tw[tw >= 0]] = at[tw >= 0]
+            mid = mid.reshape(-1, 3)
             self.points = np.concatenate([self.points, 0.5 * (self.points[a] + self.points[b])])
             self.parent_rows.append(np.stack([a, b], axis=1))
             self._measure(mid, band)
@@ -269,14 +274,17 @@ class _Zone:
                 look = np.ones(len(split_faces), dtype=bool)
                 look[: len(kept)] = recheck[kept]
             twin = _carry_twins(twin, kept, split_faces)
-            self.faces, recheck = _flip_rounds(self.points, split_faces, self.part, flat_tol, look, twin)
-            half = self._steep_after(half, kept, split_faces, band, by_home)
+            self.faces, recheck, flipped = _flip_rounds(
+                self.points, split_faces, self.part, flat_tol, look, twin
+            )
+            half = self._steep_after(half, kept, flipped, band, by_home)
         raise RuntimeError("seam refinement did not converge")
 
-    def _steep_after(self, half, kept, split_faces, band: Band, by_home) -> np.ndarray:
+    def _steep_after(self, half, kept, flipped, band: Band, by_home) -> np.ndarray:
         """`steep_edges` of the zone's faces after a round, from `half` before it: the kept
-        faces (`kept`: their rows before; they come first) that no flip changed keep theirs."""
-        redo = (self.faces != split_faces).any(axis=1)
+        faces (`kept`: their rows before; they come first) that no flip changed (`flipped`)
+        keep theirs."""
+        redo = flipped.copy()
         redo[len(kept) :] = True
         fresh = np.zeros(self.faces.shape, dtype=bool)
         fresh[: len(kept)] = half[kept]
@@ -335,6 +343,13 @@ def _steep_rows(
     steep = (np.abs(zc - zc[:, nxt]) > band.target) & (found | found[:, nxt])
     np.logical_or.at(out, row, steep)
     return out
+
+
+def _keys_of(faces: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """The vertex-pair keys of halfedges h (3f + k: corner k to k + 1 of face f)."""
+    flat = faces.reshape(-1)
+    u, v = flat[h], flat[_next(h)]
+    return np.minimum(u, v) * _KEY + np.maximum(u, v)
 
 
 def _halfedge_keys(faces: np.ndarray) -> np.ndarray:
@@ -495,10 +510,11 @@ def _flip_rounds(
     look: np.ndarray | None,
     twin: np.ndarray,
     max_rounds: int = 200,
-) -> tuple[np.ndarray, np.ndarray | None]:
+) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
     """`coplanar_flips`, looking first only at the edges of the faces in `look` (F,) (None:
     every edge), with the faces' halfedge `twin`s (patched in place as the faces flip); returns
-    (faces, the faces of the quads left flippable, or None if the rounds ran out).
+    (faces, the faces of the quads left flippable or None if the rounds ran out, the faces
+    flipped).
 
     Whether a quad is flippable (and its score) depends on its two faces alone, so each edge's
     verdict is kept (`known`, per halfedge, on both of an edge's halfedges) until a flip changes
@@ -521,18 +537,20 @@ def _flip_rounds(
         active = np.unique(h[(h >= 0) & (twin[h] > h)])
     verdict = (np.zeros(len(twin), dtype=bool), np.zeros(len(twin), dtype=bool), np.zeros(len(twin)))
     known, flippable, _ = verdict
+    flipped = np.zeros(len(f), dtype=bool)
     for _ in range(max_rounds):
         quads = _flip_candidates(points, f, face_part, twin, active, tol, verdict)
         if quads is None:
             left = np.flatnonzero(known & flippable)
             out = np.zeros(len(f), dtype=bool)
             out[left // 3] = True
-            return f, out
+            return f, out, flipped
         active = _flip(f, twin, *quads)
         f0, f1, outer = quads[0], quads[1], quads[-1]
+        flipped[f0] = flipped[f1] = True
         changed = np.concatenate([(3 * np.concatenate([f0, f1])[:, None] + np.arange(3)).reshape(-1), *outer])
         known[changed[changed >= 0]] = False
-    return f, None
+    return f, None, flipped
 
 
 def _quad_test(points, f, face_part, twin, h0, tol) -> tuple[np.ndarray, np.ndarray]:
