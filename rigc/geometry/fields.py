@@ -11,13 +11,14 @@ field, a bounding-box cut of the bone's vertices, then a brute force against the
 hundred vertices by one matrix product per block. The prototype propagated the same distance
 along the mesh by a multi-source relaxation (about 50 rounds of merges over the band): measured
 on the 1M-triangle bench rig, 3.85 s for its weights there against 0.47 s for these fields here
-(bench/skinning.py); on the biped's union the two agree on every entry within 3% of a band
+(bench/skinning.py; 0.13 to 0.21 s with one BLAS thread, see `seam_fields`); on the biped's union the two agree on every entry within 3% of a band
 width (the prototype's fields were exact along the mesh; this differs only where a part folds
 back towards its own seam, which no example has).
 """
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,6 +26,9 @@ import numpy as np
 from rigc.geometry.seams import Seams
 
 _BLOCK = 1 << 22  # distance-table entries per block of the brute force
+_BLAS_THREADED = 1 << 18  # m n k past which OpenBLAS splits a dgemm over threads (65536 x its
+# GEMM_MULTITHREAD_THRESHOLD, 4)
+_VERTEX_KEY = np.int64(1 << 32)  # (field, vertex) packed in one int64: vertex ids < 2^32
 
 
 @dataclass(frozen=True)
@@ -59,17 +63,22 @@ def bone_vertices(
     return vertices_by_bone(verts, bones, n_bones)
 
 
-def nearest_seed(queries: np.ndarray, seeds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def nearest_seed(
+    queries: np.ndarray, seeds: np.ndarray, centred: tuple | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """(distance, index into seeds) of the nearest seed to each query point (rows of (n, 3)).
 
     Candidates from |q|^2 - 2 q.s + |s|^2 on centred coordinates (one matrix product per block),
-    then the distance to the chosen seed recomputed directly, so it is exact to rounding."""
-    centre = seeds.mean(axis=0)
-    s = seeds - centre
-    s2 = np.einsum("ij,ij->i", s, s)
+    then the distance to the chosen seed recomputed directly, so it is exact to rounding.
+    `centred`: `centred_seeds(seeds)`, when the same seeds are asked again."""
+    centre, s, s2 = centred_seeds(seeds) if centred is None else centred
+    rows = max(1, _BLOCK // max(len(seeds), 1))
+    if len(queries) <= rows:  # one block (nearly always): no output arrays to fill
+        q = queries - centre
+        j = np.argmin(s2[None, :] - 2.0 * (q @ s.T), axis=1)
+        return np.sqrt(((q - s[j]) ** 2).sum(axis=1)), j
     dist = np.empty(len(queries))
     best = np.empty(len(queries), dtype=np.int64)
-    rows = max(1, _BLOCK // max(len(seeds), 1))
     for lo in range(0, len(queries), rows):
         q = queries[lo : lo + rows] - centre
         d2 = s2[None, :] - 2.0 * (q @ s.T)
@@ -79,58 +88,137 @@ def nearest_seed(queries: np.ndarray, seeds: np.ndarray) -> tuple[np.ndarray, np
     return dist, best
 
 
+def centred_seeds(seeds: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(centre, seeds - centre, their squared norms): what `nearest_seed` needs of its seeds."""
+    centre = seeds.mean(axis=0)
+    s = seeds - centre
+    return centre, s, np.einsum("ij,ij->i", s, s)
+
+
 def seam_fields(
     points: np.ndarray,
     seams: Seams,
     by_bone: tuple[np.ndarray, np.ndarray],
     reach: np.ndarray,
     seed_points: np.ndarray | None = None,
+    cache: dict | None = None,
 ) -> Fields:
     """The fields of every pair side whose `reach` (P, 2) is positive: entries for the vertices
     of the side's bone (`by_bone`, e.g. from `bone_vertices`) nearer than the reach to the seam.
 
     `seed_points` holds the seam vertices' positions when `points` are another vertex set (the
     new vertices of a refinement zone, measured from the union's seam vertices); sources are
-    always indices into it. A loop over fields (two per blending seam), vectorized inside."""
+    always indices into it. A loop over fields (two per blending seam), vectorized inside.
+    `cache` keeps each seam's seed positions, bounds and centred copy between calls with the
+    same seed points (the refinement measures its new vertices round by round from the same
+    seams): a third of a small field's cost.
+
+    Once a field's distance table is big enough for OpenBLAS to spread its product over threads
+    (the 1M-triangle bench rig's largest: 1,092 vertices x 224 seam vertices), the rest of the
+    loop runs with one BLAS thread: waking threads for products this small cost more than they
+    do (on the shared 2-core machine, the 1M rig's fields took 0.71 to 0.81 s of wall time with
+    2 threads, 0.13 to 0.21 s with one). The products' bits are the same either way (checked on
+    all 599 of that rig's fields: OpenBLAS splits the rows, not the sum over coordinates)."""
     pts = np.asarray(points, dtype=np.float64)
     seed_pts = pts if seed_points is None else np.asarray(seed_points, dtype=np.float64)
     verts, starts = by_bone
+    flat_reach = np.asarray(reach, dtype=np.float64).reshape(-1)
+    # only the sides whose bone has vertices here: a refinement round's few new vertices lie on
+    # a few bones, and looping over every side cost the smooth biped 2 ms a round
+    has = np.diff(starts)[seams.pairs.reshape(-1)] > 0 if len(seams.pairs) else np.zeros(0, dtype=bool)
+    slots, seed_of = [], []
+    for slot in np.flatnonzero((flat_reach > 0) & has):
+        p = int(slot) // 2
+        seed = None if cache is None else cache.get(p)
+        if seed is None:
+            seed = _seed_entry(seams.seeds_of(p), seed_pts)
+            if cache is not None:
+                cache[p] = seed
+        if len(seed[0]):
+            slots.append(int(slot))
+            seed_of.append(seed)
+    if not slots:
+        return Fields.empty()
+    slot = np.array(slots, dtype=np.int64)
+    r = flat_reach[slot]
+    cand_all, queries, bounds = _box_cut(pts, by_bone, seams.pairs.reshape(-1)[slot], r, seed_of)
     out: list[tuple[np.ndarray, ...]] = []
-    for slot in np.flatnonzero(np.asarray(reach).reshape(-1) > 0):
-        p, side = divmod(int(slot), 2)
-        r = float(reach[p, side])
-        seed_ids = seams.seeds_of(p)
-        bone = int(seams.pairs[p, side])
-        cand = verts[starts[bone] : starts[bone + 1]]
-        if len(cand) == 0 or len(seed_ids) == 0:
-            continue
-        seeds = seed_pts[seed_ids]
-        lo, hi = seeds.min(axis=0) - r, seeds.max(axis=0) + r
-        c = pts[cand]
-        cand = cand[np.all((c >= lo) & (c <= hi), axis=1)]
-        if len(cand) == 0:
-            continue
-        d, j = nearest_seed(pts[cand], seeds)
-        keep = d < r
-        out.append((np.full(int(keep.sum()), slot, dtype=np.int64), cand[keep], d[keep], seed_ids[j[keep]]))
+    with contextlib.ExitStack() as blas:
+        one_thread = False
+        for k in np.flatnonzero(np.diff(bounds) > 0):
+            seed_ids, seeds, _, _, centred = seed_of[k]
+            lo, hi = bounds[k], bounds[k + 1]
+            if not one_thread and min(hi - lo, _BLOCK // len(seeds)) * len(seeds) * 3 > _BLAS_THREADED:
+                from threadpoolctl import threadpool_limits
+
+                blas.enter_context(threadpool_limits(limits=1, user_api="blas"))
+                one_thread = True
+            d, j = nearest_seed(queries[lo:hi], seeds, centred)
+            keep = d < r[k]
+            out.append(
+                (
+                    np.full(int(keep.sum()), slot[k], dtype=np.int64),
+                    cand_all[lo:hi][keep],
+                    d[keep],
+                    seed_ids[j[keep]],
+                )
+            )
     if not out:
         return Fields.empty()
     return Fields(*(np.concatenate(c) for c in zip(*out, strict=True)))
 
 
+def _box_cut(pts, by_bone, bone, r, seed_of) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(vertices, their points, bounds): the vertices of each side's `bone` inside its seam's
+    bounding box grown by the side's reach `r`, side k's at [bounds[k], bounds[k + 1]); every
+    side at once, in one pass over the bones' vertices."""
+    verts, starts = by_bone
+    count = starts[bone + 1] - starts[bone]
+    row = np.repeat(starts[bone] - np.cumsum(count) + count, count) + np.arange(int(count.sum()))
+    of = np.repeat(np.arange(len(bone)), count)
+    low = np.stack([e[2] for e in seed_of]) - r[:, None]
+    high = np.stack([e[3] for e in seed_of]) + r[:, None]
+    c = pts[verts[row]]
+    inside = np.all((c >= low[of]) & (c <= high[of]), axis=1)
+    return verts[row[inside]], c[inside], np.searchsorted(of[inside], np.arange(len(bone) + 1))
+
+
+def _seed_entry(seed_ids: np.ndarray, seed_pts: np.ndarray) -> tuple:
+    seeds = seed_pts[seed_ids]
+    if len(seeds) == 0:
+        return seed_ids, seeds, None, None, None
+    return seed_ids, seeds, seeds.min(axis=0), seeds.max(axis=0), centred_seeds(seeds)
+
+
 def vertices_by_bone(vertex: np.ndarray, bone: np.ndarray, n_bones: int) -> tuple[np.ndarray, np.ndarray]:
-    """(vertices, starts) of (vertex, bone) pairs, as `bone_vertices` gives them."""
-    order = np.lexsort((vertex, bone))
+    """(vertices, starts) of (vertex, bone) pairs, as `bone_vertices` gives them. The pairs are
+    distinct, so one sort of an int64 (bone, vertex) key orders them as a 2-key lexsort would."""
+    vertex, bone = np.asarray(vertex, dtype=np.int64), np.asarray(bone, dtype=np.int64)
+    n_vertex = np.int64(int(vertex.max(initial=0)) + 1)
+    order = np.argsort(bone * n_vertex + vertex)
     return np.asarray(vertex)[order], np.searchsorted(np.asarray(bone)[order], np.arange(n_bones + 1))
 
 
 def merge_fields(a: Fields, b: Fields) -> Fields:
-    """Entries of both (no (field, vertex) in both), sorted by (field, vertex)."""
-    field, vertex = np.concatenate([a.field, b.field]), np.concatenate([a.vertex, b.vertex])
-    order = np.lexsort((vertex, field))
-    return Fields(
-        field[order],
-        vertex[order],
-        np.concatenate([a.dist, b.dist])[order],
-        np.concatenate([a.source, b.source])[order],
-    )
+    """Entries of both (no (field, vertex) in both), sorted by (field, vertex).
+
+    Both are sorted already wherever rigc merges (a refinement round's new entries, the zone's
+    entries back into the mesh's): then the two are merged by position, a search of one in the
+    other instead of a lexsort of both (the refinement merged 6 times, 9 ms on the 100k smooth
+    bench rig; about 2 ms so)."""
+    ka, kb = a.field * _VERTEX_KEY + a.vertex, b.field * _VERTEX_KEY + b.vertex
+    n = len(ka) + len(kb)
+    if np.any(np.diff(ka) <= 0) or np.any(np.diff(kb) <= 0):
+        order = np.lexsort((np.concatenate([a.vertex, b.vertex]), np.concatenate([a.field, b.field])))
+        at = np.empty(n, dtype=np.int64)
+        at[order] = np.arange(n)
+    else:
+        at = np.concatenate(
+            [np.arange(len(ka)) + np.searchsorted(kb, ka), np.arange(len(kb)) + np.searchsorted(ka, kb)]
+        )
+    out = []
+    for x, y in ((a.field, b.field), (a.vertex, b.vertex), (a.dist, b.dist), (a.source, b.source)):
+        merged = np.empty(n, dtype=np.result_type(x, y))
+        merged[at] = np.concatenate([x, y])
+        out.append(merged)
+    return Fields(*out)
