@@ -22,13 +22,10 @@ scheduler 4.5 ms, sandbox 2 ms, the rest Dask's worker), so about a tenth of a 0
 
 from __future__ import annotations
 
-import importlib.metadata
 import itertools
-import logging
-import platform
 import re
+import sys
 import traceback
-import uuid
 import warnings
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
@@ -80,7 +77,9 @@ def check_address(address: str | None, command: str) -> None:
 
 def versions() -> dict[str, str]:
     """The versions of rigc, Python and the libraries that shape its output, in this process."""
-    found = {"rigc": rigc.__version__, "python": ".".join(platform.python_version_tuple()[:2])}
+    import importlib.metadata  # start-up: 18 ms (email, zipfile, csv) that only a cluster run needs
+
+    found = {"rigc": rigc.__version__, "python": f"{sys.version_info.major}.{sys.version_info.minor}"}
     for dist in DISTRIBUTIONS:
         try:
             found[dist] = importlib.metadata.version(dist)
@@ -154,6 +153,8 @@ class _Batch:
         self.results: list[JobResult | None] = [None] * len(jobs)
 
     def submit(self, i: int):
+        import uuid  # start-up: only a cluster run names tasks
+
         key = f"rigc-{self.command}-{Path(self.labels[i]).name}-{uuid.uuid4().hex[:8]}"
         packed = sandbox.pack(self.bundle(self.jobs[i]))
         with warnings.catch_warnings():  # a job's files are its arguments, large or not
@@ -216,6 +217,8 @@ def _connect(address: str, command: str):
         raise UsageError(
             f"rigc {command}: --scheduler needs Dask distributed on this machine: pip install 'rigc[cluster]'"
         ) from None
+    import logging  # start-up: 2 ms that only a cluster run needs
+
     logging.getLogger("distributed").setLevel(logging.ERROR)  # rigc reports failures itself
     try:
         client = Client(address, timeout=CONNECT_TIMEOUT_S, set_as_default=False)

@@ -17,13 +17,10 @@ against a 50 ms compile of a small generated rig.
 
 from __future__ import annotations
 
+import _thread  # its Lock is threading's; `threading` itself costs start-up 1.7 ms
 import dataclasses
 import functools
-import hashlib
 import os
-import shutil
-import tempfile
-import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -35,7 +32,7 @@ from rigc.ci.batch import JobResult, guarded
 from rigc.diagnostics import SpecError
 from rigc.frontend.yaml_source import load_yaml
 
-_CWD_LOCK = threading.Lock()  # os.chdir is process-wide
+_CWD_LOCK = _thread.allocate_lock()  # os.chdir is process-wide
 SCRATCH_MIN_FREE = 1 << 30  # bytes free on /dev/shm to put sandboxes there
 _STAND_IN = b"rigc: a stand-in for an output that exists on the client\n"
 
@@ -126,6 +123,9 @@ def pack(bundle: Bundle) -> Packed:
 
 def execute(fn: Callable[[Any], JobResult], job: Any, packed: Packed, worker: str) -> Returned:
     """Run fn(job) in a private mirror of the client's files; what it wrote comes back."""
+    import shutil  # start-up: these two (with zlib, bz2, lzma, random) only a worker needs
+    import tempfile
+
     start = time.perf_counter()
     with _CWD_LOCK:
         tmp = os.path.realpath(tempfile.mkdtemp(prefix="rigc-job-", dir=_scratch()))
@@ -193,6 +193,8 @@ def _collect(packed: Packed, fs: str) -> tuple[dict[str, bytes], tuple[str, ...]
     """Files new or changed under the mirror, and the shipped files and stand-ins that are gone.
     A stand-in left as it was (a job that failed with a bug) is no output: the client keeps its
     file, as a local run would."""
+    import hashlib  # start-up: 3 ms (OpenSSL) that only a worker needs
+
     shipped = {path: hashlib.sha256(data).digest() for path, data in packed.files.items()}
     shipped |= {path: hashlib.sha256(_STAND_IN).digest() for path in packed.outputs if path not in shipped}
     written = {}

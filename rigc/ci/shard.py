@@ -7,7 +7,6 @@ Python versions (unlike hash(), which is salted per process), independent of the
 
 from __future__ import annotations
 
-import hashlib
 import re
 from collections.abc import Callable, Sequence
 from typing import TypeVar
@@ -33,6 +32,8 @@ def parse_shard(text: str | None, command: str) -> tuple[int, int] | None:
 
 def shard_of(path: str, n: int) -> int:
     """The 1-based shard of the spec path `path` (as given on the command line) among n."""
+    import hashlib  # start-up: 3 ms (OpenSSL) that only a --shard run needs
+
     digest = hashlib.sha256(path.encode("utf-8", "surrogateescape")).digest()
     return int.from_bytes(digest[:8], "big") % n + 1
 
