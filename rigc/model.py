@@ -3,6 +3,8 @@
 Plain frozen dataclasses of tuples: cheap to build, hashable, and safe to share between passes
 and processes. Joints are stored parents-first; every index into `joints` is that order.
 Lengths are in model units, angles in degrees, unless a comment says otherwise.
+Every class has a docstring: without one, @dataclass makes it from inspect.signature, 0.7 ms
+per class on every start.
 """
 
 from __future__ import annotations
@@ -40,6 +42,9 @@ class Generated:
 
 @dataclass(frozen=True)
 class Joint:
+    """One joint of the skeleton (a bone from its head to its tail), as the spec wrote it or
+    generated it."""
+
     name: str
     parent: int  # index into Rig.joints, -1 for the root
     at: Vec3  # root: head in model space; others: offset from the parent's head (model axes)
@@ -92,6 +97,9 @@ class MeshData:
 
 @dataclass(frozen=True)
 class Part:
+    """One solid on a bone: a primitive shape or a mesh file, placed in the bone's frame or in
+    model space."""
+
     name: str
     bone: int  # index into Rig.joints
     shape: str  # one of SHAPES
@@ -115,6 +123,8 @@ class Part:
 
 @dataclass(frozen=True)
 class Pose:
+    """A named pose: rotations (and slides) per joint and the root's translation."""
+
     name: str
     rotations: tuple[Vec3, ...]  # degrees per joint (parents-first), X then Y then Z
     translate: Vec3  # root translation, model axes
@@ -129,6 +139,8 @@ class Pose:
 
 @dataclass(frozen=True)
 class Rig:
+    """A whole validated spec: skeleton, parts, poses and where it came from."""
+
     name: str
     up_axis: str  # "Y" or "Z"
     meters_per_unit: float

@@ -32,7 +32,7 @@ def _validate_in_fresh_process(cache: Path, *specs: Path) -> str:
 def test_first_start_generates_the_entry_later_starts_import_no_schema_library(tmp_path):
     cache = tmp_path / "cache"
     assert _validate_in_fresh_process(cache, BIPED) == "0 ['fastjsonschema']"  # generated: one entry
-    (entry,) = cache.iterdir()
+    (entry,) = cache.glob("schema-*")  # beside it: the dataclass cache (rigc.cache)
     assert entry.name.startswith("schema-") and entry.name.endswith(
         f".{sys.implementation.cache_tag}.marshal"
     )
@@ -48,7 +48,7 @@ def test_an_entry_of_another_schema_or_a_damaged_one_is_replaced(tmp_path, monke
     schema._fast_validator.cache_clear()
     try:
         assert schema.schema_accepts({"rigc": 1}) is False
-        (entry,) = tmp_path.iterdir()
+        (entry,) = tmp_path.glob("schema-*")
         *made_from, code = marshal.loads(entry.read_bytes())
         # an entry under the same name but made from another schema: its code must not be used
         always_valid = compile(

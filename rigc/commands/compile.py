@@ -61,6 +61,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 @dataclass(frozen=True)
 class CompileJob:
+    """One spec's compile, as a batch runs it (picklable for worker processes)."""
+
     spec: str
     outputs: tuple[str, ...] | None  # None: the default ./<name>.usda
     pose: str | None

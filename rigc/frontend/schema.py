@@ -18,7 +18,6 @@ import difflib
 import json
 import marshal
 import math
-import os
 import re
 import sys
 import zlib
@@ -27,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from rigc.atomic import write_atomic
+from rigc.cache import cache_dir
 from rigc.diagnostics import did_you_mean
 from rigc.frontend.context import SpecContext
 from rigc.frontend.values import got, number_hint, show, type_name
@@ -60,15 +60,6 @@ class JsonSchemaValuesException(ValueError):
         super().__init__(errors)
         self.errors = errors
 """
-
-
-def cache_dir() -> Path:
-    """Where rigc keeps what it generates once: $RIGC_CACHE_DIR, else $XDG_CACHE_HOME/rigc,
-    else ~/.cache/rigc."""
-    if os.environ.get("RIGC_CACHE_DIR"):
-        return Path(os.environ["RIGC_CACHE_DIR"])
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "rigc"
 
 
 @cache

@@ -1,0 +1,116 @@
+"""What a start of `rigc compile` pays for: not the cluster's or the sandbox's modules on a local
+compile, and not compiling rigc's dataclass methods again (rigc.cache) once they are cached."""
+
+from __future__ import annotations
+
+import marshal
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from support import loaded_after
+
+ROOT = Path(__file__).resolve().parents[1]
+BIPED = ROOT / "examples" / "biped.yaml"
+
+# Only `--scheduler`, `--shard` or a Dask worker needs these (rigc.ci.cluster, rigc.ci.sandbox,
+# rigc.ci.shard import them where they are used): 25 ms of a biped compile's start.
+CLUSTER_ONLY = (
+    "importlib.metadata",
+    "email",
+    "zipfile",
+    "csv",
+    "logging",
+    "uuid",
+    "hashlib",
+    "threading",
+    "socket",
+    "concurrent.futures",
+    "distributed",
+)
+
+# Every rigc dataclass of a compile, its generated methods' code (marshal bytes); the cache's
+# count of texts it had to compile in this process; and whether the same modules made again
+# by the stock dataclasses (its `exec` shadow removed, the modules reloaded) give that code.
+PROBE = """
+import dataclasses, importlib, marshal, sys
+from rigc.cli import main
+assert main(['compile', '-q', sys.argv[1], '-o', sys.argv[2]]) == 0
+def methods():
+    code = {}
+    for name, module in sorted(sys.modules.items()):
+        if name.startswith('rigc.'):
+            for cls in vars(module).values():
+                if isinstance(cls, type) and dataclasses.is_dataclass(cls) and cls.__module__ == name:
+                    for attr in ('__init__', '__repr__', '__eq__', '__hash__', '__setattr__', '__lt__'):
+                        fn = getattr(cls.__dict__.get(attr), '__wrapped__', cls.__dict__.get(attr))
+                        if hasattr(fn, '__code__'):
+                            code[f'{name}.{cls.__qualname__}.{attr}'] = marshal.dumps(fn.__code__)
+    return code
+code = methods()
+compiled = dataclasses.exec.compiled
+del dataclasses.exec
+for name in sorted({k.rsplit('.', 2)[0] for k in code}):
+    importlib.reload(sys.modules[name])
+stock = methods()
+print(compiled, len(code), stock == code)
+sys.stdout.flush()
+sys.stdout.buffer.write(marshal.dumps(code))
+"""
+
+
+def _compile_in_fresh_process(cache: Path, out: Path) -> tuple[int, int, dict[str, bytes]]:
+    """(texts compiled, methods seen, their code) of a biped compile with cache folder `cache`."""
+    env = {**os.environ, "RIGC_CACHE_DIR": str(cache)}
+    res = subprocess.run(
+        [sys.executable, "-c", PROBE, str(BIPED), str(out)], capture_output=True, env=env, timeout=120
+    )
+    assert res.returncode == 0, res.stderr.decode()
+    head, _, body = res.stdout.partition(b"\n")
+    compiled, seen, stock = head.split()
+    assert stock == b"True", "the cached methods differ from the stock dataclasses' ones"
+    return int(compiled), int(seen), marshal.loads(body)
+
+
+def test_a_local_compile_loads_none_of_the_cluster_modules(tmp_path):
+    out = tmp_path / "biped.usdc"
+    assert loaded_after([["compile", "-q", str(BIPED), "-o", str(out)]], CLUSTER_ONLY) == []
+    assert out.stat().st_size > 0
+
+
+def test_dataclass_methods_are_compiled_once_then_come_from_the_cache(tmp_path):
+    cache = tmp_path / "cache"
+    compiled, seen, first = _compile_in_fresh_process(cache, tmp_path / "a.usdc")
+    assert seen > 100 and compiled > 100  # the first start compiles every method and stores it
+    (entry,) = cache.glob("dataclasses.*")
+    assert entry.name == f"dataclasses.{sys.implementation.cache_tag}.marshal"
+    compiled, _, second = _compile_in_fresh_process(cache, tmp_path / "b.usdc")
+    assert compiled == 0  # a later start compiles none
+    assert second == first  # and runs the very code a compile of the same text gives
+    assert (tmp_path / "a.usdc").read_bytes() == (tmp_path / "b.usdc").read_bytes()
+
+
+def test_a_damaged_cache_is_compiled_again_and_replaced(tmp_path):
+    cache = tmp_path / "cache"
+    _, _, fresh = _compile_in_fresh_process(cache, tmp_path / "a.usdc")
+    (entry,) = cache.glob("dataclasses.*")
+    entry.write_bytes(entry.read_bytes()[:1000])  # cut short: marshal cannot read it
+    compiled, _, again = _compile_in_fresh_process(cache, tmp_path / "b.usdc")
+    assert compiled > 100 and again == fresh
+    assert _compile_in_fresh_process(cache, tmp_path / "c.usdc")[0] == 0  # rewritten whole
+
+
+def test_only_rigc_classes_are_stored(tmp_path):
+    cache = tmp_path / "cache"
+    code = (
+        "import dataclasses, rigc.model\n"
+        "@dataclasses.dataclass(frozen=True)\n"
+        "class Outside:\n    '''a user's class'''\n    x_outside: int\n"
+        "assert Outside(1) == Outside(1) and hash(Outside(2)) == hash(Outside(2))\n"
+    )
+    env = {**os.environ, "RIGC_CACHE_DIR": str(cache)}
+    subprocess.run([sys.executable, "-c", code], check=True, env=env, timeout=120)
+    texts = marshal.loads((cache / f"dataclasses.{sys.implementation.cache_tag}.marshal").read_bytes())
+    assert any("spec_index" in t for t in texts)  # rigc.model.Joint's __init__ is there
+    assert not any("x_outside" in t for t in texts)
