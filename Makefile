@@ -12,9 +12,14 @@ $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -e '.[dev]'
+	$(BIN)/python -m compileall -q rigc
 	touch $(STAMP)
 
+# rigc's modules byte-compiled (an editable install does not, and PYTHONDONTWRITEBYTECODE, set on
+# these machines, would compile them again on every start: ~150 ms of a `rigc compile`);
+# compileall redoes only the files changed since.
 install: $(STAMP)
+	$(BIN)/python -m compileall -q rigc
 
 demo: $(STAMP)
 	mkdir -p build
