@@ -9,7 +9,10 @@ from __future__ import annotations
 import contextlib
 import os
 from collections.abc import Callable, Iterator
-from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # only called with Paths: importing pathlib would cost `rigc --help` 4 ms
+    from pathlib import Path
 
 
 def temp_path_for(target: Path) -> Path:

@@ -49,7 +49,7 @@ def methods():
                             code[f'{name}.{cls.__qualname__}.{attr}'] = marshal.dumps(fn.__code__)
     return code
 code = methods()
-compiled = dataclasses.exec.compiled
+compiled = sum(map(len, dataclasses.exec.compiled.values()))
 del dataclasses.exec
 for name in sorted({k.rsplit('.', 2)[0] for k in code}):
     importlib.reload(sys.modules[name])
@@ -111,6 +111,8 @@ def test_only_rigc_classes_are_stored(tmp_path):
     )
     env = {**os.environ, "RIGC_CACHE_DIR": str(cache)}
     subprocess.run([sys.executable, "-c", code], check=True, env=env, timeout=120)
-    texts = marshal.loads((cache / f"dataclasses.{sys.implementation.cache_tag}.marshal").read_bytes())
+    tables = marshal.loads((cache / f"dataclasses.{sys.implementation.cache_tag}.marshal").read_bytes())
+    assert "rigc.model" in tables and all(module.startswith("rigc.") for module in tables)
+    texts = [text for table in tables.values() for text in marshal.loads(table)]
     assert any("spec_index" in t for t in texts)  # rigc.model.Joint's __init__ is there
     assert not any("x_outside" in t for t in texts)

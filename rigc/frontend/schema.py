@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from rigc.atomic import write_atomic
-from rigc.cache import cache_dir
+from rigc.cache import cache_folder
 from rigc.diagnostics import did_you_mean
 from rigc.frontend.context import SpecContext
 from rigc.frontend.values import got, number_hint, show, type_name
@@ -77,7 +77,7 @@ def _fast_validator() -> tuple[Any, type]:
     """
     made_from = (schema_path().read_bytes(), _fastjsonschema_version(), CODEGEN_REVISION)
     name = f"schema-{zlib.crc32(b''.join(made_from)):08x}.{sys.implementation.cache_tag}.marshal"
-    cached = cache_dir() / name
+    cached = Path(cache_folder()) / name
     try:
         *stored_from, code = marshal.loads(cached.read_bytes())
         if tuple(stored_from) != made_from:
