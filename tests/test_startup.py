@@ -111,8 +111,66 @@ def test_only_rigc_classes_are_stored(tmp_path):
     )
     env = {**os.environ, "RIGC_CACHE_DIR": str(cache)}
     subprocess.run([sys.executable, "-c", code], check=True, env=env, timeout=120)
-    tables = marshal.loads((cache / f"dataclasses.{sys.implementation.cache_tag}.marshal").read_bytes())
+    _, _, tables = marshal.loads((cache / f"dataclasses.{sys.implementation.cache_tag}.marshal").read_bytes())
     assert "rigc.model" in tables and all(module.startswith("rigc.") for module in tables)
     texts = [text for table in tables.values() for text in marshal.loads(table)]
     assert any("spec_index" in t for t in texts)  # rigc.model.Joint's __init__ is there
     assert not any("x_outside" in t for t in texts)
+
+
+REGEX_PROBE = """
+import re, sys
+from rigc.cli import main
+assert main(['compile', '-q', sys.argv[1], '-o', sys.argv[2]]) == 0
+print(re._compiler.compile.compiled)
+"""
+
+
+def test_regular_expressions_come_from_the_cache_from_the_third_start_and_equal_re_s_own(tmp_path):
+    import _sre
+
+    from rigc import cache as cache_module
+
+    cache = tmp_path / "cache"
+    env = {**os.environ, "RIGC_CACHE_DIR": str(cache)}
+    compiled = []
+    for k in range(3):  # noted at the first start, stored at the second, used from the third
+        res = subprocess.run(
+            [sys.executable, "-c", REGEX_PROBE, str(BIPED), str(tmp_path / f"{k}.usdc")],
+            capture_output=True,
+            text=True,
+            env=env,
+            timeout=120,
+        )
+        assert res.returncode == 0, res.stderr
+        compiled.append(int(res.stdout.split()[-1]))
+    assert compiled[0] > 50 and compiled[1] <= compiled[0]  # (the first also made the schema's validator)
+    assert compiled[2] <= 2  # only what a process builds anew (tokenize's pattern, from a set)
+    _, _, table = marshal.loads((cache / f"regex.{sys.implementation.cache_tag}.marshal").read_bytes())
+    stored = {key: args for key, args in table.items() if args is not None}
+    assert len(stored) >= compiled[1] - 2
+    for (pattern, flags), args in stored.items():  # what a start makes is what re itself makes
+        assert _sre.compile(pattern, *args) == cache_module._STOCK_RE_COMPILE(pattern, flags), pattern
+    assert (tmp_path / "0.usdc").read_bytes() == (tmp_path / "2.usdc").read_bytes()
+
+
+def test_a_pattern_is_stored_only_if_its_code_makes_re_s_own_pattern(tmp_path, monkeypatch):
+    from rigc import cache as cache_module
+
+    def two_starts(pattern: str) -> tuple | None:
+        """What the second of two starts that each compile `pattern` keeps of it."""
+        for _ in range(2):
+            start = cache_module._RegexCode()
+            assert start(pattern, 32).match("rigc-12x")  # always re's own pattern
+            start.save()
+        return start.new.get((pattern, 32))
+
+    monkeypatch.setenv("RIGC_CACHE_DIR", str(tmp_path))
+    assert two_starts(r"rigc-(\d+)x") is not None  # noted by the first start, stored by the second
+    real = cache_module._sre_arguments
+
+    def other_code(pattern, flags):  # what a changed re would make: another pattern's code
+        return real(pattern.replace("x", "y"), flags)
+
+    monkeypatch.setattr(cache_module, "_sre_arguments", other_code)
+    assert two_starts(r"rigc-(\d+)[x]") is None  # nothing stored from the wrong code
