@@ -42,7 +42,9 @@ MODULES = {"import": "import_robot"}  # `import` is a Python keyword: its module
 
 
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
-    """The parser; only `command`'s own arguments are declared (its module is imported)."""
+    """The parser; with a `command`, only its sub-parser is made (its module imported), else
+    every command's, for the list in `rigc --help` and a misspelt command's error. (Each
+    sub-parser costs a millisecond: argparse's gettext looks for translation files.)"""
     parser = argparse.ArgumentParser(
         prog="rigc",
         description="rigc: a declarative rig compiler (YAML skeleton + parts -> UsdSkel, OBJ, glTF).",
@@ -51,6 +53,8 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"rigc {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name, help_text in COMMANDS.items():
+        if command is not None and name != command:
+            continue
         cmd = sub.add_parser(name, help=help_text, description=help_text)
         if name == command:
             module = importlib.import_module(f"rigc.commands.{MODULES.get(name, name)}")
