@@ -174,3 +174,29 @@ def test_a_pattern_is_stored_only_if_its_code_makes_re_s_own_pattern(tmp_path, m
 
     monkeypatch.setattr(cache_module, "_sre_arguments", other_code)
     assert two_starts(r"rigc-(\d+)[x]") is None  # nothing stored from the wrong code
+
+
+# Classes of modules other work owns this round; their docstrings come with that work.
+UNDOCUMENTED = {"rigc/geometry/union.py:UnionMesh", "rigc/geometry/refine.py:Refined"}
+
+
+def test_the_dataclasses_a_compile_defines_have_docstrings(tmp_path):
+    """Without one, @dataclass makes a class's docstring from inspect.signature on every start
+    (0.5 ms a class)."""
+    import ast
+
+    code = (
+        "import sys; from rigc.cli import main; main(sys.argv[1:]); "
+        "print('\\n'.join(sorted(m.__file__ for n, m in sys.modules.items() if n.startswith('rigc'))))"
+    )
+    args = ["compile", "-q", str(BIPED), "-o", str(tmp_path / "b.usdc")]
+    res = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    missing = set()
+    for path in map(Path, res.stdout.split()):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ClassDef) and ast.get_docstring(node) is None:
+                names = [d.func if isinstance(d, ast.Call) else d for d in node.decorator_list]
+                if any(getattr(n, "id", getattr(n, "attr", "")) == "dataclass" for n in names):
+                    missing.add(f"{path.relative_to(ROOT)}:{node.name}")
+    assert missing == UNDOCUMENTED

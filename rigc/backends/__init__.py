@@ -21,6 +21,8 @@ from rigc.compiler import CompiledRig
 
 @dataclass(frozen=True)
 class Backend:
+    """One output format: its writer and the files it writes beside the target."""
+
     write: Callable[[CompiledRig, Output, str | None], None]
     companions: tuple[str, ...] = ()  # suffixes of files written beside the target
 

@@ -14,6 +14,8 @@ from rigc.model import Generated
 
 @dataclass
 class SpecContext:
+    """One spec being checked: its data, where each value was written, and the diagnostics so far."""
+
     data: Any  # the loaded YAML document (plain dicts, lists and scalars)
     positions: Positions
     shown: str  # the spec path as the user wrote it

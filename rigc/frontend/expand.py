@@ -53,6 +53,8 @@ class _Entry:
 
 @dataclass(frozen=True)
 class Expansion:
+    """A spec with its generated entries written out, and how each one was generated."""
+
     data: dict  # the plain v1 document
     positions: Positions
     notes: dict[Path_, str]  # ("skeleton", k), ("parts", k), ("poses", p[, joint]) -> how generated
@@ -62,6 +64,8 @@ class Expansion:
 
 @dataclass(frozen=True)
 class _Patterns:
+    """The name patterns of one symmetry: its plane and each left/right pair."""
+
     plane: str
     pairs: list[tuple[str, str, str, str, str]]  # (left prefix, left suffix, right prefix, right suffix, key)
 

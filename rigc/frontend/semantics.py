@@ -410,6 +410,8 @@ def _part_shape(ctx: SpecContext, i: int, item: dict, name: Any) -> str | None:
 
 @dataclass(frozen=True)
 class _MeshPart:
+    """A mesh part's file, as resolved and read for the model."""
+
     file: Path | None  # resolved inside the asset root; None if it is unusable (reported)
     space: str
     data: Any  # rigc.model.MeshData read from the file, or None

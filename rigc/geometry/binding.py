@@ -22,6 +22,8 @@ def bone_rank(depth: np.ndarray, spec_index: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Binding:
+    """Which joint drives each vertex of the union, and which parts survived or touch others."""
+
     joint_of_vertex: np.ndarray  # (V,) int32
     present: np.ndarray  # (P,) bool: the part kept triangles in the union (else wholly inside others)
     touching: np.ndarray  # (P,) bool: some vertex of the part is shared with another part (a seam)
