@@ -10,8 +10,10 @@
   the pairs' ratios); and `rigc validate examples/biped.yaml`: target <= 0.25 s.
 
 rigc's modules are byte-compiled first (`compileall`, as a pip install does; this machine sets
-PYTHONDONTWRITEBYTECODE, which would otherwise compile every module on every start), and one
-untimed validate fills the schema validator's cache, as a user's first run does.
+PYTHONDONTWRITEBYTECODE, which would otherwise compile every module on every start; `make
+install` does the same), and untimed runs fill rigc's caches as a user's first runs do: the
+schema validator's code, the dataclass methods' code and the regular expressions' (rigc.cache,
+which stores a pattern at its second start).
 
     .venv/bin/python bench/startup.py [--runs 10] [--out build/bench]
 """
@@ -55,12 +57,14 @@ def measure(spec: Path, runs: int = 10) -> dict:
     rigc = rigc_command()
     subprocess.run([sys.executable, "-m", "compileall", "-q", str(ROOT / "rigc")], check=True, cwd=ROOT)
     _wall([*rigc, "--help"])  # warm the OS file cache once, like a user's second call
-    _wall([*rigc, "validate", "-q", str(BIPED)])  # and the schema validator's cache
+    out = ROOT / "build" / "bench" / "biped.usdc"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    for _ in range(2):  # and rigc's caches (rigc.cache keeps a pattern from its second start)
+        _wall([*rigc, "validate", "-q", str(BIPED)])
+        _wall([*rigc, "compile", "-q", str(BIPED), "-o", str(out)])
     help_times = [_wall([*rigc, "--help"]) for _ in range(runs)]
     validate_times = [_wall([*rigc, "validate", "-q", str(spec)]) for _ in range(runs)]
     biped_validate = [_wall([*rigc, "validate", "-q", str(BIPED)]) for _ in range(runs)]
-    out = ROOT / "build" / "bench" / "biped.usdc"
-    out.parent.mkdir(parents=True, exist_ok=True)
     floors, compiles = [], []
     for _ in range(runs):  # alternating, so both see the same background load
         floors.append(_wall([sys.executable, "-c", IMPORT_FLOOR]))
