@@ -75,7 +75,8 @@ def _compile_in_fresh_process(cache: Path, out: Path) -> tuple[int, int, dict[st
 
 def test_a_local_compile_loads_none_of_the_cluster_modules(tmp_path):
     out = tmp_path / "biped.usdc"
-    assert loaded_after([["compile", "-q", str(BIPED), "-o", str(out)]], CLUSTER_ONLY) == []
+    # nor numpy.ma, which numpy 2.4's np.unique imports (12 ms; rigc.geometry.shells sorts instead)
+    assert loaded_after([["compile", "-q", str(BIPED), "-o", str(out)]], (*CLUSTER_ONLY, "numpy.ma")) == []
     assert out.stat().st_size > 0
 
 

@@ -46,11 +46,15 @@ def seam_part_pairs(faces: np.ndarray, face_part: np.ndarray) -> np.ndarray:
     """(K, 2) sorted unique pairs of parts that share a vertex of the mesh (where the union
     welded them: they overlap or touch). Vectorised over the (vertex, part) incidences: each
     vertex's distinct parts are a run of the sorted incidences, and pairs within a run are
-    taken at every distance d up to the longest run (a vertex has a handful of parts)."""
+    taken at every distance d up to the longest run (a vertex has a handful of parts).
+
+    Unique values by sorting, not np.unique: numpy 2.4's np.unique without return_* flags
+    imports numpy.ma (12 ms, a tenth of a small rig's compile past the imports) to ask
+    whether its input is masked."""
     corners = faces.reshape(-1).astype(np.int64)
     parts = np.repeat(np.asarray(face_part, dtype=np.int64), 3)
     n_parts = int(parts.max(initial=0)) + 1
-    incid = np.unique(corners * n_parts + parts)
+    incid = _sorted_unique(corners * n_parts + parts)
     vertex, part = incid // n_parts, incid % n_parts
     out = []
     for d in range(1, len(incid)):
@@ -60,4 +64,11 @@ def seam_part_pairs(faces: np.ndarray, face_part: np.ndarray) -> np.ndarray:
         out.append(np.stack([part[:-d][same], part[d:][same]], axis=1))
     if not out:
         return np.zeros((0, 2), dtype=np.int64)
-    return np.unique(np.concatenate(out), axis=0)
+    pairs = _sorted_unique(np.concatenate([o[:, 0] * n_parts + o[:, 1] for o in out]))  # rows in order
+    return np.stack([pairs // n_parts, pairs % n_parts], axis=1)
+
+
+def _sorted_unique(keys: np.ndarray) -> np.ndarray:
+    """np.unique(keys) of a 1-D array, without importing numpy.ma."""
+    keys = np.sort(keys)
+    return keys[np.concatenate(([True], keys[1:] != keys[:-1]))] if len(keys) else keys
