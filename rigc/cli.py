@@ -8,9 +8,12 @@ Only the command being run is imported (by name, from COMMANDS), so `rigc --help
 from __future__ import annotations
 
 import argparse
+import contextlib
+import gc
 import importlib
 import os
 import sys
+from collections.abc import Iterator
 from typing import TYPE_CHECKING
 
 from rigc import __version__
@@ -66,7 +69,33 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     command = next((a for a in argv if not a.startswith("-")), None)  # no top-level option takes a value
-    args = build_parser(command if command in COMMANDS else None).parse_args(argv)
+    with _collector_paused(_one_shot(command, argv)):
+        return _run(build_parser(command if command in COMMANDS else None).parse_args(argv))
+
+
+def _one_shot(command: str | None, argv: list[str]) -> bool:
+    """A command that ends when its work is done: not the `view` server, nor a batch fed to a
+    Dask cluster (whose client runs an event loop)."""
+    return command != "view" and not any(a.startswith("--scheduler") for a in argv)
+
+
+@contextlib.contextmanager
+def _collector_paused(pause: bool) -> Iterator[None]:
+    """No cyclic garbage collection while a one-shot command runs (then as before: `main` is
+    also called in-process). Its passes over the objects the imports make (numpy, pxr, rigc)
+    were 10 ms of a biped compile, while compiles leave little cyclic garbage: 1,900 objects
+    over a 100k centipede, its smooth variant and every example compiled in one process."""
+    was_enabled = gc.isenabled()
+    if pause:
+        gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
+def _run(args: argparse.Namespace) -> int:
     try:
         return int(args.run(args))
     except SpecError as exc:

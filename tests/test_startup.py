@@ -201,3 +201,26 @@ def test_the_dataclasses_a_compile_defines_have_docstrings(tmp_path):
                 if any(getattr(n, "id", getattr(n, "attr", "")) == "dataclass" for n in names):
                     missing.add(f"{path.relative_to(ROOT)}:{node.name}")
     assert missing == UNDOCUMENTED
+
+
+def test_a_one_shot_command_runs_without_the_cyclic_collector_and_restores_it(monkeypatch):
+    import gc
+
+    from rigc import cli
+    from rigc.commands import validate
+
+    seen = []
+    monkeypatch.setattr(validate, "run", lambda args: seen.append(gc.isenabled()) or 0)
+    assert gc.isenabled()
+    assert cli.main(["validate", str(BIPED)]) == 0
+    assert seen == [False] and gc.isenabled()  # paused inside, as before after
+    gc.disable()
+    try:
+        assert cli.main(["validate", str(BIPED)]) == 0
+        assert not gc.isenabled()  # a caller's own choice is kept
+    finally:
+        gc.enable()
+    # the server and a Dask client (an event loop each) keep collecting
+    assert not cli._one_shot("view", ["view", "x.yaml"])
+    assert not cli._one_shot("compile", ["compile", "x.yaml", "--scheduler=tcp://127.0.0.1:1"])
+    assert cli._one_shot("compile", ["compile", "x.yaml"])
