@@ -48,27 +48,41 @@ def seam_part_pairs(faces: np.ndarray, face_part: np.ndarray) -> np.ndarray:
     vertex's distinct parts are a run of the sorted incidences, and pairs within a run are
     taken at every distance d up to the longest run (a vertex has a handful of parts).
 
-    Unique values by sorting, not np.unique: numpy 2.4's np.unique without return_* flags
-    imports numpy.ma (12 ms, a tenth of a small rig's compile past the imports) to ask
-    whether its input is masked."""
-    corners = faces.reshape(-1).astype(np.int64)
+    Only seam vertices can pair parts, so the corners are first cut down to those of vertices
+    whose lowest and highest part differ (`minimum.at` / `maximum.at` over the corners, no
+    sort), a quarter of them on the bench centipede; the pairs are deduplicated as one int64 key each
+    (`np.unique(axis=0)` sorts rows as opaque records, far slower). 100k bench centipede
+    (73k faces, 200 parts): 20 -> 4.8 ms.
+    """
+    corners = faces.reshape(-1)
     parts = np.repeat(np.asarray(face_part, dtype=np.int64), 3)
-    n_parts = int(parts.max(initial=0)) + 1
-    incid = _sorted_unique(corners * n_parts + parts)
+    if len(corners) == 0:
+        return np.zeros((0, 2), dtype=np.int64)
+    n_parts = int(parts.max()) + 1
+    n_vertices = int(corners.max()) + 1
+    lo = np.full(n_vertices, n_parts, dtype=np.int64)
+    hi = np.full(n_vertices, -1, dtype=np.int64)
+    np.minimum.at(lo, corners, parts)
+    np.maximum.at(hi, corners, parts)
+    seam = (lo != hi)[corners]
+    incid = _sorted_unique(corners[seam].astype(np.int64) * n_parts + parts[seam])
     vertex, part = incid // n_parts, incid % n_parts
     out = []
     for d in range(1, len(incid)):
         same = vertex[d:] == vertex[:-d]
         if not same.any():
             break
-        out.append(np.stack([part[:-d][same], part[d:][same]], axis=1))
+        out.append(part[:-d][same] * n_parts + part[d:][same])
     if not out:
         return np.zeros((0, 2), dtype=np.int64)
-    pairs = _sorted_unique(np.concatenate([o[:, 0] * n_parts + o[:, 1] for o in out]))  # rows in order
-    return np.stack([pairs // n_parts, pairs % n_parts], axis=1)
+    keys = _sorted_unique(np.concatenate(out))
+    return np.stack([keys // n_parts, keys % n_parts], axis=1)
 
 
 def _sorted_unique(keys: np.ndarray) -> np.ndarray:
-    """np.unique(keys) of a 1-D array, without importing numpy.ma."""
+    """np.unique of int64 keys by one sort (numpy 2's hashing unique is ~3x slower here)."""
     keys = np.sort(keys)
-    return keys[np.concatenate(([True], keys[1:] != keys[:-1]))] if len(keys) else keys
+    keep = np.empty(len(keys), dtype=bool)
+    keep[:1] = True
+    np.not_equal(keys[1:], keys[:-1], out=keep[1:])
+    return keys[keep]
