@@ -18,7 +18,6 @@ import difflib
 import json
 import marshal
 import math
-import os
 import re
 import sys
 import zlib
@@ -27,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from rigc.atomic import write_atomic
+from rigc.cache import cache_folder
 from rigc.diagnostics import did_you_mean
 from rigc.frontend.context import SpecContext
 from rigc.frontend.values import got, number_hint, show, type_name
@@ -62,15 +62,6 @@ class JsonSchemaValuesException(ValueError):
 """
 
 
-def cache_dir() -> Path:
-    """Where rigc keeps what it generates once: $RIGC_CACHE_DIR, else $XDG_CACHE_HOME/rigc,
-    else ~/.cache/rigc."""
-    if os.environ.get("RIGC_CACHE_DIR"):
-        return Path(os.environ["RIGC_CACHE_DIR"])
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "rigc"
-
-
 @cache
 def _fast_validator() -> tuple[Any, type]:
     """(validate function, the exception it raises) of the schema compiled by fastjsonschema,
@@ -86,7 +77,7 @@ def _fast_validator() -> tuple[Any, type]:
     """
     made_from = (schema_path().read_bytes(), _fastjsonschema_version(), CODEGEN_REVISION)
     name = f"schema-{zlib.crc32(b''.join(made_from)):08x}.{sys.implementation.cache_tag}.marshal"
-    cached = cache_dir() / name
+    cached = Path(cache_folder()) / name
     try:
         *stored_from, code = marshal.loads(cached.read_bytes())
         if tuple(stored_from) != made_from:
