@@ -113,7 +113,9 @@ def _rigc_once(spec: Path, out: Path, render) -> dict:
     from rigc.backends import write_outputs
     from rigc.compiler import compile_rig
     from rigc.frontend import load_rig
+    from rigc.geometry import parts
 
+    parts._SHAPES.clear()  # as in _command_once: the stages of a fresh process
     t = time.perf_counter()
     rig = load_rig(spec)
     t_load = time.perf_counter() - t
@@ -154,7 +156,9 @@ def _command_once(spec: Path, out: Path) -> tuple[float, float]:
     functions in its own order (parse, load + validate, compile, write), in this warm process
     (interpreter start-up and imports are the start-up section's)."""
     from rigc.cli import main
+    from rigc.geometry import parts
 
+    parts._SHAPES.clear()  # a fresh `rigc compile` builds every shape: the warm process must too
     t, cpu = time.perf_counter(), time.process_time()
     code = main(["compile", str(spec), "-q", "-o", str(out / f"{spec.stem}.usdc")])
     elapsed, cpu = time.perf_counter() - t, time.process_time() - cpu
@@ -180,7 +184,10 @@ def _parts_once(spec: Path) -> float:
     from rigc.geometry.parts import build_part_solids
     from rigc.geometry.skeleton import compute_skeleton
 
+    from rigc.geometry import parts
+
     rig = load_rig(spec)
+    parts._SHAPES.clear()
     t = time.perf_counter()
     build_part_solids(rig, compute_skeleton(rig))
     return time.perf_counter() - t
