@@ -181,10 +181,9 @@ def _solids(spec: Path) -> tuple[list, int]:
 def _parts_once(spec: Path) -> float:
     """rigc's part stage (skeleton + part solids, as compile_rig times it) on one spec."""
     from rigc.frontend import load_rig
+    from rigc.geometry import parts
     from rigc.geometry.parts import build_part_solids
     from rigc.geometry.skeleton import compute_skeleton
-
-    from rigc.geometry import parts
 
     rig = load_rig(spec)
     parts._SHAPES.clear()
