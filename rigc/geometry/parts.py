@@ -217,10 +217,14 @@ def with_rows(
     made: dict[tuple, object] = {}
     for k, heights in sorted(rows.items()):
         part = rig.parts[k]
-        key = (_shape_key(part, skel), heights)
+        shape = _shape_key(part, skel)
+        key = (shape, heights)
         solid = made.get(key)
         if solid is None:
-            solid = made[key] = _laddered(canonical_solid(part, skel), heights).as_original()
+            # the canonical shape build_part_instances just made (or kept), not a second
+            # sphere + hull: ~20 ms of the 100k smooth centipede's 70 ms of rows
+            canonical = _SHAPES.get(shape) or canonical_solid(part, skel)
+            solid = made[key] = _laddered(canonical, heights).as_original()
         ids[k] = solid.original_id()
         solids[k] = solid.transform(np.ascontiguousarray(instances.placements[k, :3, :4]))
     return PartInstances(solids, ids, instances.placements)
