@@ -11,8 +11,6 @@ the transposes.
 
 from __future__ import annotations
 
-import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -205,6 +203,9 @@ def write_usd(compiled: CompiledRig, out: Output, pose: str | None = None) -> No
         if not layer.Export(str(path)):
             raise RuntimeError(f"USD could not write {path}")
         return
+    import shutil  # start-up: only .usdz needs these (with bz2, lzma, random: ~7 ms)
+    import tempfile
+
     from pxr import UsdUtils
 
     tmpdir = Path(tempfile.mkdtemp(prefix="rigc-usdz-"))
