@@ -139,6 +139,8 @@ class PartInstances:
     solids: list  # manifold3d Manifolds in model space, one per part, spec order
     shape_ids: np.ndarray  # (P,) original id of the canonical solid each part instances
     placements: np.ndarray  # (P, 4, 4) the transform applied to that canonical solid
+    triangles: np.ndarray  # (P,) int64 triangles of each solid (its canonical shape's: known
+    # without evaluating the placed solid, which manifold3d transforms lazily)
 
 
 def build_part_instances(rig: Rig, skel: Skeleton) -> PartInstances:
@@ -161,6 +163,7 @@ def build_part_instances(rig: Rig, skel: Skeleton) -> PartInstances:
     solids = []
     spheres: dict[tuple, object] = {}
     ids = np.empty(len(rig.parts), dtype=np.int64)
+    triangles = np.empty(len(rig.parts), dtype=np.int64)
     placements = part_matrices(rig.parts, skel)
     for k, part in enumerate(rig.parts):
         key = _shape_key(part, skel)
@@ -176,8 +179,9 @@ def build_part_instances(rig: Rig, skel: Skeleton) -> PartInstances:
             else:
                 _SHAPES.move_to_end(key)
             ids[k] = solid.original_id()
+        triangles[k] = solid.num_tri()
         solids.append(solid.transform(np.ascontiguousarray(placements[k, :3, :4])))
-    return PartInstances(solids, ids, placements)
+    return PartInstances(solids, ids, placements, triangles)
 
 
 SHAPE_CACHE = 256  # canonical primitive solids kept across compiles (a 36-segment capsule: tens of kB)
@@ -214,6 +218,7 @@ def with_rows(
     rows of vertices to blend over instead of one needle from ring to ring."""
     solids = list(instances.solids)
     ids = instances.shape_ids.copy()
+    triangles = instances.triangles.copy()
     made: dict[tuple, object] = {}
     for k, heights in sorted(rows.items()):
         part = rig.parts[k]
@@ -226,8 +231,9 @@ def with_rows(
             canonical = _SHAPES.get(shape) or canonical_solid(part, skel)
             solid = made[key] = _laddered(canonical, heights).as_original()
         ids[k] = solid.original_id()
+        triangles[k] = solid.num_tri()
         solids[k] = solid.transform(np.ascontiguousarray(instances.placements[k, :3, :4]))
-    return PartInstances(solids, ids, instances.placements)
+    return PartInstances(solids, ids, instances.placements, triangles)
 
 
 def _laddered(solid, heights: tuple[float, ...]):

@@ -26,7 +26,12 @@ def union_with_shells(parts: PartInstances, unite: np.ndarray) -> UnionMesh:
     chunks: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
     slivers: tuple[int, ...] = ()
     if len(kept):
-        sub = PartInstances([parts.solids[k] for k in kept], parts.shape_ids[kept], parts.placements[kept])
+        sub = PartInstances(
+            [parts.solids[k] for k in kept],
+            parts.shape_ids[kept],
+            parts.placements[kept],
+            parts.triangles[kept],
+        )
         union = union_with_provenance(sub)
         chunks.append((union.points, union.faces.astype(np.int64), kept[union.face_part]))
         slivers = tuple(int(kept[k]) for k in union.sliver_parts)

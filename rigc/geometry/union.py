@@ -46,7 +46,7 @@ def union_with_provenance(
     from manifold3d import Error, Manifold, Mesh, OpType
 
     clock = _Clock(steps)
-    result = Manifold.batch_boolean(_chunk_unions(parts.solids, skeleton), OpType.Add)
+    result = Manifold.batch_boolean(_chunk_unions(parts.solids, skeleton, parts.triangles), OpType.Add)
     if result.status() != Error.NoError:
         raise RuntimeError(f"manifold3d union failed: {result.status()}")
     mesh = result.to_mesh()
@@ -107,7 +107,9 @@ CHUNK_PARTS = 16  # at least this many parts per chunk
 MIN_CHUNKS = 4  # fewer would-be chunks: one batch union of every part
 
 
-def _chunk_unions(solids: list, skeleton: tuple[np.ndarray, np.ndarray] | None) -> list:
+def _chunk_unions(
+    solids: list, skeleton: tuple[np.ndarray, np.ndarray] | None, triangles: np.ndarray | None = None
+) -> list:
     """The solids to union in one batch: the parts themselves, or on a large rig the unions of
     contiguous chunks of them along the skeleton.
 
@@ -124,7 +126,14 @@ def _chunk_unions(solids: list, skeleton: tuple[np.ndarray, np.ndarray] | None) 
     if skeleton is None or len(solids) < MIN_CHUNKS * CHUNK_PARTS:
         return list(solids)
     part_bone, parents = skeleton
-    triangles = np.array([s.num_tri() for s in solids], dtype=np.int64)
+    # Each part's triangle count comes from its canonical shape (PartInstances.triangles): asking
+    # the placed solids (num_tri) evaluated all 600 of the 1M centipede one by one before the
+    # union, 0.2-0.5 s more than letting the chunk unions evaluate them (3 alternating pairs of
+    # compile_rig: 3.00/2.80, 3.16/2.63 s). Evaluating a canonical shape before placing it can
+    # change the last bits of the union of distinct shapes (the 100k bench centipede with every
+    # capsule different); the output is as deterministic as before.
+    if triangles is None:
+        triangles = np.array([s.num_tri() for s in solids], dtype=np.int64)
     total = int(triangles.sum())
     n_chunks = min(len(solids) // CHUNK_PARTS, total // CHUNK_TRIANGLES)
     if n_chunks < MIN_CHUNKS:
