@@ -117,9 +117,17 @@ def spec_data(i: int) -> dict:
 
 
 def _cpu(pids: list[int]) -> float:
+    """CPU seconds of the processes still running (a worker the nanny restarted is gone: its
+    seconds are lost, which understates the workers' CPU, never crashes the run)."""
     import psutil
 
-    return sum(sum(psutil.Process(pid).cpu_times()[:2]) for pid in pids)
+    total = 0.0
+    for pid in pids:
+        try:
+            total += sum(psutil.Process(pid).cpu_times()[:2])
+        except psutil.NoSuchProcess:
+            pass
+    return total
 
 
 def run_compile(specs: list[Path], out: Path, extra: list[str], scheduler_pid: int | None = None,
