@@ -13,6 +13,7 @@ also what tests/test_cluster.py runs.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import re
@@ -123,10 +124,8 @@ def _cpu(pids: list[int]) -> float:
 
     total = 0.0
     for pid in pids:
-        try:
+        with contextlib.suppress(psutil.NoSuchProcess):
             total += sum(psutil.Process(pid).cpu_times()[:2])
-        except psutil.NoSuchProcess:
-            pass
     return total
 
 
