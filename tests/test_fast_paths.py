@@ -20,6 +20,7 @@ from rigc.geometry import union as union_module
 from rigc.geometry.parts import build_part_instances
 from rigc.geometry.shells import seam_part_pairs
 from rigc.geometry.skeleton import compute_skeleton
+from rigc.meshes.measure import unique_sorted
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
@@ -171,3 +172,13 @@ def test_check_finite_flat_pass_defers_to_the_path_walk():
         ("not-finite", "a: nan is not a finite number")
     ]  # a float subclass
     assert codes({"a": (1.0, 2.0), "b": 10**301})[0][0] == "not-finite"  # an odd type, then the huge int
+
+
+@pytest.mark.parametrize("shape", [(0,), (1,), (2,), (7,), (5000,), (40, 3)])
+@pytest.mark.parametrize("dtype", [np.int32, np.int64, np.uint32])
+def test_unique_sorted_is_np_unique(shape, dtype):
+    rng = np.random.default_rng(sum(shape))
+    values = rng.integers(0, max(2, shape[0] // 3), shape).astype(dtype)  # many repeats
+    expected = np.unique(values)
+    got = unique_sorted(values)
+    assert got.dtype == expected.dtype and np.array_equal(got, expected)

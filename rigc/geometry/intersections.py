@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rigc.meshes.measure import diagonal
+from rigc.meshes.measure import diagonal, unique_sorted
 
 _CHUNK = 1 << 18  # candidate pairs per vectorized block
 _MAX_CELLS = 64  # a piece covering more grid cells than this moves to a coarser level
@@ -61,10 +61,11 @@ def intersecting_pairs(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
         level[grow] += 1
     boxes = (lo, hi, origin)
     found = [
-        _grid_pairs(boxes, h0 * 4.0**lev, level == lev, level <= lev, owner, f) for lev in np.unique(level)
+        _grid_pairs(boxes, h0 * 4.0**lev, level == lev, level <= lev, owner, f)
+        for lev in unique_sorted(level)
     ]
     cand = np.concatenate(found)
-    key = np.unique(cand[:, 0] * len(f) + cand[:, 1])  # i < j already: one key per pair
+    key = unique_sorted(cand[:, 0] * len(f) + cand[:, 1])  # i < j already: one key per pair
     cand = np.stack([key // len(f), key % len(f)], axis=1)
     hits = [
         cand[s : s + _CHUNK][_crossing(tri[cand[s : s + _CHUNK, 0]], tri[cand[s : s + _CHUNK, 1]], eps)]

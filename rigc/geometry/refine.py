@@ -33,7 +33,7 @@ import numpy as np
 
 from rigc.geometry.fields import Fields, merge_fields, seam_fields, vertices_by_bone
 from rigc.geometry.seams import Seams
-from rigc.meshes.measure import diagonal
+from rigc.meshes.measure import diagonal, unique_sorted
 
 _KEY = np.int64(1 << 32)  # (low vertex, high vertex) packed in one int64: vertex ids < 2^32
 
@@ -250,13 +250,13 @@ class _Zone:
             if len(hs) == 0:
                 return done
             tw = twin[hs]
-            sel = np.unique(np.concatenate([hs // 3, tw[tw >= 0] // 3]))
+            sel = unique_sorted(np.concatenate([hs // 3, tw[tw >= 0] // 3]))
             keys = _halfedge_keys(self.faces[sel])
             col = _argmax_rows(_edge_lengths(self.points, self.faces[sel]), keys)
             longest = keys[np.arange(len(sel)), col]
             free = ~_member(longest, self.frozen_keys)
             chosen, longest = 3 * sel[free] + col[free], longest[free]
-            split = np.unique(longest)  # key order: the midpoints' numbering
+            split = unique_sorted(longest)  # key order: the midpoints' numbering
             a, b = split // _KEY, split % _KEY
             n_old = len(self.points)
             mid = np.full(3 * len(self.faces), -1, dtype=np.int64)  # per halfedge: its midpoint
@@ -300,7 +300,7 @@ class _Zone:
         on edge k of face f, or -1."""
         f, _ = np.nonzero(mid >= 0)
         n_bones = int(max(self.part_bone.max(initial=0), band.home.max(initial=0))) + 1
-        key = np.unique(mid[mid >= 0] * n_bones + self.part_bone[self.part[f]])
+        key = unique_sorted(mid[mid >= 0] * n_bones + self.part_bone[self.part[f]])
         by_bone = vertices_by_bone(key // n_bones, key % n_bones, n_bones)
         reach = 1.5 * (band.reach * band.width).reshape(-1, 2)
         fresh = seam_fields(
@@ -534,7 +534,7 @@ def _flip_rounds(
     else:
         h = (3 * np.flatnonzero(look)[:, None] + np.arange(3)).reshape(-1)
         h = np.where(twin[h] > h, h, twin[h])
-        active = np.unique(h[(h >= 0) & (twin[h] > h)])
+        active = unique_sorted(h[(h >= 0) & (twin[h] > h)])
     verdict = (np.zeros(len(twin), dtype=bool), np.zeros(len(twin), dtype=bool), np.zeros(len(twin)))
     known, flippable, _ = verdict
     flipped = np.zeros(len(f), dtype=bool)
@@ -638,4 +638,4 @@ def _flip(f, twin, f0, f1, a, b, o0, o1, outer) -> np.ndarray:
     around = np.concatenate([f0, f1] + [t[t >= 0] // 3 for t in outer])
     active = (3 * around[:, None] + np.arange(3)).reshape(-1)
     active = np.where(twin[active] > active, active, twin[active])
-    return np.unique(active[active >= 0])  # one unique: the set is the same either way
+    return unique_sorted(active[active >= 0])  # one unique: the set is the same either way

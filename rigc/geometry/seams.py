@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rigc.meshes.measure import unique_sorted
 from rigc.model import Rig
 
 TARGET_RATIO = 0.25  # largest change of band coordinate (distance / band width) along an edge
@@ -62,7 +63,7 @@ def seam_vertex_bones(
     seam[corners[corner_bone != label[corners]]] = True
     at_seam = seam[corners]
     n_bones = int(corner_bone.max(initial=0)) + 1
-    key = np.unique(corners[at_seam] * n_bones + corner_bone[at_seam])
+    key = unique_sorted(corners[at_seam] * n_bones + corner_bone[at_seam])
     return key // n_bones, key % n_bones
 
 
@@ -108,7 +109,7 @@ def blend_pairs(
     shallow = np.where(depth[b1] >= depth[b2], b2, b1)
     ok = np.asarray(smooth, dtype=bool)[deep] & is_ancestor(shallow, deep, parents, depth)
     n_joints = len(parents)
-    keys = np.unique(shallow[ok] * n_joints + deep[ok])
+    keys = unique_sorted(shallow[ok] * n_joints + deep[ok])
     pairs = np.stack([keys // n_joints, keys % n_joints], axis=1)
     # the seam vertices of each pair: (b1, b2) keys looked up among the pairs' sorted keys
     pair_key = np.minimum(pairs[:, 0], pairs[:, 1]) * n_joints + np.maximum(pairs[:, 0], pairs[:, 1])
@@ -184,7 +185,7 @@ def _touching_sizes(
     is_seed[seams.seed_vertex] = True
     n_parts = len(part_bone)
     at = is_seed[corners]
-    vp = np.unique(corners[at] * n_parts + corner_part[at])
+    vp = unique_sorted(corners[at] * n_parts + corner_part[at])
     vp_vertex, vp_part = vp // n_parts, vp % n_parts
     lo = np.searchsorted(vp_vertex, seams.seed_vertex, side="left")
     count = np.searchsorted(vp_vertex, seams.seed_vertex, side="right") - lo

@@ -16,6 +16,7 @@ import numpy as np
 from rigc.geometry.parts import PartInstances
 from rigc.geometry.quality import signed_volume
 from rigc.geometry.transforms import column_bounds
+from rigc.meshes.measure import unique_sorted
 
 THREADED_FACES = 1 << 16  # from this many faces the sliver check runs in a second thread
 
@@ -98,7 +99,7 @@ def union_with_provenance(
     after = signed_volume(clean[0].astype(np.float64), clean[1])
     if abs(after - before) <= 1e-6 * abs(before) and not has_slivers(clean[0], clean[1]):
         return UnionMesh(*clean)
-    thin = np.unique(face_part[sliver_mask(points, faces)])
+    thin = unique_sorted(face_part[sliver_mask(points, faces)])
     return UnionMesh(points, faces, face_part, tuple(int(k) for k in thin))
 
 

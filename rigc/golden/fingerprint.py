@@ -36,7 +36,7 @@ from rigc import __version__
 from rigc.compiler import CompiledRig
 from rigc.geometry.skeleton import pose_arrays, posed_world
 from rigc.geometry.transforms import column_bounds
-from rigc.meshes.measure import diagonal
+from rigc.meshes.measure import diagonal, unique_sorted
 from rigc.model import AXES, SLIDES, Pose
 
 FORMAT = "rigc-pose-fingerprint/1"
@@ -102,7 +102,7 @@ def _parts(compiled: CompiledRig, points: np.ndarray, length) -> dict[str, Any]:
         faces = compiled.faces[compiled.part_faces(k)]
         entry: dict[str, Any] = {"triangles": int(len(faces))}
         if len(faces):
-            own = points[np.unique(faces)]
+            own = points[unique_sorted(faces)]
             lo, hi = column_bounds(own)
             entry["bounds"] = [[length(v) for v in lo], [length(v) for v in hi]]
             centroid = own.mean(axis=0)

@@ -113,3 +113,20 @@ def row_ids(rows: np.ndarray) -> np.ndarray:
     if top < 2**21:
         return (rows[:, 0] * top + rows[:, 1]) * top + rows[:, 2]
     return np.unique(rows, axis=0, return_inverse=True)[1].reshape(-1)
+
+
+def unique_sorted(values: np.ndarray) -> np.ndarray:
+    """`np.unique(values)` (the distinct values, ascending, flattened), by one sort and a mask.
+
+    Why: numpy 2.4's np.unique without return_* options goes through a hash table, which on
+    this machine is ~14x slower than sorting: 200k random int64 keys, 36.7 ms against 2.6 ms
+    (the 100k smooth centipede made 47 such calls, 15 ms); it also imports numpy.ma (~12 ms of
+    a start). The same array comes out, so outputs do not change.
+    """
+    flat = np.sort(np.ravel(values))
+    if len(flat) < 2:
+        return flat
+    keep = np.empty(len(flat), dtype=bool)
+    keep[0] = True
+    np.not_equal(flat[1:], flat[:-1], out=keep[1:])
+    return flat[keep]

@@ -24,7 +24,7 @@ import numpy as np
 
 from rigc.meshes.base import MeshFileError, RawMesh, fail, fmt_point, plural
 from rigc.meshes.hygiene import Cleaned, clean
-from rigc.meshes.measure import FLAT, column_bounds, row_ids, signed_volume, signed_volumes
+from rigc.meshes.measure import FLAT, column_bounds, row_ids, signed_volume, signed_volumes, unique_sorted
 from rigc.meshes.repair import REPAIRS, repair_mesh
 from rigc.meshes.weld import close_pairs, components
 
@@ -273,7 +273,7 @@ def _suggest_weld(raw: RawMesh, weld: float | None, cleaned: Cleaned) -> str:
     d0, d1 = faces.ravel(), faces[:, [1, 2, 0]].ravel()
     ekey, counts = np.unique(np.minimum(d0, d1) * nv + np.maximum(d0, d1), return_counts=True)
     open_keys = ekey[counts == 1]
-    bverts = np.unique(np.concatenate([open_keys // nv, open_keys % nv]))
+    bverts = unique_sorted(np.concatenate([open_keys // nv, open_keys % nv]))
     if len(bverts) > 2_000_000 or cleaned.size <= 0:
         return ""
     pb = p[bverts]
