@@ -1,3 +1,3 @@
-from rigc.cli import main
+from rigc.cli import console
 
-raise SystemExit(main())
+console()

@@ -8,6 +8,7 @@ Only the command being run is imported (by name, from COMMANDS), so `rigc --help
 from __future__ import annotations
 
 import argparse
+import atexit
 import contextlib
 import gc
 import importlib
@@ -17,6 +18,7 @@ from collections.abc import Iterator
 from typing import TYPE_CHECKING
 
 from rigc import __version__
+from rigc.commands.options import HelpFormatter
 from rigc.diagnostics import (
     EXIT_BUG,
     EXIT_INTERRUPTED,
@@ -50,6 +52,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     sub-parser costs a millisecond: argparse's gettext looks for translation files.)"""
     parser = argparse.ArgumentParser(
         prog="rigc",
+        formatter_class=HelpFormatter,
         description="rigc: a declarative rig compiler (YAML skeleton + parts -> UsdSkel, OBJ, glTF).",
         epilog=f"Exit codes: {EXIT_OK} success, {EXIT_MISMATCH} golden mismatch, {EXIT_INVALID} invalid spec, bad usage or unreadable input; anything else is a bug in rigc ({EXIT_BUG} for one spec of a batch).",
     )
@@ -58,7 +61,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     for name, help_text in COMMANDS.items():
         if command is not None and name != command:
             continue
-        cmd = sub.add_parser(name, help=help_text, description=help_text)
+        cmd = sub.add_parser(name, help=help_text, description=help_text, formatter_class=HelpFormatter)
         if name == command:
             module = importlib.import_module(f"rigc.commands.{MODULES.get(name, name)}")
             module.add_arguments(cmd)
@@ -71,6 +74,30 @@ def main(argv: list[str] | None = None) -> int:
     command = next((a for a in argv if not a.startswith("-")), None)  # no top-level option takes a value
     with _collector_paused(_one_shot(command, argv)):
         return _run(build_parser(command if command in COMMANDS else None).parse_args(argv))
+
+
+def console() -> None:
+    """The `rigc` command (and `python -m rigc`): `main()`, then, after a one-shot command, a
+    fast way out.
+
+    Once a one-shot command has written its outputs and returned, the interpreter's teardown
+    (freeing every module's objects, pxr's and manifold3d's static state and thread pool) does
+    nothing the user can see but costs time: ~20 ms of a biped compile (0.437 -> 0.415 s,
+    medians of 12 alternating runs). So the atexit handlers run (rigc.cache saves what this
+    start compiled there), stdout and stderr are flushed and the process ends with os._exit.
+    Outputs are complete by then (written and renamed in place by rigc.atomic) and no thread
+    of rigc's is left working on one. A bug raises out of main and takes the normal way out,
+    with its traceback; `view` and a batch on a Dask cluster exit as usual.
+    """
+    argv = sys.argv[1:]
+    code = main(argv)
+    if not _one_shot(next((a for a in argv if not a.startswith("-")), None), argv):
+        sys.exit(code)
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(OSError, ValueError):  # a closed pipe or stream: nothing to flush
+            stream.flush()
+    os._exit(code)
 
 
 def _one_shot(command: str | None, argv: list[str]) -> bool:
@@ -112,4 +139,4 @@ def _run(args: argparse.Namespace) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    console()

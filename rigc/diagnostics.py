@@ -6,8 +6,6 @@ errors of a spec in one run, each pointing at the key or value that is wrong.
 
 from __future__ import annotations
 
-import difflib
-import json
 import sys
 from collections.abc import Iterable
 from dataclasses import asdict, dataclass
@@ -43,6 +41,8 @@ class Diagnostic:
         return f"{self.path}:{self.line}:{self.column}: {self.severity}: {self.message}"
 
     def format_json(self) -> str:
+        import json  # start-up: only `--format json` needs it
+
         # "file" is the name CI tools expect; "path" is kept as the same value for scripts.
         return json.dumps({**asdict(self), "file": self.path}, sort_keys=True)
 
@@ -63,6 +63,8 @@ def did_you_mean(word: object, candidates: Iterable[str]) -> str:
     """A ' did you mean ...?' suffix for a misspelt key or name, or '' if nothing is close."""
     if not isinstance(word, str):
         return ""
+    import difflib  # start-up (3 ms with heapq): only a misspelt word needs it
+
     matches = difflib.get_close_matches(word, sorted(set(candidates)), n=1, cutoff=0.6)
     return f"; did you mean '{matches[0]}'?" if matches else ""
 

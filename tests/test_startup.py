@@ -9,7 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from support import loaded_after
+from support import loaded_after, run_rigc
 
 ROOT = Path(__file__).resolve().parents[1]
 BIPED = ROOT / "examples" / "biped.yaml"
@@ -224,3 +224,21 @@ def test_a_one_shot_command_runs_without_the_cyclic_collector_and_restores_it(mo
     assert not cli._one_shot("view", ["view", "x.yaml"])
     assert not cli._one_shot("compile", ["compile", "x.yaml", "--scheduler=tcp://127.0.0.1:1"])
     assert cli._one_shot("compile", ["compile", "x.yaml"])
+
+
+def test_the_rigc_command_exits_fast_with_its_code_its_whole_output_and_its_cache_saved(tmp_path, capsys):
+    """`console` ends a one-shot command with os._exit: the atexit handlers (the cache), the
+    flush of a piped stdout and the exit code must survive it."""
+    from rigc import cli
+
+    env = {**os.environ, "RIGC_CACHE_DIR": str(tmp_path / "cache")}
+    info = run_rigc("info", BIPED, env=env, timeout=120)
+    assert info.returncode == 0, info.stderr
+    assert cli.main(["info", str(BIPED)]) == 0
+    assert info.stdout == capsys.readouterr().out  # all of it, through the pipe
+    saved = sorted(p.name.split(".")[0] for p in (tmp_path / "cache").iterdir())
+    assert "dataclasses" in saved and "regex" in saved  # written by atexit handlers
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("rigc: 1\nname: x\nskeleton: []\nparts: []\n")
+    refused = run_rigc("validate", bad, env=env, timeout=120)
+    assert refused.returncode == 2 and refused.stderr.startswith(f"{bad}:")

@@ -7,7 +7,6 @@ worst one. A progress line is shown only on a terminal.
 
 from __future__ import annotations
 
-import json
 import os
 import sys
 import time
@@ -86,6 +85,8 @@ class Progress:
         self.failed += int(result.code != 0)
         self.per_worker[worker] = self.per_worker.get(worker, 0) + 1
         if self.json:
+            import json  # start-up: only `--format json` of a batch needs it
+
             record = {"event": "job", "spec": label, "code": result.code, "worker": worker}
             record |= {"seconds": round(seconds, 3), "done": self.done, "total": self.total}
             sys.stderr.write(json.dumps(record, sort_keys=True) + "\n")

@@ -61,7 +61,7 @@ _TOLERANCES = (
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     options.add_common(parser)
-    parser.formatter_class = argparse.RawDescriptionHelpFormatter
+    parser.formatter_class = options.RawDescriptionHelpFormatter
     parser.epilog = images.TOLERANCE_HELP
     parser.add_argument(
         "specs", nargs="+", metavar="SPEC", help="specs to check; with several, goldens are DIR/<spec stem>/"

@@ -3,10 +3,43 @@
 from __future__ import annotations
 
 import argparse
+import os
+import sys
 
 from rigc.diagnostics import UsageError
 
 SIZE_RANGE = (16, 4096)  # render and check image sizes, pixels
+
+
+def terminal_columns() -> int:
+    """The terminal's width as shutil.get_terminal_size() finds it ($COLUMNS, then stdout's
+    terminal, else 80), without importing shutil (with bz2 and lzma: ~3 ms of every start)."""
+    try:
+        columns = int(os.environ.get("COLUMNS", "0"))
+    except ValueError:
+        columns = 0
+    if columns <= 0:
+        try:
+            columns = os.get_terminal_size(sys.__stdout__.fileno()).columns
+        except (AttributeError, ValueError, OSError):
+            columns = 0
+    return columns or 80
+
+
+class HelpFormatter(argparse.HelpFormatter):
+    """argparse's formatter, sized by `terminal_columns`: argparse makes one for every
+    add_argument, and its own asks shutil for the width."""
+
+    def __init__(
+        self, prog: str, indent_increment: int = 2, max_help_position: int = 24, width: int | None = None
+    ):
+        super().__init__(
+            prog, indent_increment, max_help_position, terminal_columns() - 2 if width is None else width
+        )
+
+
+class RawDescriptionHelpFormatter(HelpFormatter, argparse.RawDescriptionHelpFormatter):
+    """argparse.RawDescriptionHelpFormatter (descriptions and epilogs as written), sized the same way."""
 
 
 def _diagnostics_format(value: str) -> str:

@@ -14,8 +14,6 @@ the schema maps each of them to its pointer, through `$ref`s too.
 
 from __future__ import annotations
 
-import difflib
-import json
 import marshal
 import math
 import re
@@ -44,7 +42,7 @@ def schema_path() -> Path:
     raise FileNotFoundError(f"{SCHEMA_FILE} not found next to the rigc package")
 
 
-CODEGEN_REVISION = b"2"  # bump when the way the cached code is made below changes
+CODEGEN_REVISION = b"4"  # bump when the way the cached code is made below changes
 # The generated module imports these two names from fastjsonschema, whose package import costs
 # ~20 ms (it pulls in urllib for remote $refs); validation needs only something to raise.
 _EXCEPTIONS_IMPORT = "from fastjsonschema import JsonSchemaValueException, JsonSchemaValuesException\n"
@@ -113,8 +111,11 @@ def _generate_validator_code(schema_bytes: bytes) -> str:
     a path with `**locals()` (a dict of all the function's locals, for each skeleton entry,
     part and pose), only for its error messages. rigc asks the fast validator yes or no and
     takes every message from jsonschema, so the names stay unformatted templates: 100k bench
-    centipede, the fast validator 4.0 -> 2.3 ms.
+    centipede, the fast validator 4.0 -> 2.3 ms. Its `Decimal` (in every "number" check)
+    is bound to float, as nothing but YAML makes the data.
     """
+    import json
+
     import fastjsonschema
 
     schema = json.loads(schema_bytes)
@@ -123,6 +124,10 @@ def _generate_validator_code(schema_bytes: bytes) -> str:
     if _EXCEPTIONS_IMPORT in code:
         code = code.replace(_EXCEPTIONS_IMPORT, _EXCEPTIONS, 1)
     code = code.replace(".format(**locals())", "")
+    # Spec data comes from YAML, which never makes a decimal.Decimal: the "number" checks need no
+    # decimal module (~1 ms to import). Refused if the code does arithmetic with it (multipleOf).
+    if "Decimal(" not in code:
+        code = code.replace("from decimal import Decimal\n", "Decimal = float\n", 1)
     root = re.search(r"^def (\w+)\(", code, re.MULTILINE)  # the root schema's function comes first
     if root is None:
         raise RuntimeError("fastjsonschema's generated code has no validation function")
@@ -142,6 +147,8 @@ def schema_accepts(data: Any) -> bool:
 @cache
 def _full_validator() -> tuple[Any, dict[int, str]]:
     """(jsonschema validator, JSON pointer of every subschema by object identity)."""
+    import json
+
     import jsonschema
 
     schema = json.loads(schema_path().read_text(encoding="utf-8"))
@@ -247,6 +254,8 @@ def check_schema(ctx: SpecContext) -> None:
         return  # the common case, decided by the compiled fast validator
     validator, pointers = _full_validator()
     errors = sorted(validator.iter_errors(ctx.data), key=lambda e: list(map(str, e.absolute_path)))
+    import difflib
+
     misspelt = set()  # (mapping path, required key) that an unknown key probably misspells
     for err in errors:
         if err.validator == "additionalProperties":
@@ -318,5 +327,7 @@ def _report(ctx: SpecContext, err: Any, pointers: dict[int, str]) -> None:
 @cache
 def identifier_pattern() -> re.Pattern[str]:
     """The schema's rule for names (`$defs/identifier`), for checks made outside the schema."""
+    import json
+
     schema = json.loads(schema_path().read_text(encoding="utf-8"))
     return re.compile(schema["$defs"]["identifier"]["pattern"])

@@ -3,7 +3,6 @@ colours, the default palette)."""
 
 from __future__ import annotations
 
-import json
 import math
 import re
 from typing import Any
@@ -44,6 +43,8 @@ def type_name(value: Any) -> str:
 
 def show(value: Any) -> str:
     """A scalar as JSON (strings quoted), shortened to 40 characters; containers by type."""
+    import json  # start-up: messages only (json costs ~2 ms to import, a valid spec never needs it)
+
     text = (
         json.dumps(value) if isinstance(value, (str, int, float, bool)) or value is None else type_name(value)
     )
