@@ -87,7 +87,8 @@ def test_the_contracts_see_every_command_the_cli_loads_by_name():
     loaded = {
         m for m in graph.find_modules_directly_imported_by("rigc.cli") if m.startswith("rigc.commands.")
     }
-    assert loaded == {f"rigc.commands.{MODULES.get(name, name)}" for name in COMMANDS}
+    shared = {"rigc.commands.options"}  # the options (and help formatter) commands share, not a command
+    assert loaded - shared == {f"rigc.commands.{MODULES.get(name, name)}" for name in COMMANDS}
 
 
 # A fact the code needs in several places, and the one line that may define it.

@@ -31,117 +31,136 @@ def _usd_matrices(m: np.ndarray):
 def build_layer(compiled: CompiledRig):
     """The whole asset as an anonymous layer (prims authored in the order the layout lists).
 
-    The skeleton and the body are authored through a stage (UsdSkel's and UsdGeom's schema
-    calls); the stage is then released before the per-part looks are copied in, so that the
-    hundreds of new prims are not recomposed into a stage nobody reads (its change processing
-    cost as much as authoring them). The subset family type, which UsdGeom would author on the
-    body last, is written as the same attribute spec, last. Byte-identical output;
-    100k bench centipede (200 parts): 29 -> 24 ms for the layer.
+    Authored as Sdf specs, in the very order (spec by spec, field by field) in which UsdSkel's,
+    UsdGeom's and UsdShade's schema calls on a stage stored them: .usdc writes fields in the
+    order they are stored, and the bytes are unchanged (every example, test and bench rig). No
+    stage: a stage's first schema call loads the schema registry (every plugin's
+    generatedSchema, ~9 ms of a biped compile's start), and its change processing cost as much
+    as the authoring (100k bench centipede, 200 parts: 29 -> 24 ms when the looks left it).
     """
-    from pxr import Kind, Sdf, Usd, UsdGeom, UsdShade, UsdSkel
+    from pxr import Sdf
 
     rig = compiled.rig
-    root_path = Sdf.Path(f"/{rig.name}")
     layer = Sdf.Layer.CreateAnonymous(".usda")
-    stage = Usd.Stage.Open(layer)
-    UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.z if rig.up_axis == "Z" else UsdGeom.Tokens.y)
-    UsdGeom.SetStageMetersPerUnit(stage, rig.meters_per_unit)
-    stage.SetStartTimeCode(0)
-    stage.SetEndTimeCode(len(rig.poses))
-    stage.SetTimeCodesPerSecond(24)
-    stage.SetFramesPerSecond(24)
+    root_spec = layer.pseudoRoot
+    # what UsdGeom.SetStageUpAxis, SetStageMetersPerUnit and the stage's time code setters store
+    root_spec.SetInfo("upAxis", "Z" if rig.up_axis == "Z" else "Y")
+    root_spec.SetInfo("metersPerUnit", float(rig.meters_per_unit))
+    layer.startTimeCode = 0.0
+    layer.endTimeCode = float(len(rig.poses))
+    layer.timeCodesPerSecond = 24.0
+    layer.framesPerSecond = 24.0
     layer.customLayerData = {
         "rigc:poses": {pose.name: k for k, pose in enumerate(rig.all_poses())},
         "rigc:version": __version__,
     }
-    skel_root = UsdSkel.Root.Define(stage, root_path)
-    Usd.ModelAPI(skel_root.GetPrim()).SetKind(Kind.Tokens.component)
-    stage.SetDefaultPrim(skel_root.GetPrim())
-    skeleton = _define_skeleton(stage, compiled, root_path.AppendChild("Skeleton"))
-    body_path = _define_body(stage, compiled, root_path.AppendChild("Body"), skeleton.GetPath()).GetPath()
-    looks_path = UsdGeom.Scope.Define(stage, root_path.AppendChild("Looks")).GetPath()
-    UsdShade.MaterialBindingAPI.Apply(stage.GetPrimAtPath(body_path))
-    del stage, skel_root, skeleton  # the layer lives on (`layer` holds it)
-    _author_part_looks(layer, compiled, looks_path, body_path)
-    # what UsdGeom.Subset.SetFamilyType(body, materialBind, partition) authors
-    family = Sdf.AttributeSpec(
-        layer.GetPrimAtPath(body_path),
-        f"subsetFamily:{UsdShade.Tokens.materialBind}:familyType",
-        Sdf.ValueTypeNames.Token,
-        Sdf.VariabilityUniform,
-        False,
+    skel_root = _prim(root_spec, rig.name, "SkelRoot")
+    skel_root.SetInfo("kind", "component")
+    layer.defaultPrim = rig.name
+    skeleton = _define_skeleton(layer, compiled, skel_root)
+    body = _define_body(compiled, skel_root, skeleton.path)
+    looks = _prim(skel_root, "Looks", "Scope")
+    body.SetInfo(
+        "apiSchemas", Sdf.TokenListOp.Create(prependedItems=["SkelBindingAPI", "MaterialBindingAPI"])
     )
-    family.default = UsdGeom.Tokens.partition
+    _author_part_looks(layer, compiled, looks.path, body.path)
+    # what UsdGeom.Subset.SetFamilyType(body, materialBind, partition) authors, last
+    _attribute(body, "subsetFamily:materialBind:familyType", "Token", "partition", uniform=True)
     return layer
 
 
-def _define_skeleton(stage, compiled: CompiledRig, path):
+def _attribute(prim, name: str, type_name: str, default=None, uniform: bool = False, **info):
+    """An attribute spec as a schema's Create...Attr makes it: the spec, then `info` (a
+    primvar's interpolation, elementSize) in order, then the default if there is one."""
+    from pxr import Sdf
+
+    variability = Sdf.VariabilityUniform if uniform else Sdf.VariabilityVarying
+    spec = Sdf.AttributeSpec(prim, name, getattr(Sdf.ValueTypeNames, type_name), variability)
+    for key, value in info.items():
+        spec.SetInfo(key, value)
+    if default is not None:
+        spec.default = default
+    return spec
+
+
+def _relationship(prim, name: str, target):
+    """A relationship spec with one explicit target (what CreateXRel().SetTargets([t]) stores)."""
+    from pxr import Sdf
+
+    spec = Sdf.RelationshipSpec(prim, name, custom=False)
+    spec.targetPathList.explicitItems = [target]
+    return spec
+
+
+def _define_skeleton(layer, compiled: CompiledRig, skel_root):
     """The Skeleton (joints, bind and rest transforms, the spec's limits) and its Poses
     animation: time code 0 = rest, k = the k-th pose, as full local transforms O_i * S_i."""
-    from pxr import Gf, Usd, UsdSkel, Vt
+    from pxr import Gf, Sdf, Vt
 
     rig, skel = compiled.rig, compiled.skeleton
     joints = Vt.TokenArray(rig.joint_paths())
-    skeleton = UsdSkel.Skeleton.Define(stage, path)
-    skel_binding = UsdSkel.BindingAPI.Apply(skeleton.GetPrim())
-    skeleton.CreateJointsAttr(joints)
-    skeleton.CreateBindTransformsAttr(_usd_matrices(skel.rest_world))
-    skeleton.CreateRestTransformsAttr(_usd_matrices(skel.offsets))
+    skeleton = _prim(skel_root, "Skeleton", "Skeleton")
+    skeleton.SetInfo("apiSchemas", Sdf.TokenListOp.Create(prependedItems=["SkelBindingAPI"]))
+    _attribute(skeleton, "joints", "TokenArray", joints, uniform=True)
+    _attribute(skeleton, "bindTransforms", "Matrix4dArray", _usd_matrices(skel.rest_world), uniform=True)
+    _attribute(skeleton, "restTransforms", "Matrix4dArray", _usd_matrices(skel.offsets), uniform=True)
     limits = {}
     for joint in rig.joints:
         record = joint.limits_record()
         limits[joint.name] = {k: Gf.Vec2d(*v) if isinstance(v, list) else v for k, v in record.items()}
-    skeleton.GetPrim().SetCustomDataByKey("rigc:limits", limits)
+    skeleton.SetInfo("customData", {"rigc": {"limits": limits}})  # SetCustomDataByKey("rigc:limits") nests
 
-    anim = UsdSkel.Animation.Define(stage, skeleton.GetPath().AppendChild("Poses"))
-    anim.CreateJointsAttr(joints)
-    t_attr = anim.CreateTranslationsAttr()
-    r_attr = anim.CreateRotationsAttr()
-    s_attr = anim.CreateScalesAttr()
+    anim = _prim(skeleton, "Poses", "SkelAnimation")
+    _attribute(anim, "joints", "TokenArray", joints, uniform=True)
+    paths = [
+        _attribute(anim, name, type_name).path
+        for name, type_name in (
+            ("translations", "Float3Array"),
+            ("rotations", "QuatfArray"),
+            ("scales", "Half3Array"),
+        )
+    ]
     scales = Vt.Vec3hArray.FromNumpy(np.ones((len(rig.joints), 3), dtype=np.float16))
     for k, pose in enumerate(rig.all_poses()):
         local = posed_local(skel, *pose_arrays(pose))
-        time = Usd.TimeCode(k)
-        t_attr.Set(Vt.Vec3fArray.FromNumpy(local[:, :3, 3].astype(np.float32)), time)
-        r_attr.Set(
-            Vt.QuatfArray.FromNumpy(quaternions_from_matrices(local[:, :3, :3]).astype(np.float32)), time
-        )
-        s_attr.Set(scales, time)
-    skel_binding.CreateAnimationSourceRel().SetTargets([anim.GetPath()])
+        rotations = quaternions_from_matrices(local[:, :3, :3]).astype(np.float32)
+        layer.SetTimeSample(paths[0], k, Vt.Vec3fArray.FromNumpy(local[:, :3, 3].astype(np.float32)))
+        layer.SetTimeSample(paths[1], k, Vt.QuatfArray.FromNumpy(rotations))
+        layer.SetTimeSample(paths[2], k, scales)
+    _relationship(skeleton, "skel:animationSource", anim.path)
     return skeleton
 
 
-def _define_body(stage, compiled: CompiledRig, path, skeleton_path):
+def _define_body(compiled: CompiledRig, skel_root, skeleton_path):
     """The one Mesh: rest points in skeleton space, no xformOps, per-face display colours and
     the joint binding (one influence of weight 1 per vertex when rigid)."""
-    from pxr import Gf, UsdGeom, UsdSkel, Vt
+    from pxr import Gf, Sdf, Vt
 
-    body = UsdGeom.Mesh.Define(stage, path)
+    body = _prim(skel_root, "Body", "Mesh")
     points = compiled.points.astype(np.float32)
-    body.CreatePointsAttr(Vt.Vec3fArray.FromNumpy(points))
-    body.CreateFaceVertexCountsAttr(Vt.IntArray.FromNumpy(np.full(len(compiled.faces), 3, dtype=np.int32)))
-    body.CreateFaceVertexIndicesAttr(
-        Vt.IntArray.FromNumpy(np.ascontiguousarray(compiled.faces, dtype=np.int32).reshape(-1))
-    )
-    body.CreateSubdivisionSchemeAttr(UsdGeom.Tokens.none)
-    body.CreateOrientationAttr(UsdGeom.Tokens.rightHanded)
-    body.CreateDoubleSidedAttr(False)
+    _attribute(body, "points", "Point3fArray", Vt.Vec3fArray.FromNumpy(points))
+    counts = Vt.IntArray.FromNumpy(np.full(len(compiled.faces), 3, dtype=np.int32))
+    _attribute(body, "faceVertexCounts", "IntArray", counts)
+    indices = Vt.IntArray.FromNumpy(np.ascontiguousarray(compiled.faces, dtype=np.int32).reshape(-1))
+    _attribute(body, "faceVertexIndices", "IntArray", indices)
+    _attribute(body, "subdivisionScheme", "Token", "none", uniform=True)
+    _attribute(body, "orientation", "Token", "rightHanded", uniform=True)
+    _attribute(body, "doubleSided", "Bool", False, uniform=True)
     lo, hi = column_bounds(points)
-    body.CreateExtentAttr(Vt.Vec3fArray.FromNumpy(np.stack([lo, hi])))
+    _attribute(body, "extent", "Float3Array", Vt.Vec3fArray.FromNumpy(np.stack([lo, hi])))
     colors = np.array([p.color for p in compiled.rig.parts], dtype=np.float32)
-    display = body.CreateDisplayColorPrimvar(UsdGeom.Tokens.uniform)
     # faces are sorted by part: each part's colour repeated over its run (a gather cost 3x)
-    display.Set(Vt.Vec3fArray.FromNumpy(np.repeat(colors, np.diff(compiled.part_face_start), axis=0)))
-    binding = UsdSkel.BindingAPI.Apply(body.GetPrim())
-    binding.CreateSkeletonRel().SetTargets([skeleton_path])
+    display = Vt.Vec3fArray.FromNumpy(np.repeat(colors, np.diff(compiled.part_face_start), axis=0))
+    _attribute(body, "primvars:displayColor", "Color3fArray", display, interpolation="uniform")
+    body.SetInfo("apiSchemas", Sdf.TokenListOp.Create(prependedItems=["SkelBindingAPI"]))
+    _relationship(body, "skel:skeleton", skeleton_path)
     influences = compiled.influences  # elementSize 1 when rigid, up to 4 when smooth
-    binding.CreateJointIndicesPrimvar(False, influences.width).Set(
-        Vt.IntArray.FromNumpy(np.ascontiguousarray(influences.joints, dtype=np.int32).reshape(-1))
-    )
-    binding.CreateJointWeightsPrimvar(False, influences.width).Set(
-        Vt.FloatArray.FromNumpy(np.ascontiguousarray(influences.weights, dtype=np.float32).reshape(-1))
-    )
-    binding.CreateGeomBindTransformAttr(Gf.Matrix4d(1.0))
+    joint_indices = Vt.IntArray.FromNumpy(np.ascontiguousarray(influences.joints, dtype=np.int32).reshape(-1))
+    weights = Vt.FloatArray.FromNumpy(np.ascontiguousarray(influences.weights, dtype=np.float32).reshape(-1))
+    vertex = {"interpolation": "vertex", "elementSize": influences.width}
+    _attribute(body, "primvars:skel:jointIndices", "IntArray", joint_indices, **vertex)
+    _attribute(body, "primvars:skel:jointWeights", "FloatArray", weights, **vertex)
+    _attribute(body, "primvars:skel:geomBindTransform", "Matrix4d", Gf.Matrix4d(1.0))
     return body
 
 
