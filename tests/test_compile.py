@@ -94,7 +94,7 @@ def test_every_triangle_has_a_part(compiled):
 
 
 def test_usd_validators_and_skinning(compiled, tmp_path):
-    from pxr import Usd, UsdGeom, UsdSkel, UsdValidation
+    from pxr import Usd, UsdGeom, UsdShade, UsdSkel, UsdValidation
 
     path = tmp_path / "asset.usda"
     write_outputs(compiled, [path])
@@ -108,7 +108,21 @@ def test_usd_validators_and_skinning(compiled, tmp_path):
     rig = compiled.rig
     assert stage.GetDefaultPrim().GetName() == rig.name
     assert UsdGeom.GetStageUpAxis(stage) == rig.up_axis
-    assert stage.GetEndTimeCode() == len(rig.poses)
+    assert stage.GetEndTimeCode() == len(rig.poses) and stage.GetStartTimeCode() == 0
+    assert stage.GetTimeCodesPerSecond() == 24 and stage.GetFramesPerSecond() == 24
+    assert UsdGeom.GetStageMetersPerUnit(stage) == rig.meters_per_unit
+    assert Usd.ModelAPI(stage.GetDefaultPrim()).GetKind() == "component"
+    assert stage.GetDefaultPrim().IsA(UsdSkel.Root)
+    # the layer is authored as Sdf specs: the schemas must still see their API schemas applied
+    body_prim, skel_prim = (stage.GetPrimAtPath(f"/{rig.name}/{n}") for n in ("Body", "Skeleton"))
+    assert body_prim.HasAPI(UsdSkel.BindingAPI) and body_prim.HasAPI(UsdShade.MaterialBindingAPI)
+    assert skel_prim.HasAPI(UsdSkel.BindingAPI) and skel_prim.IsA(UsdSkel.Skeleton)
+    limits = skel_prim.GetCustomDataByKey("rigc:limits")
+    assert set(limits) == {j.name for j in rig.joints}
+    anim = UsdSkel.Animation(stage.GetPrimAtPath(f"/{rig.name}/Skeleton/Poses"))
+    assert anim.GetTranslationsAttr().GetTimeSamples() == list(range(len(rig.all_poses())))
+    family = UsdGeom.Subset.GetFamilyType(UsdGeom.Imageable(body_prim), "materialBind")
+    assert family == UsdGeom.Tokens.partition
     assert dict(stage.GetRootLayer().customLayerData["rigc:poses"]) == {
         p.name: k for k, p in enumerate(rig.all_poses())
     }
