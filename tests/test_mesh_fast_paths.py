@@ -13,7 +13,7 @@ import pytest
 
 from rigc.diagnostics import SpecError
 from rigc.frontend import load_rig, mesh_parts
-from rigc.meshes import base, hygiene, weld
+from rigc.meshes import base, hygiene, solid, weld
 from rigc.meshes.errors import MeshFileError
 from rigc.meshes.formats import SUPPORTED, read_mesh
 from rigc.meshes.measure import diagonal
@@ -30,8 +30,9 @@ FILES = sorted(
 
 def _slow(monkeypatch) -> None:
     """Every fast path off: no pairing proof, the grid for close pairs, the line test on every
-    face."""
+    face, the union-find for shells."""
     monkeypatch.setattr(hygiene, "edges_pair_up", lambda faces, nv: False)
+    monkeypatch.setattr(solid, "_one_shell", lambda nv, faces: False)
     monkeypatch.setattr(weld, "_projected_pairs", lambda *args: None)
     monkeypatch.setattr(hygiene, "_thin_candidates", lambda p, faces, noise: np.arange(len(faces)))
 
@@ -86,6 +87,33 @@ def test_the_fast_paths_are_taken_on_a_clean_mesh_and_not_on_broken_ones():
     assert not hygiene.edges_pair_up(flipped, nv)  # one face wound the other way
     for name in ("open_box.obj", "cube_one_face_reversed.obj", "cubes_sharing_an_edge.obj"):
         assert not hygiene.clean(read_mesh(ROOT / "tests" / "meshes" / name)).solid, name
+
+
+def test_the_one_shell_proof_holds_only_where_the_union_find_finds_one_shell():
+    """On random face sets (one or several pieces, unused vertices, repeated corners, shuffled
+    and key-ordered numberings) `_one_shell` is True only where `_shells` labels every vertex 0;
+    it is True on a clean sphere in the hygiene's order, False on two separate copies of it."""
+    rng = np.random.default_rng(11)
+    proven = refused = 0
+    for trial in range(400):
+        nv = int(rng.integers(1, 60))
+        nf = int(rng.integers(1, 3 * nv + 2))
+        faces = rng.integers(0, nv, (nf, 3))
+        if trial % 2:  # a chain of faces, often connected; then renumbered at random
+            faces[:, 0] = np.minimum(faces[:, 0], np.maximum(faces[:, 1] - 1, 0))
+            faces = np.argsort(rng.permutation(nv))[faces] if trial % 4 == 1 else faces
+        one = solid._one_shell(nv, faces)
+        labels = solid._shells(nv, faces)
+        assert not one or (labels == 0).all(), trial
+        proven += one
+        refused += (labels == 0).all() and not one
+    assert proven >= 50 and refused >= 1  # both outcomes met, and the proof is only a sufficient test
+    sphere = hygiene.clean(read_mesh(ROOT / "tests" / "meshes" / "icosphere.obj"))
+    assert solid._one_shell(len(sphere.positions), sphere.faces)
+    f = sphere.faces
+    apart = np.concatenate([f, f + len(sphere.positions)])
+    assert not solid._one_shell(2 * len(sphere.positions), apart)
+    assert not solid._one_shell(len(sphere.positions) + 1, f)  # an unused vertex
 
 
 @pytest.mark.parametrize("scale", [1.0, 1e3])
