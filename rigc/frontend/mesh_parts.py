@@ -9,8 +9,10 @@ of a mesh part are only used through their own methods).
 
 from __future__ import annotations
 
+import functools
 import math
 import os
+from collections.abc import Callable
 from pathlib import Path
 
 from rigc import meshes
@@ -23,15 +25,18 @@ from rigc.model import Joint, MeshData, Part, Vec3
 AHEAD_BYTES = 1 << 20  # mesh files read ahead in two threads from this many bytes in all
 
 
-def locate_mesh_file(ctx: SpecContext, label: str) -> tuple[Path | None, tuple[str, str] | None]:
+def locate_mesh_file(
+    ctx: SpecContext, label: str, root: Callable[[], Path] | None = None
+) -> tuple[Path | None, tuple[str, str] | None]:
     """(the file a part's `file: label` names, None) when it exists inside the asset root as a
-    regular file of a supported format, else (None, (error code, message))."""
+    regular file of a supported format, else (None, (error code, message)). `root`: gives the
+    resolved asset root (default `ctx.asset_root.resolve`; asked only once the file exists)."""
     candidate = Path(label) if os.path.isabs(label) else ctx.spec_path.parent / label
     try:
         resolved = candidate.resolve(strict=True)
     except (OSError, RuntimeError):
         return None, ("mesh-missing", f"mesh file '{label}' does not exist (looked for {candidate})")
-    root = ctx.asset_root.resolve()
+    root = (root or ctx.asset_root.resolve)()
     if not resolved.is_relative_to(root):
         return None, (
             "outside-root",
@@ -55,13 +60,19 @@ class MeshReads:
     raised where the part is checked). Why: the mesh stage is numpy work on large arrays, which
     releases the GIL, and a machine has at least two cores; measured on the bench's mesh rig
     (10 x 50k-triangle PLYs): 0.59x the time of reading in turn. Below AHEAD_BYTES of files,
-    or with one file, reading stays inline (a pool would cost more than it saves)."""
+    or with one file, reading stays inline (a pool would cost more than it saves).
+
+    It also locates each file once (`locate`): the asset root resolved once per spec, each
+    label once (a resolve is a few lstat calls per path component)."""
 
     def __init__(self, ctx: SpecContext):
+        self._ctx = ctx
+        self._root = functools.cache(ctx.asset_root.resolve)
+        self._located: dict[str, tuple[Path | None, tuple[str, str] | None]] = {}
         self._ahead: dict[tuple, object] = {}
         wanted: dict[tuple, int] = {}
         for _, item in ctx.items("parts"):
-            key = self._key(ctx, item)
+            key = self._key(item)
             if key is not None:
                 wanted.setdefault(key, key[0].stat().st_size)
         if len(wanted) < 2 or sum(wanted.values()) < AHEAD_BYTES:
@@ -72,15 +83,21 @@ class MeshReads:
         self._ahead = {key: pool.submit(meshes.load_mesh, *key) for key in wanted}
         pool.shutdown(wait=False)  # the threads end once the queue is done
 
-    @staticmethod
-    def _key(ctx: SpecContext, item) -> tuple | None:
+    def locate(self, label: str) -> tuple[Path | None, tuple[str, str] | None]:
+        """`locate_mesh_file(ctx, label)`, computed once per label."""
+        found = self._located.get(label)
+        if found is None:
+            found = self._located[label] = locate_mesh_file(self._ctx, label, self._root)
+        return found
+
+    def _key(self, item) -> tuple | None:
         spec = item.get("mesh") if isinstance(item, dict) else None
         if not isinstance(spec, dict) or spec.get("repair") is not None:
             return None
         label = spec.get("file")
         if not (isinstance(label, str) and label):
             return None
-        file, problem = locate_mesh_file(ctx, label)
+        file, problem = self.locate(label)
         if problem is not None:
             return None
         return (file, float(spec["weld"]) if is_number(spec.get("weld")) else None, None)

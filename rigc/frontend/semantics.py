@@ -16,7 +16,7 @@ from typing import Any
 from rigc.diagnostics import did_you_mean
 from rigc.frontend.bones import bone_lengths, derive_heads_tails
 from rigc.frontend.context import SpecContext
-from rigc.frontend.mesh_parts import MeshReads, check_mesh_spaces, locate_mesh_file, read_part_mesh
+from rigc.frontend.mesh_parts import MeshReads, check_mesh_spaces, read_part_mesh
 from rigc.frontend.robot import (
     check_facing,
     check_frame,
@@ -473,7 +473,7 @@ def _check_mesh_part(ctx: SpecContext, i: int, item: dict, name: Any, reads: Mes
     if not (isinstance(label, str) and label):
         return _MeshPart(None, space, None)
     path: Path_ = ("parts", i, "mesh", "file")
-    resolved = _resolve_mesh_file(ctx, path, label)
+    resolved = _resolve_mesh_file(ctx, path, label, reads)
     if resolved is None:
         return _MeshPart(None, space, None)
     weld = float(spec["weld"]) if is_number(spec.get("weld")) else None
@@ -484,8 +484,8 @@ def _check_mesh_part(ctx: SpecContext, i: int, item: dict, name: Any, reads: Mes
     return _MeshPart(resolved, space, data)
 
 
-def _resolve_mesh_file(ctx: SpecContext, path: Path_, label: str) -> Path | None:
-    resolved, problem = locate_mesh_file(ctx, label)
+def _resolve_mesh_file(ctx: SpecContext, path: Path_, label: str, reads: MeshReads) -> Path | None:
+    resolved, problem = reads.locate(label)
     if problem is not None:
         ctx.error(path, *problem)
     return resolved
