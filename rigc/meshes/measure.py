@@ -80,10 +80,11 @@ def signed_volumes(points: np.ndarray, faces: np.ndarray, shell: np.ndarray, n_s
     face is huge and the sum cancels to noise."""
     p = np.asarray(points, dtype=np.float64)
     lo, hi = column_bounds(p)
-    q = p - (lo + hi) / 2.0
+    centre = (lo + hi) / 2.0
     # corners gathered one coordinate column at a time and in blocks of BLOCK faces: the same
-    # numbers as gathering (F, 3) rows at once, in 0.32x the time (50k faces, medians)
-    x, y, z = (np.ascontiguousarray(q[:, k]) for k in range(3))
+    # numbers as gathering (F, 3) rows at once, in 0.32x the time (50k faces, medians); each
+    # column centred on its own (the numbers of p - centre, without that (N, 3) temporary)
+    x, y, z = (p[:, k] - centre[k] for k in range(3))
     det = np.empty(len(faces))
     for s in range(0, len(faces), BLOCK):
         f = faces[s : s + BLOCK]

@@ -79,15 +79,18 @@ def solid_mesh(raw: RawMesh, weld: float | None = None, repair: str | None = Non
     faces, volume, flipped = _orient(cleaned.positions, cleaned.faces)
     positions = cleaned.positions
     # vertices in order of first use, faces in the file's order. The first uses are distinct
-    # slots of faces.ravel(), so scattering each vertex into its slot and reading the slots in
-    # order sorts them (a counting sort: half the time of an argsort); unused vertices all land
-    # in the one slot past the end, which is cut off
+    # slots of faces.ravel(), so marking them and reading the marked slots in order sorts the
+    # vertices (a counting sort: half the time of an argsort); an unused vertex marks nothing.
+    # In blocks, with a mask for the slots: no temporary of the corners' size but the output
     nv = len(positions)
-    order_first = np.full(nv, faces.size, dtype=np.int64)
-    np.minimum.at(order_first, faces.ravel(), np.arange(faces.size))
-    slots = np.full(faces.size + 1, -1, dtype=np.int64)
-    slots[order_first] = np.arange(nv)
-    new_order = slots[:-1][slots[:-1] >= 0]
+    corners = faces.ravel()
+    order_first = np.full(nv, corners.size, dtype=np.int64)
+    for s in range(0, corners.size, 3 * BLOCK):
+        block = corners[s : s + 3 * BLOCK]
+        np.minimum.at(order_first, block, np.arange(s, s + len(block)))
+    first_use = np.zeros(corners.size + 1, dtype=bool)
+    first_use[order_first] = True
+    new_order = corners[first_use[:-1]]
     rank = np.full(nv, -1, dtype=np.int64)
     rank[new_order] = np.arange(len(new_order))
     return SolidMesh(

@@ -48,23 +48,26 @@ def unique_positions(v: np.ndarray, group: np.ndarray | None = None) -> tuple[np
     distinct position the smallest vertex index holding it. Order: key order (by group first)."""
     v = np.ascontiguousarray(v + 0.0)  # -0.0 -> 0.0
     bits = v.view(np.uint64).reshape(-1, 3)
-    g = np.zeros(len(v), dtype=np.int64) if group is None else np.asarray(group, dtype=np.int64)
+    g = None if group is None else np.asarray(group, dtype=np.int64)
     key = v @ _KEY_DIRECTION
-    order = np.lexsort((key, g)) if group is not None else np.argsort(key)
+    order = np.lexsort((key, g)) if g is not None else np.argsort(key)
+
+    def same_group(order, out):  # without groups every vertex is in one: nothing to compare
+        if g is not None:
+            gs = g[order]
+            out &= gs[1:] == gs[:-1]
+        return out
 
     def same_rows(order):
-        rows, gs = bits[order], g[order]
-        return (
-            (rows[1:, 0] == rows[:-1, 0])
-            & (rows[1:, 1] == rows[:-1, 1])
-            & (rows[1:, 2] == rows[:-1, 2])
-            & (gs[1:] == gs[:-1])
-        )
+        rows = bits[order]
+        same = (rows[1:, 0] == rows[:-1, 0]) & (rows[1:, 1] == rows[:-1, 1]) & (rows[1:, 2] == rows[:-1, 2])
+        return same_group(order, same)
 
     same = same_rows(order)
-    ks, gs = key[order], g[order]
-    if ((ks[1:] == ks[:-1]) & (gs[1:] == gs[:-1]) & ~same).any():  # two positions share a key
-        order = np.lexsort((bits[:, 2], bits[:, 1], bits[:, 0], g))
+    ks = key[order]
+    if same_group(order, (ks[1:] == ks[:-1]) & ~same).any():  # two positions share a key
+        columns = (bits[:, 2], bits[:, 1], bits[:, 0])
+        order = np.lexsort(columns if g is None else (*columns, g))
         same = same_rows(order)
     new = np.concatenate(([True], ~same))
     gid = np.cumsum(new) - 1
@@ -218,7 +221,8 @@ def merge_vertices(v: np.ndarray, weld: float | None, group: np.ndarray | None =
     per vertex, positions (K, 3), first (K,) smallest vertex index in each cluster, the number
     of distinct positions before welding)."""
     labels, rep = unique_positions(v, group)
-    positions = v[rep] + 0.0
+    positions = v[rep]
+    positions += 0.0  # -0.0 -> 0.0, in place (one (K, 3) array, not two)
     first = rep
     distinct = len(positions)
     if weld is None or len(positions) < 2:
