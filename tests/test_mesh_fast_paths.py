@@ -16,7 +16,7 @@ from rigc.frontend import load_rig, mesh_parts
 from rigc.meshes import base, hygiene, solid, weld
 from rigc.meshes.errors import MeshFileError
 from rigc.meshes.formats import SUPPORTED, read_mesh
-from rigc.meshes.measure import diagonal
+from rigc.meshes.measure import diagonal, volume_terms
 from rigc.meshes.solid import solid_mesh
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -30,11 +30,11 @@ FILES = sorted(
 
 def _slow(monkeypatch) -> None:
     """Every fast path off: no pairing proof, the grid for close pairs, the line test on every
-    face, the union-find for shells."""
+    face, the union-find for shells, the volume terms computed by the solid check itself."""
     monkeypatch.setattr(hygiene, "edges_pair_up", lambda faces, nv: False)
     monkeypatch.setattr(solid, "_one_shell", lambda nv, faces: False)
     monkeypatch.setattr(weld, "_projected_pairs", lambda *args: None)
-    monkeypatch.setattr(hygiene, "_thin_candidates", lambda p, faces, noise: np.arange(len(faces)))
+    monkeypatch.setattr(hygiene, "_thin_candidates", lambda p, faces, noise: (np.arange(len(faces)), None))
 
 
 def _outcome(raw, weld_value):
@@ -240,11 +240,12 @@ def test_the_thin_face_prefilter_keeps_every_face_the_line_test_would_drop(monke
     c = a + u * (t * length)[:, None] + w * height[:, None]
     p = np.concatenate([a, b, c])
     faces = np.stack([np.arange(n), np.arange(n) + n, np.arange(n) + 2 * n], axis=1)
-    rows = hygiene._thin_candidates(p, faces, noise)
+    rows, terms = hygiene._thin_candidates(p, faces, noise)
+    assert np.array_equal(terms, volume_terms(p, faces))  # the solid check's numbers, bit for bit
     twice_area, elen = hygiene._height_terms(p, faces)
     line = np.flatnonzero(twice_area <= noise * elen.max(axis=1))
     assert 0 < len(line) < n and np.isin(line, rows).all()
     fast = hygiene._drop_collinear(p, faces, noise)
-    monkeypatch.setattr(hygiene, "_thin_candidates", lambda p, faces, noise: np.arange(len(faces)))
+    monkeypatch.setattr(hygiene, "_thin_candidates", lambda p, faces, noise: (np.arange(len(faces)), None))
     full = hygiene._drop_collinear(p, faces, noise)
     assert np.array_equal(fast[0], full[0]) and fast[1:] == full[1:]

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rigc.meshes.base import RawMesh, fail, plural
-from rigc.meshes.measure import BLOCK, NOISE, diagonal, row_ids, triangle_normals
+from rigc.meshes.measure import BLOCK, NOISE, box_centre, diagonal, row_ids, triangle_normals, triple_product
 from rigc.meshes.weld import merge_vertices
 
 
@@ -46,6 +46,8 @@ class Cleaned:
     changes: tuple[str, ...]
     welded: tuple[int, int] = (0, 0)  # `weld`: (vertices merged into others, faces collapsed)
     solid: bool = False  # proven closed, manifold and consistently wound (`edges_pair_up`)
+    # (M,) measure.volume_terms(positions, faces) when the hygiene has them (else None)
+    volume_terms: np.ndarray | None = None
 
 
 def checked_weld(weld) -> float | None:
@@ -113,7 +115,7 @@ def clean(raw: RawMesh, weld: float | None = None) -> Cleaned:
         zero_faces = int(zero.sum())
         faces = faces[~zero] if zero_faces else faces
         welded = (0, 0)
-    faces, lines, split = _drop_collinear(positions, faces, noise)
+    faces, lines, split, terms = _drop_collinear(positions, faces, noise)
     zero_faces += lines
     if zero_faces:
         what = f"dropped {plural(zero_faces, 'face')} of zero area (a repeated corner, or three corners on a line)"
@@ -130,8 +132,9 @@ def clean(raw: RawMesh, weld: float | None = None) -> Cleaned:
     if len(faces) == 0:
         raise fail("the mesh has no faces of any area (every face is a point or a line)")
     if not (zero_faces or welded[1] or dups):
-        # no face dropped: every merged position is a corner of some face (no compaction pass)
-        return Cleaned(positions, faces, vu[first], size, tuple(changes), welded, solid)
+        # no face dropped: every merged position is a corner of some face (no compaction pass),
+        # and the faces are those the line prefilter took the volume terms of
+        return Cleaned(positions, faces, vu[first], size, tuple(changes), welded, solid, terms)
     return compacted(positions, faces, vu[first], size, tuple(changes), welded, solid)
 
 
@@ -204,20 +207,23 @@ def _repeats(faces: np.ndarray) -> np.ndarray:
     return (faces[:, 0] == faces[:, 1]) | (faces[:, 1] == faces[:, 2]) | (faces[:, 0] == faces[:, 2])
 
 
-def _drop_collinear(p: np.ndarray, faces: np.ndarray, noise: float | None) -> tuple[np.ndarray, int, int]:
+def _drop_collinear(
+    p: np.ndarray, faces: np.ndarray, noise: float | None
+) -> tuple[np.ndarray, int, int, np.ndarray | None]:
     """(faces without those whose corners lie on a line, how many dropped, how many faces across
-    their long edge were split at the middle corner). A line's height is its twice-area over its
-    longest edge; below the noise it has no area."""
+    their long edge were split at the middle corner, `measure.volume_terms(p, faces)` when no
+    face changed and the prefilter gave them, else None). A line's height is its twice-area over
+    its longest edge; below the noise it has no area."""
     if noise is None or len(faces) == 0:
-        return faces, 0, 0
-    rows = _thin_candidates(p, faces, noise)
+        return faces, 0, 0, None
+    rows, terms = _thin_candidates(p, faces, noise)
     if len(rows) == 0:
-        return faces, 0, 0
+        return faces, 0, 0, terms
     twice_area, elen = _height_terms(p, faces[rows])
     line_rows = twice_area <= noise * elen.max(axis=1)
     rows, elen = rows[line_rows], elen[line_rows]
     if len(rows) == 0:
-        return faces, 0, 0
+        return faces, 0, 0, terms
     line = np.zeros(len(faces), dtype=bool)
     line[rows] = True
     k = np.argmax(elen, axis=1)  # the long edge runs from corner k to corner k+1
@@ -242,7 +248,7 @@ def _drop_collinear(p: np.ndarray, faces: np.ndarray, noise: float | None) -> tu
     _, first_use = np.unique(target[ok], return_index=True)
     use = np.flatnonzero(ok)[first_use]
     if len(use) == 0:
-        return faces[keep], len(rows), 0
+        return faces[keep], len(rows), 0, None
     t = target[use]
     nb = faces[t]
     # rotate each neighbour so it reads (b, a, x)
@@ -250,7 +256,7 @@ def _drop_collinear(p: np.ndarray, faces: np.ndarray, noise: float | None) -> tu
     x = nb[np.arange(len(t)), (pos_b + 2) % 3]
     new = np.concatenate([np.stack([b[use], mid[use], x], 1), np.stack([mid[use], a[use], x], 1)])
     keep[t] = False
-    return np.concatenate([faces[keep], new]), len(rows), len(use)
+    return np.concatenate([faces[keep], new]), len(rows), len(use), None
 
 
 def _height_terms(p: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -263,32 +269,42 @@ def _height_terms(p: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndar
     return twice_area, np.linalg.norm(e, axis=2)
 
 
-def _thin_candidates(p: np.ndarray, faces: np.ndarray, noise: float) -> np.ndarray:
-    """The faces that may be lines (`_drop_collinear`'s test): every face whose squared height
-    is not clearly above noise^2 (a margin of 1e-6, far above the rounding of either form).
+def _thin_candidates(p: np.ndarray, faces: np.ndarray, noise: float) -> tuple[np.ndarray, np.ndarray]:
+    """(the faces that may be lines (`_drop_collinear`'s test): every face whose squared height
+    is not clearly above noise^2 (a margin of 1e-6, far above the rounding of either form);
+    `measure.volume_terms(p, faces)`, the same numbers).
 
     The trick: squared areas and edge lengths from coordinate columns (no square roots, no
     (F, 3, 3) temporaries, in blocks of `BLOCK` faces), so the exact test runs on these few
-    rows only. Why: every mesh part goes through the test and almost no face is a line;
-    measured on a 50k-face part (side by side, medians): `_drop_collinear` 4.0 ms instead of 24 ms
-    with the test on every face.
+    rows only; the corners gathered for it also give each face's volume term (centred as
+    `volume_terms` centres), which the solid check needs next (`Cleaned.volume_terms`). Why:
+    every mesh part goes through the test and almost no face is a line; measured on a 50k-face
+    part (side by side, medians): `_drop_collinear` 4.0 ms instead of 24 ms with the test on
+    every face; the volume terms with it add 0.9 ms where `volume_terms` takes 1.5 ms.
     """
     xs, ys, zs = (np.ascontiguousarray(p[:, k]) for k in range(3))
+    c0, c1, c2 = box_centre(p)
     # the third edge is the difference of the first two, so |e3|^2 <= 2 |e1|^2 + 2 |e2|^2 and
     # the longest squared edge is below 2 (|e1|^2 + |e2|^2): a bound that needs no third edge
     limit = 2.0 * (noise * (1.0 + 1e-6)) ** 2
     out = []
+    terms = np.empty(len(faces))
     block = BLOCK
     for s in range(0, len(faces), block):
         f = faces[s : s + block]
         i0, i1, i2 = f[:, 0], f[:, 1], f[:, 2]
         x0, y0, z0 = np.take(xs, i0), np.take(ys, i0), np.take(zs, i0)
-        x1, y1, z1 = np.take(xs, i1) - x0, np.take(ys, i1) - y0, np.take(zs, i1) - z0
-        x2, y2, z2 = np.take(xs, i2) - x0, np.take(ys, i2) - y0, np.take(zs, i2) - z0
+        xb, yb, zb = np.take(xs, i1), np.take(ys, i1), np.take(zs, i1)
+        xd, yd, zd = np.take(xs, i2), np.take(ys, i2), np.take(zs, i2)
+        terms[s : s + block] = triple_product(
+            (x0 - c0, y0 - c1, z0 - c2), (xb - c0, yb - c1, zb - c2), (xd - c0, yd - c1, zd - c2)
+        )
+        x1, y1, z1 = xb - x0, yb - y0, zb - z0
+        x2, y2, z2 = xd - x0, yd - y0, zd - z0
         cx, cy, cz = y1 * z2 - z1 * y2, z1 * x2 - x1 * z2, x1 * y2 - y1 * x2
         edges = x1 * x1 + y1 * y1 + z1 * z1 + x2 * x2 + y2 * y2 + z2 * z2
         out.append(s + np.flatnonzero(cx * cx + cy * cy + cz * cz <= limit * edges))
-    return np.concatenate(out)
+    return np.concatenate(out), terms
 
 
 def _drop_duplicates(faces: np.ndarray) -> tuple[np.ndarray, int]:

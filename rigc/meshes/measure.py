@@ -74,26 +74,50 @@ def unit_normals(tri: np.ndarray) -> np.ndarray:
     return out
 
 
-def signed_volumes(points: np.ndarray, faces: np.ndarray, shell: np.ndarray, n_shells: int) -> np.ndarray:
+def signed_volumes(
+    points: np.ndarray, faces: np.ndarray, shell: np.ndarray, n_shells: int, terms: np.ndarray | None = None
+) -> np.ndarray:
     """Enclosed volume of each closed shell (faces labelled by `shell`), positive when wound
     outward. Summed about the bounding box's centre: far from the origin, a x (b x c) of each
-    face is huge and the sum cancels to noise."""
+    face is huge and the sum cancels to noise. `terms`: `volume_terms(points, faces)` when the
+    caller has them already."""
+    det = volume_terms(points, faces) if terms is None else terms
+    return np.bincount(shell, weights=det, minlength=n_shells) / 6.0
+
+
+def volume_terms(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """(F,) a . (b x c) of each face's corners about the points' bounding-box centre (six times
+    the signed volume of the tetrahedron it makes with the centre)."""
     p = np.asarray(points, dtype=np.float64)
-    lo, hi = column_bounds(p)
-    centre = (lo + hi) / 2.0
     # corners gathered one coordinate column at a time and in blocks of BLOCK faces: the same
     # numbers as gathering (F, 3) rows at once, in 0.32x the time (50k faces, medians); each
     # column centred on its own (the numbers of p - centre, without that (N, 3) temporary)
+    centre = box_centre(p)
     x, y, z = (p[:, k] - centre[k] for k in range(3))
     det = np.empty(len(faces))
     for s in range(0, len(faces), BLOCK):
         f = faces[s : s + BLOCK]
         i0, i1, i2 = f[:, 0], f[:, 1], f[:, 2]
-        a0, a1, a2 = np.take(x, i0), np.take(y, i0), np.take(z, i0)
-        b0, b1, b2 = np.take(x, i1), np.take(y, i1), np.take(z, i1)
-        d0, d1, d2 = np.take(x, i2), np.take(y, i2), np.take(z, i2)
-        det[s : s + BLOCK] = a0 * (b1 * d2 - b2 * d1) + a1 * (b2 * d0 - b0 * d2) + a2 * (b0 * d1 - b1 * d0)
-    return np.bincount(shell, weights=det, minlength=n_shells) / 6.0
+        a = np.take(x, i0), np.take(y, i0), np.take(z, i0)
+        b = np.take(x, i1), np.take(y, i1), np.take(z, i1)
+        d = np.take(x, i2), np.take(y, i2), np.take(z, i2)
+        det[s : s + BLOCK] = triple_product(a, b, d)
+    return det
+
+
+def box_centre(p: np.ndarray) -> np.ndarray:
+    """The centre of the bounding box of (N, 3) points (`volume_terms`' origin)."""
+    lo, hi = column_bounds(p)
+    return (lo + hi) / 2.0
+
+
+def triple_product(a, b, d) -> np.ndarray:
+    """a . (b x d) of three corners given as (x, y, z) column triples, written out in one fixed
+    order (so every caller gets the same numbers)."""
+    a0, a1, a2 = a
+    b0, b1, b2 = b
+    d0, d1, d2 = d
+    return a0 * (b1 * d2 - b2 * d1) + a1 * (b2 * d0 - b0 * d2) + a2 * (b0 * d1 - b1 * d0)
 
 
 def signed_volume(points: np.ndarray, faces: np.ndarray) -> float:

@@ -76,7 +76,7 @@ def solid_mesh(raw: RawMesh, weld: float | None = None, repair: str | None = Non
             )
             problems[0] += hint
         raise fail("the mesh is " + "; it is also ".join(problems))
-    faces, volume, flipped = _orient(cleaned.positions, cleaned.faces)
+    faces, volume, flipped = _orient(cleaned.positions, cleaned.faces, cleaned.volume_terms)
     positions = cleaned.positions
     # vertices in order of first use, faces in the file's order. The first uses are distinct
     # slots of faces.ravel(), so marking them and reading the marked slots in order sorts the
@@ -176,8 +176,9 @@ def _opposite_twins(faces: np.ndarray) -> int:
     return int((counts[inverse] > 1).sum())
 
 
-def _orient(p: np.ndarray, faces: np.ndarray):
-    """Shells, their volumes and orientation. Returns (faces, volume, flipped)."""
+def _orient(p: np.ndarray, faces: np.ndarray, terms: np.ndarray | None = None):
+    """Shells, their volumes and orientation. Returns (faces, volume, flipped). `terms`:
+    `measure.volume_terms(p, faces)`, when known."""
     nv = len(p)
     if _one_shell(nv, faces):  # the usual case: every label 0, no union-find
         vshell, fshell = np.zeros(nv, dtype=np.int64), np.zeros(len(faces), dtype=np.int64)
@@ -186,7 +187,7 @@ def _orient(p: np.ndarray, faces: np.ndarray):
         roots, vshell = np.unique(_shells(nv, faces), return_inverse=True)
         fshell = vshell[faces[:, 0]]
         n_shells = len(roots)
-    vol = signed_volumes(p, faces, fshell, n_shells)
+    vol = signed_volumes(p, faces, fshell, n_shells, terms)
     if n_shells == 1:  # the usual case: the bounds of every point (the same numbers, ~10x faster)
         lo, hi = (b[None] for b in column_bounds(p))
     else:
