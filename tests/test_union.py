@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
-from rigc.geometry.union import canonical_order, has_slivers, vertex_order
+from rigc.geometry.union import _packed_argsort, canonical_order, has_slivers, vertex_order
 
 
 def _random_mesh(rng: np.random.Generator):
@@ -169,3 +169,32 @@ def test_a_large_rig_unions_in_chunks_along_the_skeleton_to_the_same_solid(tmp_p
     reverse = directed[:, 1].astype(np.int64) * len(chunked.points) + directed[:, 0]
     assert len(np.unique(keys)) == len(keys)  # every directed edge once ...
     assert np.isin(reverse, keys).all()  # ... and its reverse too: closed and manifold
+
+
+def test_packed_argsort_is_argsort_where_it_answers():
+    """On distinct keys (full int64 keys below a bound, uint64 keys whose top bits differ) the
+    packed value sort gives np.argsort's order; on keys with ties (or ties in the top bits it
+    keeps) it declines, so the caller's argsort decides."""
+    rng = np.random.default_rng(5)
+    answered = declined = 0
+    for trial in range(300):
+        n = int(rng.integers(2, 5000))
+        kind = trial % 4
+        if kind == 0:  # random 64-bit keys: top bits almost surely distinct
+            keys, bound = rng.integers(0, 2**63, n, dtype=np.uint64), None
+        elif kind == 1:  # only the top 6 bits vary: ties in what is kept
+            keys, bound = rng.integers(0, 50, n).astype(np.uint64) << np.uint64(58), None
+        elif kind == 2:  # distinct int64 keys below a bound
+            keys, bound = rng.permutation(2**30)[:n].astype(np.int64), 2**30
+        else:  # int64 keys with repeats
+            keys, bound = rng.integers(0, n // 2 + 1, n), n // 2 + 1
+        got = _packed_argsort(keys, bound)
+        distinct = len(np.unique(keys)) == n
+        if got is None:
+            declined += 1
+            assert kind == 1 or not distinct, trial
+        else:
+            answered += 1
+            assert distinct and got.dtype == np.intp and np.array_equal(got, np.argsort(keys)), trial
+    assert answered >= 140 and declined >= 70
+    assert _packed_argsort(np.arange(10, dtype=np.int64), 2**62) is None  # no room for the index
