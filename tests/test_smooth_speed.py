@@ -22,6 +22,7 @@ from rigc.compiler import compile_rig
 from rigc.frontend import load_rig
 from rigc.geometry.binding import bind_rigid
 from rigc.geometry.fields import Fields, merge_fields
+from rigc.geometry.seams import Seams, seam_spans
 from rigc.geometry.weights import _heaviest_first
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -35,12 +36,52 @@ def _rig(name: str):
 
 
 def _arrays(c) -> list[np.ndarray]:
-    return [c.points, c.faces, c.face_part, c.joint_of_vertex, c.influences.joints, c.influences.weights]
+    return [
+        c.points,
+        c.faces,
+        c.face_part,
+        c.joint_of_vertex,
+        c.influences.joints,
+        c.influences.weights,
+        c.band_width,
+    ]
+
+
+def _gaps(sets: list[np.ndarray]) -> np.ndarray:
+    """(G, G) smallest distance between every two point sets, by every point pair: what
+    `seam_spans` measured before it skipped pairs (the same expression, so the same bits)."""
+    centre = np.concatenate(sets).mean(axis=0)
+    cols = [np.ascontiguousarray((s - centre).T) for s in sets]
+    sq = [c[0] * c[0] + c[1] * c[1] + c[2] * c[2] for c in cols]
+    gaps = np.full((len(sets), len(sets)), np.inf)
+    for i in range(len(sets)):
+        a = cols[i]
+        for k in range(i + 1, len(sets)):
+            b = cols[k]
+            dot = (
+                a[0][:, None] * b[0][None, :] + a[1][:, None] * b[1][None, :] + a[2][:, None] * b[2][None, :]
+            )
+            d2 = float((sq[i][:, None] + sq[k][None, :] - 2.0 * dot).min(initial=np.inf))
+            gaps[i, k] = gaps[k, i] = np.sqrt(max(d2, 0.0))
+    return gaps
+
+
+def _every_span(points, seams: Seams, joint_length, need=None) -> np.ndarray:
+    """`seam_spans` exact everywhere, every two seams of a bone measured vertex pair by pair."""
+    pts = np.asarray(points, dtype=np.float64)
+    span = np.asarray(joint_length, dtype=np.float64)[seams.pairs].copy()
+    side_bone = seams.pairs.reshape(-1)
+    for bone in np.unique(side_bone):
+        group = np.flatnonzero(side_bone == bone)
+        if len(group) > 1:
+            gaps = _gaps([pts[seams.seeds_of(g // 2)] for g in group])
+            span.flat[group] = np.minimum(span.flat[group], gaps.min(axis=1))
+    return span
 
 
 def _from_scratch(monkeypatch: pytest.MonkeyPatch) -> dict:
     """Swap every shortcut for the computation it replaces; count that each swap was used."""
-    used = dict.fromkeys(("steep", "twins", "look", "verdict", "rebind", "seeds"), 0)
+    used = dict.fromkeys(("steep", "twins", "look", "verdict", "rebind", "seeds", "spans"), 0)
 
     def steep_after(self, half, kept, split_faces, band, by_home):
         used["steep"] += 1
@@ -74,6 +115,11 @@ def _from_scratch(monkeypatch: pytest.MonkeyPatch) -> dict:
         used["seeds"] += cache is not None
         return seam_fields(*args, **kwargs)
 
+    def every_span(points, seams, joint_length, need=None):
+        used["spans"] += 1
+        return _every_span(points, seams, joint_length)
+
+    monkeypatch.setattr(smooth, "seam_spans", every_span)
     monkeypatch.setattr(refine._Zone, "_steep_after", steep_after)
     monkeypatch.setattr(refine, "_carry_twins", carry_twins)
     monkeypatch.setattr(refine, "_flip_rounds", every_edge)
@@ -92,7 +138,7 @@ def test_shortcuts_give_what_doing_everything_again_gives(name, monkeypatch):
     plain = compile_rig(rig)
     for a, b in zip(_arrays(fast), _arrays(plain), strict=True):
         assert a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
-    assert used["steep"] and used["twins"] and used["verdict"] and used["rebind"] and used["seeds"], used
+    assert all(used[k] for k in ("steep", "twins", "verdict", "rebind", "seeds", "spans")), used
     if used["steep"] > 1:  # a second refinement round: its flips looked at a part of the zone
         assert used["look"]
 
@@ -150,3 +196,47 @@ def test_cross_matches_numpy_bit_for_bit():
     x = rng.standard_normal((5000, 3)) * rng.uniform(0, 1e3, (5000, 1))
     y = rng.standard_normal((5000, 3))
     assert refine._cross(x, y).tobytes() == np.cross(x, y).tobytes()
+
+
+def test_seam_spans_exact_below_the_need_and_at_least_it_elsewhere():
+    """Random bones of 2-5 seams (rings, clouds, seams sharing vertices, far apart and
+    overlapping): against every vertex pair measured, the spans are the same bits wherever
+    they are below `need` (everywhere without one), and at least `need` elsewhere."""
+    rng = np.random.default_rng(13)
+    skipped = 0
+    for _ in range(60):
+        n_joints = int(rng.integers(3, 9))
+        points, seed_pair, seed_vertex, pairs = [], [], [], []
+        for _ in range(int(rng.integers(1, 12))):
+            pairs.append(sorted(rng.choice(n_joints, 2, replace=False).tolist()))
+        pairs = np.unique(np.array(pairs, dtype=np.int64), axis=0)
+        scale = 10.0 ** rng.uniform(-2, 2)
+        for p in range(len(pairs)):
+            n = int(rng.integers(1, 50))
+            if rng.random() < 0.5:  # a ring somewhere along an axis
+                a = rng.uniform(0, 2 * np.pi, n)
+                ring = np.stack([np.cos(a), np.full(n, rng.uniform(-3, 3)), np.sin(a)], axis=1)
+                pts = scale * (ring * rng.uniform(0.2, 1.0) + rng.normal(size=3))
+            else:
+                pts = scale * (rng.normal(size=(n, 3)) * rng.uniform(0.01, 1) + rng.normal(size=3) * 3)
+            ids = len(points) + np.arange(n) if points else np.arange(n)
+            if points and rng.random() < 0.3:  # a vertex shared with an earlier seam
+                ids[0] = rng.integers(0, len(points))
+            points.extend(pts)
+            seed_pair.extend([p] * n)
+            seed_vertex.extend(ids.tolist())
+        points = np.array(points)
+        order = np.lexsort((seed_vertex, seed_pair))
+        key = np.array(seed_pair)[order] * 10**6 + np.array(seed_vertex)[order]
+        keep = np.r_[True, key[1:] != key[:-1]]
+        seams = Seams(pairs, np.array(seed_pair)[order][keep], np.array(seed_vertex)[order][keep])
+        length = scale * rng.uniform(0.5, 6, n_joints)
+        want = _every_span(points, seams, length)
+        assert seam_spans(points, seams, length).tobytes() == want.tobytes()
+        need = np.where(rng.random(want.shape) < 0.2, 0.0, scale * rng.uniform(0, 6, want.shape))
+        got = seam_spans(points, seams, length, need)
+        below = want < need
+        assert got[below].tobytes() == want[below].tobytes()
+        assert np.all(got[~below] >= need[~below])
+        skipped += int((got != want).sum())
+    assert skipped  # some spans were not measured exactly (so the shortcut ran)

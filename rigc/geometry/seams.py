@@ -3,7 +3,8 @@ wide each joint's smooth band is.
 
 A seam vertex is shared by triangles of parts of several bones. Smooth skinning blends the two
 joints of a seam over a band around it; this module decides which seams blend (`blend_pairs`),
-and how wide each band is from the parts' own sizes (`seam_sizes`, `default_blend`).
+and how wide each band is from the parts' own sizes (`seam_thickness`, `seam_spans`,
+`default_blend`).
 
 Which seams blend, and why (measured on the examples, see the README's skinning section):
 - Only along the chain: the two joints are ancestor and descendant (usually parent and child;
@@ -101,7 +102,7 @@ def blend_pairs(
     (vertex, bone) seam table (`seam_vertex_bones`).
 
     `smooth` (J,) bool says which joints' seams blend; all True gives every ancestor-descendant
-    seam (what `seam_sizes` measures)."""
+    seam (what `seam_thickness` and `seam_spans` measure)."""
     parents = np.asarray(parents, dtype=np.int64)
     depth = np.asarray(depth, dtype=np.int64)
     b1, b2, v = _seam_bone_pairs(*seam_table)
@@ -122,53 +123,7 @@ def blend_pairs(
     return Seams(pairs, seed_pair[k], seed_vertex[k])
 
 
-def seam_sizes(
-    points: np.ndarray,
-    faces: np.ndarray,
-    face_part: np.ndarray,
-    part_bone: np.ndarray,
-    part_thickness: np.ndarray,
-    part_round: np.ndarray,
-    joint_length: np.ndarray,
-    seams: Seams,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(thickness (P, 2), span (P, 2), round (P, 2)) of the given seams; column 0 is the
-    ancestor's side, column 1 the descendant's.
-
-    Thickness: that of the thickest of the side's bone's parts touching the seam, a part's
-    thickness being 2 x volume / surface area of its own solid (`part_thickness`): the radius of
-    the infinite cylinder with the same ratio. One formula for every shape, read off the solid,
-    so scale and mesh parts need no case of their own: a long capsule gives about its radius, a
-    sphere 2/3 r, a box about half its smallest side.
-
-    Span: how far the side's bone reaches from this seam before another of its seams begins:
-    the smallest distance from a vertex of this seam to one of the bone's other seams, or the
-    bone's length if it has none. A band must end within it: past the next seam the grandchild's
-    side knows nothing of this band, and the weight would jump there (a short clavicle carried
-    0.72 of the chest's weight onto the upper arm's seam when capped by bone length alone).
-
-    Round: every part of the side's bone touching the seam is round (`part_round`: a capsule,
-    cylinder or sphere), so a blend may bend it without denting a flat face.
-    """
-    pts = np.asarray(points, dtype=np.float64)
-    pairs = seams.pairs
-    thickness, round_ = _touching_sizes(
-        faces, face_part, part_bone, part_thickness, part_round, seams, len(pts)
-    )
-    span = np.asarray(joint_length, dtype=np.float64)[pairs].copy()
-    side_bone = pairs.reshape(-1)
-    order = np.argsort(side_bone, kind="stable")
-    bounds = np.flatnonzero(np.r_[True, side_bone[order][1:] != side_bone[order][:-1], True])
-    seeds = [pts[seams.seeds_of(p)] for p in range(len(pairs))]
-    for lo, hi in zip(bounds[:-1], bounds[1:], strict=True):
-        group = order[lo:hi]  # the slots (2 pair + side) of every seam of this bone
-        if len(group) > 1:
-            gaps = seam_gaps([seeds[g // 2] for g in group])
-            span.flat[group] = np.minimum(span.flat[group], gaps.min(axis=1))
-    return thickness, span, round_
-
-
-def _touching_sizes(
+def seam_thickness(
     faces: np.ndarray,
     face_part: np.ndarray,
     part_bone: np.ndarray,
@@ -177,8 +132,17 @@ def _touching_sizes(
     seams: Seams,
     n_vertices: int,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(P, 2) each: per pair side, the largest thickness among the parts of that side's bone
-    with a corner at one of the pair's seam vertices, and whether all those parts are round."""
+    """(thickness (P, 2), round (P, 2)) of the given seams; column 0 is the ancestor's side,
+    column 1 the descendant's.
+
+    Thickness: that of the thickest of the side's bone's parts touching the seam (with a corner
+    at one of its vertices), a part's thickness being 2 x volume / surface area of its own solid
+    (`part_thickness`): the radius of the infinite cylinder with the same ratio. One formula for
+    every shape, read off the solid, so scale and mesh parts need no case of their own: a long
+    capsule gives about its radius, a sphere 2/3 r, a box about half its smallest side.
+
+    Round: every part of the side's bone touching the seam is round (`part_round`: a capsule,
+    cylinder or sphere), so a blend may bend it without denting a flat face."""
     corners = np.asarray(faces, dtype=np.int64).reshape(-1)
     corner_part = np.repeat(np.asarray(face_part, dtype=np.int64), 3)
     is_seed = np.zeros(n_vertices, dtype=bool)
@@ -203,29 +167,86 @@ def _touching_sizes(
     return thick, round_
 
 
-def seam_gaps(sets: list[np.ndarray]) -> np.ndarray:
-    """(G, G): the smallest distance between every two of G point sets (inf on the diagonal).
+_GAP_ROUNDING = 16 * 2.0**-53  # |E - d^2| <= this x (|a|^2 + |b|^2) (E: `seam_spans`); about
+# 9 u bounds it (two sums of three squares and a dot product, 3 u each; then a sum and a difference)
 
-    Per pair of sets, every squared distance as |a|^2 + |b|^2 - 2 a.b, about the bone's seams'
-    centre so the cancellation stays small, with the dot products column by column (not a BLAS
-    product: the bits are the same on every machine). Measured on the 1M-triangle smooth bench
-    rig (600 bones, 1,800 seams): 0.43 s as broadcast differences, 0.5 s as one matrix of all
-    of a bone's seam vertices (half of it pairs within one seam), 0.06 s so.
-    """
-    centre = np.concatenate(sets).mean(axis=0)
-    cols = [np.ascontiguousarray((s - centre).T) for s in sets]
-    sq = [c[0] * c[0] + c[1] * c[1] + c[2] * c[2] for c in cols]
-    gaps = np.full((len(sets), len(sets)), np.inf)
-    for i in range(len(sets)):
-        a = cols[i]
-        for k in range(i + 1, len(sets)):
-            b = cols[k]
-            dot = (
-                a[0][:, None] * b[0][None, :] + a[1][:, None] * b[1][None, :] + a[2][:, None] * b[2][None, :]
-            )
-            d2 = float((sq[i][:, None] + sq[k][None, :] - 2.0 * dot).min(initial=np.inf))
-            gaps[i, k] = gaps[k, i] = np.sqrt(max(d2, 0.0))
-    return gaps
+
+def seam_spans(
+    points: np.ndarray, seams: Seams, joint_length: np.ndarray, need: np.ndarray | None = None
+) -> np.ndarray:
+    """(P, 2) span of each pair side (column 0 the ancestor's, 1 the descendant's): how far the
+    side's bone reaches from this seam before another of its seams begins, the smallest
+    distance from a vertex of this seam to one of the bone's other seams, or the bone's length
+    if it has none. A band must end within it: past the next seam the grandchild's side knows
+    nothing of this band, and the weight would jump there (a short clavicle carried 0.72 of the
+    chest's weight onto the upper arm's seam when capped by bone length alone).
+
+    A distance is the smallest E = (|a|^2 + |b|^2) - 2 a.b over the two seams' vertex pairs, on
+    coordinates about the centre of the bone's seams (so the cancellation stays small), the dot
+    product summed x, y, z in that order (not a BLAS product: the same bits on every machine),
+    then sqrt(max(E, 0)).
+
+    `need` (P, 2): the span is exact where it is below need (None: everywhere), and elsewhere
+    at least need: a band of width w reads its sides' spans only through min(w, span), so with
+    w as the need nothing changes. Then two seams whose bounding boxes are further apart than
+    both sides' need (or bone length), E's rounding (at most `_GAP_ROUNDING` (|a|^2 + |b|^2))
+    included, are not measured vertex by vertex: their boxes' distance stands in. Measured on
+    the smooth bench centipedes, where most seams of a bone are several band widths apart:
+    100k (120 bones, 1.2M vertex pairs) 14.6 -> 5.7 ms; 1M (360 bones, 16M pairs, 3.8M of them
+    measured) 100 -> 36 ms, against every vertex pair of every two seams of a bone; the same
+    bands, bit for bit (tests/test_smooth_speed.py)."""
+    pts = np.asarray(points, dtype=np.float64)
+    pairs = seams.pairs
+    span = np.asarray(joint_length, dtype=np.float64)[pairs].copy()
+    flat = span.reshape(-1)
+    limit = flat.copy() if need is None else np.minimum(flat, np.asarray(need, dtype=np.float64).reshape(-1))
+    seed_start = np.searchsorted(seams.seed_pair, np.arange(len(pairs) + 1))
+    side_bone = pairs.reshape(-1)
+    order = np.argsort(side_bone, kind="stable")
+    order = order[np.diff(seed_start)[order // 2] > 0]  # a seam without vertices is no nearer
+    bounds = np.flatnonzero(np.r_[True, side_bone[order][1:] != side_bone[order][:-1], True])
+    groups = [order[lo:hi] for lo, hi in zip(bounds[:-1], bounds[1:], strict=True) if hi - lo > 1]
+    groups = [g for g in groups if limit[g].max() > 0]  # the slots (2 pair + side) of a bone's seams
+    if not groups:
+        return span
+    slots = np.concatenate(groups)
+    lo_seed, n = seed_start[slots // 2], np.diff(seed_start)[slots // 2]
+    first = np.cumsum(n) - n  # each set's first point
+    p = pts[seams.seed_vertex[np.repeat(lo_seed - first, n) + np.arange(int(n.sum()))]]
+    group_size = np.array([len(g) for g in groups])
+    group_first = np.cumsum(group_size) - group_size  # each group's first set
+    ends = np.r_[first[group_first[1:]], len(p)]
+    centres = np.stack([p[a:b].copy().mean(axis=0) for a, b in zip(first[group_first], ends, strict=True)])
+    set_group = np.repeat(np.arange(len(groups)), group_size)
+    c = p - centres[np.repeat(set_group, n)]
+    x, y, z = (np.ascontiguousarray(c[:, k]) for k in range(3))
+    sq = x * x + y * y + z * z
+    max_sq = np.maximum.reduceat(sq, first[group_first])
+    box_lo, box_hi = np.minimum.reduceat(c, first, axis=0), np.maximum.reduceat(c, first, axis=0)
+    # every two seams of a bone: (i, k) set indices, i < k, by group size
+    i_all, k_all = [], []
+    for size in np.unique(group_size).tolist():
+        base = group_first[group_size == size][:, None]
+        i, k = np.triu_indices(size, 1)
+        i_all.append((base + i).reshape(-1))
+        k_all.append((base + k).reshape(-1))
+    i, k = np.concatenate(i_all), np.concatenate(k_all)
+    near = np.maximum(np.maximum(box_lo[k] - box_hi[i], box_lo[i] - box_hi[k]), 0.0)
+    # a lower bound of the pair's E, past every rounding in it and in the boxes' distance
+    low = (near * near).sum(axis=1) * (1.0 - 2.0**-20) - 4.0 * _GAP_ROUNDING * max_sq[set_group[i]]
+    reach = np.maximum(limit[slots[i]], limit[slots[k]])
+    measure = np.flatnonzero((reach > 0) & (low < reach * reach * (1.0 + 2.0**-20)))
+    d2 = low.copy()
+    for m in measure.tolist():
+        a, b = slice(first[i[m]], first[i[m]] + n[i[m]]), slice(first[k[m]], first[k[m]] + n[k[m]])
+        dot = x[a][:, None] * x[b][None, :] + y[a][:, None] * y[b][None, :] + z[a][:, None] * z[b][None, :]
+        d2[m] = (sq[a][:, None] + sq[b][None, :] - 2.0 * dot).min(initial=np.inf)
+    gap = np.sqrt(np.where(d2 < 0.0, 0.0, d2))  # max(d2, 0.0), as a loop took it
+    best = np.full(len(slots), np.inf)
+    np.minimum.at(best, i, gap)
+    np.minimum.at(best, k, gap)
+    flat[slots] = np.minimum(flat[slots], best)
+    return span
 
 
 def joint_bend(rig: Rig) -> np.ndarray:
@@ -255,6 +276,20 @@ def bend_factor(bend_degrees: np.ndarray) -> np.ndarray:
     """
     b = np.radians(np.clip(np.asarray(bend_degrees, dtype=np.float64), 0.0, 170.0))
     return np.maximum(1.0, 3.0 * np.tan(b / 2.0))
+
+
+def seam_width(
+    pairs: np.ndarray,
+    thickness: np.ndarray,
+    joint_bend: np.ndarray,
+    joint_blend: np.ndarray,
+    scale: float = 1.5,
+) -> np.ndarray:
+    """(P,) each seam's band width before its sides' spans cut it (see `default_blend`)."""
+    child = pairs[:, 1]
+    given = np.asarray(joint_blend, dtype=np.float64)[child]
+    width = scale * thickness.min(axis=1) * bend_factor(np.asarray(joint_bend)[child])
+    return np.where(np.isfinite(given), given, width)
 
 
 def default_blend(
@@ -288,10 +323,8 @@ def default_blend(
       size); there the band stays on the child, however short.
     Per joint: the smallest width and share over its seams.
     """
+    width = seam_width(pairs, thickness, joint_bend, joint_blend, scale)
     child = pairs[:, 1]
-    given = np.asarray(joint_blend, dtype=np.float64)[child]
-    width = scale * thickness.min(axis=1) * bend_factor(np.asarray(joint_bend)[child])
-    width = np.where(np.isfinite(given), given, width)
     child_reach = np.minimum(width, span[:, 1])
     parent_reach = np.where(parent_round, np.minimum(width - child_reach, span[:, 0]), 0.0)
     width = child_reach + parent_reach

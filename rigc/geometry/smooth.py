@@ -29,8 +29,10 @@ from rigc.geometry.seams import (
     default_blend,
     joint_bend,
     joint_blend,
-    seam_sizes,
+    seam_spans,
+    seam_thickness,
     seam_vertex_bones,
+    seam_width,
 )
 from rigc.geometry.skeleton import Skeleton
 from rigc.geometry.skinning import Influences
@@ -66,24 +68,24 @@ def band_widths(
     bone) seam table is `seam_table`.
 
     Sizes are measured over every ancestor-descendant seam, smooth or not: a smooth joint's
-    band must end by the next seam of its bone even where that seam is rigid."""
+    band must end by the next seam of its bone even where that seam is rigid. Spans are exact
+    only up to the band's width (all `default_blend` reads of them), which spares measuring
+    the distance between most of a long bone's seams."""
     points, faces, face_part = mesh
     part_bone = np.array([p.bone for p in rig.parts], dtype=np.int64)
     every = blend_pairs(seam_table, skel.parents, skel.depth, np.ones(len(rig.joints), bool))
     part_round = np.array([p.shape in ROUND_SHAPES for p in rig.parts], dtype=bool)
-    thickness, span, round_ = seam_sizes(
-        points, faces, face_part, part_bone, part_thickness, part_round, skel.lengths, every
+    thickness, round_ = seam_thickness(
+        faces, face_part, part_bone, part_thickness, part_round, every, len(points)
     )
     smooth = np.array(rig.smooth_joints(), dtype=bool)
     keep = smooth[every.pairs[:, 1]] if len(every.pairs) else np.zeros(0, dtype=bool)
+    bend, blend = joint_bend(rig), joint_blend(rig)
+    # a band reads its sides' spans only up to its width: past it they need not be exact
+    need = np.where(keep, seam_width(every.pairs, thickness, bend, blend), 0.0)
+    span = seam_spans(points, every, skel.lengths, np.stack([need, need], axis=1))
     width, share = default_blend(
-        every.pairs[keep],
-        thickness[keep],
-        span[keep],
-        round_[keep, 0],
-        len(rig.joints),
-        joint_bend(rig),
-        joint_blend(rig),
+        every.pairs[keep], thickness[keep], span[keep], round_[keep, 0], len(rig.joints), bend, blend
     )
     renumber = np.cumsum(keep) - 1
     on = keep[every.seed_pair] if len(every.seed_pair) else np.zeros(0, dtype=bool)
