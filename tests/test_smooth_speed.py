@@ -240,3 +240,83 @@ def test_seam_spans_exact_below_the_need_and_at_least_it_elsewhere():
         assert np.all(got[~below] >= need[~below])
         skipped += int((got != want).sum())
     assert skipped  # some spans were not measured exactly (so the shortcut ran)
+
+
+def _fields_one_by_one(points, seams: Seams, by_bone, reach, seed_points=None) -> Fields:
+    """`seam_fields` as a loop over fields, each with its own seeds, box cut, nearest seeds
+    (|s|^2 - 2 q.s) and kept entries: what it did before these were made for all at once."""
+    pts = np.asarray(points, dtype=np.float64)
+    seed_pts = pts if seed_points is None else seed_points
+    verts, starts = by_bone
+    out = []
+    for slot in np.flatnonzero(np.asarray(reach).reshape(-1) > 0):
+        p, bone, r = slot // 2, seams.pairs.reshape(-1)[slot], np.asarray(reach).reshape(-1)[slot]
+        ids = seams.seeds_of(p)
+        seeds = seed_pts[ids]
+        cand = verts[starts[bone] : starts[bone + 1]]
+        if len(seeds) == 0 or len(cand) == 0:
+            continue
+        c = pts[cand]
+        inside = np.all((c >= seeds.min(axis=0) - r) & (c <= seeds.max(axis=0) + r), axis=1)
+        cand, c = cand[inside], c[inside]
+        centre = seeds.mean(axis=0)
+        s = seeds - centre
+        q = c - centre
+        j = np.argmin(np.einsum("ij,ij->i", s, s)[None, :] - 2.0 * (q @ s.T), axis=1)
+        d = np.sqrt(((q - s[j]) ** 2).sum(axis=1))
+        keep = d < r
+        out.append((np.full(int(keep.sum()), slot), cand[keep], d[keep], ids[j[keep]]))
+    return Fields(*(np.concatenate(c) for c in zip(*out, strict=True))) if out else Fields.empty()
+
+
+@pytest.mark.parametrize("name", ("biped", "palm_corner_finger"))
+def test_seam_fields_all_at_once_as_one_by_one(name, monkeypatch):
+    """The fields of the rig's union and of random vertex sets measured from its seams (as the
+    refinement does), with ties on a grid: the same entries, bit for bit, as field by field."""
+    seen = []
+    fields = smooth.seam_fields
+
+    def keep_args(*args, **kwargs):
+        seen.append((args, kwargs))
+        return fields(*args, **kwargs)
+
+    monkeypatch.setattr(smooth, "seam_fields", keep_args)
+    compile_rig(_rig(name))
+    (points, seams, by_bone, reach), _ = seen[0]
+    rng = np.random.default_rng(17)
+    grid = np.round(points[rng.integers(0, len(points), 400)] * 50) / 50  # ties between seeds
+    others = np.concatenate([grid, points[rng.integers(0, len(points), 400)] + rng.normal(0, 1e-3, (400, 3))])
+    bones = rng.integers(0, len(by_bone[1]) - 1, len(others))
+    cases = [
+        ((points, seams, by_bone, reach), {}),
+        (
+            (
+                others,
+                seams,
+                fields_mod.vertices_by_bone(np.arange(len(others)), bones, len(by_bone[1]) - 1),
+                3 * reach,
+            ),
+            {"seed_points": points},
+        ),
+    ]
+    for args, kwargs in cases:
+        got = fields_mod.seam_fields(*args, **kwargs, cache={})
+        want = _fields_one_by_one(*args, **kwargs)
+        assert len(want.field)
+        for a, b in zip(dataclasses.astuple(got), dataclasses.astuple(want), strict=True):
+            assert a.dtype == b.dtype and a.tobytes() == b.tobytes()
+
+
+def test_nearest_seed_by_minus_2s_as_by_2_q_s():
+    """The product with -2 s plus |s|^2 in place picks the seeds |s|^2 - 2 (q.s) picks, ties
+    (integer grids) included, and the same distances."""
+    rng = np.random.default_rng(19)
+    for scale in (1e-3, 1.0, 1e3):
+        seeds = rng.integers(-4, 5, (60, 3)) * scale + 0.5 * scale
+        queries = rng.integers(-6, 7, (3000, 3)) * scale * 0.5
+        centre = seeds.mean(axis=0)
+        s, q = seeds - centre, queries - centre
+        j = np.argmin(np.einsum("ij,ij->i", s, s)[None, :] - 2.0 * (q @ s.T), axis=1)
+        d, got = fields_mod.nearest_seed(queries, seeds)
+        assert np.array_equal(got, j)
+        assert d.tobytes() == np.sqrt(((q - s[j]) ** 2).sum(axis=1)).tobytes()

@@ -69,30 +69,37 @@ def nearest_seed(
     """(distance, index into seeds) of the nearest seed to each query point (rows of (n, 3)).
 
     Candidates from |q|^2 - 2 q.s + |s|^2 on centred coordinates (one matrix product per block),
-    then the distance to the chosen seed recomputed directly, so it is exact to rounding.
+    then the distance to the chosen seed recomputed directly, so it is exact to rounding. The
+    product is taken with -2 s, and |s|^2 added to it in place: scaling by -2 is exact, so these
+    are the bits of |s|^2 - 2 (q.s) with one pass over the table instead of three (the 100k
+    smooth bench rig's 199 fields: 12.0 -> 10.7 ms, the 1M rig's 599: 93 -> 80 ms).
     `centred`: `centred_seeds(seeds)`, when the same seeds are asked again."""
-    centre, s, s2 = centred_seeds(seeds) if centred is None else centred
+    centre, s, s2, minus_2s = centred_seeds(seeds) if centred is None else centred
     rows = max(1, _BLOCK // max(len(seeds), 1))
     if len(queries) <= rows:  # one block (nearly always): no output arrays to fill
         q = queries - centre
-        j = np.argmin(s2[None, :] - 2.0 * (q @ s.T), axis=1)
+        d2 = q @ minus_2s.T
+        d2 += s2
+        j = np.argmin(d2, axis=1)
         return np.sqrt(((q - s[j]) ** 2).sum(axis=1)), j
     dist = np.empty(len(queries))
     best = np.empty(len(queries), dtype=np.int64)
     for lo in range(0, len(queries), rows):
         q = queries[lo : lo + rows] - centre
-        d2 = s2[None, :] - 2.0 * (q @ s.T)
+        d2 = q @ minus_2s.T
+        d2 += s2
         j = np.argmin(d2, axis=1)
         best[lo : lo + rows] = j
         dist[lo : lo + rows] = np.sqrt(((q - s[j]) ** 2).sum(axis=1))
     return dist, best
 
 
-def centred_seeds(seeds: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(centre, seeds - centre, their squared norms): what `nearest_seed` needs of its seeds."""
+def centred_seeds(seeds: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(centre, seeds - centre, their squared norms, -2 (seeds - centre)): what `nearest_seed`
+    needs of its seeds."""
     centre = seeds.mean(axis=0)
     s = seeds - centre
-    return centre, s, np.einsum("ij,ij->i", s, s)
+    return centre, s, np.einsum("ij,ij->i", s, s), -2.0 * s
 
 
 def seam_fields(
@@ -108,7 +115,9 @@ def seam_fields(
 
     `seed_points` holds the seam vertices' positions when `points` are another vertex set (the
     new vertices of a refinement zone, measured from the union's seam vertices); sources are
-    always indices into it. A loop over fields (two per blending seam), vectorized inside.
+    always indices into it. A loop over fields (two per blending seam) for the nearest seeds
+    alone; the seeds' entries (`_seed_entries`), the box cut and the entries kept are made
+    for every field at once (the 100k smooth bench rig's fields: 33 -> 17 ms, 1M 200 -> 142).
     `cache` keeps each seam's seed positions, bounds and centred copy between calls with the
     same seed points (the refinement measures its new vertices round by round from the same
     seams): a third of a small field's cost.
@@ -126,68 +135,92 @@ def seam_fields(
     # only the sides whose bone has vertices here: a refinement round's few new vertices lie on
     # a few bones, and looping over every side cost the smooth biped 2 ms a round
     has = np.diff(starts)[seams.pairs.reshape(-1)] > 0 if len(seams.pairs) else np.zeros(0, dtype=bool)
-    slots, seed_of = [], []
-    for slot in np.flatnonzero((flat_reach > 0) & has):
-        p = int(slot) // 2
-        seed = None if cache is None else cache.get(p)
-        if seed is None:
-            seed = _seed_entry(seams.seeds_of(p), seed_pts)
-            if cache is not None:
-                cache[p] = seed
-        if len(seed[0]):
-            slots.append(int(slot))
-            seed_of.append(seed)
-    if not slots:
+    slot = np.flatnonzero((flat_reach > 0) & has)
+    cache = {} if cache is None else cache
+    missing = [p for p in np.unique(slot // 2).tolist() if p not in cache]
+    if missing:
+        cache.update(_seed_entries(seams, np.array(missing, dtype=np.int64), seed_pts))
+    seed_of = [cache[p] for p in (slot // 2).tolist()]
+    filled = np.array([len(e[0]) > 0 for e in seed_of], dtype=bool)
+    if not filled.any():
         return Fields.empty()
-    slot = np.array(slots, dtype=np.int64)
+    slot, seed_of = slot[filled], [e for e, f in zip(seed_of, filled.tolist(), strict=True) if f]
     r = flat_reach[slot]
     cand_all, queries, bounds = _box_cut(pts, by_bone, seams.pairs.reshape(-1)[slot], r, seed_of)
-    out: list[tuple[np.ndarray, ...]] = []
+    dist = np.empty(len(queries))
+    nearest = np.empty(len(queries), dtype=np.int64)
     with contextlib.ExitStack() as blas:
         one_thread = False
-        for k in np.flatnonzero(np.diff(bounds) > 0):
-            seed_ids, seeds, _, _, centred = seed_of[k]
+        for k in np.flatnonzero(np.diff(bounds) > 0).tolist():
+            seeds, centred = seed_of[k][1], seed_of[k][4]
             lo, hi = bounds[k], bounds[k + 1]
             if not one_thread and min(hi - lo, _BLOCK // len(seeds)) * len(seeds) * 3 > _BLAS_THREADED:
                 from threadpoolctl import threadpool_limits
 
                 blas.enter_context(threadpool_limits(limits=1, user_api="blas"))
                 one_thread = True
-            d, j = nearest_seed(queries[lo:hi], seeds, centred)
-            keep = d < r[k]
-            out.append(
-                (
-                    np.full(int(keep.sum()), slot[k], dtype=np.int64),
-                    cand_all[lo:hi][keep],
-                    d[keep],
-                    seed_ids[j[keep]],
-                )
-            )
-    if not out:
-        return Fields.empty()
-    return Fields(*(np.concatenate(c) for c in zip(*out, strict=True)))
+            dist[lo:hi], nearest[lo:hi] = nearest_seed(queries[lo:hi], seeds, centred)
+    # the entries nearer than their side's reach, every side at once
+    count = np.diff(bounds)
+    keep = dist < np.repeat(r, count)
+    first_seed = np.searchsorted(seams.seed_pair, slot // 2)  # seed_of[k][0] is seed_vertex from there
+    source = seams.seed_vertex[(np.repeat(first_seed, count) + nearest)[keep]]
+    return Fields(np.repeat(slot, count)[keep], cand_all[keep], dist[keep], source)
 
 
 def _box_cut(pts, by_bone, bone, r, seed_of) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(vertices, their points, bounds): the vertices of each side's `bone` inside its seam's
     bounding box grown by the side's reach `r`, side k's at [bounds[k], bounds[k + 1]); every
-    side at once, in one pass over the bones' vertices."""
+    side at once, in one pass over the bones' vertices. Axis by axis on 1-D gathers, with each
+    side's bounds repeated over its run (not (n, 3) gathers, compared and reduced along rows),
+    and only the vertices inside gathered whole: 100k smooth bench rig 8.6-16 -> 4 ms, 1M 90 ->
+    48 ms."""
     verts, starts = by_bone
     count = starts[bone + 1] - starts[bone]
     row = np.repeat(starts[bone] - np.cumsum(count) + count, count) + np.arange(int(count.sum()))
-    of = np.repeat(np.arange(len(bone)), count)
+    v = verts[row]
     low = np.stack([e[2] for e in seed_of]) - r[:, None]
     high = np.stack([e[3] for e in seed_of]) + r[:, None]
-    c = pts[verts[row]]
-    inside = np.all((c >= low[of]) & (c <= high[of]), axis=1)
-    return verts[row[inside]], c[inside], np.searchsorted(of[inside], np.arange(len(bone) + 1))
+    inside = np.ones(len(v), dtype=bool)
+    for axis in range(3):
+        c = pts[:, axis][v]
+        inside &= c >= np.repeat(low[:, axis], count)
+        inside &= c <= np.repeat(high[:, axis], count)
+    kept = v[inside]
+    bounds = np.concatenate([[0], np.cumsum(inside)])[np.concatenate([[0], np.cumsum(count)])]
+    return kept, pts[kept], bounds
 
 
-def _seed_entry(seed_ids: np.ndarray, seed_pts: np.ndarray) -> tuple:
-    seeds = seed_pts[seed_ids]
-    if len(seeds) == 0:
-        return seed_ids, seeds, None, None, None
-    return seed_ids, seeds, seeds.min(axis=0), seeds.max(axis=0), centred_seeds(seeds)
+def _seed_entries(seams: Seams, pairs: np.ndarray, seed_pts: np.ndarray) -> dict[int, tuple]:
+    """Pair -> (seed ids, their points, their lower and upper corner, `centred_seeds` of them)
+    for each of `pairs`: one gather, the corners by one reduceat and the centred copies by one
+    subtraction for all of them; each centre is its own seeds' mean (the same call, so the same
+    bits). 199 seams of the 100k smooth bench rig: 7.5 -> 2.8 ms (a loop over them, each with
+    its own gather, corners and centred copy)."""
+    start = np.searchsorted(seams.seed_pair, pairs)
+    n = np.searchsorted(seams.seed_pair, pairs + 1) - start
+    first = np.cumsum(n) - n
+    ids = seams.seed_vertex[np.repeat(start - first, n) + np.arange(int(n.sum()))]
+    seeds = seed_pts[ids]
+    some = np.flatnonzero(n > 0)
+    lo = np.minimum.reduceat(seeds, first[some], axis=0) if len(some) else seeds
+    hi = np.maximum.reduceat(seeds, first[some], axis=0) if len(some) else seeds
+    centre = np.zeros((len(pairs), 3))
+    for k in some.tolist():
+        centre[k] = seeds[first[k] : first[k] + n[k]].copy().mean(axis=0)
+    s = seeds - np.repeat(centre, n, axis=0)
+    s2 = np.einsum("ij,ij->i", s, s)
+    minus_2s = -2.0 * s
+    out: dict[int, tuple] = {}
+    at = dict(zip(some.tolist(), range(len(some)), strict=True))
+    for k, p in enumerate(pairs.tolist()):
+        run = slice(int(first[k]), int(first[k] + n[k]))
+        if k not in at:
+            out[p] = (ids[run], seeds[run], None, None, None)
+            continue
+        centred = (centre[k], s[run], s2[run], minus_2s[run])
+        out[p] = (ids[run], seeds[run], lo[at[k]], hi[at[k]], centred)
+    return out
 
 
 def vertices_by_bone(vertex: np.ndarray, bone: np.ndarray, n_bones: int) -> tuple[np.ndarray, np.ndarray]:
