@@ -16,7 +16,9 @@ import numpy as np
 import pytest
 
 import rigc.geometry.fields as fields_mod
+import rigc.geometry.parts as parts_mod
 import rigc.geometry.refine as refine
+import rigc.geometry.rows as rows_mod
 import rigc.geometry.smooth as smooth
 from rigc.compiler import compile_rig
 from rigc.frontend import load_rig
@@ -24,6 +26,7 @@ from rigc.geometry.binding import bind_rigid
 from rigc.geometry.fields import Fields, merge_fields
 from rigc.geometry.seams import Seams, seam_spans
 from rigc.geometry.weights import _heaviest_first
+from rigc.meshes.measure import triangle_normals
 
 ROOT = Path(__file__).resolve().parent.parent
 RIGS = ("biped", "quadruped", "snake", "palm_corner_finger")
@@ -320,3 +323,105 @@ def test_nearest_seed_by_minus_2s_as_by_2_q_s():
         d, got = fields_mod.nearest_seed(queries, seeds)
         assert np.array_equal(got, j)
         assert d.tobytes() == np.sqrt(((q - s[j]) ** 2).sum(axis=1)).tobytes()
+
+
+def _heights_by_numpy(lo: float, hi: float, half: float, step: float) -> tuple[float, ...]:
+    """rigc.geometry.rows._heights as numpy arrays computed it."""
+    if hi <= lo or step <= 0:
+        return ()
+    first = max(1, int(np.floor((lo + half) / step)))
+    last = int(np.ceil((hi + half) / step))
+    ys = -half + step * np.arange(first, last + 1)
+    ys = ys[ys < half - 0.5 * step]
+    return tuple(float(v) for v in np.round(ys / half, 9) * half)
+
+
+def test_row_heights_in_python_floats_as_in_numpy():
+    rng = np.random.default_rng(23)
+    for _ in range(20000):
+        half = float(10 ** rng.uniform(-3, 3))
+        step = float(half * 10 ** rng.uniform(-2.5, 0.3))
+        lo = float(rng.choice([-half, rng.uniform(-1.5, 1.2) * half]))
+        hi = float(rng.choice([half, lo + rng.uniform(-0.1, 2.5) * half]))
+        got, want = rows_mod._heights(lo, hi, half, step), _heights_by_numpy(lo, hi, half, step)
+        assert np.array(got).tobytes() == np.array(want).tobytes()
+        assert all(type(v) is float for v in got)
+
+
+def _laddered_by_stacks(solid, heights):
+    """The points and triangles rigc.geometry.parts._laddered built with np.isclose and a stack
+    per ladder strip (None where it keeps the solid)."""
+    mesh = solid.to_mesh64()
+    p = np.asarray(mesh.vert_properties, dtype=np.float64)[:, :3]
+    f = np.asarray(mesh.tri_verts, dtype=np.int64).reshape(-1, 3)
+    h = float(np.abs(p[:, 1]).max())
+    radial = np.hypot(p[:, 0], p[:, 2])
+    ring = np.isclose(radial, radial.max(), rtol=1e-6)
+    y = p[:, 1]
+    bottom = np.flatnonzero(ring & (y < 0) & np.isclose(y, y[ring].min(), rtol=1e-9, atol=1e-12))
+    top = np.flatnonzero(ring & (y > 0) & np.isclose(y, y[ring].max(), rtol=1e-9, atol=1e-12))
+    bottom = bottom[np.argsort(np.arctan2(p[bottom, 2], p[bottom, 0]))]
+    top = top[np.argsort(np.arctan2(p[top, 2], p[top, 0]))]
+    on_ring = np.zeros(len(p), dtype=bool)
+    on_ring[bottom] = on_ring[top] = True
+    side = on_ring[f].all(axis=1) & (y[f].min(axis=1) < 0) & (y[f].max(axis=1) > 0)
+    if len(bottom) != len(top) or not np.allclose(p[bottom][:, [0, 2]], p[top][:, [0, 2]], atol=1e-6 * h):
+        return None
+    n = len(bottom)
+    levels, new_points = [bottom], [p]
+    for k, height in enumerate(heights):
+        q = p[bottom].copy()
+        q[:, 1] = height
+        levels.append(len(p) + k * n + np.arange(n))
+        new_points.append(q)
+    levels.append(top)
+    i, j = np.arange(n), (np.arange(n) + 1) % n
+    ladder = [
+        t
+        for lo, hi in zip(levels[:-1], levels[1:], strict=True)
+        for t in ((lo[i], hi[i], hi[j]), (lo[i], hi[j], lo[j]))
+    ]
+    tris = np.concatenate([np.stack(t, axis=1) for t in ladder])
+    points = np.concatenate(new_points)
+    normal = triangle_normals(points, tris)
+    outward = points[tris].mean(axis=1) * np.array([1.0, 0.0, 1.0])
+    if np.einsum("ij,ij->i", normal, outward).mean() < 0:
+        tris = tris[:, [0, 2, 1]]
+    return points, np.concatenate([f[~side], tris]).astype(np.uint64)
+
+
+def test_laddered_builds_what_stacks_per_strip_built(monkeypatch):
+    """Capsules and cylinders of the smooth examples with their planned rows, and a sphere
+    (no strips: kept): the same mesh handed to manifold3d, bit for bit."""
+    import manifold3d
+
+    shapes = []
+    laddered = parts_mod._laddered
+
+    def keep(solid, heights):
+        shapes.append((solid, heights))
+        return laddered(solid, heights)
+
+    monkeypatch.setattr(parts_mod, "_laddered", keep)
+    for name in ("biped", "quadruped", "snake"):
+        compile_rig(_rig(name))
+    monkeypatch.undo()
+    shapes.append((manifold3d.Manifold.sphere(1.0, 24), (0.1, 0.2)))
+    built = []
+
+    class Mesh:
+        def __init__(self, vert_properties, tri_verts):
+            built.append((vert_properties, tri_verts))
+
+    monkeypatch.setattr(manifold3d, "Mesh64", Mesh)
+    monkeypatch.setattr(manifold3d, "Manifold", lambda mesh: None)
+    assert len(shapes) > 10
+    for solid, heights in shapes:
+        built.clear()
+        kept = parts_mod._laddered(solid, heights) is solid
+        want = _laddered_by_stacks(solid, heights)
+        assert kept == (want is None)
+        if want is not None:
+            ((points, faces),) = built
+            assert points.tobytes() == want[0].tobytes() and faces.tobytes() == want[1].tobytes()
+            assert points.dtype == want[0].dtype and faces.dtype == want[1].dtype

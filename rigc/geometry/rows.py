@@ -17,6 +17,8 @@ the parent's parts' bounding boxes seen along the part's axis.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from rigc.geometry.parts import canonical_bounds, part_matrices
@@ -87,11 +89,14 @@ def _heights(lo: float, hi: float, half: float, step: float) -> tuple[float, ...
 
     On the grid, parts of equal shape and band get equal rows whatever small differences in
     their parents' bounds (the bench's capsules are each turned differently), so they share one
-    built solid: 600 distinct laddered solids took 1.07 s on the 1M bench rig, shared ones 0.1 s."""
+    built solid: 600 distinct laddered solids took 1.07 s on the 1M bench rig, shared ones 0.1 s.
+    In Python floats, the same operations numpy's arrays did (np.round(x, 9) is rint(x 1e9) /
+    1e9; Python's round of a float is round-half-even too, as rint): the same heights, 14 -> 7
+    us for 14 rows (tests/test_smooth_speed.py)."""
     if hi <= lo or step <= 0:
         return ()
-    first = max(1, int(np.floor((lo + half) / step)))
-    last = int(np.ceil((hi + half) / step))
-    ys = -half + step * np.arange(first, last + 1)
-    ys = ys[ys < half - 0.5 * step]
-    return tuple(float(v) for v in np.round(ys / half, 9) * half)
+    first = max(1, math.floor((lo + half) / step))
+    last = math.ceil((hi + half) / step)
+    top = half - 0.5 * step
+    ys = [y for y in (-half + step * float(k) for k in range(first, last + 1)) if y < top]
+    return tuple(round(y / half * 1e9) / 1e9 * half for y in ys)
