@@ -425,3 +425,22 @@ def test_laddered_builds_what_stacks_per_strip_built(monkeypatch):
             ((points, faces),) = built
             assert points.tobytes() == want[0].tobytes() and faces.tobytes() == want[1].tobytes()
             assert points.dtype == want[0].dtype and faces.dtype == want[1].dtype
+
+
+def test_compact_ids_is_unique_with_inverse():
+    rng = np.random.default_rng(29)
+    for n, m in ((100, 6), (1000, 3000), (10**6, 300), (5, 0), (50_000, 60_000)):
+        values = rng.integers(0, n, m).reshape(-1, 3)
+        ids, inverse = np.unique(values, return_inverse=True)
+        got_ids, got_inverse = refine.compact_ids(values, n)
+        assert got_ids.dtype == ids.dtype and np.array_equal(got_ids, ids)
+        assert got_inverse.dtype == inverse.dtype and np.array_equal(got_inverse, inverse.reshape(-1))
+
+
+@pytest.mark.parametrize("name", RIGS)
+def test_influence_columns_are_what_the_busiest_vertex_uses(name):
+    """smooth_weights makes as many columns as some vertex uses (no column of zeros only)."""
+    weights = compile_rig(_rig(name)).influences.weights
+    assert 1 <= weights.shape[1] <= 4
+    assert (weights[:, -1] > 0).any() or weights.shape[1] == 1
+    assert np.allclose(weights.sum(axis=1, dtype=np.float64), 1.0, atol=1e-6)

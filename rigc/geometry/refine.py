@@ -142,6 +142,21 @@ def refine_near_seams(
     return Refined(new_points, out_faces, out_part, parents, fields, rounds)
 
 
+def compact_ids(values: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """`np.unique(values, return_inverse=True)` of ints in [0, n): (the distinct values,
+    ascending; each value's index among them, flat), by a mask over 0..n-1 and its running
+    count instead of a sort of the values, unless the values are few against n: the same
+    arrays. The 100k smooth bench rig's zone (63k corners of 79k vertices) 2.5 -> 0.4 ms, its
+    new vertices' faces (15k corners of 80k) 0.6 -> 0.3 ms."""
+    flat = np.asarray(values).reshape(-1)
+    if n > 8 * len(flat):
+        ids, inverse = np.unique(flat, return_inverse=True)
+        return ids, inverse.reshape(-1)
+    present = np.zeros(n, dtype=bool)
+    present[flat] = True
+    return np.flatnonzero(present), (np.cumsum(present) - 1)[flat]
+
+
 def _merge_by_part(
     faces_a: np.ndarray, part_a: np.ndarray, faces_b: np.ndarray, part_b: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -208,7 +223,7 @@ class _Zone:
 
     @classmethod
     def extract(cls, pts, faces, part, part_bone, fields: Fields, seams: Seams) -> _Zone:
-        to_global, local = np.unique(faces, return_inverse=True)
+        to_global, local = compact_ids(faces, len(pts))
         local = local.reshape(-1, 3)
         to_local = np.full(len(pts), -1, dtype=np.int64)
         to_local[to_global] = np.arange(len(to_global))

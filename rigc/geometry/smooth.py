@@ -21,7 +21,7 @@ import numpy as np
 
 from rigc.geometry.binding import bind_rigid
 from rigc.geometry.fields import bone_vertices, seam_fields
-from rigc.geometry.refine import Band, refine_near_seams
+from rigc.geometry.refine import Band, compact_ids, refine_near_seams
 from rigc.geometry.seams import (
     TARGET_RATIO,
     Seams,
@@ -138,7 +138,6 @@ def smooth_skinning(
     rigid = _rebind(refined, rigid, part_bone, rank)
     fields = refined.fields.subset(refined.fields.dist < radius.reshape(-1)[refined.fields.field])
     influences = smooth_weights(fields, seams.pairs, rigid, width, share, n_joints)
-    influences = _trim(influences)
     lap("weights")
     stats.update(
         triangles_in=len(faces),
@@ -170,7 +169,7 @@ def _rebind(refined, rigid: np.ndarray, part_bone: np.ndarray, rank: np.ndarray)
         return rigid
     around = (refined.faces >= n_old).any(axis=1)
     faces = refined.faces[around]
-    ids, local = np.unique(faces, return_inverse=True)
+    ids, local = compact_ids(faces, len(refined.points))
     new = bind_rigid(
         local.reshape(-1, 3), refined.face_part[around], part_bone, rank, len(ids)
     ).joint_of_vertex
@@ -182,12 +181,3 @@ def _band(seams: Seams, width: np.ndarray, radius: np.ndarray) -> Band:
     w = np.repeat(width[seams.pairs[:, 1]], 2)
     w = np.where(np.isfinite(w) & (w > 0), w, 1.0)
     return Band(seams.pairs.reshape(-1), w, radius.reshape(-1) / w, TARGET_RATIO)
-
-
-def _trim(influences: Influences) -> Influences:
-    """Only as many influence columns as some vertex uses (USD's elementSize, at most 4)."""
-    blended = influences.weights[:, 0] < 1.0  # only those can use more than one column
-    used = max(1, int((influences.weights[blended] > 0).sum(axis=1).max(initial=1)))
-    return Influences(
-        np.ascontiguousarray(influences.joints[:, :used]), np.ascontiguousarray(influences.weights[:, :used])
-    )

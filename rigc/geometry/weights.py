@@ -84,7 +84,9 @@ def smooth_weights(
     """Up to 4 influences per vertex, heaviest first (ties: lower joint), weights > 0 summing to
     1 in float32 (the largest absorbs the rounding), padded with (joint 0, weight 0); a vertex
     that no field reaches is exactly (rigid joint, 1.0). `width` and `share` are per joint
-    (`default_blend`); the child joint's entry applies to its seams.
+    (`default_blend`); the child joint's entry applies to its seams. As many columns as some
+    vertex uses (USD's elementSize, at most 4), made at that width rather than cut from 4
+    afterwards (3 ms of copies at 100k).
 
     Past the first pass over the mesh, the arrays are the band's (rows of the blended vertices,
     not of every vertex) and the sorts have one key (`_heaviest_first`): 27 -> 11 ms on the
@@ -92,12 +94,8 @@ def smooth_weights(
     rigid = np.asarray(rigid_joint, dtype=np.int64)
     n = len(rigid)
     k = MAX_INFLUENCES
-    indices = np.zeros((n, k), dtype=np.int32)
-    weights = np.zeros((n, k), dtype=np.float32)
-    indices[:, 0] = rigid
-    weights[:, 0] = 1.0
     if len(fields.field) == 0 or len(pairs) == 0:
-        return Influences(indices, weights)
+        return Influences(rigid.astype(np.int32).reshape(-1, 1), np.ones((n, 1), dtype=np.float32))
     vert, other, odds = _field_odds(fields, pairs, width, share, rigid, n_joints)  # sorted by vertex
     blended = vert[np.r_[True, vert[1:] != vert[:-1]]] if len(vert) else vert
     # from here on in rows of `blended` (the band), not of the mesh
@@ -123,6 +121,11 @@ def smooth_weights(
     w32 = dense.astype(np.float32)
     # the first (largest) weight absorbs the float32 rounding, so each row sums to 1 in float32
     w32[:, 0] = np.float32(1.0) - w32[:, 1:].sum(axis=1, dtype=np.float32)
-    indices[blended] = joints
-    weights[blended] = w32
+    used = max(1, int((w32 > 0).sum(axis=1).max(initial=1)))
+    indices = np.zeros((n, used), dtype=np.int32)
+    weights = np.zeros((n, used), dtype=np.float32)
+    indices[:, 0] = rigid
+    weights[:, 0] = 1.0
+    indices[blended] = joints[:, :used]
+    weights[blended] = w32[:, :used]
     return Influences(indices, weights)
