@@ -337,15 +337,25 @@ def _heights_by_numpy(lo: float, hi: float, half: float, step: float) -> tuple[f
 
 
 def test_row_heights_in_python_floats_as_in_numpy():
+    """Random sides and steps, half of them a whole number of steps give or take a few ulps (so
+    a height lands a rounding away from 0, where np.round gives -0.0), in floats and in numpy
+    scalars (plan_rows passes both): the same heights, bit for bit."""
     rng = np.random.default_rng(23)
-    for _ in range(20000):
+    negative_zero = 0
+    for n in range(40000):
         half = float(10 ** rng.uniform(-3, 3))
-        step = float(half * 10 ** rng.uniform(-2.5, 0.3))
+        if n % 2:
+            step = half / int(rng.integers(1, 40)) * (1 + int(rng.integers(-4, 5)) * 2.0**-52)
+        else:
+            step = float(half * 10 ** rng.uniform(-2.5, 0.3))
         lo = float(rng.choice([-half, rng.uniform(-1.5, 1.2) * half]))
         hi = float(rng.choice([half, lo + rng.uniform(-0.1, 2.5) * half]))
-        got, want = rows_mod._heights(lo, hi, half, step), _heights_by_numpy(lo, hi, half, step)
+        args = (lo, hi, half, step) if n % 3 else tuple(np.float64(v) for v in (lo, hi, half, step))
+        got, want = rows_mod._heights(*args), _heights_by_numpy(*args)
         assert np.array(got).tobytes() == np.array(want).tobytes()
         assert all(type(v) is float for v in got)
+        negative_zero += any(v == 0 and np.signbit(v) for v in want)
+    assert negative_zero  # the case a Python round() gets wrong came up
 
 
 def _laddered_by_stacks(solid, heights):

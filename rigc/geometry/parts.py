@@ -120,7 +120,7 @@ def mesh_solid(part: Part) -> tuple[object, int]:
     return solid, original
 
 
-def _shape_key(part: Part, skel: Skeleton) -> tuple | None:
+def shape_key(part: Part, skel: Skeleton) -> tuple | None:
     """Everything `canonical_solid` reads for a primitive part; None for mesh parts."""
     segs = _round_segments(part)
     if part.shape == "sphere":
@@ -166,7 +166,7 @@ def build_part_instances(rig: Rig, skel: Skeleton) -> PartInstances:
     triangles = np.empty(len(rig.parts), dtype=np.int64)
     placements = part_matrices(rig.parts, skel)
     for k, part in enumerate(rig.parts):
-        key = _shape_key(part, skel)
+        key = shape_key(part, skel)
         if key is None:
             solid, ids[k] = mesh_solid(part)
         else:
@@ -185,7 +185,7 @@ def build_part_instances(rig: Rig, skel: Skeleton) -> PartInstances:
 
 
 SHAPE_CACHE = 256  # canonical primitive solids kept across compiles (a 36-segment capsule: tens of kB)
-_SHAPES: OrderedDict[tuple, object] = OrderedDict()  # _shape_key -> original canonical Manifold
+_SHAPES: OrderedDict[tuple, object] = OrderedDict()  # shape_key -> original canonical Manifold
 # emptied before the interpreter tears modules down: solids still alive when manifold3d's
 # bindings are finalized make nanobind print "leaked instances" on exit
 atexit.register(_SHAPES.clear)
@@ -222,7 +222,7 @@ def with_rows(
     made: dict[tuple, object] = {}
     for k, heights in sorted(rows.items()):
         part = rig.parts[k]
-        shape = _shape_key(part, skel)
+        shape = shape_key(part, skel)
         key = (shape, heights)
         solid = made.get(key)
         if solid is None:

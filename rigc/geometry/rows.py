@@ -21,12 +21,13 @@ import math
 
 import numpy as np
 
-from rigc.geometry.parts import canonical_bounds, part_matrices
+from rigc.geometry.parts import canonical_bounds, part_matrices, shape_key
 from rigc.geometry.seams import TARGET_RATIO, bend_factor, joint_bend, joint_blend
 from rigc.geometry.skeleton import Skeleton
 from rigc.model import Rig
 
 ROW_STEP = 0.9 * TARGET_RATIO  # row spacing in band widths, a little under the refinement's target
+_RINT = 6755399441055744.0  # 1.5 2^52: (x + it) - it is x rounded half to even, for |x| < 2^51
 
 
 def plan_rows(rig: Rig, skel: Skeleton, thickness: np.ndarray) -> dict[int, tuple[float, ...]]:
@@ -35,7 +36,8 @@ def plan_rows(rig: Rig, skel: Skeleton, thickness: np.ndarray) -> dict[int, tupl
 
     What does not depend on the part is computed once for all: the inverse placements (one
     batched inverse: LAPACK per matrix, the same bits), each part's canonical bounds and corners,
-    the bend factors, the parts of each bone. 21 ms -> 11 ms on the 100k smooth bench rig
+    the bend factors, the parts of each bone, the corners of each parent bone's parts; bounds
+    once per distinct shape. 21 ms -> 11 -> 7 ms on the 100k smooth bench rig
     (the plans are the same: checked on every example and test rig made smooth)."""
     smooth = rig.smooth_joints()
     part_bone = np.array([p.bone for p in rig.parts], dtype=np.int64)
@@ -43,12 +45,13 @@ def plan_rows(rig: Rig, skel: Skeleton, thickness: np.ndarray) -> dict[int, tupl
     np.maximum.at(bone_thick, part_bone, thickness)
     bend, given = joint_bend(rig), joint_blend(rig)
     placements = part_matrices(rig.parts, skel)
-    bounds = [canonical_bounds(part, skel) for part in rig.parts]
+    bounds = _bounds(rig, skel)
     corners = _corners(bounds, placements)
     factor = bend_factor(bend)
     inverse = np.linalg.inv(placements) if len(placements) else placements
     order = np.argsort(part_bone, kind="stable")
     bone_start = np.searchsorted(part_bone[order], np.arange(len(rig.joints) + 1))
+    bone_corners: dict[int, np.ndarray] = {}  # a bone's parts' corners, stacked once per bone
     rows: dict[int, tuple[float, ...]] = {}
     for k, part in enumerate(rig.parts):
         bone = part.bone
@@ -64,13 +67,31 @@ def plan_rows(rig: Rig, skel: Skeleton, thickness: np.ndarray) -> dict[int, tupl
             continue
         # the parent's material along this part's axis: its boxes' corners in this part's frame
         local = inverse[k]
-        pts = np.concatenate([corners[j] for j in theirs]) @ local[:3, :3].T + local[:3, 3]
+        if parent not in bone_corners:
+            bone_corners[parent] = np.concatenate([corners[j] for j in theirs])
+        pts = bone_corners[parent] @ local[:3, :3].T + local[:3, 3]
         half = float(bounds[k][1, 1]) - (float(part.radius) if part.shape == "capsule" else 0.0)
         lo, hi = max(-half, pts[:, 1].min() - reach), min(half, pts[:, 1].max() + reach)
         heights = _heights(lo, hi, half, ROW_STEP * width)
         if heights:
             rows[k] = heights
     return rows
+
+
+def _bounds(rig: Rig, skel: Skeleton) -> list[np.ndarray]:
+    """`canonical_bounds` of every part, once per distinct primitive shape (the bench
+    centipedes' 200 parts have 18)."""
+    seen: dict[tuple, np.ndarray] = {}
+    out = []
+    for part in rig.parts:
+        key = shape_key(part, skel)
+        if key is None:
+            out.append(canonical_bounds(part, skel))
+            continue
+        if key not in seen:
+            seen[key] = canonical_bounds(part, skel)
+        out.append(seen[key])
+    return out
 
 
 def _corners(bounds: list[np.ndarray], placements: np.ndarray) -> list[np.ndarray]:
@@ -91,12 +112,17 @@ def _heights(lo: float, hi: float, half: float, step: float) -> tuple[float, ...
     their parents' bounds (the bench's capsules are each turned differently), so they share one
     built solid: 600 distinct laddered solids took 1.07 s on the 1M bench rig, shared ones 0.1 s.
     In Python floats, the same operations numpy's arrays did (np.round(x, 9) is rint(x 1e9) /
-    1e9; Python's round of a float is round-half-even too, as rint): the same heights, 14 -> 7
-    us for 14 rows (tests/test_smooth_speed.py)."""
+    1e9; rint here by the 1.5 2^52 trick on |x|, sign kept, so -0.0 stays -0.0): the same
+    heights, 14 -> 4.5 us for 14 rows (tests/test_smooth_speed.py)."""
     if hi <= lo or step <= 0:
         return ()
     first = max(1, math.floor((lo + half) / step))
     last = math.ceil((hi + half) / step)
     top = half - 0.5 * step
-    ys = [y for y in (-half + step * float(k) for k in range(first, last + 1)) if y < top]
-    return tuple(round(y / half * 1e9) / 1e9 * half for y in ys)
+    out = []
+    for k in range(first, last + 1):
+        y = -half + step * float(k)
+        if y < top:
+            x = y / half * 1e9
+            out.append(float(math.copysign((abs(x) + _RINT) - _RINT, x) / 1e9 * half))
+    return tuple(out)
