@@ -454,3 +454,27 @@ def test_influence_columns_are_what_the_busiest_vertex_uses(name):
     assert 1 <= weights.shape[1] <= 4
     assert (weights[:, -1] > 0).any() or weights.shape[1] == 1
     assert np.allclose(weights.sum(axis=1, dtype=np.float64), 1.0, atol=1e-6)
+
+
+def test_bone_vertices_by_counts_as_by_one_sort():
+    """Random bindings and seam tables (1-3 bones a seam vertex): the same vertices and starts
+    as one sort of (bone, vertex) keys of the off-seam and seam pairs."""
+    rng = np.random.default_rng(31)
+    for _ in range(200):
+        n, n_bones = int(rng.integers(1, 2000)), int(rng.integers(1, 40))
+        rigid = rng.integers(0, n_bones, n)
+        seam = np.sort(rng.choice(n, int(rng.integers(0, n + 1)), replace=False))
+        key = np.unique(np.repeat(seam, 3) * n_bones + rng.integers(0, n_bones, 3 * len(seam)))
+        seam_vertex, seam_bone = key // n_bones, key % n_bones
+        off = np.ones(n, dtype=bool)
+        off[seam_vertex] = False
+        verts = np.concatenate([np.flatnonzero(off), seam_vertex])
+        bones = np.concatenate([rigid[off], seam_bone])
+        order = np.argsort(bones * n + verts)
+        want = verts[order], np.searchsorted(bones[order], np.arange(n_bones + 1))
+        got = fields_mod.bone_vertices(rigid, seam_vertex, seam_bone, n_bones)
+        assert np.array_equal(got[0], want[0]) and got[0].dtype == want[0].dtype
+        assert np.array_equal(got[1], want[1])
+        shuffled = rng.permutation(len(verts))  # not in vertex order: the one-sort path
+        again = fields_mod.vertices_by_bone(verts[shuffled], bones[shuffled], n_bones)
+        assert np.array_equal(again[0], want[0]) and np.array_equal(again[1], want[1])
