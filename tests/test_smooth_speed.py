@@ -19,6 +19,7 @@ import rigc.geometry.fields as fields_mod
 import rigc.geometry.parts as parts_mod
 import rigc.geometry.refine as refine
 import rigc.geometry.rows as rows_mod
+import rigc.geometry.seams as seams_mod
 import rigc.geometry.smooth as smooth
 from rigc.compiler import compile_rig
 from rigc.frontend import load_rig
@@ -478,3 +479,25 @@ def test_bone_vertices_by_counts_as_by_one_sort():
         shuffled = rng.permutation(len(verts))  # not in vertex order: the one-sort path
         again = fields_mod.vertices_by_bone(verts[shuffled], bones[shuffled], n_bones)
         assert np.array_equal(again[0], want[0]) and np.array_equal(again[1], want[1])
+
+
+def test_seam_vertex_parts_and_bones_as_every_corner_says():
+    """Random meshes of random parts on random bones: the seam vertices (faces of two or more
+    bones), each with every part and every bone of its faces, as np.unique of all corners."""
+    rng = np.random.default_rng(37)
+    for _ in range(100):
+        n_vertices, n_parts = int(rng.integers(3, 400)), int(rng.integers(1, 30))
+        part_bone = rng.integers(0, int(rng.integers(1, 12)), n_parts)
+        faces = rng.integers(0, n_vertices, (int(rng.integers(1, 600)), 3))
+        face_part = rng.integers(0, n_parts, len(faces))
+        corner, part = faces.reshape(-1), np.repeat(face_part, 3)
+        vertex_bone = np.unique(np.stack([corner, part_bone[part]], axis=1), axis=0)
+        seam = np.unique(vertex_bone[:, 0], return_counts=True)
+        seam = seam[0][seam[1] > 1]
+        at = np.isin(corner, seam)
+        want_parts = np.unique(np.stack([corner[at], part[at]], axis=1), axis=0)
+        want_bones = vertex_bone[np.isin(vertex_bone[:, 0], seam)]
+        got_parts = seams_mod.seam_vertex_parts(faces, face_part, part_bone, n_vertices)
+        got_bones = seams_mod.seam_vertex_bones(got_parts, part_bone)
+        assert np.array_equal(np.stack(got_parts, axis=1).reshape(-1, 2), want_parts)
+        assert np.array_equal(np.stack(got_bones, axis=1).reshape(-1, 2), want_bones)

@@ -46,25 +46,41 @@ class Seams:
         return self.seed_vertex[lo:hi]
 
 
-def seam_vertex_bones(
-    faces: np.ndarray, face_bone: np.ndarray, n_vertices: int
+def seam_vertex_parts(
+    faces: np.ndarray, face_part: np.ndarray, part_bone: np.ndarray, n_vertices: int
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(vertex, bone) pairs, sorted, for every vertex whose faces belong to several bones.
+    """(vertex, part) pairs, sorted, for every vertex whose faces belong to several bones (a
+    seam vertex): each part with a corner there.
 
     The seam vertices are found without a reduction: every corner writes its bone to its vertex
     (the last one wins), and a vertex is on a seam exactly when some corner's bone differs from
     what was written (2x faster than a min and a max by ufunc.at, 11 ms at 100k); only their
-    corners go through the unique, so the O(F log F) part is on the seams alone.
+    corners go through the unique, so the O(F log F) part is on the seams alone. One pass over
+    the mesh gives both the bones of each seam vertex (`seam_vertex_bones`) and the parts
+    touching each seam (`seam_thickness`), which made a pass each (the 1M smooth bench rig:
+    53 + 51 -> 45 + 24 ms; 100k 6.7 + 7.2 -> 5.2 + 3.4 ms).
     """
     corners = np.asarray(faces, dtype=np.int64).reshape(-1)
-    corner_bone = np.repeat(np.asarray(face_bone, dtype=np.int64), 3)
+    part = np.asarray(face_part, dtype=np.int64)
+    corner_bone = np.repeat(np.asarray(part_bone, dtype=np.int64)[part], 3)
     label = np.zeros(n_vertices, dtype=np.int64)
     label[corners] = corner_bone
     seam = np.zeros(n_vertices, dtype=bool)
     seam[corners[corner_bone != label[corners]]] = True
-    at_seam = seam[corners]
-    n_bones = int(corner_bone.max(initial=0)) + 1
-    key = unique_sorted(corners[at_seam] * n_bones + corner_bone[at_seam])
+    at = np.flatnonzero(seam[corners])  # the seam vertices' corners; their parts by face
+    n_parts = np.int64(len(part_bone))
+    key = unique_sorted(corners[at] * n_parts + part[at // 3])
+    return key // n_parts, key % n_parts
+
+
+def seam_vertex_bones(
+    vertex_parts: tuple[np.ndarray, np.ndarray], part_bone: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """(vertex, bone) pairs, sorted, for every seam vertex, from `seam_vertex_parts`."""
+    vertex, part = vertex_parts
+    part_bone = np.asarray(part_bone, dtype=np.int64)
+    n_bones = np.int64(int(part_bone.max(initial=0)) + 1)
+    key = unique_sorted(vertex * n_bones + part_bone[part])
     return key // n_bones, key % n_bones
 
 
@@ -124,8 +140,7 @@ def blend_pairs(
 
 
 def seam_thickness(
-    faces: np.ndarray,
-    face_part: np.ndarray,
+    vertex_parts: tuple[np.ndarray, np.ndarray],
     part_bone: np.ndarray,
     part_thickness: np.ndarray,
     part_round: np.ndarray,
@@ -142,15 +157,12 @@ def seam_thickness(
     capsule gives about its radius, a sphere 2/3 r, a box about half its smallest side.
 
     Round: every part of the side's bone touching the seam is round (`part_round`: a capsule,
-    cylinder or sphere), so a blend may bend it without denting a flat face."""
-    corners = np.asarray(faces, dtype=np.int64).reshape(-1)
-    corner_part = np.repeat(np.asarray(face_part, dtype=np.int64), 3)
+    cylinder or sphere), so a blend may bend it without denting a flat face. `vertex_parts`:
+    `seam_vertex_parts` of the mesh."""
     is_seed = np.zeros(n_vertices, dtype=bool)
     is_seed[seams.seed_vertex] = True
-    n_parts = len(part_bone)
-    at = is_seed[corners]
-    vp = unique_sorted(corners[at] * n_parts + corner_part[at])
-    vp_vertex, vp_part = vp // n_parts, vp % n_parts
+    at = is_seed[vertex_parts[0]]  # seam vertices are the seeds' superset
+    vp_vertex, vp_part = vertex_parts[0][at], vertex_parts[1][at]
     lo = np.searchsorted(vp_vertex, seams.seed_vertex, side="left")
     count = np.searchsorted(vp_vertex, seams.seed_vertex, side="right") - lo
     row = np.repeat(np.arange(len(seams.seed_vertex)), count)

@@ -32,6 +32,7 @@ from rigc.geometry.seams import (
     seam_spans,
     seam_thickness,
     seam_vertex_bones,
+    seam_vertex_parts,
     seam_width,
 )
 from rigc.geometry.skeleton import Skeleton
@@ -62,21 +63,22 @@ def band_widths(
     skel: Skeleton,
     mesh: tuple[np.ndarray, np.ndarray, np.ndarray],
     part_thickness: np.ndarray,
+    vertex_parts: tuple[np.ndarray, np.ndarray],
     seam_table: tuple[np.ndarray, np.ndarray],
 ) -> tuple[Seams, np.ndarray, np.ndarray]:
-    """(seams of the smooth joints, width (J,), share (J,)) of a unioned mesh whose (vertex,
-    bone) seam table is `seam_table`.
+    """(seams of the smooth joints, width (J,), share (J,)) of a unioned mesh whose seam
+    vertices' parts are `vertex_parts` (`seam_vertex_parts`) and bones `seam_table`.
 
     Sizes are measured over every ancestor-descendant seam, smooth or not: a smooth joint's
     band must end by the next seam of its bone even where that seam is rigid. Spans are exact
     only up to the band's width (all `default_blend` reads of them), which spares measuring
     the distance between most of a long bone's seams."""
-    points, faces, face_part = mesh
+    points = mesh[0]
     part_bone = np.array([p.bone for p in rig.parts], dtype=np.int64)
     every = blend_pairs(seam_table, skel.parents, skel.depth, np.ones(len(rig.joints), bool))
     part_round = np.array([p.shape in ROUND_SHAPES for p in rig.parts], dtype=bool)
     thickness, round_ = seam_thickness(
-        faces, face_part, part_bone, part_thickness, part_round, every, len(points)
+        vertex_parts, part_bone, part_thickness, part_round, every, len(points)
     )
     smooth = np.array(rig.smooth_joints(), dtype=bool)
     keep = smooth[every.pairs[:, 1]] if len(every.pairs) else np.zeros(0, dtype=bool)
@@ -124,8 +126,11 @@ def smooth_skinning(
     faces, face_part = np.asarray(mesh[1], dtype=np.int64), np.asarray(mesh[2], dtype=np.int64)
     part_bone = np.array([p.bone for p in rig.parts], dtype=np.int64)
     n_joints = len(rig.joints)
-    seam_table = seam_vertex_bones(faces, part_bone[face_part], len(points))
-    seams, width, share = band_widths(rig, skel, (points, faces, face_part), part_thickness, seam_table)
+    vertex_parts = seam_vertex_parts(faces, face_part, part_bone, len(points))
+    seam_table = seam_vertex_bones(vertex_parts, part_bone)
+    seams, width, share = band_widths(
+        rig, skel, (points, faces, face_part), part_thickness, vertex_parts, seam_table
+    )
     radius = side_radius(seams, width, share)
     lap("bands")
     seeds: dict = {}  # the seams' seed points, kept for the refinement's measures
