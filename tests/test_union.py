@@ -185,11 +185,11 @@ def test_packed_argsort_is_argsort_where_it_answers():
         elif kind == 1:  # only the top 6 bits vary: ties in what is kept
             keys, bound = rng.integers(0, 50, n).astype(np.uint64) << np.uint64(58), None
         elif kind == 2:  # distinct int64 keys below a bound
-            keys, bound = rng.permutation(2**30)[:n].astype(np.int64), 2**30
+            keys, bound = rng.permutation(np.unique(rng.integers(0, 2**30, n))), 2**30
         else:  # int64 keys with repeats
             keys, bound = rng.integers(0, n // 2 + 1, n), n // 2 + 1
         got = _packed_argsort(keys, bound)
-        distinct = len(np.unique(keys)) == n
+        distinct = len(np.unique(keys)) == len(keys)
         if got is None:
             declined += 1
             assert kind == 1 or not distinct, trial
