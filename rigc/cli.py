@@ -71,7 +71,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
-    command = next((a for a in argv if not a.startswith("-")), None)  # no top-level option takes a value
+    command = _command(argv)
     with _collector_paused(_one_shot(command, argv)):
         return _run(build_parser(command if command in COMMANDS else None).parse_args(argv))
 
@@ -91,13 +91,18 @@ def console() -> None:
     """
     argv = sys.argv[1:]
     code = main(argv)
-    if not _one_shot(next((a for a in argv if not a.startswith("-")), None), argv):
+    if not _one_shot(_command(argv), argv):
         sys.exit(code)
     atexit._run_exitfuncs()
     for stream in (sys.stdout, sys.stderr):
         with contextlib.suppress(OSError, ValueError):  # a closed pipe or stream: nothing to flush
             stream.flush()
     os._exit(code)
+
+
+def _command(argv: list[str]) -> str | None:
+    """The command named on the command line: its first word (no top-level option takes a value)."""
+    return next((a for a in argv if not a.startswith("-")), None)
 
 
 def _one_shot(command: str | None, argv: list[str]) -> bool:
