@@ -621,3 +621,63 @@ def test_random_rig_frames_and_offsets(tmp_path):
     for i in range(n):
         assert_proper_rotation(t[i, :3, :3])
         assert_allclose(t[i], sc[i] @ np.linalg.inv(skel.rest_world[i]), atol=1e-12)
+
+
+# 9. The level-batched frames are the contract's rule, joint by joint, to the bit
+# ---------------------------------------------------------------------------------------------
+
+
+def _frames_joint_by_joint(rig: Rig) -> np.ndarray:
+    """The frames as spec-v1 words them, one joint at a time (no batching at all)."""
+    from rigc.geometry.transforms import shortest_arc
+
+    skel = compute_skeleton(rig)  # for the heads and tails only
+    frames = np.zeros((len(rig.joints), 3, 3))
+    for i, joint in enumerate(rig.joints):
+        d = skel.tails[i] - skel.heads[i]
+        d = d / max(np.linalg.norm(d), 1e-12)
+        if joint.frame is not None:
+            x, y = np.array(joint.frame[0], float), np.array(joint.frame[1], float)
+            frames[i] = np.column_stack([x, y, np.cross(x, y)])
+            continue
+        roll = rotation_xyz(np.array([[0.0, joint.roll, 0.0]]))[0]
+        if joint.parent < 0:
+            arc = shortest_arc(np.array([0.0, 1.0, 0.0]), d, np.array([1.0, 0.0, 0.0]))
+            frames[i] = arc @ roll
+        else:
+            p = joint.parent
+            pd = skel.tails[p] - skel.heads[p]
+            pd = pd / max(np.linalg.norm(pd), 1e-12)
+            frames[i] = (shortest_arc(pd, d, frames[p][:, 0]) @ frames[p]) @ roll
+    return frames
+
+
+def test_frames_match_the_rule_joint_by_joint_bit_for_bit(tmp_path):
+    """A tree with long chains, branches, rolls, children pointing exactly back along their
+    parent (half turns about the parent's X, at several depths), an explicit frame and children
+    under it: compute_skeleton's batched arcs give the very bits of the per-joint rule."""
+    rng = np.random.default_rng(7)
+    joints = [{"name": "j0", "at": [0.0, 0.0, 0.0], "tail": [0.0, -1.0, 0.0]}]  # root along -Y
+    for k in range(1, 60):
+        parent = int(rng.integers(max(0, k - 4), k))
+        joint = {"name": f"j{k}", "parent": f"j{parent}", "at": rng.normal(size=3).round(3).tolist()}
+        # every 7th exactly back along its parent (negated exactly, so the unit directions are too)
+        back = [-v for v in joints[parent]["tail"]] if k % 7 == 3 else None
+        joint["tail"] = back or rng.normal(size=3).round(3).tolist()
+        if k % 4 == 2:
+            joint["roll"] = float(rng.integers(-180, 180))
+        if k == 20:
+            joint["frame"] = {"x": [0.0, 0.0, 1.0], "y": [1.0, 0.0, 0.0]}
+            joint.pop("roll", None)
+        joints.append(joint)
+    rig = make_rig(tmp_path, joints)
+    skel = compute_skeleton(rig)
+    expected = _frames_joint_by_joint(rig)
+    backs = [
+        i
+        for i, j in enumerate(rig.joints)
+        if j.parent >= 0 and np.allclose(skel.rest_world[i, :3, 1], -skel.rest_world[j.parent, :3, 1])
+    ]
+    assert len(backs) >= 5  # the half-turn branch really runs, at several depths
+    assert len(set(skel.depth[backs].tolist())) >= 3
+    assert np.array_equal(skel.rest_world[:, :3, :3], expected)

@@ -178,7 +178,10 @@ def _author_part_looks(layer, compiled: CompiledRig, looks_path, body_path) -> N
     """
     from pxr import Gf, Sdf, Vt
 
-    token, color3f, uniform = Sdf.ValueTypeNames.Token, Sdf.ValueTypeNames.Color3f, Sdf.VariabilityUniform
+    names = Sdf.ValueTypeNames
+    token, color3f, real, int_array = names.Token, names.Color3f, names.Float, names.IntArray
+    uniform, define = Sdf.VariabilityUniform, Sdf.SpecifierDef
+    prim_spec, attribute_spec, relationship_spec = Sdf.PrimSpec, Sdf.AttributeSpec, Sdf.RelationshipSpec
     bind_api = Sdf.TokenListOp.Create(prependedItems=["MaterialBindingAPI"])
     looks, body = layer.GetPrimAtPath(looks_path), layer.GetPrimAtPath(body_path)
     start = compiled.part_face_start.tolist()
@@ -186,31 +189,31 @@ def _author_part_looks(layer, compiled: CompiledRig, looks_path, body_path) -> N
     for k, part in enumerate(compiled.rig.parts):
         if start[k + 1] == start[k]:
             continue  # wholly inside other parts: no faces, so no subset (a warning says so)
-        material = _prim(looks, part.name, "Material")
-        shader = _prim(material, "PreviewSurface", "Shader")
-        Sdf.AttributeSpec(shader, "info:id", token, uniform).default = "UsdPreviewSurface"
-        Sdf.AttributeSpec(shader, "inputs:diffuseColor", color3f).default = Gf.Vec3f(*part.color)
-        Sdf.AttributeSpec(shader, "inputs:roughness", Sdf.ValueTypeNames.Float).default = 0.6
-        Sdf.AttributeSpec(shader, "outputs:surface", token)
-        surface = Sdf.AttributeSpec(material, "outputs:surface", token)
-        surface.connectionPathList.explicitItems = [shader.path.AppendProperty("outputs:surface")]
-        subset = _prim(body, part.name, "GeomSubset")
+        material = prim_spec(looks, part.name, define, "Material")
+        shader = prim_spec(material, "PreviewSurface", define, "Shader")
+        attribute_spec(shader, "info:id", token, uniform).default = "UsdPreviewSurface"
+        attribute_spec(shader, "inputs:diffuseColor", color3f).default = Gf.Vec3f(*part.color)
+        attribute_spec(shader, "inputs:roughness", real).default = 0.6
+        output = attribute_spec(shader, "outputs:surface", token)
+        surface = attribute_spec(material, "outputs:surface", token)
+        surface.connectionPathList.explicitItems = [output.path]
+        subset = prim_spec(body, part.name, define, "GeomSubset")
         subset.SetInfo("apiSchemas", bind_api)
-        Sdf.AttributeSpec(subset, "elementType", token, uniform).default = "face"
-        Sdf.AttributeSpec(subset, "familyName", token, uniform).default = "materialBind"
-        indices = Sdf.AttributeSpec(subset, "indices", Sdf.ValueTypeNames.IntArray)
-        indices.default = Vt.IntArray.FromNumpy(face_index[start[k] : start[k + 1]])
-        binding = Sdf.RelationshipSpec(subset, "material:binding", custom=False)
+        attribute_spec(subset, "elementType", token, uniform).default = "face"
+        attribute_spec(subset, "familyName", token, uniform).default = "materialBind"
+        attribute_spec(subset, "indices", int_array).default = Vt.IntArray.FromNumpy(
+            face_index[start[k] : start[k + 1]]
+        )
+        binding = relationship_spec(subset, "material:binding", custom=False)
         binding.targetPathList.explicitItems = [material.path]
 
 
 def _prim(parent, name: str, type_name: str):
-    """A `def` prim spec: specifier, then typeName (the order UsdStage.DefinePrim stores them)."""
+    """A `def` prim spec: specifier, then typeName (the order UsdStage.DefinePrim stores them;
+    the constructor sets them in that order, one call instead of two)."""
     from pxr import Sdf
 
-    spec = Sdf.PrimSpec(parent, name, Sdf.SpecifierDef)
-    spec.typeName = type_name
-    return spec
+    return Sdf.PrimSpec(parent, name, Sdf.SpecifierDef, type_name)
 
 
 def write_usd(compiled: CompiledRig, out: Output, pose: str | None = None) -> None:

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rigc.geometry.transforms import rigid_inverse, rotation_xyz, shortest_arcs
+from rigc.geometry.transforms import half_turn_rows, rigid_inverse, rotation_xyz, shortest_arcs
 from rigc.meshes.measure import diagonal
 from rigc.model import Pose, Rig
 
@@ -51,32 +51,44 @@ def compute_skeleton(rig: Rig) -> Skeleton:
     vecs = tails - heads
     lengths = np.linalg.norm(vecs, axis=1)
     dirs = vecs / np.maximum(lengths, _EPS)[:, None]
-    depth = np.zeros(n, dtype=np.int64)
-    for i in range(n):  # parents first
-        if parents[i] >= 0:
-            depth[i] = depth[parents[i]] + 1
+    depth_of: list[int] = []
+    for p in parents.tolist():  # parents first
+        depth_of.append(depth_of[p] + 1 if p >= 0 else 0)
+    depth = np.array(depth_of, dtype=np.int64)
     rolls = rotation_xyz(np.array([[0.0, j.roll, 0.0] for j in rig.joints]).reshape(-1, 3))
     frames = np.zeros((n, 3, 3))
+    # Every joint's arc from its parent's direction (the root's from +Y) in one call: an arc
+    # needs the parent's frame only for exactly opposite directions (its half turn is about
+    # the parent's X), so those few are redone level by level below. A long chain has a level
+    # per joint, and one shortest_arcs call per level was ~20 numpy calls each (100k bench
+    # centipede: skeleton 10 -> 3 ms); the rows are computed alike, so the frames are the same bits.
+    has_parent = parents >= 0
+    arc_from = np.where(has_parent[:, None], dirs[np.maximum(parents, 0)], [0.0, 1.0, 0.0])
+    arcs = shortest_arcs(arc_from, dirs, np.broadcast_to([1.0, 0.0, 0.0], (n, 3)))
+    opposite = np.flatnonzero(has_parent & half_turn_rows(arc_from, dirs))
+    explicit = np.array([j.frame is not None for j in rig.joints], dtype=bool)
     # Level by level (all joints of one depth at once): a frame needs its parent's frame.
-    for level in range(int(depth.max(initial=0)) + 1):
-        idx = np.flatnonzero(depth == level)
+    by_level = np.argsort(depth, kind="stable")  # ascending joint order within a level
+    level_start = np.searchsorted(depth[by_level], np.arange(int(depth.max(initial=0)) + 2))
+    for level in range(len(level_start) - 1):
+        idx = by_level[level_start[level] : level_start[level + 1]]
         if level == 0:
-            unrolled = shortest_arcs(
-                np.broadcast_to([0.0, 1.0, 0.0], (len(idx), 3)),
-                dirs[idx],
-                np.broadcast_to([1.0, 0.0, 0.0], (len(idx), 3)),
-            )
+            unrolled = arcs[idx]
         else:
             p = parents[idx]
-            unrolled = shortest_arcs(dirs[p], dirs[idx], frames[p][:, :, 0]) @ frames[p]
+            flip = opposite[depth[opposite] == level]
+            if len(flip):
+                fp = parents[flip]
+                arcs[flip] = shortest_arcs(dirs[fp], dirs[flip], frames[fp][:, :, 0])
+            unrolled = arcs[idx] @ frames[p]
         frames[idx] = unrolled @ rolls[idx]
-        _explicit_frames(rig, idx, frames)
+        if explicit[idx].any():
+            _explicit_frames(rig, idx, frames)
     rest_world = np.zeros((n, 4, 4))
     rest_world[:, :3, :3] = frames
     rest_world[:, :3, 3] = heads
     rest_world[:, 3, 3] = 1.0
     offsets = rest_world.copy()
-    has_parent = parents >= 0
     offsets[has_parent] = rigid_inverse(rest_world[parents[has_parent]]) @ rest_world[has_parent]
     return Skeleton(parents, heads, tails, lengths, rest_world, offsets, depth)
 

@@ -40,16 +40,30 @@ def shortest_arc(a: np.ndarray, b: np.ndarray, half_turn_axis: np.ndarray) -> np
     return shortest_arcs(np.asarray(a)[None], np.asarray(b)[None], np.asarray(half_turn_axis)[None])[0]
 
 
+_GENERAL_SIN2 = 1e-24  # below this sin^2 the directions count as parallel or opposite
+
+
+def _arc_terms(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per row: a x b, a . b and |a x b|^2 (sin^2 of the angle)."""
+    v = np.cross(a, b)
+    return v, np.einsum("ij,ij->i", a, b), np.einsum("ij,ij->i", v, v)
+
+
+def half_turn_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(n,) bool: the rows whose arc `shortest_arcs` takes as a half turn about its
+    `half_turn_axes` (exactly opposite directions); no other row reads that axis."""
+    _, c, s2 = _arc_terms(a, b)
+    return ~(s2 >= _GENERAL_SIN2) & (c <= 0)
+
+
 def shortest_arcs(a: np.ndarray, b: np.ndarray, half_turn_axes: np.ndarray) -> np.ndarray:
     """`shortest_arc` for (n, 3) rows at once; returns (n, 3, 3)."""
-    v = np.cross(a, b)
-    c = np.einsum("ij,ij->i", a, b)
-    s2 = np.einsum("ij,ij->i", v, v)  # sin^2 of the angle
+    v, c, s2 = _arc_terms(a, b)
     vx = np.zeros((len(v), 3, 3))
     vx[:, 0, 1], vx[:, 0, 2] = -v[:, 2], v[:, 1]
     vx[:, 1, 0], vx[:, 1, 2] = v[:, 2], -v[:, 0]
     vx[:, 2, 0], vx[:, 2, 1] = -v[:, 1], v[:, 0]
-    general = s2 >= 1e-24
+    general = s2 >= _GENERAL_SIN2
     # 1 / (1 + c) written as (1 - c) / sin^2: no cancellation near opposite directions.
     factor = np.where(general, (1.0 - c) / np.where(general, s2, 1.0), 0.0)
     out = np.eye(3) + vx + (vx @ vx) * factor[:, None, None]
