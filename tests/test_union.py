@@ -154,7 +154,10 @@ def test_a_large_rig_unions_in_chunks_along_the_skeleton_to_the_same_solid(tmp_p
     solids = build_part_instances(rig, skel).solids
     chunks = union._chunk_unions(solids, (part_bone, skel.parents))
     assert len(union._chunk_unions(solids, None)) == len(solids) == 80
-    assert union.MIN_CHUNKS <= len(chunks) <= len(solids) // union.CHUNK_PARTS
+    assert union.MIN_CHUNKS < len(chunks) <= min(len(solids) // union.CHUNK_PARTS, union.MAX_CHUNKS)
+    with monkeypatch.context() as patch:  # a larger rig gets larger chunks, never more than MAX_CHUNKS
+        patch.setattr(union, "MAX_CHUNKS", union.MIN_CHUNKS)
+        assert len(union._chunk_unions(solids, (part_bone, skel.parents))) == union.MIN_CHUNKS
     chunked, again = compile_rig(rig), compile_rig(rig)
     for a, b in ((chunked.points, again.points), (chunked.faces, again.faces)):
         np.testing.assert_array_equal(a, b)

@@ -103,9 +103,10 @@ def union_with_provenance(
     return UnionMesh(points, faces, face_part, tuple(int(k) for k in thin))
 
 
-CHUNK_TRIANGLES = 40_000  # input triangles per chunk of a chunked union
+CHUNK_TRIANGLES = 40_000  # at least this many input triangles per chunk of a chunked union
 CHUNK_PARTS = 16  # at least this many parts per chunk
 MIN_CHUNKS = 4  # fewer would-be chunks: one batch union of every part
+MAX_CHUNKS = 10  # a larger rig gets larger chunks, not more of them
 
 
 def _chunk_unions(
@@ -123,6 +124,10 @@ def _chunk_unions(
     time of one batch union of the 600 parts. Chunking needs at least MIN_CHUNKS chunks of
     CHUNK_PARTS parts (none of the examples comes close), so smaller rigs keep the one batch
     union; the chunk bounds depend on the spec alone, so the result is deterministic.
+
+    At most MAX_CHUNKS: on the 1M centipede 10 chunks of ~100k triangles took 0.935x the wall
+    time of one batch union, 25 chunks of 40k 0.980x (medians of 12 alternating runs; 0.96x
+    with 16 chunks); on a 400k centipede (600 parts) 10 chunks of 40k took 0.89x.
     """
     if skeleton is None or len(solids) < MIN_CHUNKS * CHUNK_PARTS:
         return list(solids)
@@ -136,7 +141,7 @@ def _chunk_unions(
     if triangles is None:
         triangles = np.array([s.num_tri() for s in solids], dtype=np.int64)
     total = int(triangles.sum())
-    n_chunks = min(len(solids) // CHUNK_PARTS, total // CHUNK_TRIANGLES)
+    n_chunks = min(len(solids) // CHUNK_PARTS, total // CHUNK_TRIANGLES, MAX_CHUNKS)
     if n_chunks < MIN_CHUNKS:
         return list(solids)
     order = np.argsort(skeleton_rank(parents)[part_bone], kind="stable")
