@@ -117,17 +117,17 @@ def _chunk_unions(
 
     A part overlaps only parts of nearby bones, so parts listed depth first (each joint's
     smaller subtrees before its larger ones: a limb before the chain carrying on) and cut into
-    runs of about CHUNK_TRIANGLES input triangles make chunks that each touch only their
-    neighbours. Each chunk is unioned (and evaluated) on its own, small meshes being cheaper
-    per vertex than large ones in manifold3d's booleans, then the chunks are unioned. Measured
-    on the 1M-triangle bench centipede (25 chunks): 0.89x the CPU seconds, 0.92x the wall
-    time of one batch union of the 600 parts. Chunking needs at least MIN_CHUNKS chunks of
-    CHUNK_PARTS parts (none of the examples comes close), so smaller rigs keep the one batch
-    union; the chunk bounds depend on the spec alone, so the result is deterministic.
+    runs of equal input triangles (at least CHUNK_TRIANGLES, at most MAX_CHUNKS runs) make
+    chunks that each touch only their neighbours. Each chunk is unioned (and evaluated) on its
+    own, small meshes being cheaper per vertex than large ones in manifold3d's booleans, then
+    the chunks are unioned. Chunking needs at least MIN_CHUNKS chunks of CHUNK_PARTS parts
+    (none of the examples comes close), so smaller rigs keep the one batch union; the chunk
+    bounds depend on the spec alone, so the result is deterministic.
 
-    At most MAX_CHUNKS: on the 1M centipede 10 chunks of ~100k triangles took 0.935x the wall
-    time of one batch union, 25 chunks of 40k 0.980x (medians of 12 alternating runs; 0.96x
-    with 16 chunks); on a 400k centipede (600 parts) 10 chunks of 40k took 0.89x.
+    Measured against one batch union of every part (wall time, medians of alternating runs):
+    1M bench centipede, 600 parts: 10 chunks of ~100k triangles 0.935x, 25 chunks of 40k
+    0.980x (12 runs each; 16 chunks 0.96x); a 400k centipede of 600 parts, 10 chunks of 40k:
+    0.89x; the 100k centipede, 2 to 12 chunks: 1.05x to 1.34x (so it keeps the one union).
     """
     if skeleton is None or len(solids) < MIN_CHUNKS * CHUNK_PARTS:
         return list(solids)
