@@ -91,7 +91,7 @@ def compile_rig(rig: Rig) -> CompiledRig:
     warnings = (
         *rig.warnings,
         *_union_warnings(rig, union, binding.present, binding.touching | ~unite),
-        *_overlap_warnings(rig, union),
+        *_overlap_warnings(rig, union, binding.seam_vertex),
     )
     if smooth_rig:
         mesh = (union.points, union.faces, union.face_part)
@@ -171,12 +171,12 @@ def _union_warnings(
     return out
 
 
-def _overlap_warnings(rig: Rig, union: UnionMesh) -> list[Diagnostic]:
+def _overlap_warnings(rig: Rig, union: UnionMesh, seam_vertex: np.ndarray) -> list[Diagnostic]:
     """Parts of two bones that are neither one bone nor parent and child, welded at rest (they
     overlap or touch): the vertices where they meet bind to one bone (the seam rule) and stretch
     when the other moves, as a gripper welded inside a forearm does. One warning per pair."""
     out = []
-    for a, b in seam_part_pairs(union.faces, union.face_part).tolist():
+    for a, b in seam_part_pairs(union.faces, union.face_part, seam_vertex).tolist():
         pa, pb = rig.parts[a], rig.parts[b]
         ja, jb = rig.joints[pa.bone], rig.joints[pb.bone]
         if pa.bone == pb.bone or ja.parent == pb.bone or jb.parent == pa.bone:

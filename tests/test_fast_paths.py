@@ -17,6 +17,7 @@ from rigc.frontend.context import SpecContext
 from rigc.frontend.yaml_source import MAX_DEPTH, Positions, load_yaml
 from rigc.geometry import parts as parts_module
 from rigc.geometry import union as union_module
+from rigc.geometry.binding import bind_rigid
 from rigc.geometry.parts import build_part_instances
 from rigc.geometry.shells import seam_part_pairs
 from rigc.geometry.skeleton import compute_skeleton
@@ -88,6 +89,33 @@ def test_seam_part_pairs_of_a_compiled_rig():
     got = seam_part_pairs(compiled.faces, compiled.face_part)
     assert len(got) > 0
     assert got.tolist() == _seam_pairs_by_sets(compiled.faces, compiled.face_part)
+
+
+def test_binding_seam_vertices_are_the_vertices_of_two_parts_and_give_the_same_pairs():
+    """Binding.seam_vertex (found on the binding's way) is exactly the set of vertices with
+    corners of two or more parts, so seam_part_pairs given it finds the very same pairs."""
+    rng = np.random.default_rng(11)
+    cases = []
+    for n_vertices, n_faces, n_parts in ((30, 40, 4), (200, 300, 9), (12, 60, 2), (50, 20, 1)):
+        used = np.unique(rng.integers(0, n_vertices, (n_faces, 3)), return_inverse=True)[1]
+        cases.append((used.reshape(n_faces, 3), np.sort(rng.integers(0, n_parts, n_faces)), n_parts))
+    compiled = compile_rig(load_rig(EXAMPLES / "biped.yaml"))
+    cases.append((compiled.faces, compiled.face_part, len(compiled.rig.parts)))
+    for faces, face_part, n_parts in cases:
+        n_vertices = int(faces.max()) + 1
+        part_bone = np.arange(n_parts) % 3
+        rank = np.arange(3)
+        binding = bind_rigid(faces.astype(np.int32), face_part, part_bone, rank, n_vertices)
+        parts_of: dict[int, set[int]] = {}
+        for face, part in zip(faces.tolist(), face_part.tolist(), strict=True):
+            for v in face:
+                parts_of.setdefault(v, set()).add(part)
+        expected = np.zeros(n_vertices, dtype=bool)
+        expected[[v for v, ps in parts_of.items() if len(ps) > 1]] = True
+        assert np.array_equal(binding.seam_vertex, expected)
+        got = seam_part_pairs(faces, face_part, binding.seam_vertex)
+        assert got.dtype == np.int64
+        assert got.tolist() == _seam_pairs_by_sets(faces, face_part)
 
 
 def test_default_part_names_count_each_bone_in_spec_order():

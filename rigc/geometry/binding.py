@@ -27,6 +27,7 @@ class Binding:
     joint_of_vertex: np.ndarray  # (V,) int32
     present: np.ndarray  # (P,) bool: the part kept triangles in the union (else wholly inside others)
     touching: np.ndarray  # (P,) bool: some vertex of the part is shared with another part (a seam)
+    seam_vertex: np.ndarray  # (V,) bool: the vertex is a corner of triangles of two or more parts
 
 
 def bind_rigid(
@@ -53,8 +54,11 @@ def bind_rigid(
     joint_of_vertex = part_bone[vertex_part].astype(np.int32)
     corner_part = np.repeat(face_part, 3)
     other = corner_part != np.take(vertex_part, corners)  # corners at a seam, of a non-winning part
+    seam_at = corners[other]
     touching = np.zeros(n_parts, dtype=bool)
     touching[corner_part[other]] = True
-    touching[vertex_part[corners[other]]] = True  # and the part each such vertex was labelled with
+    touching[vertex_part[seam_at]] = True  # and the part each such vertex was labelled with
+    seam_vertex = np.zeros(n_vertices, dtype=bool)
+    seam_vertex[seam_at] = True
     present = np.bincount(face_part, minlength=n_parts) > 0
-    return Binding(joint_of_vertex, present, touching)
+    return Binding(joint_of_vertex, present, touching, seam_vertex)

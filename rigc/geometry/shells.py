@@ -47,31 +47,43 @@ def union_with_shells(parts: PartInstances, unite: np.ndarray) -> UnionMesh:
     return UnionMesh(*canonical_order(points, faces, face_part), slivers)
 
 
-def seam_part_pairs(faces: np.ndarray, face_part: np.ndarray) -> np.ndarray:
+def seam_part_pairs(
+    faces: np.ndarray, face_part: np.ndarray, seam_vertex: np.ndarray | None = None
+) -> np.ndarray:
     """(K, 2) sorted unique pairs of parts that share a vertex of the mesh (where the union
     welded them: they overlap or touch). Vectorised over the (vertex, part) incidences: each
     vertex's distinct parts are a run of the sorted incidences, and pairs within a run are
     taken at every distance d up to the longest run (a vertex has a handful of parts).
 
-    Only seam vertices can pair parts, so the corners are first cut down to those of vertices
-    whose lowest and highest part differ (`minimum.at` / `maximum.at` over the corners, no
-    sort), a quarter of them on the bench centipede; the pairs are deduplicated as one int64 key each
-    (`np.unique(axis=0)` sorts rows as opaque records, far slower). 100k bench centipede
-    (73k faces, 200 parts): 20 -> 4.8 ms.
+    Only seam vertices can pair parts, so the corners are first cut down to those of seam
+    vertices: `seam_vertex` (V,) when the caller has it (the binding finds them on its way,
+    `Binding.seam_vertex`), else the vertices whose lowest and highest part differ
+    (`minimum.at` / `maximum.at` over the corners, no sort). A sixth of the corners on the
+    bench centipede; their incidences are one key each (int32 where it fits: half the sort),
+    with each corner's part read from its face, not from a per-corner copy (`np.unique(axis=0)`
+    sorts rows as opaque records, far slower). 1M bench centipede (643k faces, 600 parts):
+    43 -> 12 ms given the binding's seam vertices (with bind_rigid: 65 -> 40 ms); 100k: 6.9 ->
+    4.4 ms with bind_rigid.
     """
     corners = faces.reshape(-1)
-    parts = np.repeat(np.asarray(face_part, dtype=np.int64), 3)
     if len(corners) == 0:
         return np.zeros((0, 2), dtype=np.int64)
-    n_parts = int(parts.max()) + 1
+    face_part = np.asarray(face_part, dtype=np.int64)
+    n_parts = int(face_part.max()) + 1
     n_vertices = int(corners.max()) + 1
-    lo = np.full(n_vertices, n_parts, dtype=np.int64)
-    hi = np.full(n_vertices, -1, dtype=np.int64)
-    np.minimum.at(lo, corners, parts)
-    np.maximum.at(hi, corners, parts)
-    seam = (lo != hi)[corners]
-    incid = _sorted_unique(corners[seam].astype(np.int64) * n_parts + parts[seam])
-    vertex, part = incid // n_parts, incid % n_parts
+    if seam_vertex is None:
+        parts = np.repeat(face_part, 3)
+        lo = np.full(n_vertices, n_parts, dtype=np.int64)
+        hi = np.full(n_vertices, -1, dtype=np.int64)
+        np.minimum.at(lo, corners, parts)
+        np.maximum.at(hi, corners, parts)
+        seam_vertex = lo != hi
+    at = np.flatnonzero(np.take(seam_vertex, corners))
+    key = np.int32 if n_vertices * n_parts < np.iinfo(np.int32).max else np.int64
+    incid = _sorted_unique(
+        np.take(corners, at).astype(key) * key(n_parts) + np.take(face_part, at // 3).astype(key)
+    )
+    vertex, part = incid // n_parts, (incid % n_parts).astype(np.int64)
     out = []
     for d in range(1, len(incid)):
         same = vertex[d:] == vertex[:-d]
@@ -85,7 +97,7 @@ def seam_part_pairs(faces: np.ndarray, face_part: np.ndarray) -> np.ndarray:
 
 
 def _sorted_unique(keys: np.ndarray) -> np.ndarray:
-    """np.unique of int64 keys by one sort (numpy 2's hashing unique is ~3x slower here)."""
+    """np.unique of integer keys by one sort (numpy 2's hashing unique is ~3x slower here)."""
     keys = np.sort(keys)
     keep = np.empty(len(keys), dtype=bool)
     keep[:1] = True
