@@ -79,9 +79,10 @@ def seam_part_pairs(
         np.maximum.at(hi, corners, parts)
         seam_vertex = lo != hi
     at = np.flatnonzero(np.take(seam_vertex, corners))
-    key = np.int32 if n_vertices * n_parts < np.iinfo(np.int32).max else np.int64
+    key_type = np.int32 if n_vertices * n_parts < np.iinfo(np.int32).max else np.int64
     incid = _sorted_unique(
-        np.take(corners, at).astype(key) * key(n_parts) + np.take(face_part, at // 3).astype(key)
+        np.take(corners, at).astype(key_type) * key_type(n_parts)
+        + np.take(face_part, at // 3).astype(key_type)
     )
     vertex, part = incid // n_parts, (incid % n_parts).astype(np.int64)
     out = []

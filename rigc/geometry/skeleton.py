@@ -61,7 +61,7 @@ def compute_skeleton(rig: Rig) -> Skeleton:
     # needs the parent's frame only for exactly opposite directions (its half turn is about
     # the parent's X), so those few are redone level by level below. A long chain has a level
     # per joint, and one shortest_arcs call per level was ~20 numpy calls each (100k bench
-    # centipede: skeleton 10 -> 3 ms); the rows are computed alike, so the frames are the same bits.
+    # centipede: skeleton 10 -> 2 ms); the rows are computed alike, so the frames are the same bits.
     has_parent = parents >= 0
     arc_from = np.where(has_parent[:, None], dirs[np.maximum(parents, 0)], [0.0, 1.0, 0.0])
     arcs = shortest_arcs(arc_from, dirs, np.broadcast_to([1.0, 0.0, 0.0], (n, 3)))
