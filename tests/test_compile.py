@@ -307,6 +307,27 @@ def test_obj_numbers_are_the_shortest_text_of_each_float32():
     assert vertex_lines(np.array([[0.1, 0.5, 1 / 3]], np.float32)) == "v 0.1 0.5 0.33333334\n"
 
 
+def test_shortest_digits_by_arithmetic_agree_with_text_where_it_is_hardest():
+    """The integer route (magnitudes 1e-8 .. 1e16) against formatting and parsing every value:
+    the floats on both sides of each power of ten (where log10 misses), exact halves (where
+    rounding ties go to even), whole binades of integers and halves, the ends of the range."""
+    tens = np.float32(10.0) ** np.arange(-12, 19, dtype=np.float32)
+    edges = np.concatenate([np.nextafter(tens, np.float32(0)), tens, np.nextafter(tens, np.float32(np.inf))])
+    rng = np.random.default_rng(11)
+    halves = np.float32(2.0**22) + np.arange(0, 2**22, 97, dtype=np.float32) / 2  # n + 0.5 up to 2^23
+    integers = np.float32(2.0**23) + rng.integers(0, 2**24, 40_000).astype(np.float32)
+    decimals = (rng.integers(-(10**7), 10**7, 40_000) / 10.0 ** rng.integers(0, 12, 40_000)).astype(
+        np.float32
+    )
+    x = np.concatenate([edges, -edges, halves, integers, decimals, np.float32([1e-8, 9.9999994e-9, 1e16, 0])])
+    expected = np.full(len(x), 9)
+    for d in range(9, 0, -1):  # the text route, every count on every value
+        text = (f"%.{d}g " * len(x)) % tuple(x.astype(np.float64).tolist())
+        back = np.fromstring(text, dtype=np.float64, sep=" ").astype(np.float32) == x
+        expected[back] = d
+    assert np.array_equal(shortest_digits(x), expected)
+
+
 # --- property test: random rigs ------------------------------------------------------------
 
 shapes = st.sampled_from(["capsule", "cylinder", "box", "sphere"])
