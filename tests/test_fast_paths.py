@@ -210,3 +210,29 @@ def test_unique_sorted_is_np_unique(shape, dtype):
     expected = np.unique(values)
     got = unique_sorted(values)
     assert got.dtype == expected.dtype and np.array_equal(got, expected)
+
+
+@pytest.mark.parametrize(
+    "spec",
+    [
+        *sorted(EXAMPLES.glob("*.yaml")),
+        *sorted((Path(__file__).parent / "specs" / "rigs").glob("*.yaml")),
+        Path(__file__).parent / "specs" / "smooth" / "palm_corner_finger.yaml",
+    ],
+    ids=lambda p: p.stem,
+)
+def test_gltf_writers_give_pygltflib_s_bytes(spec):
+    """rigc's .glb packing and .gltf text (`gltf_dict`'s fast walk) against pygltflib's own
+    `save_to_bytes` and `gltf_to_json` of the same GLTF2, byte for byte."""
+    import base64
+
+    from rigc.backends.gltf import build_gltf, glb_bytes, gltf_json
+
+    compiled = compile_rig(load_rig(spec))
+    gltf, data = build_gltf(compiled)
+    ours = glb_bytes(gltf, data)
+    gltf.set_binary_blob(data)
+    assert ours == b"".join(gltf.save_to_bytes())
+    gltf, data = build_gltf(compiled)
+    gltf.buffers[0].uri = "data:application/octet-stream;base64," + base64.b64encode(data).decode("ascii")
+    assert gltf_json(gltf, "  ") == gltf.gltf_to_json()

@@ -327,6 +327,79 @@ def _animations(blob: _Blob, compiled: CompiledRig, translations: np.ndarray, ro
     return animations
 
 
+_FIELDS: dict[type, tuple[str, ...]] = {}  # a pygltflib dataclass's field names, in order
+_SCALARS = (int, float, str, bool, type(None))
+
+
+def _asdict(value):
+    """pygltflib's `gltf_asdict` (dataclasses to dicts, field by field in order; Attributes as
+    a copy of their __dict__): the same result, with each class's fields looked up once and
+    plain values not deep-copied."""
+    kind = type(value)
+    if kind in _SCALARS:
+        return value  # what deepcopy returns for these
+    if kind is list:
+        return [_asdict(v) for v in value]
+    if kind is dict:  # every object's `extensions` and `extras`
+        return {_asdict(k): _asdict(v) for k, v in value.items()}
+    names = _FIELDS.get(kind)
+    if names is not None:
+        return {name: _asdict(getattr(value, name)) for name in names}
+    import copy
+    import dataclasses
+
+    from pygltflib import Attributes
+
+    if kind is Attributes:
+        return copy.deepcopy(value.__dict__)
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        _FIELDS[kind] = tuple(f.name for f in dataclasses.fields(value))
+        return _asdict(value)
+    if isinstance(value, tuple) and hasattr(value, "_fields"):
+        return kind(*[_asdict(v) for v in value])
+    if isinstance(value, (list, tuple)):
+        return kind(_asdict(v) for v in value)
+    if isinstance(value, dict):
+        return kind((_asdict(k), _asdict(v)) for k, v in value.items())
+    return copy.deepcopy(value)
+
+
+def gltf_dict(gltf) -> dict:
+    """The JSON object of a pygltflib GLTF2: `delete_empty_keys(gltf_asdict(gltf))` (its own
+    cleaning, so the same keys are dropped), the same dict. Why: pygltflib's generic walk (a
+    deepcopy of every value, dataclass fields looked up object by object) was most of a .glb
+    write: the 100k bench centipede (2.5k accessors, 8k other objects) 68 -> 25 ms for the
+    dict, 190 -> 100 ms for the write (tested byte for byte against pygltflib's writers)."""
+    from pygltflib import delete_empty_keys
+
+    return delete_empty_keys(_asdict(gltf))
+
+
+def gltf_json(gltf, indent: str | None) -> str:
+    """The glTF JSON exactly as pygltflib's `gltf_to_json` writes it (`gltf_dict`, the same
+    json.dumps options); `indent=None` is the compact form its GLB writer uses."""
+    import json
+
+    separators = (",", ":") if indent is None else None
+    return json.dumps(gltf_dict(gltf), skipkeys=True, allow_nan=False, indent=indent, separators=separators)
+
+
+def glb_bytes(gltf, data: bytes) -> bytes:
+    """The GLB container (header, JSON chunk padded with spaces, BIN chunk) as pygltflib's
+    `save_to_bytes` packs it. The blob is used as built: its views are contiguous and each
+    padded to 4 bytes, which is exactly how pygltflib would re-pack them (tested byte for
+    byte), so the copy it makes view by view is not needed."""
+    import struct
+
+    text = gltf_json(gltf, None).encode("utf-8")
+    text += b" " * (-len(text) % 4)
+    length = 12 + 8 + len(text) + 8 + len(data)
+    return b"".join(
+        [b"glTF", struct.pack("<II", 2, length), struct.pack("<I", len(text)), b"JSON", text]
+        + [struct.pack("<I", len(data)), b"BIN\0", data]
+    )
+
+
 def write_gltf(compiled: CompiledRig, out: Output, pose: str | None = None) -> None:
     """Write a .glb (binary container) or a .gltf (JSON, buffer as a base64 data URI). Every
     pose is an animation, so `pose` (which OBJ output uses) changes nothing here."""
@@ -334,7 +407,6 @@ def write_gltf(compiled: CompiledRig, out: Output, pose: str | None = None) -> N
     gltf, data = build_gltf(compiled)
     if path.suffix.lower() == ".gltf":
         gltf.buffers[0].uri = "data:application/octet-stream;base64," + base64.b64encode(data).decode("ascii")
-        path.write_text(gltf.gltf_to_json() + "\n", encoding="utf-8")
+        path.write_text(gltf_json(gltf, "  ") + "\n", encoding="utf-8")
     else:
-        gltf.set_binary_blob(data)  # pygltflib packs the GLB container: header, JSON, BIN chunks
-        path.write_bytes(b"".join(gltf.save_to_bytes()))
+        path.write_bytes(glb_bytes(gltf, data))
