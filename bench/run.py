@@ -10,7 +10,7 @@ PLY ellipsoids), in a fresh worker process (so its peak RSS is that size's own):
   union of mesh files must do); total and floor alternate and the verdict is the median of
   their ratios, pair by pair (the machine is shared and noisy);
 - rigc's stages, in separate runs: load+validate, part meshes, union, binding (rigc's own
-  stage timings from `compile_rig`), USD (.usdc) write, OBJ write, render 512x512;
+  stage timings from `compile_rig`), USD (.usdc) write, OBJ write, glTF (.glb) write, render 512x512;
 - the naive way: `trimesh.boolean.union([acc, part])` part by part, time-boxed.
 Then start-up latency (bench/startup.py), the renderer's scaling in triangles and pixels
 (bench/render_bench.py), the batch -j comparison (bench/batch.py), what `rigc check` catches
@@ -43,7 +43,7 @@ sys.path.insert(0, str(HERE))
 
 import gen  # noqa: E402  (bench/ is not a package)
 
-STAGES = ("load", "parts", "union", "binding", "usd", "obj", "render")
+STAGES = ("load", "parts", "union", "binding", "usd", "obj", "glb", "render")
 STAGE_LABELS = {
     "load": "load + validate",
     "parts": "part meshes (+ skeleton)",
@@ -51,6 +51,7 @@ STAGE_LABELS = {
     "binding": "binding (+ contacts)",
     "usd": "USD write (.usdc)",
     "obj": "OBJ write (+ .mtl)",
+    "glb": "glTF write (.glb)",
     "render": "render 512x512",
 }
 BREAKDOWN = {
@@ -128,6 +129,9 @@ def _rigc_once(spec: Path, out: Path, render) -> dict:
     t = time.perf_counter()
     write_outputs(compiled, [out / f"{rig.name}.obj"])
     t_obj = time.perf_counter() - t
+    t = time.perf_counter()
+    write_outputs(compiled, [out / f"{rig.name}.glb"])
+    t_glb = time.perf_counter() - t
     t_render = None
     if render is not None:
         t = time.perf_counter()
@@ -143,6 +147,7 @@ def _rigc_once(spec: Path, out: Path, render) -> dict:
         "compile": t_compile,
         "usd": t_usd,
         "obj": t_obj,
+        "glb": t_glb,
         "render": t_render,
         "stages_total": t_load + t_compile + t_usd,
         "out_triangles": len(compiled.faces),
@@ -533,7 +538,7 @@ def render_report(
     lines += [
         "",
         f"Render: {rows[sizes[0]]['render_note']}.",
-        "Growth is from the 100k to the 1m rig (10x the triangles, 3x the parts); the target applies to rigc's stages (first 7 rows).",
+        "Growth is from the 100k to the 1m rig (10x the triangles, 3x the parts); the target applies to rigc's stages (first 8 rows).",
         "Union steps: the step times that `union_with_provenance` itself records (its `steps` argument), in separate runs in the same"
         " worker (medians); the sliver check overlaps the canonical sort in a second thread; the float32 sliver rebuild"
         " (`Manifold(mesh).to_mesh()`) runs only when the check finds a near-zero-area triangle: rebuilt in "
