@@ -14,6 +14,7 @@ from support import posers, run_rigc
 
 from rigc.frontend import load_rig
 from rigc.frontend.spec_edit import DELETE, apply_edit
+from rigc.geometry.transforms import rotation_xyz
 from rigc.golden.fingerprint import fingerprint, model_size
 from rigc.model import Pose
 from rigc.pipeline import build
@@ -121,6 +122,93 @@ def test_the_gizmo_follows_the_sliders(biped_copy, serve):
     poser.controls.sliders_of(spine)["x"].value = 45.0
     poser.settle()
     assert np.allclose(_matrix(poser.manip.rings[0].wxyz), poser.world()[spine, :3, :3], atol=1e-6)
+
+
+GRIPPER = """\
+rigc: 1
+name: gripper
+skeleton:
+  - name: base
+  - name: arm
+    parent: base
+    at: [0, 0.2, 0]
+    dof: {x: [-90, 90]}
+  - name: finger
+    parent: arm
+    at: [0, 0.5, 0]
+    dof: {ty: [0, 0.04], tz: [-0.02, 0.01], z: [-10, 10]}
+parts:
+  - {bone: base, box: {size: [0.3, 0.2, 0.3]}}
+  - {bone: arm, capsule: {radius: 0.05}}
+  - {bone: finger, box: {size: [0.04, 0.1, 0.04]}}
+"""
+
+
+def test_a_sliding_joint_slides_with_arrows_on_its_axes_within_its_limits(tmp_path, serve):
+    spec = tmp_path / "gripper.yaml"
+    spec.write_text(GRIPPER)
+    poser = serve(spec)
+    rig, manip, state = poser.compiled.rig, poser.manip, poser.state
+    finger, arm = rig.joint_index("finger"), rig.joint_index("arm")
+    manip.select(arm)
+    assert not manip.slide_arrows.visible  # arm only turns
+    poser.controls.sliders_of(arm)["x"].value = 40.0  # the finger's frame F turns with the arm
+    poser.controls.sliders_of(finger)["z"].value = 10.0  # and the finger's own turn is not F's
+    poser.settle()
+    manip.select(finger)
+    arrows = manip.slide_arrows
+    assert arrows.visible and arrows._rigc_key[1:] == ((False, True, True), False, False)
+    assert [ring.visible for ring in manip.rings] == [False, False, True]
+
+    def frame() -> tuple[np.ndarray, np.ndarray]:  # F: the finger's world frame before S = Tr(s) R
+        world = poser.world()[finger]
+        turn = world[:3, :3] @ rotation_xyz(state.rotations[finger]).T
+        return world[:3, 3] - turn @ state.slides[finger], turn
+
+    origin, axes = frame()
+    assert np.allclose(_matrix(arrows.wxyz), axes, atol=1e-6)
+    for wanted, expected in (
+        ((0.05, 0.03, -0.01), (0.0, 0.03, -0.01)),  # tx does not slide: it stays 0
+        ((0.0, 0.09, 0.5), (0.0, 0.04, 0.01)),  # past both limits: stops at them
+        ((0.0, -1.0, -1.0), (0.0, 0.0, -0.02)),
+    ):
+        got = manip.slide_to(origin + axes @ np.array(wanted))
+        assert got == pytest.approx(expected, abs=1e-12)
+        assert state.slides[finger] == pytest.approx(expected, abs=1e-12)
+        assert np.allclose(arrows.position, poser.world()[finger, :3, 3], atol=1e-9)  # set back on the joint
+        assert poser.controls.sliders_of(finger)["ty"].value == pytest.approx(expected[1], abs=1e-9)
+        assert np.allclose(frame()[0], origin, atol=1e-9)  # sliding leaves F where it was
+    assert state.rotations[finger].tolist() == [0.0, 0.0, 10.0]
+    manip.set_mode("edit")
+    assert not manip.slide_arrows.visible
+
+
+def test_ik_counts_the_slides_of_the_chain(tmp_path, serve):
+    """The IK handle of a slid joint reaches where the page draws the tail (slides included)."""
+    spec = tmp_path / "gripper.yaml"
+    spec.write_text(GRIPPER)
+    poser = serve(spec)
+    rig, manip, state = poser.compiled.rig, poser.manip, poser.state
+    finger, arm = rig.joint_index("finger"), rig.joint_index("arm")
+    lengths = poser.compiled.skeleton.lengths
+
+    def tail() -> np.ndarray:
+        world = poser.world()[finger]
+        return world[:3, 3] + world[:3, 1] * lengths[finger]
+
+    state.set_slide(finger, 1, 0.03)
+    state.set_slide(finger, 2, -0.02)
+    state.set_rotation(arm, 0, 30.0)
+    state.set_rotation(finger, 2, 5.0)
+    target = tail()  # reachable: the tail of an in-limit pose with these slides
+    state.set_rotation(arm, 0, 0.0)
+    state.set_rotation(finger, 2, 0.0)
+    manip.select(finger)
+    for k in range(1, 11):  # a drag, as the page sends it
+        error = manip.reach(tail() + (target - tail()) * k / 10)
+    assert np.linalg.norm(tail() - target) < 1e-4 * poser.compiled.skeleton.size, (tail(), target)
+    assert error < 1e-4 * poser.compiled.skeleton.size
+    assert state.slides[finger].tolist() == [0.0, 0.03, -0.02]  # IK turns; the slides stay
 
 
 # ---- IK reaches what is reachable ----------------------------------------------------------------

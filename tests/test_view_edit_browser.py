@@ -169,6 +169,52 @@ def test_an_edit_of_the_roots_offset_saves_into_the_file_and_moves_the_mesh(page
     assert np.allclose(poser.compiled.points, compiled.points)  # the page shows what the file compiles to
 
 
+GRIPPER = """\
+rigc: 1
+name: gripper
+skeleton:
+  - name: base
+  - name: arm
+    parent: base
+    at: [0, 0.2, 0]
+    dof: {x: [-90, 90]}
+  - name: finger
+    parent: arm
+    at: [0, 0.5, 0]
+    dof: {ty: [0, 0.04]}
+parts:
+  - {bone: base, box: {size: [0.3, 0.2, 0.3]}}
+  - {bone: arm, capsule: {radius: 0.05}}
+  - {bone: finger, box: {size: [0.04, 0.1, 0.04]}}
+"""
+
+
+def test_a_drag_of_a_slide_arrow_slides_the_joint_and_stops_at_its_limit(tmp_path, page):
+    _, browser, _ = page  # the module's browser, on a page of its own
+    spec = tmp_path / "gripper.yaml"
+    spec.write_text(GRIPPER)
+    server = start_server("127.0.0.1", 0)
+    poser = Poser(server, build(spec).require(), echo=lambda _t: None, spec=str(spec), editable=True)
+    try:
+        browser.open(page_url("127.0.0.1", server.get_port()))
+        finger = poser.compiled.rig.joint_index("finger")
+        poser.manip.select(finger)
+        head = poser.world()[finger, :3, 3]
+        grab = _up_arrow(poser, browser, poser.manip.slide_arrows, head)
+        drag(browser.page, [tuple(grab), *[(grab[0], grab[1] - 4 * k) for k in range(1, 6)]])
+        assert wait_until(lambda: 0.0 < poser.state.slides[finger, 1] < 0.04, 20), poser.state.slides[finger]
+        assert wait_until(lambda: not poser.manip.busy, 20)
+        grab = _up_arrow(poser, browser, poser.manip.slide_arrows, poser.world()[finger, :3, 3])
+        drag(browser.page, [tuple(grab), *[(grab[0], grab[1] - 15 * k) for k in range(1, 11)]])
+        assert wait_until(lambda: poser.state.slides[finger, 1] == 0.04, 20), poser.state.slides[finger]
+        assert poser.state.slides[finger, [0, 2]].tolist() == [0.0, 0.0]  # only ty slides
+        assert poser.controls.sliders_of(finger)["ty"].value == pytest.approx(0.04)  # the slider followed
+        assert np.allclose(poser.world()[finger, :3, 3], head + [0.0, 0.04, 0.0], atol=1e-9)
+    finally:
+        poser.stop()
+        stop_server(server)
+
+
 def test_a_server_on_all_addresses_with_edit_refuses_an_edit_without_the_token(tmp_path, page):
     _, browser, _ = page  # one Playwright per thread: this test takes the module's browser (it runs last)
     spec = tmp_path / "biped.yaml"

@@ -10,6 +10,9 @@ view-ik-drag.png: the left hand dragged up by its IK handle, the arm chain (clav
     following within its limits, the anchor (chest) in the page.
 view-edit-mode.png: edit mode on the hips: the head arrows moved the root up 5 cm (`at`), the
     "Edit joint" folder with roll and per-axis limits, the unsaved-edit note.
+view-slide.png: the Franka Panda imported from its URDF (tests/robots/panda), its left finger
+    selected: the slide arrow on its one sliding axis (tx, [0, 0.04] m) at the finger, the finger
+    slid open to 0.03 by it, the arm in Franka's "ready" pose (`--slide`).
 """
 
 from __future__ import annotations
@@ -105,9 +108,52 @@ def manipulation(out: Path) -> None:
         shutil.rmtree(tmp, ignore_errors=True)
 
 
+def slide(out: Path) -> None:
+    """A real robot's sliding joint: the Panda's left finger, slid by its arrow."""
+    from support import run_rigc
+
+    tmp = Path(tempfile.mkdtemp(prefix="rigc-shots-"))
+    robots = ROOT / "tests" / "robots" / "panda"
+    spec = tmp / "panda.yaml"
+    run_rigc(
+        "import", "urdf", robots / "urdf" / "panda_arm_hand.urdf", "-o", spec, "--geometry", "collision",
+        "--package", f"franka_description={robots}", check=True,
+    )  # fmt: skip
+    server = start_server("127.0.0.1", 0)
+    poser = Poser(server, build(spec, root=str(ROOT)).require(), echo=lambda _text: None)
+    manip, rig = poser.manip, poser.compiled.rig
+    browser = Browser()
+    try:
+        browser.open(page_url("127.0.0.1", server.get_port()))
+        for name, degrees in (("panda_joint2", -45.0), ("panda_joint4", -135.0), ("panda_joint6", 90.0)):
+            (slider,) = poser.controls.sliders_of(rig.joint_index(name)).values()  # one free axis each
+            slider.value = degrees  # Franka's "ready" pose
+        poser.settle()
+        finger = rig.joint_index("panda_finger_joint1")
+        manip.select(finger)
+        world = poser.world()
+        frame = world[finger, :3, :3]  # the finger does not turn: its frame is the one it slides in
+        manip.slide_to(world[finger, :3, 3] + frame[:, 0] * 0.03)
+        hand = poser.world()[finger, :3, 3]
+        camera = next(iter(server.get_clients().values())).camera
+        away = np.asarray(poser.framing.position) - np.asarray(poser.framing.look_at)
+        camera.look_at = hand
+        camera.position = hand + 0.45 * away
+        time.sleep(2.5)
+        page = browser.page
+        page.screenshot(path=out / "view-slide.png")
+    finally:
+        browser.close()
+        poser.stop()
+        stop_server(server)
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
 if __name__ == "__main__":
     target = Path(sys.argv[1] if len(sys.argv) > 1 else ROOT / "docs")
-    if "--manipulation" in sys.argv:
+    if "--slide" in sys.argv:
+        slide(Path(sys.argv[1]) if not sys.argv[1].startswith("--") else ROOT / "docs")
+    elif "--manipulation" in sys.argv:
         manipulation(Path(sys.argv[1]) if not sys.argv[1].startswith("--") else ROOT / "docs")
     else:
         main(target)

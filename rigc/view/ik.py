@@ -179,15 +179,28 @@ class ChainSolver:
         base[:3, 3] = translate
         return base
 
-    def _forward(self, base: np.ndarray, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _slid(self, slides: np.ndarray | None) -> np.ndarray:
+        """The chain's offsets O_n * Tr(s_n): each joint's frame where it turns, slid along its
+        sliding axes (`slides`: (J, 3) offsets of every joint, or None for none)."""
+        if slides is None or not slides[self.chain].any():
+            return self.offsets
+        out = self.offsets.copy()
+        out[:, :3, 3] += np.einsum("nij,nj->ni", self.offsets[:, :3, :3], slides[self.chain])
+        return out
+
+    def _forward(
+        self, base: np.ndarray, angles: np.ndarray, offsets: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """For B chain poses (B, K, 3) under the fixed world matrix `base`: tails (B, 3), heads
-        (B, K, 3) and axes (B, K, 3, 3), the world direction of each joint's x, y, z axis."""
+        (B, K, 3) and axes (B, K, 3, 3), the world direction of each joint's x, y, z axis.
+        `offsets`: the chain's (slid) offsets, default its rest offsets."""
+        offsets = self.offsets if offsets is None else offsets
         rx, ry, rz = _axis_matrices(angles)
         b, k = angles.shape[:2]
         heads, axes = np.empty((b, k, 3)), np.empty((b, k, 3, 3))
         world = np.broadcast_to(base, (b, 4, 4))
         for n in range(k):
-            pre = world @ self.offsets[n]
+            pre = world @ offsets[n]
             r = pre[:, :3, :3]
             heads[:, n] = pre[:, :3, 3]
             rzy = r @ rz[:, n]
@@ -201,15 +214,22 @@ class ChainSolver:
         return tails, heads, axes
 
     def solve(
-        self, world: np.ndarray, rotations: np.ndarray, translate: np.ndarray, target: np.ndarray
+        self,
+        world: np.ndarray,
+        rotations: np.ndarray,
+        translate: np.ndarray,
+        target: np.ndarray,
+        slides: np.ndarray | None = None,
     ) -> IKResult:
-        """Angles that bring the joint's tail nearest `target`, starting from `rotations` (J, 3)
-        and the root `translate`, with the posed world matrices `world` of that pose."""
+        """Angles that bring the joint's tail nearest `target`, starting from `rotations` (J, 3),
+        the root `translate` and the sliding offsets `slides` (J, 3; they stay), with the posed
+        world matrices `world` of that pose."""
         base = self._base(world, translate)
+        offsets = self._slid(slides)
         start = rotations[self.chain].copy()
         out = rotations.copy()
         if not self.vars:
-            tail = self._forward(base, start[None])[0][0]
+            tail = self._forward(base, start[None], offsets)[0][0]
             return IKResult(out, float(np.linalg.norm(tail - target)), 1)
         ks, axs = self.ks, self.axs
         v = np.vstack([np.clip(start[ks, axs], self.lo, self.hi), self.starts])  # (B, n)
@@ -220,7 +240,7 @@ class ChainSolver:
         iterations = 0
         for iterations in range(1, MAX_ITERATIONS + 1):  # noqa: B007
             angles[:, ks, axs] = v
-            tails, heads, axes = self._forward(base, angles)
+            tails, heads, axes = self._forward(base, angles, offsets)
             e = target - tails  # (B, 3)
             err = np.linalg.norm(e, axis=1)
             stalled = err > best * (1.0 - 1e-3)
@@ -241,13 +261,20 @@ class ChainSolver:
             step *= np.minimum(1.0, MAX_STEP / np.maximum(largest, 1e-300))
             v = np.clip(v + step, self.lo, self.hi)
         angles[:, ks, axs] = v
-        tails = self._forward(base, angles)[0]
+        tails = self._forward(base, angles, offsets)[0]
         err = np.linalg.norm(target - tails, axis=1)
         # the current pose's own descent unless a restart reaches clearly nearer
         pick = 0 if err[0] <= err.min() + KEEP * self.size else int(np.argmin(err))
         out[self.chain] = angles[pick]
         return IKResult(out, float(err[pick]), iterations)
 
-    def tail_of(self, world: np.ndarray, rotations: np.ndarray, translate: np.ndarray) -> np.ndarray:
+    def tail_of(
+        self,
+        world: np.ndarray,
+        rotations: np.ndarray,
+        translate: np.ndarray,
+        slides: np.ndarray | None = None,
+    ) -> np.ndarray:
         """The joint's posed tail for chain angles in `rotations` (the rest as in `world`)."""
-        return self._forward(self._base(world, translate), rotations[self.chain][None])[0][0]
+        base = self._base(world, translate)
+        return self._forward(base, rotations[self.chain][None], self._slid(slides))[0][0]

@@ -1,6 +1,6 @@
 """Direct manipulation and editing in the page: select a joint (click a part, or a bone while the
 skeleton shows, or the "Selected" dropdown), turn it with a rotation gizmo at its head (rings on
-its free axes only), drag its tail with an IK handle (the chain up to the anchor follows), and in
+its free axes only), slide it along its sliding axes with arrows at its head, drag its tail with an IK handle (the chain up to the anchor follows), and in
 edit mode move its head (`at`) and tail, change its roll and limits, then save into the spec.
 
 Posing is allowed on every page; editing the file only on an editable page (loopback unless
@@ -11,7 +11,8 @@ client=None and are trusted.
 Frames: the gizmo at a joint shows its posed world frame F * S (F: the parent's posed frame
 times the joint's offset; S = Rz * Ry * Rx). A ring drag's orientation G becomes the in-limit
 angles nearest F^T * G (rigc.view.ik), and the gizmo is set back to what those angles give, so
-it stops at a limit. Edit-mode edits recompile in this process (rigc.pipeline.build from the
+it stops at a limit. A slide arrow's drag to P becomes the in-limit offsets nearest F^-1 * P
+along the sliding axes (F's axes are the ones a joint slides on: S = Tr(slides) * R). Edit-mode edits recompile in this process (rigc.pipeline.build from the
 page's text); the last compiled text is the page's, and a refused edit leaves it as it was.
 
 Numbers written: angles to 0.01 degree (towards the inside of a limit), limits and roll to 0.1
@@ -134,6 +135,7 @@ class Manipulator:
         self.rings: list[Any] = [None, None, None]  # one gizmo per axis: see place()
         self.mover: Any = None
         self.handle: Any = None
+        self.slide_arrows: Any = None  # arrows on the selected joint's sliding axes (pose mode)
         self._names: dict[int, str] = {i: j.name for i, j in enumerate(rig.joints)}
 
     def _page(self, event: Any, action: Callable[[], None]) -> None:
@@ -251,8 +253,9 @@ class Manipulator:
     # ---- gizmos -----------------------------------------------------------------------------
 
     def place(self) -> None:
-        """Gizmos where the selected joint is: in pose mode a ring per free axis at its head and
-        an IK handle at its tail; in edit mode arrows at its head (`at`) and at its tail.
+        """Gizmos where the selected joint is: in pose mode a ring per free axis and an arrow per
+        sliding axis (in the frame it slides in, F) at its head and an IK handle at its tail; in
+        edit mode arrows at its head (`at`) and at its tail.
 
         viser's gizmo (drei's PivotControls) draws the ring about an axis when the OTHER two axes
         are active, so one gizmo cannot show the rings of, say, x and y without z's: each axis
@@ -268,12 +271,16 @@ class Manipulator:
                 )
             self.mover = self._controls(self.mover, "/manipulate/head", 0.1 * size, (True,) * 3, False)
             self.handle = self._controls(self.handle, "/manipulate/reach", 0.06 * size, (True,) * 3, False)
-            if self.selected is None:
-                for gizmo in (*self.rings, self.mover, self.handle):
+            joint = None if self.selected is None else rig.joints[self.selected]
+            slides = tuple(lim is not None for lim in joint.slides) if joint else (True,) * 3
+            self.slide_arrows = self._controls(
+                self.slide_arrows, "/manipulate/slide", 0.12 * size, slides, False, planes=False
+            )
+            if joint is None:
+                for gizmo in (*self.rings, self.mover, self.handle, self.slide_arrows):
                     gizmo.visible = False
                 return
             i = self.selected
-            joint = rig.joints[i]
             world = poser.world()
             edit = self.mode == "edit"
             head = world[i, :3, 3]
@@ -281,6 +288,9 @@ class Manipulator:
             for a, ring in enumerate(self.rings):
                 self._put(ring, head, frame)
                 ring.visible = not edit and joint.limits[a] is not None
+            slide_frame = world[i, :3, :3] @ rotation_xyz(poser.state.rotations[i]).T  # F = G * R^-1
+            self._put(self.slide_arrows, head, _wxyz(slide_frame))
+            self.slide_arrows.visible = not edit and joint.slides_any
             self._put(self.mover, head, (1.0, 0.0, 0.0, 0.0))
             self.mover.visible = edit
             tail = head + world[i, :3, 1] * poser.compiled.skeleton.lengths[i]
@@ -294,14 +304,17 @@ class Manipulator:
         if gizmo is not self._dragged:
             gizmo.position, gizmo.wxyz = position, wxyz
 
-    def _controls(self, handle: Any, name: str, scale: float, axes: tuple, rotate: bool) -> Any:
-        """A gizmo, re-added only when its kind changes (viser sets axes and modes at creation)."""
-        key = (scale, axes, rotate)
+    def _controls(
+        self, handle: Any, name: str, scale: float, axes: tuple, rotate: bool, planes: bool = True
+    ) -> Any:
+        """A gizmo, re-added only when its kind changes (viser sets axes and modes at creation):
+        rings (`rotate`), or arrows on `axes` and, with `planes`, squares for their planes."""
+        key = (scale, axes, rotate, planes)
         if handle is not None and getattr(handle, "_rigc_key", None) == key:
             return handle
         scene = self.poser.server.scene
         new = scene.add_transform_controls(
-            name, scale=scale, active_axes=axes, disable_axes=rotate, disable_sliders=rotate,
+            name, scale=scale, active_axes=axes, disable_axes=rotate, disable_sliders=rotate or not planes,
             disable_rotations=not rotate, depth_test=False, visible=False,
         )  # fmt: skip
         new._rigc_key = key
@@ -351,12 +364,14 @@ class Manipulator:
         self, which: str, wxyz: np.ndarray, position: np.ndarray, client: Any, phase: str
     ) -> None:
         with self.poser.lock:
-            if self.mode == "edit" and which != "rotate":
+            if self.mode == "edit":
+                if which not in ("head", "reach"):
+                    return  # a pose-mode gizmo's late event
                 self._edit_move("at" if which == "head" else "tail", position, client)
-            elif self.mode == "edit":
-                return
             elif which == "rotate":
                 self.turn(wxyz)
+            elif which == "slide":
+                self.slide_to(position)
             else:
                 self.reach(position)
             if phase == "end":
@@ -384,6 +399,29 @@ class Manipulator:
             self.place()
             return state.rotations[i].copy()
 
+    def slide_to(self, target: Any) -> np.ndarray:
+        """The slide arrows dragged to `target` (world): each sliding axis of the joint takes
+        the in-limit offset nearest the target's coordinate along it (in the frame F the joint
+        slides in; its other axes stay), the sliders follow, and the arrows are set back there.
+        Returns the joint's offsets (tx, ty, tz)."""
+        poser = self.poser
+        with poser.lock:
+            i = self.selected
+            if i is None:
+                return np.zeros(3)
+            state = poser.state
+            world = poser.world()
+            frame = world[i, :3, :3] @ rotation_xyz(state.rotations[i]).T  # F = G * S^-1, S = Tr(s) R
+            origin = world[i, :3, 3] - frame @ state.slides[i]
+            wanted = frame.T @ (np.asarray(target, float) - origin)
+            for a, lim in enumerate(poser.compiled.rig.joints[i].slides):
+                if lim is not None:
+                    state.set_slide(i, a, float(wanted[a]))
+            poser.controls.sync()
+            poser.refresh_now()
+            self.place()
+            return state.slides[i].copy()
+
     def reach(self, target: Any) -> float:
         """The IK handle dragged to `target` (world): the chain from the anchor down follows,
         within its limits; returns the distance left between the tail and the target."""
@@ -397,7 +435,7 @@ class Manipulator:
                 self._solver = ChainSolver(poser.compiled.rig, poser.compiled.skeleton, i, self.anchor, size)
             state = poser.state
             result = self._solver.solve(
-                poser.world(), state.rotations, state.translate, np.asarray(target, float)
+                poser.world(), state.rotations, state.translate, np.asarray(target, float), state.slides
             )
             for k in self._solver.chain:
                 for a in range(3):
