@@ -222,17 +222,26 @@ def test_unique_sorted_is_np_unique(shape, dtype):
     ids=lambda p: p.stem,
 )
 def test_gltf_writers_give_pygltflib_s_bytes(spec):
-    """rigc's .glb packing and .gltf text (`gltf_dict`'s fast walk) against pygltflib's own
-    `save_to_bytes` and `gltf_to_json` of the same GLTF2, byte for byte."""
+    """rigc's glTF JSON (`gltf_dict`'s fast walk, in the .gltf text and inside the .glb) against
+    pygltflib's own `gltf_to_json` and `save_to_bytes` of the same objects, byte for byte."""
     import base64
+    import dataclasses
 
-    from rigc.backends.gltf import build_gltf, glb_bytes, gltf_json
+    from pygltflib import GLTF2
+
+    from rigc.backends.gltf import build_gltf
 
     compiled = compile_rig(load_rig(spec))
-    gltf, data = build_gltf(compiled)
-    ours = glb_bytes(gltf, data)
-    gltf.set_binary_blob(data)
-    assert ours == b"".join(gltf.save_to_bytes())
-    gltf, data = build_gltf(compiled)
-    gltf.buffers[0].uri = "data:application/octet-stream;base64," + base64.b64encode(data).decode("ascii")
-    assert gltf_json(gltf, "  ") == gltf.gltf_to_json()
+
+    def both():  # rigc's GLTF2 and a plain one of the same objects (packing replaces some)
+        fast, data = build_gltf(compiled)
+        return fast, GLTF2(**{f.name: getattr(fast, f.name) for f in dataclasses.fields(GLTF2)}), data
+
+    fast, plain, data = both()
+    assert type(fast) is not GLTF2
+    for gltf in (fast, plain):
+        gltf.set_binary_blob(data)
+    assert b"".join(fast.save_to_bytes()) == b"".join(plain.save_to_bytes())
+    fast, plain, data = both()
+    fast.buffers[0].uri = "data:application/octet-stream;base64," + base64.b64encode(data).decode("ascii")
+    assert fast.gltf_to_json() == plain.gltf_to_json()

@@ -27,6 +27,7 @@ run over parts and joints, never over vertices. The output is byte-for-byte dete
 from __future__ import annotations
 
 import base64
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -153,7 +154,7 @@ def check_joint_count(compiled: CompiledRig) -> None:
 
 def build_gltf(compiled: CompiledRig):
     """The asset as (pygltflib.GLTF2 with one buffer of byteLength N, the N-byte blob)."""
-    from pygltflib import GLTF2, Asset, Buffer, Mesh, Scene, Skin
+    from pygltflib import Asset, Buffer, Mesh, Scene, Skin
 
     check_joint_count(compiled)
     rig = compiled.rig
@@ -166,7 +167,7 @@ def build_gltf(compiled: CompiledRig):
     nodes, root_node = _nodes(compiled, translations[0], rotations[0])
     animations = _animations(blob, compiled, translations, rotations)
     data = blob.bytes()
-    gltf = GLTF2(
+    gltf = _fast_gltf2()(
         asset=Asset(generator=f"rigc {__version__}", version="2.0"),
         scene=0,
         scenes=[Scene(name=rig.name, nodes=[0, root_node])],
@@ -375,29 +376,24 @@ def gltf_dict(gltf) -> dict:
     return delete_empty_keys(_asdict(gltf))
 
 
-def gltf_json(gltf, indent: str | None) -> str:
-    """The glTF JSON exactly as pygltflib's `gltf_to_json` writes it (`gltf_dict`, the same
-    json.dumps options); `indent=None` is the compact form its GLB writer uses."""
+def _json_text(gltf, separators: tuple[str, str] | None = None, indent: str | None = "  ") -> str:
+    """pygltflib's `gltf_to_json` from `gltf_dict`: the same json.dumps options, the same text."""
     import json
 
-    separators = (",", ":") if indent is None else None
-    return json.dumps(gltf_dict(gltf), skipkeys=True, allow_nan=False, indent=indent, separators=separators)
+    data = gltf_dict(gltf)
+    return json.dumps(data, skipkeys=True, allow_nan=False, indent=indent, separators=separators)
 
 
-def glb_bytes(gltf, data: bytes) -> bytes:
-    """The GLB container (header, JSON chunk padded with spaces, BIN chunk) as pygltflib's
-    `save_to_bytes` packs it. The blob is used as built: its views are contiguous and each
-    padded to 4 bytes, which is exactly how pygltflib would re-pack them (tested byte for
-    byte), so the copy it makes view by view is not needed."""
-    import struct
+@functools.cache
+def _fast_gltf2() -> type:
+    """pygltflib's GLTF2 with its JSON from `gltf_dict`: `gltf_to_json`, which its .glb packing
+    (`save_to_bytes`) calls too, is the one method it changes."""
+    from pygltflib import GLTF2
 
-    text = gltf_json(gltf, None).encode("utf-8")
-    text += b" " * (-len(text) % 4)
-    length = 12 + 8 + len(text) + 8 + len(data)
-    return b"".join(
-        [b"glTF", struct.pack("<II", 2, length), struct.pack("<I", len(text)), b"JSON", text]
-        + [struct.pack("<I", len(data)), b"BIN\0", data]
-    )
+    class FastGLTF2(GLTF2):
+        gltf_to_json = _json_text
+
+    return FastGLTF2
 
 
 def write_gltf(compiled: CompiledRig, out: Output, pose: str | None = None) -> None:
@@ -407,6 +403,7 @@ def write_gltf(compiled: CompiledRig, out: Output, pose: str | None = None) -> N
     gltf, data = build_gltf(compiled)
     if path.suffix.lower() == ".gltf":
         gltf.buffers[0].uri = "data:application/octet-stream;base64," + base64.b64encode(data).decode("ascii")
-        path.write_text(gltf_json(gltf, "  ") + "\n", encoding="utf-8")
+        path.write_text(gltf.gltf_to_json() + "\n", encoding="utf-8")
     else:
-        path.write_bytes(glb_bytes(gltf, data))
+        gltf.set_binary_blob(data)  # pygltflib packs the GLB container: header, JSON, BIN chunks
+        path.write_bytes(b"".join(gltf.save_to_bytes()))
