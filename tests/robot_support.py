@@ -31,6 +31,7 @@ ROBOTS = {
     "a1": ("a1/urdf/a1.urdf", "collision", {}, None),
     "ur5": ("ur5/urdf/ur5.urdf", "collision", {"ur_description": "."}, None),
     "panda": ("panda/urdf/panda_arm_hand.urdf", "collision", {"franka_description": "."}, None),
+    "p3at": ("p3at/urdf/amrPioneer3AT.urdf", "visual", {"amr_robots_description": "."}, None),
 }
 
 

@@ -105,7 +105,9 @@ def _mesh_vertices(urdf_path, item) -> np.ndarray:
 def test_rest_parts_lie_on_the_urdf_geometry(robot):
     """Parts kept out of the union keep their own vertices: each lies on its URDF primitive's
     surface, or on the URDF mesh's own vertices (and every mesh vertex has a rigc vertex), placed
-    by yourdfpy's FK at rest and the geometry's origin."""
+    by yourdfpy's FK at rest and the geometry's origin. A mesh the importer gave `repair: holes`
+    keeps every vertex of the file (and adds its patches'); one given `repair: hull` has only
+    vertices of the file."""
     from scipy.spatial import cKDTree
 
     name, spec, urdf, _configs, compiled = robot
@@ -131,7 +133,16 @@ def test_rest_parts_lie_on_the_urdf_geometry(robot):
                 dev = _on_primitive(local, item.geometry).max()
             else:
                 theirs = _mesh_vertices(spec.parent / f"{name}.urdf", item)
-                dev = max(cKDTree(theirs).query(local)[0].max(), cKDTree(local).query(theirs)[0].max())
+                repaired = rig.parts[k].mesh.repaired or ""
+                # `repair: holes` keeps every vertex and adds patches; a hull keeps only some
+                ours_on_theirs = cKDTree(theirs).query(local)[0].max()
+                theirs_on_ours = cKDTree(local).query(theirs)[0].max()
+                if repaired.startswith("holes"):
+                    dev = theirs_on_ours
+                elif repaired.startswith("hull"):
+                    dev = ours_on_theirs
+                else:
+                    dev = max(ours_on_theirs, theirs_on_ours)
             assert dev <= tol, (
                 f"{name}: part '{rig.parts[k].name}' is {dev:.3g} off its URDF {link.name} geometry"
             )
@@ -225,6 +236,91 @@ def test_import_cli_errors(tmp_path):
     assert "l_finger.dae" in (tmp_path / "full.yaml").read_text()
     res = run_rigc("compile", "full.yaml", "--root", source.parent.parent, "-o", "full.usda", cwd=tmp_path)
     assert res.returncode == 0, res.stderr
+
+
+def test_open_cad_meshes_get_the_repair_that_closes_them(tmp_path):
+    """The Pioneer 3-AT's visual STLs as shipped: open ones get `repair: holes`, the wrongly
+    wound top plate `repair: hull` (filling holes cannot fix a winding), each with a warning at
+    its part's line; materials named by a later visual keep their colour; the spec compiles."""
+    from robot_support import urdf_copy
+
+    source = urdf_copy("p3at", tmp_path)
+    out = tmp_path / "p3at.yaml"
+    res = run_rigc(
+        "import", "urdf", source, "-o", out, "--package", f"amr_robots_description={source.parent}"
+    )
+    assert res.returncode == 0, res.stderr
+    lines = out.read_text().splitlines()
+    repairs, colors, part = {}, {}, None
+    for line in lines:
+        if line.startswith("  - name: "):
+            part = line.split(": ", 1)[1]
+        elif line.startswith("    mesh: ") and "repair: " in line:
+            repairs[part] = line.split("repair: ", 1)[1].split("}", 1)[0]
+        elif line.startswith("    color: "):
+            colors[part] = line.split(": ", 1)[1]
+    wheels = {
+        f"p3at_{e}_{s}_{kind}"
+        for e in ("front", "back")
+        for s in ("left", "right")
+        for kind in ("axle", "hub", "wheel")
+    }
+    assert repairs == {
+        "top_plate": "hull",
+        **{p: "holes" for p in {"base_link", "front_sonar", "back_sonar", *wheels}},
+    }
+    warned = [w for w in res.stderr.splitlines() if ": warning: " in w]
+    assert len(warned) == len(repairs)
+    for w in warned:
+        path, line, column, rest = w.split(":", 3)
+        assert path == str(out) and column == "5", w
+        named = rest.split("link '", 1)[1].split("'", 1)[0]
+        assert (
+            f"repair: {repairs[named]}" in lines[int(line) - 1] and f"`repair: {repairs[named]}`" in rest
+        ), w
+    assert (
+        "mesh 'package://amr_robots_description/meshes/p3at_meshes/top.stl' is not a closed solid (the mesh is not consistently wound"
+        in res.stderr
+    )
+    assert len(colors) == 16 and {
+        colors[f"p3at_{e}_{s}_hub"] for e in ("front", "back") for s in ("left", "right")
+    } == {"[1, 0.811, 0.151]"}
+    assert {colors[f"p3at_{e}_{s}_wheel"] for e in ("front", "back") for s in ("left", "right")} == {
+        "[0.117, 0.117, 0.117]"
+    }
+    res = run_rigc("compile", out, "-o", tmp_path / "p3at.usdc")
+    assert res.returncode == 0, res.stderr
+    assert (
+        "repaired: base_link (holes: filled 1 hole" in res.stderr
+        and "top_plate (hull: its convex hull" in res.stderr
+    )
+
+
+def test_primitives_without_volume_are_left_out_with_a_warning(tmp_path):
+    """A zero-size box (how descriptions mark an end-effector frame) is not a part: the spec
+    would not compile with it; the rest imports."""
+    urdf = tmp_path / "marked.urdf"
+    urdf.write_text(
+        """<robot name="marked">
+  <link name="base"><visual><geometry><box size="0.2 0.2 0.1"/></geometry></visual></link>
+  <link name="tool"><visual><geometry><box size="0 0 0"/></geometry></visual>
+    <visual><geometry><cylinder radius="0.02" length="0"/></geometry></visual></link>
+  <joint name="flange" type="revolute"><parent link="base"/><child link="tool"/>
+    <origin xyz="0 0 0.3"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>
+"""
+    )
+    out = tmp_path / "marked.yaml"
+    res = run_rigc("import", "urdf", urdf, "-o", out)
+    assert res.returncode == 0, res.stderr
+    assert (
+        f"{urdf}:0:0: warning: link 'tool': its visual box has size [0, 0, 0], no volume; left out of the spec"
+        in res.stderr
+    )
+    assert "link 'tool': its visual cylinder has radius 0.02, length 0, no volume" in res.stderr
+    text = out.read_text()
+    assert "name: tool" not in text.split("parts:", 1)[1] and "box: {size: [0.2, 0.2, 0.1]}" in text
+    assert run_rigc("compile", out, "-o", tmp_path / "marked.usda").returncode == 0
 
 
 def test_rest_outside_limits_warned_on_a_quadruped(tmp_path):
@@ -360,3 +456,27 @@ def test_importer_refuses_planar_joints(tmp_path):
         "joint 'joint-2' is planar; rigc imports revolute, continuous, prismatic and fixed joints"
         in res.stderr
     )
+
+
+def test_importer_names_a_nameless_robot_and_refuses_a_fragment_and_other_xml(tmp_path):
+    """xacro output without a robot name imports under the file's stem (with a warning); a
+    gripper meant to hang on another robot's link, and SDF, are refused with what to do."""
+    nameless = tmp_path / "arm_only.urdf"
+    nameless.write_text(MINI.replace('<robot name="', '<robot nick="', 1))
+    res = run_rigc("import", "urdf", nameless, "-o", tmp_path / "arm_only.yaml")
+    assert res.returncode == 0, res.stderr
+    assert f"{nameless}:0:0: warning: its <robot> has no name; the spec names it 'arm_only'" in res.stderr
+    assert "\nname: arm_only\n" in (tmp_path / "arm_only.yaml").read_text()
+    fragment = tmp_path / "gripper.urdf"
+    fragment.write_text(
+        '<robot name="gripper"><link name="base"/>'
+        '<joint name="mount" type="fixed"><parent link="left_hand"/><child link="base"/></joint></robot>'
+    )
+    res = run_rigc("import", "urdf", fragment, "-o", tmp_path / "gripper.yaml")
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    assert "joint 'mount' names parent link 'left_hand', which the file does not define" in res.stderr
+    assert not (tmp_path / "gripper.yaml").exists()
+    sdf = tmp_path / "model.urdf"
+    sdf.write_text('<sdf version="1.6"><model name="m"/></sdf>')
+    res = run_rigc("import", "urdf", sdf)
+    assert res.returncode == 2 and "its root element is <sdf>, not <robot>" in res.stderr

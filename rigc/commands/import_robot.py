@@ -10,7 +10,7 @@ from pathlib import Path
 
 from rigc.atomic import write_atomic
 from rigc.commands import options
-from rigc.diagnostics import EXIT_OK, UsageError
+from rigc.diagnostics import EXIT_OK, UsageError, print_diagnostics
 from rigc.importers.urdf import identifier, import_urdf
 
 
@@ -52,8 +52,12 @@ def run(args: argparse.Namespace) -> int:
     target = Path(args.output) if args.output else Path(identifier(source.stem) + ".yaml")
     if target.suffix.lower() not in (".yaml", ".yml"):
         raise UsageError(f"{target}: the spec must be a .yaml file")
-    text = import_urdf(source, target.absolute(), args.geometry, dict(args.package), shown=str(target))
+    notes: list = []
+    text = import_urdf(
+        source, target.absolute(), args.geometry, dict(args.package), shown=str(target), notes=notes
+    )
     write_atomic(target, lambda tmp: tmp.write_text(text, encoding="utf-8"))
+    print_diagnostics(notes, args.format)
     if not args.quiet:
         print(f"rigc: {source} -> {target} ({time.perf_counter() - start:.2f} s)", file=sys.stderr)
     return EXIT_OK

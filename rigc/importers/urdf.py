@@ -15,6 +15,12 @@ T_i = SC_i * W_i^-1 = L_i(q) * L_i(0)^-1: exactly the URDF's forward kinematics 
 with no Euler-angle replay of derived bone frames (which the issue saw break at 90 degrees of
 pitch). Only the parts' own rotations go through Euler angles, checked to round-trip to 1e-9.
 
+Real robots' meshes are often open (CAD exports with holes, cracks, non-manifold seams): a
+mesh file that is not a closed solid gets the first `repair` that makes it one, `holes` (MeshFix
+fills the holes, the rest untouched) or else `hull` (its convex hull), with a warning at its
+part's line; a primitive with no volume (a zero-size box, as robot descriptions use for a
+marker link) is left out with a warning. So the spec compiles as is, and says what was changed.
+
 Mimic joints become ordinary joints with their own limits (rigc has no coupled axes); a
 comment on the joint names the joint it mimics, its multiplier and offset, so a pose can set
 both (value = multiplier * q + offset).
@@ -35,7 +41,8 @@ from pathlib import Path
 
 import numpy as np
 
-from rigc.diagnostics import UsageError
+from rigc import meshes
+from rigc.diagnostics import Diagnostic, UsageError
 from rigc.frontend import load_rig
 from rigc.geometry.parts import build_part_instances
 from rigc.geometry.skeleton import compute_skeleton
@@ -84,14 +91,17 @@ def import_urdf(
     packages: dict[str, Path] | None = None,
     check_overlaps: bool = True,
     shown: str | None = None,
+    notes: list[Diagnostic] | None = None,
 ) -> str:
     """The spec text for the URDF at `urdf_path`, to be written at `spec_path` (mesh paths are
     relative to its folder; `shown`: how messages name it). Raises UsageError for what cannot be imported (an unreadable file,
-    a missing mesh or package, a planar or floating joint)."""
-    robot = _load(urdf_path)
+    a missing mesh or package, a planar or floating joint). `notes` gets a warning for each
+    change the spec makes to the robot (a mesh repaired, a shape left out)."""
+    robot, unnamed = _load(urdf_path)
     packages = {k: Path(v) for k, v in (packages or {}).items()}
     joints, link_joint, link_rest = _skeleton(robot)
-    parts = _parts(robot, geometry, joints, link_joint, link_rest, urdf_path, packages)
+    left_out: list[str] = [f"its <robot> has no name; the spec names it '{robot.name}'"] if unnamed else []
+    parts = _parts(robot, geometry, joints, link_joint, link_rest, urdf_path, packages, left_out)
     if not parts:
         raise UsageError(
             f"{urdf_path}: no {geometry} geometry in any link; try --geometry {_other(geometry)}"
@@ -104,14 +114,32 @@ def import_urdf(
             for k in overlapping:
                 parts[k].union = False
             text = _spec_text(robot.name, urdf_path, geometry, joints, parts, spec_path)
+    if notes is not None:
+        notes.extend(Diagnostic.warning(str(urdf_path), 0, 0, "urdf-changed", m) for m in left_out)
+        notes.extend(_part_notes(text, parts, shown or str(spec_path)))
     return text
+
+
+def _part_notes(text: str, parts: list[_Part], shown: str) -> list[Diagnostic]:
+    """Each part's notes as warnings at its shape's line in the spec text."""
+    lines = text.splitlines()
+    out = []
+    for part in parts:
+        if not part.notes:
+            continue
+        start = lines.index(f"  - name: {part.name}")
+        ((kind, _),) = part.shape.items()
+        line = next(k for k in range(start, len(lines)) if lines[k].startswith(f"    {kind}: "))
+        out += [Diagnostic.warning(shown, line + 1, 5, "urdf-mesh-repaired", n) for n in part.notes]
+    return out
 
 
 def _other(geometry: str) -> str:
     return "collision" if geometry == "visual" else "visual"
 
 
-def _load(path: Path):
+def _load(path: Path) -> tuple[object, bool]:
+    """(yourdfpy's robot, whether its name is the file's stem because the file gives none)."""
     try:
         import yourdfpy
     except ImportError:
@@ -119,9 +147,30 @@ def _load(path: Path):
     if not path.is_file():
         raise UsageError(f"{path}: no such file")
     try:
-        return yourdfpy.URDF.load(str(path), load_meshes=False, build_scene_graph=False).robot
+        source = _named(path)
+        robot = yourdfpy.URDF.load(source, load_meshes=False, build_scene_graph=False).robot
+        return robot, not isinstance(source, str)
+    except UsageError:
+        raise
     except Exception as exc:  # yourdfpy raises lxml's and its own errors on malformed files
         raise UsageError(f"{path}: not a URDF rigc can read ({type(exc).__name__}: {exc})") from None
+
+
+def _named(path: Path):
+    """The file for yourdfpy: its path, or, when its <robot> has no name (which URDF requires
+    and yourdfpy fails on with a bare KeyError, as xacro output without one does), the text
+    with the file's stem as the name."""
+    import io
+
+    from lxml import etree
+
+    root = etree.parse(str(path)).getroot()
+    if root.tag != "robot":
+        raise UsageError(f"{path}: not a URDF: its root element is <{root.tag}>, not <robot>")
+    if root.get("name"):
+        return str(path)
+    root.set("name", path.stem)
+    return io.BytesIO(etree.tostring(root))
 
 
 def _origin(element) -> np.ndarray:
@@ -133,6 +182,15 @@ def _skeleton(robot) -> tuple[list[_Joint], dict[str, int], dict[str, np.ndarray
     link's rest world transform."""
     children: dict[str, list] = {}
     child_links = set()
+    defined = {link.name for link in robot.links}
+    for joint in robot.joints:
+        for role, link in (("parent", joint.parent), ("child", joint.child)):
+            if link not in defined:
+                raise UsageError(
+                    f"URDF robot '{robot.name}': joint '{joint.name}' names {role} link '{link}', which "
+                    "the file does not define (a fragment meant to be attached to another robot?); "
+                    "import the robot it is part of, or add the link"
+                )
     for joint in robot.joints:
         children.setdefault(joint.parent, []).append(joint)
         child_links.add(joint.child)
@@ -225,10 +283,11 @@ def _mimic_comment(joint) -> str:
     return f"mimics '{mimic.joint}' in the URDF (value = {_n(mult)} * q + {_n(off)}); set both in a pose"
 
 
-def _parts(robot, geometry, joints, link_joint, link_rest, urdf_path, packages) -> list[_Part]:
+def _parts(robot, geometry, joints, link_joint, link_rest, urdf_path, packages, left_out) -> list[_Part]:
     parts: list[_Part] = []
     names: set[str] = set()  # part names (a namespace of their own)
-    materials = {m.name: m for m in getattr(robot, "materials", []) or [] if m.name}
+    materials = _named_materials(robot)
+    repairs: dict[Path, tuple[str | None, str | None]] = {}  # mesh file -> (repair, note)
     for link in robot.links:
         if link.name not in link_joint:
             continue  # not reachable from the root (a second tree): reported as several roots
@@ -241,11 +300,82 @@ def _parts(robot, geometry, joints, link_joint, link_rest, urdf_path, packages) 
             shape, extra, scale = _shape(item.geometry, link.name, urdf_path, packages)
             if shape is None:
                 continue
+            empty = _no_volume(shape)
+            if empty:
+                left_out.append(
+                    f"link '{link.name}': its {geometry} {empty}, no volume; left out of the spec"
+                )
+                continue
+            notes = []
+            if "mesh" in shape:
+                file = shape["mesh"]["file"]
+                if file not in repairs:
+                    repairs[file] = _repair_for(file, item.geometry.mesh.filename)
+                repair, note = repairs[file]
+                if repair is not None:
+                    shape["mesh"]["repair"] = repair
+                    notes.append(f"link '{link.name}': {note}")
             pose = inv_bone @ link_rest[link.name] @ _origin(item) @ extra
             color = _color(item, materials) if geometry == "visual" else None
             name = _unique(identifier(link.name), names)
-            parts.append(_Part(name, k, link.name, shape, pose, scale, color))
+            parts.append(_Part(name, k, link.name, shape, pose, scale, color, notes=notes))
     return parts
+
+
+def _named_materials(robot) -> dict:
+    """Every named material with a colour: the robot's own, then those defined inside a visual
+    (as urdfdom collects them: a later visual may name one that an earlier one defined)."""
+    named = {m.name: m for m in getattr(robot, "materials", []) or [] if m.name}
+    for link in robot.links:
+        for visual in link.visuals:
+            material = getattr(visual, "material", None)
+            if material is not None and material.name and getattr(material, "color", None) is not None:
+                named.setdefault(material.name, material)
+    return named
+
+
+def _no_volume(shape: dict) -> str | None:
+    """What makes a primitive empty ("box has size [0, 0, 0]"), or None when it has volume."""
+    ((kind, body),) = shape.items()
+    if kind == "box" and min(body["size"]) <= 0:
+        return f"box has size {_vec(body['size'])}"
+    if kind in ("cylinder", "sphere") and min(v for k, v in body.items() if k in ("radius", "length")) <= 0:
+        return f"{kind} has " + ", ".join(f"{k} {_n(v)}" for k, v in body.items())
+    return None
+
+
+def _repair_for(file: Path, uri: str) -> tuple[str | None, str | None]:
+    """(the first `repair` that makes the mesh file a closed solid, None when it is one as it
+    is; a note saying why and what it does). When nothing does (an unreadable or flat file),
+    no repair: the compile check that follows refuses the part with the file's own message."""
+    try:
+        meshes.load_mesh(file)
+        return None, None
+    except meshes.MeshFileError as exc:
+        problem = _first_phrase(str(exc))
+    try:
+        meshes.load_mesh(file, repair="holes")
+        return "holes", (
+            f"mesh '{uri}' is not a closed solid ({problem}); the spec asks for `repair: holes`, "
+            "which fills its holes and leaves the rest as it is"
+        )
+    except meshes.MeshFileError as exc:
+        unfilled = _first_phrase(str(exc))
+    try:
+        meshes.load_mesh(file, repair="hull")
+        return "hull", (
+            f"mesh '{uri}' is not a closed solid ({problem}) and filling its holes does not make it "
+            f"one ({unfilled}); the spec uses its convex hull (`repair: hull`), which only "
+            "approximates its shape: fix the file, or try --geometry collision"
+        )
+    except meshes.MeshFileError:
+        return None, None
+
+
+def _first_phrase(message: str) -> str:
+    """A mesh error's first finding, without its example ("the mesh is not closed: it has 10
+    boundary edges")."""
+    return re.split(r" \(|, e\.g\.|; ", message, maxsplit=1)[0]
 
 
 _Y_TO_Z = np.array([[1.0, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]])  # Rx(90): +Y -> +Z
@@ -383,7 +513,9 @@ def _spec_text(robot_name, urdf_path, geometry, joints, parts, spec_path) -> str
         lines.append(f"    bone: {joints[part.joint].name}")
         ((kind, body),) = part.shape.items()
         if kind == "mesh":
-            lines.append(f"    mesh: {{file: {_quote(_rel(body['file'], spec_path))}}}")
+            repair = f", repair: {body['repair']}" if body.get("repair") else ""
+            note = "  # the file is not a closed solid" if repair else ""
+            lines.append(f"    mesh: {{file: {_quote(_rel(body['file'], spec_path))}{repair}}}{note}")
         else:
             inner = ", ".join(f"{k}: {_vec(v) if isinstance(v, list) else _n(v)}" for k, v in body.items())
             lines.append(f"    {kind}: {{{inner}}}")
