@@ -284,12 +284,12 @@ def compiled_robot(name: str, folder: str) -> CompiledRig:
     return compile_rig(load_rig(spec))
 
 
-@pytest.mark.parametrize("name", ["r2d2", "a1", "ur5", "panda"])
+@pytest.mark.parametrize("name", ["r2d2", "a1", "ur5", "panda", "p3at"])
 def test_blender_usd_import_robot(name: str, tmp_path: Path, record_property) -> None:
     """A robot's random in-limit poses (r2d2's prismatic gripper slides in every one)."""
     check_usd_import(compiled_robot(name, str(tmp_path)), tmp_path, record_property, REL_TOL)
 
 
-@pytest.mark.parametrize("name", ["r2d2", "a1", "ur5", "panda"])
+@pytest.mark.parametrize("name", ["r2d2", "a1", "ur5", "panda", "p3at"])
 def test_blender_gltf_import_robot(name: str, tmp_path: Path, record_property) -> None:
     check_gltf_import(compiled_robot(name, str(tmp_path)), tmp_path, record_property, REL_TOL)
