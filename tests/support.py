@@ -144,3 +144,26 @@ def loaded_after(calls: list[list[str]], modules: tuple[str, ...], setup: str = 
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stdout + res.stderr
     return ast.literal_eval(res.stdout.strip().splitlines()[-1])
+
+
+def gripper_spec(finger_dof: str) -> str:
+    """A base, an arm that turns about x and a finger with `finger_dof` (its sliding axes):
+    the spec of the slide-arrow tests, in Python and in the browser."""
+    return f"""\
+rigc: 1
+name: gripper
+skeleton:
+  - name: base
+  - name: arm
+    parent: base
+    at: [0, 0.2, 0]
+    dof: {{x: [-90, 90]}}
+  - name: finger
+    parent: arm
+    at: [0, 0.5, 0]
+    dof: {finger_dof}
+parts:
+  - {{bone: base, box: {{size: [0.3, 0.2, 0.3]}}}}
+  - {{bone: arm, capsule: {{radius: 0.05}}}}
+  - {{bone: finger, box: {{size: [0.04, 0.1, 0.04]}}}}
+"""

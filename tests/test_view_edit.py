@@ -10,7 +10,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from support import posers, run_rigc
+from support import gripper_spec, posers, run_rigc
 
 from rigc.frontend import load_rig
 from rigc.frontend.spec_edit import DELETE, apply_edit
@@ -124,24 +124,7 @@ def test_the_gizmo_follows_the_sliders(biped_copy, serve):
     assert np.allclose(_matrix(poser.manip.rings[0].wxyz), poser.world()[spine, :3, :3], atol=1e-6)
 
 
-GRIPPER = """\
-rigc: 1
-name: gripper
-skeleton:
-  - name: base
-  - name: arm
-    parent: base
-    at: [0, 0.2, 0]
-    dof: {x: [-90, 90]}
-  - name: finger
-    parent: arm
-    at: [0, 0.5, 0]
-    dof: {ty: [0, 0.04], tz: [-0.02, 0.01], z: [-10, 10]}
-parts:
-  - {bone: base, box: {size: [0.3, 0.2, 0.3]}}
-  - {bone: arm, capsule: {radius: 0.05}}
-  - {bone: finger, box: {size: [0.04, 0.1, 0.04]}}
-"""
+GRIPPER = gripper_spec("{ty: [0, 0.04], tz: [-0.02, 0.01], z: [-10, 10]}")
 
 
 def test_a_sliding_joint_slides_with_arrows_on_its_axes_within_its_limits(tmp_path, serve):

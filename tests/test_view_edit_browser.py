@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from browser_support import Browser, drag, project, require_chromium, wait_until
-from support import start_rigc
+from support import gripper_spec, start_rigc
 
 from rigc.pipeline import build
 from rigc.view.poser import Poser
@@ -169,24 +169,7 @@ def test_an_edit_of_the_roots_offset_saves_into_the_file_and_moves_the_mesh(page
     assert np.allclose(poser.compiled.points, compiled.points)  # the page shows what the file compiles to
 
 
-GRIPPER = """\
-rigc: 1
-name: gripper
-skeleton:
-  - name: base
-  - name: arm
-    parent: base
-    at: [0, 0.2, 0]
-    dof: {x: [-90, 90]}
-  - name: finger
-    parent: arm
-    at: [0, 0.5, 0]
-    dof: {ty: [0, 0.04]}
-parts:
-  - {bone: base, box: {size: [0.3, 0.2, 0.3]}}
-  - {bone: arm, capsule: {radius: 0.05}}
-  - {bone: finger, box: {size: [0.04, 0.1, 0.04]}}
-"""
+GRIPPER = gripper_spec("{ty: [0, 0.04]}")
 
 
 def test_a_drag_of_a_slide_arrow_slides_the_joint_and_stops_at_its_limit(tmp_path, page):

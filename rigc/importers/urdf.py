@@ -348,28 +348,26 @@ def _repair_for(file: Path, uri: str) -> tuple[str | None, str | None]:
     """(the first `repair` that makes the mesh file a closed solid, None when it is one as it
     is; a note saying why and what it does). When nothing does (an unreadable or flat file),
     no repair: the compile check that follows refuses the part with the file's own message."""
-    try:
-        meshes.load_mesh(file)
-        return None, None
-    except meshes.MeshFileError as exc:
-        problem = _first_phrase(str(exc))
-    try:
-        meshes.load_mesh(file, repair="holes")
-        return "holes", (
-            f"mesh '{uri}' is not a closed solid ({problem}); the spec asks for `repair: holes`, "
-            "which fills its holes and leaves the rest as it is"
-        )
-    except meshes.MeshFileError as exc:
-        unfilled = _first_phrase(str(exc))
-    try:
-        meshes.load_mesh(file, repair="hull")
-        return "hull", (
-            f"mesh '{uri}' is not a closed solid ({problem}) and filling its holes does not make it "
-            f"one ({unfilled}); the spec uses its convex hull (`repair: hull`), which only "
+    found: list[str] = []  # what each try left wrong, in the words of the mesh stage
+    for repair in (None, "holes", "hull"):
+        try:
+            meshes.load_mesh(file, repair=repair)
+        except meshes.MeshFileError as exc:
+            found.append(_first_phrase(str(exc)))
+            continue
+        if repair is None:
+            return None, None
+        if repair == "holes":
+            return repair, (
+                f"mesh '{uri}' is not a closed solid ({found[0]}); the spec asks for `repair: holes`, "
+                "which fills its holes and leaves the rest as it is"
+            )
+        return repair, (
+            f"mesh '{uri}' is not a closed solid ({found[0]}) and filling its holes does not make it "
+            f"one ({found[1]}); the spec uses its convex hull (`repair: hull`), which only "
             "approximates its shape: fix the file, or try --geometry collision"
         )
-    except meshes.MeshFileError:
-        return None, None
+    return None, None
 
 
 def _first_phrase(message: str) -> str:
