@@ -90,6 +90,24 @@ def test_a_mesh_with_an_edge_of_four_faces_is_refused_and_either_repair_takes_it
     assert hull.volume == pytest.approx(1.7407584097116548e-05, rel=1e-9)
 
 
+def test_repair_holes_winds_a_closed_mesh_whose_export_flipped_some_faces():
+    """The Pioneer 3-AT's top plate (tests/robots/p3at): closed, no hole, but 22 edges run the
+    same way on both sides. `repair: holes` passes it through MeshFix's loader, which winds each
+    shell consistently: every triangle kept (as point sets), where only a hull took it before."""
+    path = REAL.parent.parent / "robots" / "p3at" / "meshes" / "p3at_meshes" / "top.stl"
+    raw = read_mesh(path)
+    assert refusal(raw).startswith("the mesh is not consistently wound: 22 edges join faces")
+    whole = solid_mesh(raw, repair="holes")
+    assert (
+        whole.repaired
+        == "holes: found no hole; wound its faces consistently (22 edges ran the same way on both sides)"
+    )
+    triangles = {frozenset(map(tuple, np.round(t, 12))) for t in raw.vertices[raw.faces]}
+    assert {frozenset(map(tuple, np.round(t, 12))) for t in whole.vertices[whole.faces]} == triangles
+    assert len(whole.faces) == 248 and whole.volume > 0
+    assert solid_mesh(raw, repair="hull").volume > whole.volume  # the hull it had been given
+
+
 def test_collada_applies_the_unit_and_the_node_transforms():
     """tests/meshes/cube_mm_nodes.dae: one 2000 mm cube instanced at +3000 mm and, mirrored in X,
     at -3000 mm; read in metres, both instances outward (no inversion), two bodies."""

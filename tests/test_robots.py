@@ -12,6 +12,7 @@ rigc's joint frames, limits and sliding axes pose it as the URDF does).
 from __future__ import annotations
 
 import math
+import shutil
 
 import numpy as np
 import pytest
@@ -239,9 +240,10 @@ def test_import_cli_errors(tmp_path):
 
 
 def test_open_cad_meshes_get_the_repair_that_closes_them(tmp_path):
-    """The Pioneer 3-AT's visual STLs as shipped: open ones get `repair: holes`, the wrongly
-    wound top plate `repair: hull` (filling holes cannot fix a winding), each with a warning at
-    its part's line; materials named by a later visual keep their colour; the spec compiles."""
+    """The Pioneer 3-AT's visual STLs as shipped: the open ones and the top plate, which is
+    closed but wound the wrong way in places, get `repair: holes` (MeshFix fills the holes and
+    winds each shell consistently), each with a warning at its part's line; materials named by
+    a later visual keep their colour; the spec compiles."""
     from robot_support import urdf_copy
 
     source = urdf_copy("p3at", tmp_path)
@@ -265,10 +267,7 @@ def test_open_cad_meshes_get_the_repair_that_closes_them(tmp_path):
         for s in ("left", "right")
         for kind in ("axle", "hub", "wheel")
     }
-    assert repairs == {
-        "top_plate": "hull",
-        **{p: "holes" for p in {"base_link", "front_sonar", "back_sonar", *wheels}},
-    }
+    assert repairs == {p: "holes" for p in {"top_plate", "base_link", "front_sonar", "back_sonar", *wheels}}
     warned = [w for w in res.stderr.splitlines() if ": warning: " in w]
     assert len(warned) == len(repairs)
     for w in warned:
@@ -290,10 +289,36 @@ def test_open_cad_meshes_get_the_repair_that_closes_them(tmp_path):
     }
     res = run_rigc("compile", out, "-o", tmp_path / "p3at.usdc")
     assert res.returncode == 0, res.stderr
+    assert "repaired: base_link (holes: filled 1 hole" in res.stderr
     assert (
-        "repaired: base_link (holes: filled 1 hole" in res.stderr
-        and "top_plate (hull: its convex hull" in res.stderr
+        "top_plate (holes: found no hole; wound its faces consistently (22 edges ran the same way"
+        in res.stderr
     )
+
+
+def test_a_mesh_hole_filling_cannot_close_becomes_its_hull(tmp_path):
+    """A real CAD export (ABB IRB 1600, link 5) that MeshFix's filler leaves open: the importer
+    falls back to `repair: hull`, says so and why, and the spec compiles."""
+    from robot_support import ROBOTS_DIR
+
+    shutil.copytree(ROBOTS_DIR / "abb_irb1600", tmp_path / "abb")
+    urdf = tmp_path / "abb" / "link5.urdf"
+    urdf.write_text(
+        '<robot name="irb1600_link5"><link name="link_5"><visual><geometry>'
+        '<mesh filename="package://abb_irb1600_support/meshes/irb1600/visual/link_5.stl"/>'
+        "</geometry></visual></link></robot>"
+    )
+    out = tmp_path / "abb" / "link5.yaml"
+    res = run_rigc("import", "urdf", urdf, "-o", out, "--package", f"abb_irb1600_support={urdf.parent}")
+    assert res.returncode == 0, res.stderr
+    assert "repair: hull}" in out.read_text()
+    assert (
+        "is not a closed solid (the mesh is not closed: it has 388 boundary edges) and filling its holes "
+        "does not make it one (the mesh is not closed: it has" in res.stderr
+    )
+    assert "the spec uses its convex hull (`repair: hull`), which only approximates its shape" in res.stderr
+    res = run_rigc("compile", out, "-o", tmp_path / "link5.usda")
+    assert res.returncode == 0 and "repaired: link_5 (hull: its convex hull" in res.stderr, res.stderr
 
 
 def test_primitives_without_volume_are_left_out_with_a_warning(tmp_path):
@@ -480,3 +505,29 @@ def test_importer_names_a_nameless_robot_and_refuses_a_fragment_and_other_xml(tm
     sdf.write_text('<sdf version="1.6"><model name="m"/></sdf>')
     res = run_rigc("import", "urdf", sdf)
     assert res.returncode == 2 and "its root element is <sdf>, not <robot>" in res.stderr
+
+
+def test_a_frame_a_hair_off_gimbal_lock_imports(tmp_path):
+    """Kinova Movo's collision frames come out 1.8e-9 rad short of 90 degrees of pitch, where
+    scipy's Euler angles drop the third angle (1.8e-9 off, over the importer's 1e-9): the
+    importer's own decomposition rebuilds the rotation, and the part sits where the URDF puts it."""
+    from scipy.spatial.transform import Rotation
+
+    urdf = tmp_path / "tilted.urdf"
+    rpy = (0.0, math.pi / 2 - 1.8e-9, math.pi / 2)  # scipy's angles: 1.8e-9 off
+    urdf.write_text(
+        '<robot name="tilted"><link name="base"><visual>'
+        f'<origin rpy="{rpy[0]!r} {rpy[1]!r} {rpy[2]!r}"/>'
+        '<geometry><box size="0.4 0.2 0.1"/></geometry></visual></link></robot>'
+    )
+    out = tmp_path / "tilted.yaml"
+    res = run_rigc("import", "urdf", urdf, "-o", out)
+    assert res.returncode == 0 and "Traceback" not in res.stderr, res.stderr
+    rotate = next(line for line in out.read_text().splitlines() if line.startswith("    rotate: "))
+    angles = [float(v) for v in rotate.split("[", 1)[1].rstrip("]").split(",")]
+    urdf_rotation = (
+        Rotation.from_euler("XYZ", [0, 0, 0]).as_matrix() @ Rotation.from_euler("xyz", rpy).as_matrix()
+    )
+    spec_rotation = Rotation.from_euler("xyz", angles, degrees=True).as_matrix()
+    assert np.abs(spec_rotation - urdf_rotation).max() < 1e-12
+    assert run_rigc("compile", out, "-o", tmp_path / "tilted.usda").returncode == 0

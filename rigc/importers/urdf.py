@@ -453,11 +453,23 @@ def _euler_xyz(r: np.ndarray) -> np.ndarray:
     from scipy.spatial.transform import Rotation
 
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore", UserWarning)  # gimbal lock: still an exact rebuild
+        warnings.simplefilter("ignore", UserWarning)  # gimbal lock: handled below
         angles = Rotation.from_matrix(r).as_euler("xyz", degrees=True)
-    rebuilt = Rotation.from_euler("xyz", angles, degrees=True).as_matrix()
-    if np.abs(rebuilt - r).max() > ROUND_TRIP:
-        raise RuntimeError(f"Euler angles do not rebuild the rotation ({np.abs(rebuilt - r).max():.3g})")
+    error = np.abs(Rotation.from_euler("xyz", angles, degrees=True).as_matrix() - r).max()
+    if error > ROUND_TRIP:
+        # within ~1e-7 rad of 90 degrees of pitch scipy calls it gimbal lock and drops the third
+        # angle (Movo's collision frames: 1.8e-9 off). Here x is barely determined, but whatever
+        # x is taken, M = R Rx(x)^T = Rz(z) Ry(y) gives y and z from entries that stay large
+        # (M20 = -sin y, M22 = cos y, M01 = -sin z, M11 = cos z), so z absorbs x's error exactly
+        x = math.atan2(r[2, 1], r[2, 2])
+        c, s = math.cos(x), math.sin(x)
+        m = r @ np.array([[1.0, 0.0, 0.0], [0.0, c, s], [0.0, -s, c]])  # R Rx(x)^T
+        closed = np.degrees([x, math.atan2(-m[2, 0], m[2, 2]), math.atan2(-m[0, 1], m[1, 1])])
+        closed_error = np.abs(Rotation.from_euler("xyz", closed, degrees=True).as_matrix() - r).max()
+        if closed_error < error:
+            angles, error = closed, closed_error
+    if error > ROUND_TRIP:
+        raise RuntimeError(f"Euler angles do not rebuild the rotation ({error:.3g})")
     return np.where(np.abs(angles) < 1e-12, 0.0, angles)
 
 

@@ -2,7 +2,8 @@
 replaces it by its convex hull.
 
 `holes` uses MeshFix (pymeshfix, Attene's hole filler): loading cuts the mesh apart along edges
-of more than two faces (each becomes boundary), then each boundary loop is closed by a
+of more than two faces (each becomes boundary) and winds each shell consistently (so a closed
+mesh whose export flipped some faces comes back whole), then each boundary loop is closed by a
 triangulated patch that is refined and smoothed to the surrounding surface; nothing else of the
 mesh is touched (only `fill_small_boundaries` is run, not MeshFix's whole clean-up, which also
 removes small components and self-intersections and would move or drop real geometry). Measured
@@ -37,7 +38,8 @@ def fill_holes(cleaned: Cleaned) -> tuple[Cleaned, str]:
     import pymeshfix  # heavy: only for parts that ask for `repair: holes`
 
     boundary, singular = _open_and_singular_edges(cleaned.faces)
-    if boundary == 0 and singular == 0:
+    same_way = _same_way_edges(cleaned.faces)
+    if boundary == 0 and singular == 0 and same_way == 0:
         return cleaned, "holes: found no hole to fill"
     tin = pymeshfix.PyTMesh()
     tin.set_quiet(True)
@@ -57,6 +59,12 @@ def fill_holes(cleaned: Cleaned) -> tuple[Cleaned, str]:
         done.append(
             f"filled {plural(holes, 'hole')} ({plural(boundary, 'boundary edge')}) with {plural(added, 'new face')}"
         )
+    if same_way and not holes and not singular:
+        # MeshFix's loader winds every shell consistently: a closed mesh whose faces disagree
+        # (an export that flipped some) comes back whole, where only a hull closed it before
+        done.append(
+            f"found no hole; wound its faces consistently ({plural(same_way, 'edge')} ran the same way on both sides)"
+        )
     what = "holes: " + " and ".join(done)
     return compacted(v, f, v, cleaned.size, cleaned.changes), what
 
@@ -71,6 +79,13 @@ def _hull(cleaned: Cleaned) -> tuple[Cleaned, str]:
         raise fail("repair: hull found no convex hull: the mesh is flat (all its vertices in one plane)")
     what = f"hull: its convex hull, {plural(len(f), 'face')} instead of {len(cleaned.faces):,}"
     return compacted(v, f, v, cleaned.size, cleaned.changes), what
+
+
+def _same_way_edges(faces: np.ndarray) -> int:
+    """Directed edges that two faces both run along the same way (inconsistent winding)."""
+    directed = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    _, counts = np.unique(directed, axis=0, return_counts=True)
+    return int((counts > 1).sum())
 
 
 def _open_and_singular_edges(faces: np.ndarray) -> tuple[int, int]:
