@@ -346,6 +346,15 @@ def test_primitives_without_volume_are_left_out_with_a_warning(tmp_path):
     text = out.read_text()
     assert "name: tool" not in text.split("parts:", 1)[1] and "box: {size: [0.2, 0.2, 0.1]}" in text
     assert run_rigc("compile", out, "-o", tmp_path / "marked.usda").returncode == 0
+    # Atlas's collision geometry is all zero-radius spheres: nothing to import, and it says so
+    hollow = tmp_path / "hollow.urdf"
+    hollow.write_text(urdf.read_text().replace('<box size="0.2 0.2 0.1"/>', '<sphere radius="0"/>'))
+    res = run_rigc("import", "urdf", hollow, "-o", tmp_path / "hollow.yaml")
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    assert (
+        "all 3 visual shapes of its links have no volume (e.g. link 'base': its visual sphere has "
+        "radius 0, no volume); try --geometry collision" in res.stderr
+    )
 
 
 def test_rest_outside_limits_warned_on_a_quadruped(tmp_path):

@@ -103,9 +103,13 @@ def import_urdf(
     left_out: list[str] = [f"its <robot> has no name; the spec names it '{robot.name}'"] if unnamed else []
     parts = _parts(robot, geometry, joints, link_joint, link_rest, urdf_path, packages, left_out)
     if not parts:
-        raise UsageError(
-            f"{urdf_path}: no {geometry} geometry in any link; try --geometry {_other(geometry)}"
+        empty = [m for m in left_out if m.startswith("link ")]
+        why = (
+            f"all {len(empty)} {geometry} shapes of its links have no volume (e.g. {empty[0]})"
+            if empty
+            else f"no {geometry} geometry in any link"
         )
+        raise UsageError(f"{urdf_path}: {why}; try --geometry {_other(geometry)}")
     _tails(joints, parts)
     text = _spec_text(robot.name, urdf_path, geometry, joints, parts, spec_path)
     if check_overlaps:
@@ -115,7 +119,9 @@ def import_urdf(
                 parts[k].union = False
             text = _spec_text(robot.name, urdf_path, geometry, joints, parts, spec_path)
     if notes is not None:
-        notes.extend(Diagnostic.warning(str(urdf_path), 0, 0, "urdf-changed", m) for m in left_out)
+        for m in left_out:  # a shape left out, or the robot's name given
+            said = f"{m}; left out of the spec" if m.startswith("link ") else m
+            notes.append(Diagnostic.warning(str(urdf_path), 0, 0, "urdf-changed", said))
         notes.extend(_part_notes(text, parts, shown or str(spec_path)))
     return text
 
@@ -302,9 +308,7 @@ def _parts(robot, geometry, joints, link_joint, link_rest, urdf_path, packages, 
                 continue
             empty = _no_volume(shape)
             if empty:
-                left_out.append(
-                    f"link '{link.name}': its {geometry} {empty}, no volume; left out of the spec"
-                )
+                left_out.append(f"link '{link.name}': its {geometry} {empty}, no volume")
                 continue
             notes = []
             if "mesh" in shape:
