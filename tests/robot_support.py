@@ -8,6 +8,7 @@ drops those two mesh visuals from the URDF text; everything else is the files as
 
 from __future__ import annotations
 
+import io
 import math
 import re
 import shutil
@@ -32,7 +33,10 @@ ROBOTS = {
     "ur5": ("ur5/urdf/ur5.urdf", "collision", {"ur_description": "."}, None),
     "panda": ("panda/urdf/panda_arm_hand.urdf", "collision", {"franka_description": "."}, None),
     "p3at": ("p3at/urdf/amrPioneer3AT.urdf", "visual", {"amr_robots_description": "."}, None),
+    # Franka's own xacro (upstream franka_ros), expanded by the importer: the same vendored meshes
+    "panda_xacro": ("panda/robots/panda/panda.urdf.xacro", "collision", {"franka_description": "."}, None),
 }
+XACRO_ARGS = {"panda_xacro": {"hand": "true"}}  # a .xacro robot's --xacro-arg values
 
 
 def urdf_copy(name: str, folder: Path) -> Path:
@@ -40,9 +44,9 @@ def urdf_copy(name: str, folder: Path) -> Path:
     root), with its URDF beside the spec to be written (filtered if its entry says so)."""
     rel, _, _, keep = ROBOTS[name]
     home = folder / name
-    shutil.copytree(ROBOTS_DIR / name, home, dirs_exist_ok=True)
+    shutil.copytree(ROBOTS_DIR / rel.split("/")[0], home, dirs_exist_ok=True)
     text = (ROBOTS_DIR / rel).read_text(encoding="utf-8")
-    out = home / f"{name}.urdf"
+    out = home / (f"{name}.urdf.xacro" if rel.endswith(".xacro") else f"{name}.urdf")
     out.write_text(keep(text) if keep else text, encoding="utf-8")
     return out
 
@@ -66,6 +70,19 @@ def random_configs(urdf, n: int = N_POSES, seed: int = SEED) -> list[dict[str, f
     return out
 
 
+def with_mimics(urdf, cfg: dict[str, float]) -> dict[str, float]:
+    """The configuration with every mimic joint set as the importer's comment says to (value =
+    multiplier * q + offset of the joint it mimics), which yourdfpy's FK does on its own."""
+    out = dict(cfg)
+    for joint in urdf.robot.joints:
+        mimic = joint.mimic
+        if mimic is not None:
+            mult = 1.0 if mimic.multiplier is None else float(mimic.multiplier)
+            off = 0.0 if mimic.offset is None else float(mimic.offset)
+            out[joint.name] = mult * cfg.get(mimic.joint, 0.0) + off
+    return out
+
+
 def pose_yaml(urdf, configs: list[dict[str, float]]) -> str:
     """A `poses:` section: pose k sets every joint of configs[k] as the contract maps it
     ({x: degrees(q)} for revolute and continuous joints, {tx: d} for prismatic ones)."""
@@ -74,7 +91,7 @@ def pose_yaml(urdf, configs: list[dict[str, float]]) -> str:
     lines = ["poses:"]
     for k, cfg in enumerate(configs):
         lines.append(f"  random_{k}:")
-        for name, value in cfg.items():
+        for name, value in with_mimics(urdf, cfg).items():
             kind = urdf.joint_map[name].type
             entry = f"{{tx: {value!r}}}" if kind == "prismatic" else f"{{x: {math.degrees(value)!r}}}"
             lines.append(f"    {identifier(name)}: {entry}")
@@ -86,14 +103,16 @@ def import_robot(name: str, folder: Path, check_overlaps: bool = True) -> tuple[
     poses appended, in `folder`/name with a copy of the robot's files (packages resolve there)."""
     import yourdfpy
 
-    from rigc.importers.urdf import import_urdf
+    from rigc.importers.urdf import expand_xacro, import_urdf, is_xacro
 
     _, geometry, packages, _ = ROBOTS[name]
     source = urdf_copy(name, folder)
-    spec = source.with_suffix(".yaml")
+    spec = source.parent / f"{name}.yaml"
     pkgs = {k: source.parent / v for k, v in packages.items()}
-    text = import_urdf(source, spec, geometry, pkgs, check_overlaps=check_overlaps)
-    urdf = yourdfpy.URDF.load(str(source), load_meshes=False, build_scene_graph=True)
+    args = XACRO_ARGS.get(name, {})
+    text = import_urdf(source, spec, geometry, pkgs, check_overlaps=check_overlaps, xacro_args=args)
+    described = io.BytesIO(expand_xacro(source, pkgs, args)) if is_xacro(source) else str(source)
+    urdf = yourdfpy.URDF.load(described, load_meshes=False, build_scene_graph=True)
     configs = random_configs(urdf)
     spec.write_text(text + pose_yaml(urdf, configs), encoding="utf-8")
     return spec, urdf, configs

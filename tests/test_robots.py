@@ -16,7 +16,7 @@ import shutil
 
 import numpy as np
 import pytest
-from robot_support import ROBOTS, import_robot, link_of_joint, urdf_transforms
+from robot_support import ROBOTS, import_robot, link_of_joint, urdf_transforms, with_mimics
 from support import run_rigc, usdskel_posed
 from test_gltf import assert_clean, validate
 
@@ -41,7 +41,7 @@ def robot(request, tmp_path_factory):
 def _pose(rig, urdf, cfg: dict[str, float]) -> Pose:
     rot = [(0.0, 0.0, 0.0)] * len(rig.joints)
     slides = [(0.0, 0.0, 0.0)] * len(rig.joints)
-    for name, value in cfg.items():
+    for name, value in with_mimics(urdf, cfg).items():
         i = rig.joint_index(identifier(name))
         if urdf.joint_map[name].type == "prismatic":
             slides[i] = (value, 0.0, 0.0)
@@ -540,3 +540,41 @@ def test_a_frame_a_hair_off_gimbal_lock_imports(tmp_path):
     spec_rotation = Rotation.from_euler("xyz", angles, degrees=True).as_matrix()
     assert np.abs(spec_rotation - urdf_rotation).max() < 1e-12
     assert run_rigc("compile", out, "-o", tmp_path / "tilted.usda").returncode == 0
+
+
+def test_import_cli_expands_xacro(tmp_path):
+    """Franka's own panda.urdf.xacro (upstream franka_ros): expanded with the package given by
+    --package and the hand asked for by --xacro-arg; the spec names both and compiles. Without
+    the package, an unknown macro or a plain URDF given an arg: exit 2 with what to do."""
+    from robot_support import ROBOTS_DIR
+
+    home = tmp_path / "franka_description"
+    shutil.copytree(ROBOTS_DIR / "panda", home)
+    xacro = home / "robots" / "panda" / "panda.urdf.xacro"
+    res = run_rigc(
+        "import", "urdf", xacro, "--geometry", "collision", "--package", f"franka_description={home}",
+        "--xacro-arg", "hand=true", cwd=tmp_path,
+    )  # fmt: skip
+    assert res.returncode == 0, res.stderr
+    text = (tmp_path / "panda.yaml").read_text()  # named after the description, not panda.urdf
+    assert text.startswith(
+        "# rigc spec imported from URDF panda.urdf.xacro, xacro arg hand=true (robot 'panda', collision geometry)"
+    )
+    assert "name: panda_finger_joint1" in text and "name: panda_joint7" in text
+    assert run_rigc("compile", "panda.yaml", "-o", "panda.usda", cwd=tmp_path).returncode == 0
+    res = run_rigc("import", "urdf", xacro, "-o", tmp_path / "nopkg.yaml")
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    assert (
+        "xacro could not expand it: it asks for $(find franka_description); pass --package franka_description=DIR"
+        in res.stderr
+    )
+    bad = tmp_path / "bad.urdf.xacro"
+    bad.write_text('<robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="r"><xacro:gripper/></robot>')
+    res = run_rigc("import", "urdf", bad, "-o", tmp_path / "bad.yaml")
+    assert (
+        res.returncode == 2 and "xacro could not expand it: unknown macro name: xacro:gripper" in res.stderr
+    )
+    plain = ROBOTS_DIR / "panda" / "urdf" / "panda_arm_hand.urdf"
+    res = run_rigc("import", "urdf", plain, "--xacro-arg", "hand=true", "-o", tmp_path / "plain.yaml")
+    assert res.returncode == 2 and "--xacro-arg is for .xacro files" in res.stderr
+    assert not any((tmp_path / n).exists() for n in ("nopkg.yaml", "bad.yaml", "plain.yaml"))

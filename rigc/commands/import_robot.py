@@ -1,4 +1,5 @@
-"""`rigc import urdf ROBOT.urdf [-o SPEC.yaml] [--geometry visual|collision] [--package NAME=DIR]...`:
+"""`rigc import urdf ROBOT.urdf|ROBOT.urdf.xacro [-o SPEC.yaml] [--geometry visual|collision]
+[--package NAME=DIR]... [--xacro-arg NAME=VALUE]...`:
 write the spec of a robot description. The work is rigc.importers.urdf's; this only wires it."""
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ from pathlib import Path
 from rigc.atomic import write_atomic
 from rigc.commands import options
 from rigc.diagnostics import EXIT_OK, UsageError, print_diagnostics
-from rigc.importers.urdf import identifier, import_urdf
+from rigc.importers.urdf import description_stem, identifier, import_urdf
 
 
 def _package(value: str) -> tuple[str, str]:
@@ -19,6 +20,13 @@ def _package(value: str) -> tuple[str, str]:
     if not sep or not name or not folder:
         raise argparse.ArgumentTypeError(f"'{value}' is not NAME=DIR (e.g. --package my_robot=./my_robot)")
     return name, folder
+
+
+def _xacro_arg(value: str) -> tuple[str, str]:
+    name, sep, text = value.partition("=")
+    if not sep or not name:
+        raise argparse.ArgumentTypeError(f"'{value}' is not NAME=VALUE (e.g. --xacro-arg hand=true)")
+    return name, text
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -40,7 +48,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="append",
         default=[],
         metavar="NAME=DIR",
-        help="where package://NAME/ mesh paths point (repeatable)",
+        help="where package://NAME/ mesh paths (and a .xacro's $(find NAME)) point (repeatable)",
+    )
+    parser.add_argument(
+        "--xacro-arg",
+        type=_xacro_arg,
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a .xacro file's $(arg NAME), as xacro's NAME:=VALUE (repeatable)",
     )
 
 
@@ -49,12 +65,18 @@ def run(args: argparse.Namespace) -> int:
     source = Path(args.source)
     if not source.is_file():
         raise UsageError(f"{source}: no such file")
-    target = Path(args.output) if args.output else Path(identifier(source.stem) + ".yaml")
+    target = Path(args.output) if args.output else Path(identifier(description_stem(source)) + ".yaml")
     if target.suffix.lower() not in (".yaml", ".yml"):
         raise UsageError(f"{target}: the spec must be a .yaml file")
     notes: list = []
     text = import_urdf(
-        source, target.absolute(), args.geometry, dict(args.package), shown=str(target), notes=notes
+        source,
+        target.absolute(),
+        args.geometry,
+        dict(args.package),
+        shown=str(target),
+        notes=notes,
+        xacro_args=dict(args.xacro_arg),
     )
     write_atomic(target, lambda tmp: tmp.write_text(text, encoding="utf-8"))
     print_diagnostics(notes, args.format)

@@ -26,11 +26,14 @@ comment on the joint names the joint it mimics, its multiplier and offset, so a 
 both (value = multiplier * q + offset).
 
 yourdfpy (the `urdf` extra) parses the file: a maintained parser that also gives the tests an
-independent forward kinematics.
+independent forward kinematics. A `.xacro` file (how most ROS descriptions ship) is expanded
+first by xacro, ROS's own tool as a Python package (the same extra), with `$(find NAME)` given by
+`--package NAME=DIR` and `$(arg NAME)` by `--xacro-arg NAME=VALUE`: no ROS install needed.
 """
 
 from __future__ import annotations
 
+import io
 import math
 import os
 import re
@@ -92,13 +95,19 @@ def import_urdf(
     check_overlaps: bool = True,
     shown: str | None = None,
     notes: list[Diagnostic] | None = None,
+    xacro_args: dict[str, str] | None = None,
 ) -> str:
     """The spec text for the URDF at `urdf_path`, to be written at `spec_path` (mesh paths are
     relative to its folder; `shown`: how messages name it). Raises UsageError for what cannot be imported (an unreadable file,
     a missing mesh or package, a planar or floating joint). `notes` gets a warning for each
-    change the spec makes to the robot (a mesh repaired, a shape left out)."""
-    robot, unnamed = _load(urdf_path)
+    change the spec makes to the robot (a mesh repaired, a shape left out). A `.xacro` file is
+    expanded first (`expand_xacro`, with `xacro_args`)."""
     packages = {k: Path(v) for k, v in (packages or {}).items()}
+    xacro = is_xacro(urdf_path)
+    if xacro_args and not xacro:
+        raise UsageError(f"{urdf_path}: --xacro-arg is for .xacro files; this one is plain URDF")
+    source = expand_xacro(urdf_path, packages, xacro_args or {}) if xacro else None
+    robot, unnamed = _load(urdf_path, source)
     joints, link_joint, link_rest = _skeleton(robot)
     left_out: list[str] = [f"its <robot> has no name; the spec names it '{robot.name}'"] if unnamed else []
     parts = _parts(robot, geometry, joints, link_joint, link_rest, urdf_path, packages, left_out)
@@ -111,13 +120,14 @@ def import_urdf(
         )
         raise UsageError(f"{urdf_path}: {why}; try --geometry {_other(geometry)}")
     _tails(joints, parts)
-    text = _spec_text(robot.name, urdf_path, geometry, joints, parts, spec_path)
+    origin = urdf_path.name + "".join(f", xacro arg {k}={v}" for k, v in sorted((xacro_args or {}).items()))
+    text = _spec_text(robot.name, origin, geometry, joints, parts, spec_path)
     if check_overlaps:
         overlapping = _overlapping_parts(text, spec_path, parts, shown or str(spec_path))
         if overlapping:
             for k in overlapping:
                 parts[k].union = False
-            text = _spec_text(robot.name, urdf_path, geometry, joints, parts, spec_path)
+            text = _spec_text(robot.name, origin, geometry, joints, parts, spec_path)
     if notes is not None:
         for m in left_out:  # a shape left out, or the robot's name given
             said = f"{m}; left out of the spec" if m.startswith("link ") else m
@@ -144,39 +154,98 @@ def _other(geometry: str) -> str:
     return "collision" if geometry == "visual" else "visual"
 
 
-def _load(path: Path) -> tuple[object, bool]:
-    """(yourdfpy's robot, whether its name is the file's stem because the file gives none)."""
+def is_xacro(path: Path) -> bool:
+    """Whether the description is xacro (ROS's XML macros) to expand before it is URDF."""
+    return path.suffix.lower() == ".xacro"
+
+
+def description_stem(path: Path) -> str:
+    """The description's name without its extensions: `panda` of panda.urdf.xacro and of
+    panda.urdf (a name with other dots keeps them: robot.v2.urdf is robot.v2)."""
+    return Path(path.stem).stem if is_xacro(path) else path.stem
+
+
+def expand_xacro(path: Path, packages: dict[str, Path], args: dict[str, str]) -> bytes:
+    """The URDF a .xacro file expands to, by xacro (ROS's own macro processor, as a Python
+    package): `$(find NAME)` is `packages[NAME]` (what --package gives), `$(arg NAME)` is
+    args[NAME] or the file's default. Why the shim: xacro finds packages through ROS 2's
+    ament index (`ament_index_python.packages.get_package_share_directory`), which a machine
+    without ROS lacks; for the length of the call that one function answers from `packages`."""
+    import sys
+    import types
+
+    try:
+        import xacro
+    except ImportError:
+        raise UsageError("rigc import urdf of a .xacro file needs xacro: pip install 'rigc[urdf]'") from None
+    if not path.is_file():
+        raise UsageError(f"{path}: no such file")
+
+    def share_directory(name: str) -> str:
+        if name not in packages:
+            raise _UnknownPackage(
+                f"it asks for $(find {name}); pass --package {name}=DIR (the package's folder)"
+            )
+        return str(packages[name])
+
+    shim = types.ModuleType("ament_index_python.packages")
+    shim.get_package_share_directory = share_directory  # type: ignore[attr-defined]
+    parent = types.ModuleType("ament_index_python")
+    parent.packages = shim  # type: ignore[attr-defined]
+    saved = {k: sys.modules.get(k) for k in ("ament_index_python", "ament_index_python.packages")}
+    sys.modules.update({"ament_index_python": parent, "ament_index_python.packages": shim})
+    try:
+        return xacro.process_file(str(path), mappings=dict(args)).toxml(encoding="utf-8")
+    except Exception as exc:  # xacro says what went wrong (a macro, an include, an expression)
+        causes = (exc, exc.__cause__, exc.__context__)
+        unknown = next((c for c in causes if isinstance(c, _UnknownPackage)), None)
+        detail = str(unknown) if unknown else " ".join(str(exc).split())
+        raise UsageError(f"{path}: xacro could not expand it: {detail}") from None
+    finally:
+        for key, module in saved.items():
+            if module is None:
+                sys.modules.pop(key, None)
+            else:
+                sys.modules[key] = module
+
+
+class _UnknownPackage(LookupError):
+    """A .xacro's $(find NAME) of a package no --package names."""
+
+
+def _load(path: Path, source: bytes | None = None) -> tuple[object, bool]:
+    """(yourdfpy's robot, whether its name is the file's stem because the file gives none);
+    `source`: the URDF text when it is not the file's own (an expanded .xacro)."""
     try:
         import yourdfpy
     except ImportError:
         raise UsageError("rigc import urdf needs yourdfpy: pip install 'rigc[urdf]'") from None
-    if not path.is_file():
+    if source is None and not path.is_file():
         raise UsageError(f"{path}: no such file")
     try:
-        source = _named(path)
-        robot = yourdfpy.URDF.load(source, load_meshes=False, build_scene_graph=False).robot
-        return robot, not isinstance(source, str)
+        text, unnamed = _named(path, source)
+        robot = yourdfpy.URDF.load(io.BytesIO(text), load_meshes=False, build_scene_graph=False).robot
+        return robot, unnamed
     except UsageError:
         raise
     except Exception as exc:  # yourdfpy raises lxml's and its own errors on malformed files
         raise UsageError(f"{path}: not a URDF rigc can read ({type(exc).__name__}: {exc})") from None
 
 
-def _named(path: Path):
-    """The file for yourdfpy: its path, or, when its <robot> has no name (which URDF requires
-    and yourdfpy fails on with a bare KeyError, as xacro output without one does), the text
-    with the file's stem as the name."""
-    import io
-
+def _named(path: Path, source: bytes | None) -> tuple[bytes, bool]:
+    """(the text for yourdfpy, whether the robot was named here): when its <robot> has no name
+    (which URDF requires and yourdfpy fails on with a bare KeyError, as xacro output without
+    one does), the text with the file's stem as the name."""
     from lxml import etree
 
-    root = etree.parse(str(path)).getroot()
+    text = path.read_bytes() if source is None else source
+    root = etree.fromstring(text, etree.XMLParser(remove_blank_text=False, resolve_entities=False))
     if root.tag != "robot":
         raise UsageError(f"{path}: not a URDF: its root element is <{root.tag}>, not <robot>")
     if root.get("name"):
-        return str(path)
-    root.set("name", path.stem)
-    return io.BytesIO(etree.tostring(root))
+        return text, False
+    root.set("name", description_stem(path))
+    return etree.tostring(root), True
 
 
 def _origin(element) -> np.ndarray:
@@ -493,9 +562,10 @@ def _rel(path: Path, spec_path: Path) -> str:
     return Path(os.path.relpath(path, spec_path.parent.resolve())).as_posix()
 
 
-def _spec_text(robot_name, urdf_path, geometry, joints, parts, spec_path) -> str:
+def _spec_text(robot_name, origin: str, geometry, joints, parts, spec_path) -> str:
+    """The spec; `origin`: the source file's name (and the xacro args it was expanded with)."""
     lines = [
-        f"# rigc spec imported from URDF {urdf_path.name} (robot '{robot_name}', {geometry} geometry) by rigc import urdf",
+        f"# rigc spec imported from URDF {origin} (robot '{robot_name}', {geometry} geometry) by rigc import urdf",
         "rigc: 1",
         f"name: {identifier(robot_name)}",
         "up_axis: Z",
