@@ -325,7 +325,13 @@ def test_random_twins_pose_as_mirror_images(rig, data, tmp_path_factory):
     # resolve exact coplanarity by a symbolic perturbation that is not mirror-symmetric: the
     # twin side is the same surface but triangulated differently (found by hypothesis: two
     # 3-segment capsules of radius 0.062 end to end). Specs with such contacts keep the
-    # property as a surface, not vertex by vertex; here every round part has its own size.
+    # property as a surface, not vertex by vertex; here every round part has its own size, and
+    # no bone holds the wedge twice turned and scaled alike (hypothesis again: two wedges on one
+    # bone, 0.1 apart along a side face's plane, so those faces were coplanar).
+    wedges = [
+        (p["bone"], tuple(p.get("rotate", ())), tuple(p.get("scale", ()))) for p in parts if "mesh" in p
+    ]
+    assume(len(set(wedges)) == len(wedges))
     round_parts = [
         (k, tuple(sorted(p[k].items())), p.get("segments"))
         for p in parts
