@@ -69,15 +69,11 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: list[str] | None = None, *, console: bool = False) -> int:
-    """Run one command; `console`: this is the `rigc` process itself (`console()`), not a call
-    from Python, so a command may end the process (the viewer's Ctrl-C watchdog)."""
+def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     command = _command(argv)
     with _collector_paused(_one_shot(command, argv)):
-        args = build_parser(command if command in COMMANDS else None).parse_args(argv)
-        args.console = console
-        return _run(args)
+        return _run(build_parser(command if command in COMMANDS else None).parse_args(argv))
 
 
 def console() -> None:
@@ -94,7 +90,7 @@ def console() -> None:
     with its traceback; `view` and a batch on a Dask cluster exit as usual.
     """
     argv = sys.argv[1:]
-    code = main(argv, console=True)
+    code = main(argv)
     if not _one_shot(_command(argv), argv):
         sys.exit(code)
     atexit._run_exitfuncs()

@@ -539,50 +539,6 @@ def test_other_commands_never_load_viser(tmp_path):
     assert loaded_after(calls, ("viser",), setup="import rigc.commands.view") == []
 
 
-def test_ctrl_c_ends_the_rigc_process_even_if_its_stop_hangs():
-    """The `rigc` process's watchdog: a server stop that never returns (simulated) still ends
-    in exit 0 soon after Ctrl-C, saying why; a Python caller's `main` never gets the timer."""
-    code = (
-        "import time, rigc.commands.view as v\n"
-        "v.stop_server = lambda server: time.sleep(3600)\n"
-        "v.STOP_SECONDS = 1.0\n"
-        "from rigc.cli import console\n"
-        "console()"
-    )
-    proc = subprocess.Popen(
-        [sys.executable, "-c", code, "view", str(BIPED), "--port", "0"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    try:
-        assert proc.stdout.readline().startswith("rigc: biped: the poser is at http://127.0.0.1:")
-        started = time.monotonic()
-        proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=20)
-    finally:
-        proc.kill()
-    assert proc.returncode == 0 and time.monotonic() - started < 15
-    assert "rigc view: the server did not stop within 1 s; exiting" in err and "Traceback" not in err
-    library = code.replace(
-        "from rigc.cli import console\nconsole()", "from rigc.cli import main\nmain(sys.argv[1:])"
-    )
-    proc = subprocess.Popen(
-        [sys.executable, "-c", "import sys\n" + library, "view", str(BIPED), "--port", "0"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    try:
-        assert proc.stdout.readline().startswith("rigc: biped: the poser is at")
-        proc.send_signal(signal.SIGINT)
-        with pytest.raises(subprocess.TimeoutExpired):
-            proc.communicate(timeout=4)  # main() in Python: the hanging stop is the caller's
-    finally:
-        proc.kill()
-        proc.communicate()
-
-
 def test_rigc_view_serves_prints_the_url_reloads_on_save_and_ctrl_c_exits_0(biped_copy):
     proc = subprocess.Popen(
         [*RIGC, "view", str(biped_copy), "--port", "0", "--pose", "walk"],

@@ -10,9 +10,7 @@ without it, one line says so (exit 2).
 from __future__ import annotations
 
 import argparse
-import os
 import sys
-import threading
 
 from rigc.commands import options
 from rigc.diagnostics import EXIT_OK, UsageError, print_diagnostics
@@ -33,7 +31,6 @@ from rigc.view.server import (
 )
 
 DEFAULT_PORT = 8080
-STOP_SECONDS = 10.0  # Ctrl-C: the most a graceful stop (worker, server, threads) may take
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -119,29 +116,10 @@ def _serve(args: argparse.Namespace) -> int:
         reload = LiveReload(poser, args.spec, args.root, _to_stderr, quiet=args.quiet, fmt=args.format)
         reload.run()
     finally:
-        if args.console:  # the `rigc` process: never left running by a stop that hangs
-            _exit_if_stuck()
         if poser is not None:
             poser.stop()
         stop_server(server)
     return EXIT_OK
-
-
-def _exit_if_stuck() -> None:
-    """Ctrl-C ends the `rigc view` process with exit 0 (the contract) even if the graceful stop
-    hangs: a daemon timer ends the process STOP_SECONDS after the stop began, whatever still runs
-    then (a thread of viser's, or the interpreter's join of one at exit); only in the `rigc`
-    process itself, never in a Python caller's. Why: once, in CI, the
-    process outlived its SIGINT by 30 s and was never reproduced in 60 runs since; a viewer that
-    will not quit on Ctrl-C is worse than one that quits without joining every thread."""
-
-    def stop_now() -> None:
-        _to_stderr(f"rigc view: the server did not stop within {STOP_SECONDS:g} s; exiting")
-        os._exit(EXIT_OK)
-
-    timer = threading.Timer(STOP_SECONDS, stop_now)
-    timer.daemon = True
-    timer.start()
 
 
 def _to_stderr(text: str) -> None:
