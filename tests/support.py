@@ -7,6 +7,7 @@ import ast
 import contextlib
 import functools
 import importlib.util
+import signal
 import subprocess
 import sys
 from collections.abc import Callable, Iterator
@@ -89,10 +90,22 @@ def assert_same_bytes_in_two_processes(
             assert data == files[name], f"{name} differs between compiles a and {run}"
 
 
+def sigint_default() -> None:
+    """For Popen's preexec_fn: the child gets Ctrl-C's default action back. A test run from a
+    background job (`make test &`, nohup, some CI runners) has SIGINT ignored, as shells do for
+    asynchronous commands, and a child inherits that: its Ctrl-C test would wait forever."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def start_rigc(*args: object) -> subprocess.Popen:
-    """`rigc ARGS...` as a running process (a server: `rigc view`), its output as text pipes."""
+    """`rigc ARGS...` as a running process (a server: `rigc view`), its output as text pipes,
+    Ctrl-C-able whatever the test run's own SIGINT disposition (`sigint_default`)."""
     return subprocess.Popen(
-        [*RIGC, *map(str, args)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        [*RIGC, *map(str, args)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=sigint_default,
     )
 
 

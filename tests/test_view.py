@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from support import RIGC, loaded_after, modules_importing, posers
+from support import RIGC, loaded_after, modules_importing, posers, sigint_default
 
 from rigc.compiler import compile_rig
 from rigc.frontend import load_rig
@@ -545,6 +545,7 @@ def test_rigc_view_serves_prints_the_url_reloads_on_save_and_ctrl_c_exits_0(bipe
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=sigint_default,
     )
     err_lines: list[str] = []
     reader = threading.Thread(target=lambda: err_lines.extend(proc.stderr), daemon=True)
