@@ -22,14 +22,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from rigc.commands.expand import to_yaml
 from rigc.compiler import compile_rig
 from rigc.diagnostics import SpecError
 from rigc.frontend import load_expanded, load_rig
-from rigc.geometry.skeleton import compute_skeleton
+from rigc.geometry.skeleton import compute_skeleton, pose_skinning
 from rigc.golden.fingerprint import model_size
 from tests.support import run_rigc
 
@@ -321,24 +321,6 @@ def _nearest(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def test_random_twins_pose_as_mirror_images(rig, data, tmp_path_factory):
     plane, skeleton, parts = rig
     normal = "xyz".index(plane)
-    # Two round parts of one size meet with exactly coplanar faces, and manifold3d's booleans
-    # resolve exact coplanarity by a symbolic perturbation that is not mirror-symmetric: the
-    # twin side is the same surface but triangulated differently (found by hypothesis: two
-    # 3-segment capsules of radius 0.062 end to end). Specs with such contacts keep the
-    # property as a surface, not vertex by vertex; here every round part has its own size, and
-    # no bone holds the wedge twice turned and scaled alike (hypothesis again: two wedges on one
-    # bone, 0.1 apart along a side face's plane, so those faces were coplanar).
-    wedges = [
-        (p["bone"], tuple(p.get("rotate", ())), tuple(p.get("scale", ()))) for p in parts if "mesh" in p
-    ]
-    assume(len(set(wedges)) == len(wedges))
-    round_parts = [
-        (k, tuple(sorted(p[k].items())), p.get("segments"))
-        for p in parts
-        for k in ("capsule", "cylinder")
-        if k in p
-    ]
-    assume(len(set(round_parts)) == len(round_parts))
 
     def value(lim):
         inside = (
@@ -390,18 +372,78 @@ def test_random_twins_pose_as_mirror_images(rig, data, tmp_path_factory):
             sign = np.round(np.diag(d))[("tx", "ty", "tz").index(a)]
             expected = None if lim is None else (lim if sign > 0 else (-lim[1], -lim[0]))
             assert tlim == expected, f"{j.name} {a}: twin slide {tlim}, mirror of {lim} is {expected}"
-    # the posed mesh at the mirrored pose is the reflection of the posed mesh
+    # every joint moves in the mirrored pose as the reflection of its twin's move in the pose
+    twin_index = np.array([rig_model.joint_index(twin[j.name]) for j in rig_model.joints])
+    reflect = np.diag([*np.diag(m), 1.0])
+    moves_a = pose_skinning(skel, rig_model.pose("a"))
+    moves_b = pose_skinning(skel, rig_model.pose("b"))
+    err = np.abs(moves_b[twin_index] - reflect @ moves_a @ reflect).max()
+    assert err <= 1e-9 * max(size, 1.0), f"a twin's move is not the mirror of its joint's: {err:.2e}"
+    # the rest mesh is its own mirror image, and so the posed meshes are
     rest = c.points.astype(np.float64)
     pair, dist = _nearest(rest @ m, rest)
-    assert dist.max() <= 1e-9 * size, "the rest mesh is not its own mirror image"
-    twin_index = np.array([rig_model.joint_index(twin[j.name]) for j in rig_model.joints])
-    assert (c.joint_of_vertex[pair] == twin_index[c.joint_of_vertex]).all(), (
-        "a mirrored vertex binds to another joint"
+    matched = dist <= 1e-9 * size
+    # Where two parts of one side meet with exactly coincident faces (equal capsules end to end,
+    # two boxes flush, a sphere on a capsule's cap of its radius), manifold3d breaks the tie by
+    # a symbolic perturbation that is not mirror-symmetric: there the other side is the same
+    # surface, but triangulated differently or with the faces owned by the other part
+    # (docs/spec.md says so). Elsewhere a vertex's mirror is a vertex with the twin parts'
+    # triangles around it, which the seam rule must bind to the twin joint.
+    parts_at = _parts_at_vertices(c)
+    part_twin = _part_twins(c.rig, twin_index)
+    same_parts = np.array(
+        [ok and {part_twin[q] for q in parts_at[i]} == parts_at[pair[i]] for i, ok in enumerate(matched)]
+    )
+    bound_alike = c.joint_of_vertex[pair] == twin_index[c.joint_of_vertex]
+    assert bound_alike[same_parts].all(), (
+        "a mirrored vertex with the twin parts around it binds to another joint"
     )
     a, b = c.posed_points("a"), c.posed_points("b")
-    err = np.linalg.norm(a[:, :] @ m - b[pair], axis=1).max()
+    err = np.linalg.norm(a[same_parts] @ m - b[pair[same_parts]], axis=1).max()
     assert err <= 1e-9 * size, f"posed mirror differs by {err / size:.2e} of the size"
+    if same_parts.all():
+        event("mirror image vertex for vertex")
+    else:
+        event("mirror image as a surface (coincident faces)")
+        _assert_same_solid(c, m)
     expand_round_trip(path)
+
+
+def _parts_at_vertices(c) -> list[set[int]]:
+    """For every vertex, the parts whose triangles have it as a corner."""
+    at: list[set[int]] = [set() for _ in range(len(c.points))]
+    for vertex, part in zip(c.faces.reshape(-1).tolist(), np.repeat(c.face_part, 3).tolist(), strict=True):
+        at[vertex].add(part)
+    return at
+
+
+def _part_twins(rig, twin_index: np.ndarray) -> list[int]:
+    """Each part's twin: the k-th part on a bone's twin for the bone's k-th part (twins keep the
+    order), itself on a centre bone."""
+    on_bone: dict[int, list[int]] = {}
+    for k, part in enumerate(rig.parts):
+        on_bone.setdefault(part.bone, []).append(k)
+    return [on_bone[int(twin_index[p.bone])][on_bone[p.bone].index(k)] for k, p in enumerate(rig.parts)]
+
+
+def _assert_same_solid(c, m: np.ndarray) -> None:
+    """The mesh and its reflection enclose the same solid: their symmetric difference has no
+    volume, by manifold3d's exact booleans."""
+    import manifold3d
+
+    def solid(points: np.ndarray, faces: np.ndarray):
+        shape = manifold3d.Manifold(manifold3d.Mesh(points.astype(np.float32), faces.astype(np.uint32)))
+        assert shape.status() == manifold3d.Error.NoError, shape.status()
+        return shape
+
+    rest = c.points.astype(np.float64)
+    mesh = solid(rest, c.faces)
+    mirrored = solid(rest @ m, c.faces[:, ::-1])  # a reflection turns faces inward: swap corners
+    volume = mesh.volume()
+    apart = (mesh - mirrored).volume() + (mirrored - mesh).volume()
+    assert apart <= 1e-6 * volume, (
+        f"the mesh and its mirror image differ by {apart / volume:.2e} of the volume"
+    )
 
 
 def same_compile(a, b) -> None:
