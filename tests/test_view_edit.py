@@ -127,12 +127,18 @@ def test_the_gizmo_follows_the_sliders(biped_copy, serve):
 GRIPPER = gripper_spec("{ty: [0, 0.04], tz: [-0.02, 0.01], z: [-10, 10]}")
 
 
-def test_a_sliding_joint_slides_with_arrows_on_its_axes_within_its_limits(tmp_path, serve):
+def _gripper(tmp_path, serve):
+    """The test gripper served: (poser, the finger's joint index, the arm's)."""
     spec = tmp_path / "gripper.yaml"
     spec.write_text(GRIPPER)
     poser = serve(spec)
-    rig, manip, state = poser.compiled.rig, poser.manip, poser.state
-    finger, arm = rig.joint_index("finger"), rig.joint_index("arm")
+    rig = poser.compiled.rig
+    return poser, rig.joint_index("finger"), rig.joint_index("arm")
+
+
+def test_a_sliding_joint_slides_with_arrows_on_its_axes_within_its_limits(tmp_path, serve):
+    poser, finger, arm = _gripper(tmp_path, serve)
+    manip, state = poser.manip, poser.state
     manip.select(arm)
     assert not manip.slide_arrows.visible  # arm only turns
     poser.controls.sliders_of(arm)["x"].value = 40.0  # the finger's frame F turns with the arm
@@ -168,11 +174,8 @@ def test_a_sliding_joint_slides_with_arrows_on_its_axes_within_its_limits(tmp_pa
 
 def test_ik_counts_the_slides_of_the_chain(tmp_path, serve):
     """The IK handle of a slid joint reaches where the page draws the tail (slides included)."""
-    spec = tmp_path / "gripper.yaml"
-    spec.write_text(GRIPPER)
-    poser = serve(spec)
-    rig, manip, state = poser.compiled.rig, poser.manip, poser.state
-    finger, arm = rig.joint_index("finger"), rig.joint_index("arm")
+    poser, finger, arm = _gripper(tmp_path, serve)
+    manip, state = poser.manip, poser.state
     lengths = poser.compiled.skeleton.lengths
 
     def tail() -> np.ndarray:

@@ -57,11 +57,18 @@ def main(out: Path) -> None:
         time.sleep(2.0)
         page.screenshot(path=out / "view-biped-sit.png")
     finally:
-        browser.close()
-        poser.stop()
-        stop_server(server)
+        _close(browser, poser, server)
 
     manipulation(out)
+
+
+def _close(browser, poser, server, tmp: Path | None = None) -> None:
+    """The page, the poser, the server and the scratch folder, in that order."""
+    browser.close()
+    poser.stop()
+    stop_server(server)
+    if tmp is not None:
+        shutil.rmtree(tmp, ignore_errors=True)
 
 
 def manipulation(out: Path) -> None:
@@ -102,10 +109,7 @@ def manipulation(out: Path) -> None:
         time.sleep(2.5)
         page.screenshot(path=out / "view-edit-mode.png")
     finally:
-        browser.close()
-        poser.stop()
-        stop_server(server)
-        shutil.rmtree(tmp, ignore_errors=True)
+        _close(browser, poser, server, tmp)
 
 
 def slide(out: Path) -> None:
@@ -143,10 +147,7 @@ def slide(out: Path) -> None:
         page = browser.page
         page.screenshot(path=out / "view-slide.png")
     finally:
-        browser.close()
-        poser.stop()
-        stop_server(server)
-        shutil.rmtree(tmp, ignore_errors=True)
+        _close(browser, poser, server, tmp)
 
 
 if __name__ == "__main__":
