@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -24,7 +25,7 @@ from rigc.backends import write_outputs
 from rigc.compiler import compile_rig
 from rigc.frontend import load_rig
 from rigc.golden.fingerprint import compare, fingerprint, model_size
-from rigc.importers.urdf import identifier
+from rigc.importers.urdf import description_stem, identifier
 from rigc.model import Pose
 
 REL_TOL = 1e-6  # of the model size
@@ -578,3 +579,70 @@ def test_import_cli_expands_xacro(tmp_path):
     res = run_rigc("import", "urdf", plain, "--xacro-arg", "hand=true", "-o", tmp_path / "plain.yaml")
     assert res.returncode == 2 and "--xacro-arg is for .xacro files" in res.stderr
     assert not any((tmp_path / n).exists() for n in ("nopkg.yaml", "bad.yaml", "plain.yaml"))
+
+
+def test_import_xacro_args_and_packages_as_a_user_types_them(tmp_path):
+    """xacro's own NAME:=VALUE works like NAME=VALUE; an arg the description does not declare
+    is an error naming the args it does (xacro would silently use the default); a relative
+    --package folder means the same for $(find) as for package:// (from where rigc runs); a
+    package missing deep inside a property a macro evaluates is named plainly; a newline in an
+    arg cannot leave the spec's first-line comment."""
+    from robot_support import ROBOTS_DIR
+
+    shutil.copytree(ROBOTS_DIR / "panda", tmp_path / "franka_description")
+    xacro = Path("franka_description") / "robots" / "panda" / "panda.urdf.xacro"
+    common = (
+        "import",
+        "urdf",
+        xacro,
+        "--geometry",
+        "collision",
+        "--package",
+        "franka_description=franka_description",
+    )
+    res = run_rigc(*common, "--xacro-arg", "hand:=true", "-o", "colon.yaml", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert "name: panda_finger_joint1" in (tmp_path / "colon.yaml").read_text()
+    res = run_rigc(*common, "--xacro-arg", "hnad=true", "-o", "typo.yaml", cwd=tmp_path)
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    assert (
+        "--xacro-arg hnad: the description declares no such arg (its args: arm_id, gazebo, hand,"
+        in res.stderr
+    )
+    res = run_rigc(
+        *common,
+        "--xacro-arg",
+        "hand=true",
+        "--xacro-arg",
+        "arm_id=pa\nname: x",
+        "-o",
+        "nl.yaml",
+        cwd=tmp_path,
+    )
+    assert res.returncode == 0, res.stderr
+    first, second = (tmp_path / "nl.yaml").read_text().splitlines()[:2]
+    assert "xacro arg arm_id=pa\\x0aname: x" in first and second == "rigc: 1"
+    nested = tmp_path / "nested.urdf.xacro"
+    nested.write_text(
+        '<robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="r">'
+        '<xacro:property name="p" value="$(find nopkg)"/>'
+        '<xacro:macro name="m" params="q:=${p}"><link name="base"/></xacro:macro><xacro:m/></robot>'
+    )
+    res = run_rigc("import", "urdf", nested, "-o", tmp_path / "nested.yaml")
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    (line,) = res.stderr.strip().splitlines()
+    assert line.endswith(
+        "xacro could not expand it: it asks for $(find nopkg); pass --package nopkg=DIR (the package's folder)"
+    )
+    assert not any((tmp_path / n).exists() for n in ("typo.yaml", "nested.yaml"))
+
+
+def test_description_stem_keeps_the_name_dots():
+    for name, stem in (
+        ("panda.urdf.xacro", "panda"),
+        ("panda.xacro", "panda"),
+        ("robot.v2.xacro", "robot.v2"),
+        ("robot.v2.urdf", "robot.v2"),
+        ("robot.v2.URDF.xacro", "robot.v2"),
+    ):
+        assert description_stem(Path(name)) == stem, name

@@ -5,6 +5,7 @@ write the spec of a robot description. The work is rigc.importers.urdf's; this o
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 import time
 from pathlib import Path
@@ -23,10 +24,15 @@ def _package(value: str) -> tuple[str, str]:
 
 
 def _xacro_arg(value: str) -> tuple[str, str]:
+    """NAME=VALUE, or xacro's own NAME:=VALUE."""
     name, sep, text = value.partition("=")
-    if not sep or not name:
+    name = name.removesuffix(":")
+    if not sep or not _ARG_NAME.fullmatch(name):
         raise argparse.ArgumentTypeError(f"'{value}' is not NAME=VALUE (e.g. --xacro-arg hand=true)")
     return name, text
+
+
+_ARG_NAME = re.compile(r"[A-Za-z_][\w.-]*")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -56,7 +62,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="append",
         default=[],
         metavar="NAME=VALUE",
-        help="a .xacro file's $(arg NAME), as xacro's NAME:=VALUE (repeatable)",
+        help="a .xacro file's $(arg NAME), as xacro's NAME:=VALUE (either form; repeatable)",
     )
 
 

@@ -160,9 +160,13 @@ def is_xacro(path: Path) -> bool:
 
 
 def description_stem(path: Path) -> str:
-    """The description's name without its extensions: `panda` of panda.urdf.xacro and of
-    panda.urdf (a name with other dots keeps them: robot.v2.urdf is robot.v2)."""
-    return Path(path.stem).stem if is_xacro(path) else path.stem
+    """The description's name without its extensions: `panda` of panda.urdf.xacro, panda.xacro
+    and panda.urdf (a name with other dots keeps them: robot.v2.urdf and robot.v2.xacro are
+    robot.v2)."""
+    stem = path.stem
+    if is_xacro(path) and Path(stem).suffix.lower() == ".urdf":
+        stem = Path(stem).stem
+    return stem
 
 
 def expand_xacro(path: Path, packages: dict[str, Path], args: dict[str, str]) -> bytes:
@@ -186,7 +190,7 @@ def expand_xacro(path: Path, packages: dict[str, Path], args: dict[str, str]) ->
             raise _UnknownPackage(
                 f"it asks for $(find {name}); pass --package {name}=DIR (the package's folder)"
             )
-        return str(packages[name])
+        return str(packages[name].absolute())  # xacro joins a relative one to the including file's folder
 
     shim = types.ModuleType("ament_index_python.packages")
     shim.get_package_share_directory = share_directory  # type: ignore[attr-defined]
@@ -194,11 +198,11 @@ def expand_xacro(path: Path, packages: dict[str, Path], args: dict[str, str]) ->
     parent.packages = shim  # type: ignore[attr-defined]
     saved = {k: sys.modules.get(k) for k in ("ament_index_python", "ament_index_python.packages")}
     sys.modules.update({"ament_index_python": parent, "ament_index_python.packages": shim})
+    mappings = _ArgsAsked(args)
     try:
-        return xacro.process_file(str(path), mappings=dict(args)).toxml(encoding="utf-8")
+        document = xacro.process_file(str(path), mappings=mappings)
     except Exception as exc:  # xacro says what went wrong (a macro, an include, an expression)
-        causes = (exc, exc.__cause__, exc.__context__)
-        unknown = next((c for c in causes if isinstance(c, _UnknownPackage)), None)
+        unknown = _unknown_package(exc)
         detail = str(unknown) if unknown else " ".join(str(exc).split())
         raise UsageError(f"{path}: xacro could not expand it: {detail}") from None
     finally:
@@ -207,10 +211,54 @@ def expand_xacro(path: Path, packages: dict[str, Path], args: dict[str, str]) ->
                 sys.modules.pop(key, None)
             else:
                 sys.modules[key] = module
+    unused = sorted(set(args) - mappings.asked)
+    if unused:  # xacro ignores them: a typo would silently give the file's default
+        declared = ", ".join(sorted(mappings.asked)) or "none"
+        raise UsageError(
+            f"{path}: --xacro-arg {unused[0]}: the description declares no such arg (its args: {declared})"
+        )
+    return document.toxml(encoding="utf-8")
+
+
+class _ArgsAsked(dict):
+    """xacro's arg table, noting every name xacro asks it about: an `<xacro:arg>` declaration
+    asks whether the name was given, `$(arg NAME)` reads it."""
+
+    def __init__(self, given: dict[str, str]):
+        super().__init__(given)
+        self.asked: set[str] = set()
+
+    def __contains__(self, name: object) -> bool:
+        self.asked.add(str(name))
+        return super().__contains__(name)
+
+    def __getitem__(self, name: str) -> str:
+        self.asked.add(name)
+        return super().__getitem__(name)
+
+    def get(self, name: str, default=None):
+        self.asked.add(name)
+        return super().get(name, default)
 
 
 class _UnknownPackage(LookupError):
     """A .xacro's $(find NAME) of a package no --package names."""
+
+
+def _unknown_package(exc: BaseException) -> _UnknownPackage | None:
+    """The _UnknownPackage anywhere in an exception's chain of causes (xacro re-raises it
+    wrapped once per macro or property it was evaluating)."""
+    seen: set[int] = set()
+    pending: list[BaseException | None] = [exc]
+    while pending:
+        current = pending.pop()
+        if current is None or id(current) in seen:
+            continue
+        seen.add(id(current))
+        if isinstance(current, _UnknownPackage):
+            return current
+        pending += [current.__cause__, current.__context__]
+    return None
 
 
 def _load(path: Path, source: bytes | None = None) -> tuple[object, bool]:
@@ -565,7 +613,9 @@ def _rel(path: Path, spec_path: Path) -> str:
 def _spec_text(robot_name, origin: str, geometry, joints, parts, spec_path) -> str:
     """The spec; `origin`: the source file's name (and the xacro args it was expanded with)."""
     lines = [
-        f"# rigc spec imported from URDF {origin} (robot '{robot_name}', {geometry} geometry) by rigc import urdf",
+        _comment(
+            f"# rigc spec imported from URDF {origin} (robot '{robot_name}', {geometry} geometry) by rigc import urdf"
+        ),
         "rigc: 1",
         f"name: {identifier(robot_name)}",
         "up_axis: Z",
@@ -574,10 +624,10 @@ def _spec_text(robot_name, origin: str, geometry, joints, parts, spec_path) -> s
         "skeleton:",
     ]
     for joint in joints:
-        comment = f"  # URDF {'link' if joint.parent < 0 else 'joint'} moving link '{joint.link}'"
+        comment = _comment(f"  # URDF {'link' if joint.parent < 0 else 'joint'} moving link '{joint.link}'")
         lines.append(f"  - name: {joint.name}{comment}")
         if joint.comment:
-            lines.append(f"    # {joint.comment}")
+            lines.append(_comment(f"    # {joint.comment}"))
         if joint.parent >= 0:
             lines.append(f"    parent: {joints[joint.parent].name}")
             at = joint.head - joints[joint.parent].head
@@ -615,7 +665,21 @@ def _spec_text(robot_name, origin: str, geometry, joints, parts, spec_path) -> s
 
 
 def _quote(text: str) -> str:
-    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    """A YAML double-quoted scalar; control characters as escapes (a raw newline would fold)."""
+    return '"' + _CONTROL.sub(_escape, text.replace("\\", "\\\\").replace('"', '\\"')) + '"'
+
+
+def _comment(text: str) -> str:
+    """Text from the description made safe for a `#` comment: a newline in a name or an xacro
+    argument would otherwise end the comment and put the rest into the spec as YAML."""
+    return _CONTROL.sub(_escape, text)
+
+
+_CONTROL = re.compile(r"[\x00-\x1f\x7f]")
+
+
+def _escape(match: re.Match) -> str:
+    return f"\\x{ord(match.group()):02x}"
 
 
 def _overlapping_parts(text: str, spec_path: Path, parts: list[_Part], shown: str) -> list[int]:
