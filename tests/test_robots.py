@@ -358,6 +358,43 @@ def test_primitives_without_volume_are_left_out_with_a_warning(tmp_path):
     )
 
 
+def test_meshes_without_volume_are_left_out_and_unreadable_ones_refused(tmp_path):
+    """A mesh that no repair makes a solid because it holds no volume (a flat plate, only
+    lines) is left out like a zero-size primitive, with a warning; a file that is no mesh at
+    all (an empty or corrupt STL) refuses the robot, naming the URDF, the link and the file."""
+    (tmp_path / "plate.obj").write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n")
+    (tmp_path / "wire.obj").write_text("v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n")
+    (tmp_path / "empty.stl").write_bytes(b"")
+    body = """<robot name="plated">
+  <link name="base"><visual><geometry><box size="0.2 0.2 0.1"/></geometry></visual></link>
+  <link name="tool"><visual><geometry><mesh filename="MESH"/></geometry></visual></link>
+  <joint name="flange" type="revolute"><parent link="base"/><child link="tool"/>
+    <origin xyz="0 0 0.3"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>
+"""
+    for mesh, why in (
+        ("plate.obj", "the mesh encloses no volume: it is flat"),
+        ("wire.obj", "the mesh has no faces of any area"),
+    ):
+        urdf = tmp_path / f"{mesh}.urdf"
+        urdf.write_text(body.replace("MESH", mesh))
+        out = tmp_path / f"{mesh}.yaml"
+        res = run_rigc("import", "urdf", urdf, "-o", out)
+        assert res.returncode == 0, res.stderr
+        assert (
+            f"warning: link 'tool': its visual mesh '{mesh}' has no volume ({why}); left out of the spec"
+            in res.stderr
+        )
+        assert "mesh:" not in out.read_text()
+        assert run_rigc("compile", out, "-o", tmp_path / f"{mesh}.usda").returncode == 0
+    urdf = tmp_path / "empty.urdf"
+    urdf.write_text(body.replace("MESH", "empty.stl"))
+    res = run_rigc("import", "urdf", urdf, "-o", tmp_path / "empty.yaml")
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    assert res.stderr.strip() == f"error: {urdf}: link 'tool': mesh 'empty.stl': the file is empty (0 bytes)"
+    assert not (tmp_path / "empty.yaml").exists()
+
+
 def test_rest_outside_limits_warned_on_a_quadruped(tmp_path):
     """The A1's calves' limits exclude 0: the compile says so, once per calf, naming the limit."""
     spec, _urdf, _configs = import_robot("a1", tmp_path)

@@ -431,8 +431,20 @@ def _parts(robot, geometry, joints, link_joint, link_rest, urdf_path, packages, 
             if "mesh" in shape:
                 file = shape["mesh"]["file"]
                 if file not in repairs:
-                    repairs[file] = _repair_for(file, item.geometry.mesh.filename)
+                    uri = item.geometry.mesh.filename
+                    try:
+                        repairs[file] = _repair_for(file, uri)
+                    except meshes.NoVolumeError as exc:
+                        repairs[file] = (
+                            None,
+                            f"its {geometry} mesh '{uri}' has no volume ({_first_phrase(str(exc))})",
+                        )
+                    except UsageError as exc:
+                        raise UsageError(f"{urdf_path}: link '{link.name}': {exc}") from None
                 repair, note = repairs[file]
+                if repair is None and note is not None:
+                    left_out.append(f"link '{link.name}': {note}")
+                    continue
                 if repair is not None:
                     shape["mesh"]["repair"] = repair
                     notes.append(f"link '{link.name}': {note}")
@@ -467,13 +479,21 @@ def _no_volume(shape: dict) -> str | None:
 
 def _repair_for(file: Path, uri: str) -> tuple[str | None, str | None]:
     """(the first `repair` that makes the mesh file a closed solid, None when it is one as it
-    is; a note saying why and what it does). When nothing does (an unreadable or flat file),
-    no repair: the compile check that follows refuses the part with the file's own message."""
+    is; a note saying why and what it does). Raises the mesh stage's NoVolumeError when the
+    file holds no volume however repaired (flat, or only lines), and UsageError naming `uri`
+    when it cannot be read as a mesh at all."""
     found: list[str] = []  # what each try left wrong, in the words of the mesh stage
     for repair in (None, "holes", "hull"):
         try:
             meshes.load_mesh(file, repair=repair)
+        except meshes.NoVolumeError:
+            if repair == "hull":
+                raise
+            found.append("it encloses no volume")
+            continue
         except meshes.MeshFileError as exc:
+            if repair is None:
+                _readable(file, uri)
             found.append(_first_phrase(str(exc)))
             continue
         if repair is None:
@@ -488,7 +508,18 @@ def _repair_for(file: Path, uri: str) -> tuple[str | None, str | None]:
             f"one ({found[1]}); the spec uses its convex hull (`repair: hull`), which only "
             "approximates its shape: fix the file, or try --geometry collision"
         )
-    return None, None
+    raise AssertionError("the hull of a mesh with volume is a closed solid")
+
+
+def _readable(file: Path, uri: str) -> None:
+    """Raise UsageError when the file cannot be read as a mesh at all (unreadable, empty):
+    no repair changes that, so the robot cannot be imported as it is."""
+    from rigc.meshes.formats import read_mesh
+
+    try:
+        read_mesh(file)
+    except meshes.MeshFileError as exc:
+        raise UsageError(f"mesh '{uri}': {exc}") from None
 
 
 def _first_phrase(message: str) -> str:

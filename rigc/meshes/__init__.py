@@ -16,12 +16,12 @@ import importlib
 import os
 from typing import TYPE_CHECKING
 
-from rigc.meshes.errors import MeshFileError
+from rigc.meshes.errors import MeshFileError, NoVolumeError
 
 if TYPE_CHECKING:
     from rigc.meshes import load
 
-__all__ = ["MeshFileError", "load_mesh", "unsupported_message"]
+__all__ = ["MeshFileError", "NoVolumeError", "load_mesh", "unsupported_message"]
 
 
 def load_mesh(

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from rigc.meshes.errors import MeshFileError
+from rigc.meshes.errors import MeshFileError, NoVolumeError
 from rigc.meshes.measure import triangle_normals
 
 MAX_FILE_BYTES = 256 * 1024 * 1024
@@ -58,8 +58,8 @@ class Format:
     read: Callable[[bytes], RawMesh]
 
 
-def fail(message: str) -> MeshFileError:
-    return MeshFileError(message)
+def fail(message: str, no_volume: bool = False) -> MeshFileError:
+    return NoVolumeError(message) if no_volume else MeshFileError(message)
 
 
 def plural(n: int, word: str, many: str | None = None) -> str:

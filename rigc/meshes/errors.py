@@ -1,4 +1,4 @@
-"""The one error of the mesh stage (light: the front end imports it before any mesh is read)."""
+"""The errors of the mesh stage (light: the front end imports them before any mesh is read)."""
 
 from __future__ import annotations
 
@@ -16,3 +16,9 @@ class MeshFileError(Exception):
 
     def __str__(self) -> str:
         return self.message
+
+
+class NoVolumeError(MeshFileError):
+    """The file's geometry encloses no volume at all (every face a point or a line, or the
+    whole mesh flat): no repair can make a solid of it. The URDF importer leaves such a shape
+    out, as it does a zero-size primitive; a spec's part gets the error as any other."""

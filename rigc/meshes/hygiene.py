@@ -130,7 +130,7 @@ def clean(raw: RawMesh, weld: float | None = None) -> Cleaned:
     if dups:
         changes.append(f"dropped {plural(dups, 'duplicated face')} (the same triangle twice)")
     if len(faces) == 0:
-        raise fail("the mesh has no faces of any area (every face is a point or a line)")
+        raise fail("the mesh has no faces of any area (every face is a point or a line)", no_volume=True)
     if not (zero_faces or welded[1] or dups):
         # no face dropped: every merged position is a corner of some face (no compaction pass),
         # and the faces are those the line prefilter took the volume terms of

@@ -205,7 +205,10 @@ def _orient(p: np.ndarray, faces: np.ndarray, terms: np.ndarray | None = None):
             if n_shells > 1
             else "the mesh encloses"
         )
-        raise fail(f"{what} no volume{where}: it is flat (two-sided faces, or all in one plane)")
+        raise fail(
+            f"{what} no volume{where}: it is flat (two-sided faces, or all in one plane)",
+            no_volume=bool(flat.all()),
+        )
     # inside out as a whole (negative total): turn every shell first
     whole = vol.sum() < 0
     if whole:
@@ -225,7 +228,7 @@ def _orient(p: np.ndarray, faces: np.ndarray, terms: np.ndarray | None = None):
         faces[rf] = faces[rf][:, ::-1]
     volume = float(vol.sum())
     if not volume > 0:
-        raise fail("the mesh encloses no volume")
+        raise fail("the mesh encloses no volume", no_volume=True)
     return faces, volume, bool(reverse.any())
 
 
