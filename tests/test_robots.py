@@ -395,6 +395,37 @@ def test_meshes_without_volume_are_left_out_and_unreadable_ones_refused(tmp_path
     assert not (tmp_path / "empty.yaml").exists()
 
 
+def test_names_yaml_reads_as_other_values_and_zero_scaled_meshes(tmp_path):
+    """A robot named `null` with a link named `true` (valid identifiers, but YAML's booleans
+    and null when written plain) imports to a spec that compiles with those names; a mesh
+    scaled by 0 on an axis is left out like a zero-size box."""
+    (tmp_path / "cube.obj").write_text(
+        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
+        "f 1 4 3\nf 1 3 2\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n"
+    )
+    urdf = tmp_path / "keywords.urdf"
+    urdf.write_text(
+        """<robot name="null">
+  <link name="false"><visual><geometry><box size="0.2 0.2 0.1"/></geometry></visual></link>
+  <link name="true"><visual><geometry><mesh filename="cube.obj" scale="0.1 0.1 0.1"/></geometry></visual>
+    <visual><geometry><mesh filename="cube.obj" scale="0.1 0 0.1"/></geometry></visual></link>
+  <joint name="True" type="revolute"><parent link="false"/><child link="true"/>
+    <origin xyz="0 0 0.3"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>
+"""
+    )
+    out = tmp_path / "keywords.yaml"
+    res = run_rigc("import", "urdf", urdf, "-o", out)
+    assert res.returncode == 0, res.stderr
+    assert (
+        "link 'true': its visual mesh 'cube.obj' has scale [0.1, 0, 0.1], no volume; left out" in res.stderr
+    )
+    rig = load_rig(out)
+    assert rig.name == "null" and [j.name for j in rig.joints] == ["false", "True"]
+    assert [(p.name, rig.joints[p.bone].name) for p in rig.parts] == [("false", "false"), ("true", "True")]
+    assert run_rigc("compile", out, "-o", tmp_path / "keywords.usda").returncode == 0
+
+
 def test_rest_outside_limits_warned_on_a_quadruped(tmp_path):
     """The A1's calves' limits exclude 0: the compile says so, once per calf, naming the limit."""
     spec, _urdf, _configs = import_robot("a1", tmp_path)
@@ -546,7 +577,10 @@ def test_importer_names_a_nameless_robot_and_refuses_a_fragment_and_other_xml(tm
     )
     res = run_rigc("import", "urdf", fragment, "-o", tmp_path / "gripper.yaml")
     assert res.returncode == 2 and "Traceback" not in res.stderr
-    assert "joint 'mount' names parent link 'left_hand', which the file does not define" in res.stderr
+    assert (
+        f"error: {fragment}: URDF robot 'gripper': joint 'mount' names parent link 'left_hand', which the file does not define"
+        in res.stderr
+    )
     assert not (tmp_path / "gripper.yaml").exists()
     sdf = tmp_path / "model.urdf"
     sdf.write_text('<sdf version="1.6"><model name="m"/></sdf>')

@@ -87,6 +87,15 @@ def identifier(name: str) -> str:
     return out if out and not out[0].isdigit() else "_" + out
 
 
+def _plain(name: str) -> str:
+    """An identifier as a YAML value that reads back as that string: quoted when YAML's core
+    schema would read it as a boolean or null (a link named `true`, a robot named `null`)."""
+    return f'"{name}"' if _RESERVED.fullmatch(name) else name
+
+
+_RESERVED = re.compile(r"true|True|TRUE|false|False|FALSE|null|Null|NULL")
+
+
 def import_urdf(
     urdf_path: Path,
     spec_path: Path,
@@ -108,9 +117,12 @@ def import_urdf(
         raise UsageError(f"{urdf_path}: --xacro-arg is for .xacro files; this one is plain URDF")
     source = expand_xacro(urdf_path, packages, xacro_args or {}) if xacro else None
     robot, unnamed = _load(urdf_path, source)
-    joints, link_joint, link_rest = _skeleton(robot)
     left_out: list[str] = [f"its <robot> has no name; the spec names it '{robot.name}'"] if unnamed else []
-    parts = _parts(robot, geometry, joints, link_joint, link_rest, urdf_path, packages, left_out)
+    try:  # what the robot's joints, links and meshes make impossible, named in the file
+        joints, link_joint, link_rest = _skeleton(robot)
+        parts = _parts(robot, geometry, joints, link_joint, link_rest, urdf_path, packages, left_out)
+    except UsageError as exc:
+        raise UsageError(f"{urdf_path}: {exc}") from None
     if not parts:
         empty = [m for m in left_out if m.startswith("link ")]
         why = (
@@ -143,7 +155,7 @@ def _part_notes(text: str, parts: list[_Part], shown: str) -> list[Diagnostic]:
     for part in parts:
         if not part.notes:
             continue
-        start = lines.index(f"  - name: {part.name}")
+        start = lines.index(f"  - name: {_plain(part.name)}")
         ((kind, _),) = part.shape.items()
         line = next(k for k in range(start, len(lines)) if lines[k].startswith(f"    {kind}: "))
         out += [Diagnostic.warning(shown, line + 1, 5, "urdf-mesh-repaired", n) for n in part.notes]
@@ -424,6 +436,8 @@ def _parts(robot, geometry, joints, link_joint, link_rest, urdf_path, packages, 
             if shape is None:
                 continue
             empty = _no_volume(shape)
+            if scale is not None and min(map(abs, scale)) == 0:
+                empty = f"mesh '{item.geometry.mesh.filename}' has scale {_vec(scale)}"
             if empty:
                 left_out.append(f"link '{link.name}': its {geometry} {empty}, no volume")
                 continue
@@ -440,7 +454,7 @@ def _parts(robot, geometry, joints, link_joint, link_rest, urdf_path, packages, 
                             f"its {geometry} mesh '{uri}' has no volume ({_first_phrase(str(exc))})",
                         )
                     except UsageError as exc:
-                        raise UsageError(f"{urdf_path}: link '{link.name}': {exc}") from None
+                        raise UsageError(f"link '{link.name}': {exc}") from None
                 repair, note = repairs[file]
                 if repair is None and note is not None:
                     left_out.append(f"link '{link.name}': {note}")
@@ -648,7 +662,7 @@ def _spec_text(robot_name, origin: str, geometry, joints, parts, spec_path) -> s
             f"# rigc spec imported from URDF {origin} (robot '{robot_name}', {geometry} geometry) by rigc import urdf"
         ),
         "rigc: 1",
-        f"name: {identifier(robot_name)}",
+        f"name: {_plain(identifier(robot_name))}",
         "up_axis: Z",
         "meters_per_unit: 1.0",
         "facing: [1, 0, 0]  # ROS robots face +X",
@@ -656,11 +670,11 @@ def _spec_text(robot_name, origin: str, geometry, joints, parts, spec_path) -> s
     ]
     for joint in joints:
         comment = _comment(f"  # URDF {'link' if joint.parent < 0 else 'joint'} moving link '{joint.link}'")
-        lines.append(f"  - name: {joint.name}{comment}")
+        lines.append(f"  - name: {_plain(joint.name)}{comment}")
         if joint.comment:
             lines.append(_comment(f"    # {joint.comment}"))
         if joint.parent >= 0:
-            lines.append(f"    parent: {joints[joint.parent].name}")
+            lines.append(f"    parent: {_plain(joints[joint.parent].name)}")
             at = joint.head - joints[joint.parent].head
         else:
             at = joint.head
@@ -674,8 +688,8 @@ def _spec_text(robot_name, origin: str, geometry, joints, parts, spec_path) -> s
             lines.append("    dof: {}  # the base does not turn")
     lines.append("parts:")
     for part in parts:
-        lines.append(f"  - name: {part.name}")
-        lines.append(f"    bone: {joints[part.joint].name}")
+        lines.append(f"  - name: {_plain(part.name)}")
+        lines.append(f"    bone: {_plain(joints[part.joint].name)}")
         ((kind, body),) = part.shape.items()
         if kind == "mesh":
             repair = f", repair: {body['repair']}" if body.get("repair") else ""
