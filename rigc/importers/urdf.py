@@ -528,10 +528,8 @@ def _repair_for(file: Path, uri: str) -> tuple[str | None, str | None]:
 def _readable(file: Path, uri: str) -> None:
     """Raise UsageError when the file cannot be read as a mesh at all (unreadable, empty):
     no repair changes that, so the robot cannot be imported as it is."""
-    from rigc.meshes.formats import read_mesh
-
     try:
-        read_mesh(file)
+        meshes.read_mesh(file)
     except meshes.MeshFileError as exc:
         raise UsageError(f"mesh '{uri}': {exc}") from None
 

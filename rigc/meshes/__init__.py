@@ -3,8 +3,8 @@
 be a closed, manifold, outward-wound solid (`solid`); the maths and tolerances every stage
 shares (`measure`). Below the front end, which turns a part's file into model data with it.
 
-Entry points: `load_mesh(path, weld=None, repair=None)` -> SolidMesh, or MeshFileError; and
-`unsupported_message(ext)`, what to do with a file rigc cannot read. A spec without mesh parts
+Entry points: `load_mesh(path, weld=None, repair=None)` -> SolidMesh, or MeshFileError;
+`read_mesh(path)`, the file only read; and `unsupported_message(ext)`, what to do with a file rigc cannot read. A spec without mesh parts
 must not pay for numpy and the readers (`rigc validate` runs on every commit), so this module
 is light and imports `rigc.meshes.load` on first use; the import under TYPE_CHECKING is that
 same edge, there for import-linter (which checks it against the layers) and for readers.
@@ -21,7 +21,7 @@ from rigc.meshes.errors import MeshFileError, NoVolumeError
 if TYPE_CHECKING:
     from rigc.meshes import load
 
-__all__ = ["MeshFileError", "NoVolumeError", "load_mesh", "unsupported_message"]
+__all__ = ["MeshFileError", "NoVolumeError", "load_mesh", "read_mesh", "unsupported_message"]
 
 
 def load_mesh(
@@ -29,6 +29,12 @@ def load_mesh(
 ) -> load.SolidMesh:
     """A mesh file read, cleaned, repaired if asked and checked (see rigc.meshes.load)."""
     return importlib.import_module("rigc.meshes.load").load_mesh(path, weld, repair)
+
+
+def read_mesh(path: str | os.PathLike) -> load.RawMesh:
+    """A mesh file only read, as its format gives it (no hygiene, no checks): MeshFileError
+    when it is not a readable mesh file at all."""
+    return importlib.import_module("rigc.meshes.load").read_mesh(path)
 
 
 def unsupported_message(ext: str) -> str | None:

@@ -6,11 +6,20 @@ from __future__ import annotations
 
 import os
 
-from rigc.meshes.base import MeshFileError
+from rigc.meshes.base import MeshFileError, RawMesh
 from rigc.meshes.formats import FORMAT_NOTES, SUPPORTED, read_mesh, unsupported_message
 from rigc.meshes.solid import SolidMesh, solid_mesh
 
-__all__ = ["FORMAT_NOTES", "SUPPORTED", "MeshFileError", "SolidMesh", "load_mesh", "unsupported_message"]
+__all__ = [
+    "FORMAT_NOTES",
+    "SUPPORTED",
+    "MeshFileError",
+    "RawMesh",
+    "SolidMesh",
+    "load_mesh",
+    "read_mesh",
+    "unsupported_message",
+]
 
 
 def load_mesh(path: str | os.PathLike, weld: float | None = None, repair: str | None = None) -> SolidMesh:
