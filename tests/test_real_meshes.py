@@ -108,6 +108,32 @@ def test_repair_holes_winds_a_closed_mesh_whose_export_flipped_some_faces():
     assert solid_mesh(raw, repair="hull").volume > whole.volume  # the hull it had been given
 
 
+def test_collada_content_after_the_document_is_ignored_with_a_note(tmp_path):
+    """ros-industrial's KUKA LBR iiwa 14 base_link.dae goes on for 78 kB after its closing
+    </COLLADA> (lxml refuses such a file outright): rigc reads the document up to its end, says
+    so, and gets exactly the mesh of the file without the rest. A comment there is allowed XML
+    and needs no note; a document cut short is still refused."""
+    source = (REAL.parent / "cube_mm_nodes.dae").read_bytes()
+    clean = read_mesh(REAL.parent / "cube_mm_nodes.dae")
+    tailed = tmp_path / "tailed.dae"
+    tail = b"   \n        </polylist>\n      </mesh>\n    </geometry>\n"
+    tailed.write_bytes(source + tail)
+    after = len(source + tail) - source.index(b"</COLLADA>") - len(b"</COLLADA>")
+    raw = read_mesh(tailed)
+    assert raw.notes[0] == (
+        f"the file goes on for {after} bytes after its closing </COLLADA>; rigc read the document up to it and ignored the rest"
+    )
+    assert raw.notes[1:] == clean.notes
+    assert np.array_equal(raw.vertices, clean.vertices) and np.array_equal(raw.faces, clean.faces)
+    commented = tmp_path / "commented.dae"
+    commented.write_bytes(source + b"\n<!-- exported by hand -->\n")
+    assert read_mesh(commented).notes == clean.notes
+    cut = tmp_path / "cut.dae"
+    cut.write_bytes(source[: source.index(b"</COLLADA>")])
+    with pytest.raises(MeshFileError, match="the file is not a valid Collada file"):
+        read_mesh(cut)
+
+
 def test_collada_applies_the_unit_and_the_node_transforms():
     """tests/meshes/cube_mm_nodes.dae: one 2000 mm cube instanced at +3000 mm and, mirrored in X,
     at -3000 mm; read in metres, both instances outward (no inversion), two bodies."""

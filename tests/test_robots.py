@@ -360,11 +360,12 @@ def test_primitives_without_volume_are_left_out_with_a_warning(tmp_path):
 
 def test_meshes_without_volume_are_left_out_and_unreadable_ones_refused(tmp_path):
     """A mesh that no repair makes a solid because it holds no volume (a flat plate, only
-    lines) is left out like a zero-size primitive, with a warning; a file that is no mesh at
-    all (an empty or corrupt STL) refuses the robot, naming the URDF, the link and the file."""
+    lines, an empty file) is left out like a zero-size primitive, with a warning; a file that
+    is no mesh at all (a corrupt STL) refuses the robot, naming the URDF, the link and the file."""
     (tmp_path / "plate.obj").write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n")
     (tmp_path / "wire.obj").write_text("v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n")
     (tmp_path / "empty.stl").write_bytes(b"")
+    (tmp_path / "corrupt.stl").write_bytes(b"solid x\n" + bytes(range(256)))
     body = """<robot name="plated">
   <link name="base"><visual><geometry><box size="0.2 0.2 0.1"/></geometry></visual></link>
   <link name="tool"><visual><geometry><mesh filename="MESH"/></geometry></visual></link>
@@ -375,6 +376,7 @@ def test_meshes_without_volume_are_left_out_and_unreadable_ones_refused(tmp_path
     for mesh, why in (
         ("plate.obj", "the mesh encloses no volume: it is flat"),
         ("wire.obj", "the mesh has no faces of any area"),
+        ("empty.stl", "the file is empty"),
     ):
         urdf = tmp_path / f"{mesh}.urdf"
         urdf.write_text(body.replace("MESH", mesh))
@@ -387,12 +389,15 @@ def test_meshes_without_volume_are_left_out_and_unreadable_ones_refused(tmp_path
         )
         assert "mesh:" not in out.read_text()
         assert run_rigc("compile", out, "-o", tmp_path / f"{mesh}.usda").returncode == 0
-    urdf = tmp_path / "empty.urdf"
-    urdf.write_text(body.replace("MESH", "empty.stl"))
-    res = run_rigc("import", "urdf", urdf, "-o", tmp_path / "empty.yaml")
+    urdf = tmp_path / "corrupt.urdf"
+    urdf.write_text(body.replace("MESH", "corrupt.stl"))
+    res = run_rigc("import", "urdf", urdf, "-o", tmp_path / "corrupt.yaml")
     assert res.returncode == 2 and "Traceback" not in res.stderr
-    assert res.stderr.strip() == f"error: {urdf}: link 'tool': mesh 'empty.stl': the file is empty (0 bytes)"
-    assert not (tmp_path / "empty.yaml").exists()
+    (line,) = res.stderr.strip().splitlines()
+    assert line.startswith(
+        f"error: {urdf}: link 'tool': mesh 'corrupt.stl': the file is not a valid STL file"
+    )
+    assert not (tmp_path / "corrupt.yaml").exists()
 
 
 def test_names_yaml_reads_as_other_values_and_zero_scaled_meshes(tmp_path):
@@ -424,6 +429,44 @@ def test_names_yaml_reads_as_other_values_and_zero_scaled_meshes(tmp_path):
     assert rig.name == "null" and [j.name for j in rig.joints] == ["false", "True"]
     assert [(p.name, rig.joints[p.bone].name) for p in rig.parts] == [("false", "false"), ("true", "True")]
     assert run_rigc("compile", out, "-o", tmp_path / "keywords.usda").returncode == 0
+
+
+def test_urdf_xml_that_ros_reads_and_xml_does_not(tmp_path):
+    """Fetch's URDF uses `<sensor:camera>` without declaring `sensor` (urdfdom ignores
+    namespaces; lxml refuses the file): the import declares it, says so, and goes on. A URDF
+    saved with its xacro macros not run has no links: the error says why. Joints in a loop
+    leave no root: said so, not '0 root links ()'."""
+    urdf = tmp_path / "fetchlike.urdf"
+    urdf.write_text(
+        MINI.replace("</robot>", '<gazebo reference="base"><sensor:camera name="c"/></gazebo></robot>')
+    )
+    out = tmp_path / "fetchlike.yaml"
+    res = run_rigc("import", "urdf", urdf, "-o", out)
+    assert res.returncode == 0, res.stderr
+    assert (
+        f"{urdf}:0:0: warning: it uses the XML namespace prefix sensor without declaring it (ROS's parser "
+        "ignores namespaces, XML does not); read as if declared" in res.stderr
+    )
+    assert run_rigc("compile", out, "-o", tmp_path / "fetchlike.usda").returncode == 0
+    unexpanded = tmp_path / "unexpanded.urdf"
+    unexpanded.write_text(
+        '<robot name="v" xmlns:xacro="http://ros.org/wiki/xacro"><xacro:make_pelvis/><xacro:make_legs/></robot>'
+    )
+    res = run_rigc("import", "urdf", unexpanded, "-o", tmp_path / "unexpanded.yaml")
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    assert res.stderr.strip() == (
+        f"error: {unexpanded}: URDF robot 'v' defines no links; it still holds 2 xacro elements "
+        "(e.g. <xacro:make_pelvis>), which URDF ignores: import the .xacro it was made from"
+    )
+    loop = tmp_path / "loop.urdf"
+    loop.write_text(
+        '<robot name="o"><link name="a"/><link name="b"/>'
+        '<joint name="ab" type="fixed"><parent link="a"/><child link="b"/></joint>'
+        '<joint name="ba" type="fixed"><parent link="b"/><child link="a"/></joint></robot>'
+    )
+    res = run_rigc("import", "urdf", loop, "-o", tmp_path / "loop.yaml")
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    assert "URDF robot 'o': every link is some joint's child (its joints form a loop)" in res.stderr
 
 
 def test_rest_outside_limits_warned_on_a_quadruped(tmp_path):

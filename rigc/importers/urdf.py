@@ -116,8 +116,12 @@ def import_urdf(
     if xacro_args and not xacro:
         raise UsageError(f"{urdf_path}: --xacro-arg is for .xacro files; this one is plain URDF")
     source = expand_xacro(urdf_path, packages, xacro_args or {}) if xacro else None
-    robot, unnamed = _load(urdf_path, source)
+    robot, unnamed, read_notes = _load(urdf_path, source)
     left_out: list[str] = [f"its <robot> has no name; the spec names it '{robot.name}'"] if unnamed else []
+    left_out += read_notes
+    if not robot.links:
+        hint = next((f"; {n}" for n in read_notes if "xacro" in n), "")
+        raise UsageError(f"{urdf_path}: URDF robot '{robot.name}' defines no links{hint}")
     try:  # what the robot's joints, links and meshes make impossible, named in the file
         joints, link_joint, link_rest = _skeleton(robot)
         parts = _parts(robot, geometry, joints, link_joint, link_rest, urdf_path, packages, left_out)
@@ -273,8 +277,9 @@ def _unknown_package(exc: BaseException) -> _UnknownPackage | None:
     return None
 
 
-def _load(path: Path, source: bytes | None = None) -> tuple[object, bool]:
-    """(yourdfpy's robot, whether its name is the file's stem because the file gives none);
+def _load(path: Path, source: bytes | None = None) -> tuple[object, bool, list[str]]:
+    """(yourdfpy's robot, whether its name is the file's stem because the file gives none, what
+    reading it had to get past, as warnings);
     `source`: the URDF text when it is not the file's own (an expanded .xacro)."""
     try:
         import yourdfpy
@@ -283,29 +288,68 @@ def _load(path: Path, source: bytes | None = None) -> tuple[object, bool]:
     if source is None and not path.is_file():
         raise UsageError(f"{path}: no such file")
     try:
-        text, unnamed = _named(path, source)
+        text, unnamed, notes = _named(path, source)
         robot = yourdfpy.URDF.load(io.BytesIO(text), load_meshes=False, build_scene_graph=False).robot
-        return robot, unnamed
+        return robot, unnamed, notes
     except UsageError:
         raise
     except Exception as exc:  # yourdfpy raises lxml's and its own errors on malformed files
         raise UsageError(f"{path}: not a URDF rigc can read ({type(exc).__name__}: {exc})") from None
 
 
-def _named(path: Path, source: bytes | None) -> tuple[bytes, bool]:
-    """(the text for yourdfpy, whether the robot was named here): when its <robot> has no name
-    (which URDF requires and yourdfpy fails on with a bare KeyError, as xacro output without
-    one does), the text with the file's stem as the name."""
+def _named(path: Path, source: bytes | None) -> tuple[bytes, bool, list[str]]:
+    """(the text for yourdfpy, whether the robot was named here, warnings): when its <robot>
+    has no name (which URDF requires and yourdfpy fails on with a bare KeyError, as xacro output
+    without one does), the text with the file's stem as the name. Prefixes used but never
+    declared (Fetch's `<sensor:camera>`: urdfdom reads through them, lxml refuses the file) are
+    declared on <robot>, with a name of their own. xacro elements left in a plain URDF (a file
+    saved before its macros ran) are named: URDF ignores them, so their links are missing."""
     from lxml import etree
 
     text = path.read_bytes() if source is None else source
-    root = etree.fromstring(text, etree.XMLParser(remove_blank_text=False, resolve_entities=False))
+    parser = etree.XMLParser(remove_blank_text=False, resolve_entities=False)
+    notes: list[str] = []
+    try:
+        root = etree.fromstring(text, parser)
+    except etree.XMLSyntaxError as exc:
+        if "Namespace prefix" not in str(exc):
+            raise
+        text, declared = _declare_prefixes(text)
+        root = etree.fromstring(text, parser)
+        if declared:
+            notes.append(
+                f"it uses the XML namespace prefix{'es' if len(declared) > 1 else ''} {', '.join(declared)} "
+                "without declaring it (ROS's parser ignores namespaces, XML does not); read as if declared"
+            )
     if root.tag != "robot":
         raise UsageError(f"{path}: not a URDF: its root element is <{root.tag}>, not <robot>")
+    leftover = [
+        e for e in root.iter() if isinstance(e.tag, str) and e.tag.startswith("{") and "/wiki/xacro}" in e.tag
+    ]
+    if leftover:
+        first = etree.QName(leftover[0]).localname
+        notes.append(
+            f"it still holds {len(leftover)} xacro element{'s' if len(leftover) > 1 else ''} (e.g. <xacro:{first}>), "
+            "which URDF ignores: import the .xacro it was made from"
+        )
     if root.get("name"):
-        return text, False
+        return text, False, notes
     root.set("name", description_stem(path))
-    return etree.tostring(root), True
+    return etree.tostring(root), True, notes
+
+
+def _declare_prefixes(text: bytes) -> tuple[bytes, list[str]]:
+    """The text with every element or attribute prefix it uses undeclared declared on its
+    first <robot> tag (as urn:rigc:undeclared:PREFIX), and those prefixes."""
+    used = set(re.findall(rb"</?([A-Za-z_][\w.-]*):[A-Za-z_]", text))
+    used |= set(re.findall(rb"\s([A-Za-z_][\w.-]*):[A-Za-z_][\w.-]*\s*=", text))
+    known = set(re.findall(rb"xmlns:([A-Za-z_][\w.-]*)\s*=", text)) | {b"xml", b"xmlns"}
+    missing = sorted(used - known)
+    robot = re.search(rb"<robot\b", text)
+    if not missing or robot is None:
+        return text, []
+    declarations = b"".join(b' xmlns:%s="urn:rigc:undeclared:%s"' % (p, p) for p in missing)
+    return text[: robot.end()] + declarations + text[robot.end() :], [p.decode() for p in missing]
 
 
 def _origin(element) -> np.ndarray:
@@ -330,6 +374,10 @@ def _skeleton(robot) -> tuple[list[_Joint], dict[str, int], dict[str, np.ndarray
         children.setdefault(joint.parent, []).append(joint)
         child_links.add(joint.child)
     roots = [link.name for link in robot.links if link.name not in child_links]
+    if not roots:
+        raise UsageError(
+            f"URDF robot '{robot.name}': every link is some joint's child (its joints form a loop)"
+        )
     if len(roots) != 1:
         raise UsageError(
             f"URDF robot '{robot.name}' has {len(roots)} root links ({', '.join(roots)}); it needs one"

@@ -37,6 +37,13 @@ def read_dae(data: bytes) -> base.RawMesh:
 
 
 def _read(collada, DaeError, data: bytes) -> base.RawMesh:
+    notes = []
+    data, trailing = _through_root_end(data)
+    if trailing:
+        notes.append(
+            f"the file goes on for {base.plural(trailing, 'byte')} after its closing </COLLADA>; "
+            "rigc read the document up to it and ignored the rest"
+        )
     try:
         doc = collada.Collada(
             io.BytesIO(data),
@@ -48,7 +55,6 @@ def _read(collada, DaeError, data: bytes) -> base.RawMesh:
     unit = float(doc.assetInfo.unitmeter or 1.0) if doc.assetInfo is not None else 1.0
     if not (np.isfinite(unit) and unit > 0):
         raise base.fail(f"the file's <unit meter> is {unit:g}; it must be a positive number")
-    notes = []
     if unit != 1.0:
         notes.append(f"coordinates scaled by the file's unit ({unit:g} m) into metres")
     up = doc.assetInfo.upaxis if doc.assetInfo is not None else None
@@ -74,7 +80,7 @@ def _read(collada, DaeError, data: bytes) -> base.RawMesh:
     except DaeError as exc:
         raise base.fail(f"the file's geometry cannot be read: {_short(exc)}") from None
     if not faces:
-        raise base.fail("the file is empty: its scene has no triangles")
+        raise base.fail("the file is empty: its scene has no triangles", no_volume=True)
     return base.finish(
         np.concatenate(verts),
         np.concatenate(faces),
@@ -82,6 +88,21 @@ def _read(collada, DaeError, data: bytes) -> base.RawMesh:
         where_vertex=lambda i: f"vertex {i:,} (after node transforms)",
         bodies=np.concatenate(bodies),
     )
+
+
+def _through_root_end(data: bytes) -> tuple[bytes, int]:
+    """(the document up to its closing </COLLADA>, how many bytes other than white space came
+    after it). XML allows only comments there, and lxml refuses the whole file otherwise, yet
+    real files have more: ros-industrial's KUKA LBR iiwa 14 base_link.dae goes on for 55 lines
+    (78 kB of another version's polylists) after its end."""
+    end = data.find(b"</COLLADA>")
+    if end < 0:
+        return data, 0
+    end += len(b"</COLLADA>")
+    rest = data[end:]
+    if not rest.strip() or rest.lstrip().startswith(b"<!--"):
+        return data, 0
+    return data[:end], len(rest)
 
 
 def _instances(doc) -> list:

@@ -19,6 +19,6 @@ class MeshFileError(Exception):
 
 
 class NoVolumeError(MeshFileError):
-    """The file's geometry encloses no volume at all (every face a point or a line, or the
-    whole mesh flat): no repair can make a solid of it. The URDF importer leaves such a shape
+    """The file's geometry encloses no volume at all (an empty file, every face a point or a
+    line, or the whole mesh flat): no repair can make a solid of it. The URDF importer leaves such a shape
     out, as it does a zero-size primitive; a spec's part gets the error as any other."""

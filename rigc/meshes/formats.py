@@ -91,7 +91,7 @@ def read_mesh_bytes(data: bytes, suffix: str) -> RawMesh:
     if len(data) > MAX_FILE_BYTES:
         raise fail(_too_big(len(data)))
     if not data:
-        raise fail("the file is empty (0 bytes)")
+        raise fail("the file is empty (0 bytes)", no_volume=True)
     return READERS[ext](bytes(data))
 
 

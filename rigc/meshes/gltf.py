@@ -58,7 +58,7 @@ _MODES = {
 
 def read_gltf(data: bytes) -> base.RawMesh:
     if not data:
-        raise base.fail("the file is empty (0 bytes)")
+        raise base.fail("the file is empty (0 bytes)", no_volume=True)
     if data[:4] == b"glTF":
         doc, binary = _glb(data)
     else:
@@ -602,7 +602,7 @@ class _Reader:
         if not uses:
             if self.meshes:
                 raise base.fail("the file has meshes, but its scene shows none of them")
-            raise base.fail("the file is empty: it has no meshes")
+            raise base.fail("the file is empty: it has no meshes", no_volume=True)
         return uses
 
     def _plan(self, uses: list) -> list:
@@ -634,7 +634,7 @@ class _Reader:
         if not plan:
             if self.skipped_modes:
                 raise base.fail("the file has points or lines only, no faces")
-            raise base.fail("the file is empty: its meshes have no triangles")
+            raise base.fail("the file is empty: its meshes have no triangles", no_volume=True)
         return plan
 
     def instances(self, ext: dict, who: str) -> np.ndarray:

@@ -117,7 +117,7 @@ def _no_geometry(data: bytes, lines: base.Lines, line_no) -> None:
                 f"{base.looks_like(data, 'OBJ')}"
             )
         break
-    raise base.fail("the file is empty: it has no vertices and no faces")
+    raise base.fail("the file is empty: it has no vertices and no faces", no_volume=True)
 
 
 def _block(lines: base.Lines, which: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -25,7 +25,7 @@ _INT = re.compile(rb"[+-]?\d+")
 
 def read_off(data: bytes) -> base.RawMesh:
     if not data:
-        raise base.fail("the file is empty (0 bytes)")
+        raise base.fail("the file is empty (0 bytes)", no_volume=True)
     head = data[:64].lstrip(b"\xef\xbb\xbf \t\r\n").split(None, 2)
     if len(head) >= 2 and _KEY.fullmatch(head[0]) and head[1].upper() == b"BINARY":
         raise base.fail(
@@ -38,7 +38,7 @@ def read_off(data: bytes) -> base.RawMesh:
     lines = base.Lines(arr)
     filled = np.flatnonzero(lines.content < lines.ends)
     if len(filled) == 0:
-        raise base.fail("the file is empty: it has no header, vertices or faces")
+        raise base.fail("the file is empty: it has no header, vertices or faces", no_volume=True)
     nv, nf, dim, h = _header(data, lines, filled)
     rows = filled[h:]
     if len(rows) != nv + nf:
@@ -123,7 +123,7 @@ def _header(data: bytes, lines: base.Lines, filled: np.ndarray) -> tuple[int, in
         raise base.fail(f"line {count_line}: negative counts")
     base.check_counts(nv, nf)
     if nv == 0 and nf == 0:
-        raise base.fail("the file is empty: its header says 0 vertices and 0 faces")
+        raise base.fail("the file is empty: its header says 0 vertices and 0 faces", no_volume=True)
     if nf == 0:
         raise base.fail("the file has points or lines only, no faces")
     return nv, nf, dim, h

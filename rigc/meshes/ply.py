@@ -65,7 +65,7 @@ def read_ply(data: bytes) -> base.RawMesh:
     if vertex is None or vertex.count == 0:
         if any(e.count for e in elements if e.name in ("face", "tristrips")):
             raise base.fail("the file has faces but no vertices")
-        raise base.fail("the file is empty: it has no vertices and no faces")
+        raise base.fail("the file is empty: it has no vertices and no faces", no_volume=True)
     names = {p.name: p for p in vertex.props if p.count_type is None}
     missing = [a for a in "xyz" if a not in names]
     if missing:
@@ -170,7 +170,7 @@ def _header(data: bytes):
     start = 3 if data.startswith(b"\xef\xbb\xbf") else 0
     if data[start : start + 3] != b"ply" or data[start + 3 : start + 4] not in (b"\n", b"\r"):
         if not data:
-            raise base.fail("the file is empty (0 bytes)")
+            raise base.fail("the file is empty (0 bytes)", no_volume=True)
         raise base.fail(
             f"the file is not a PLY file: it does not start with 'ply'{base.looks_like(data, 'PLY')}"
         )

@@ -28,7 +28,7 @@ def read_stl(data: bytes) -> base.RawMesh:
     if head[:5].lower() == b"solid" and _texty(data[:4096]):
         return _ascii(data)
     if size == 0:
-        raise base.fail("the file is empty (0 bytes)")
+        raise base.fail("the file is empty (0 bytes)", no_volume=True)
     if _texty(data[:4096]) and not _BINARY_BYTES[np.frombuffer(data[:4096], np.uint8)].any():
         raise base.fail(
             f"the file is not an STL file: it is text, but an ASCII STL starts with 'solid'{base.looks_like(data, 'ASCII STL')}"
@@ -64,7 +64,7 @@ _BINARY_BYTES[[*range(0, 9), *range(14, 32), 127]] = True
 def _binary(data: bytes, n: int) -> base.RawMesh:
     base.check_counts(3 * n, n)
     if n == 0:
-        raise base.fail("the file is empty: the binary STL holds 0 triangles")
+        raise base.fail("the file is empty: the binary STL holds 0 triangles", no_volume=True)
     rec = np.frombuffer(data, dtype=_RECORD, count=n, offset=84)
     with np.errstate(invalid="ignore"):  # signalling NaNs: reported by base.finish()
         vertices = rec["v"].reshape(-1, 3).astype(np.float64)
@@ -89,7 +89,7 @@ def _ascii(data: bytes) -> base.RawMesh:
     v_lines = np.flatnonzero(is_vertex)
     f_lines = np.flatnonzero(is_facet)
     if len(v_lines) == 0:
-        raise base.fail("the file is empty: the ASCII STL has no facets")
+        raise base.fail("the file is empty: the ASCII STL has no facets", no_volume=True)
     base.check_counts(len(v_lines), len(v_lines) // 3)
     sub, starts = base.select_lines(lines, v_lines, skip=6)
     counts = base.token_counts(sub, starts)
