@@ -322,19 +322,30 @@ def test_a_mesh_hole_filling_cannot_close_becomes_its_hull(tmp_path):
     assert res.returncode == 0 and "repaired: link_5 (hull: its convex hull" in res.stderr, res.stderr
 
 
+def _base_and_tool(
+    robot: str, tool_visuals: str, names: tuple[str, str, str] = ("base", "tool", "flange")
+) -> str:
+    """A two-link URDF: a box base, a tool link with `tool_visuals`, a revolute joint 0.3 up."""
+    base, tool, joint = names
+    return f"""<robot name="{robot}">
+  <link name="{base}"><visual><geometry><box size="0.2 0.2 0.1"/></geometry></visual></link>
+  <link name="{tool}">{tool_visuals}</link>
+  <joint name="{joint}" type="revolute"><parent link="{base}"/><child link="{tool}"/>
+    <origin xyz="0 0 0.3"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>
+"""
+
+
 def test_primitives_without_volume_are_left_out_with_a_warning(tmp_path):
     """A zero-size box (how descriptions mark an end-effector frame) is not a part: the spec
     would not compile with it; the rest imports."""
     urdf = tmp_path / "marked.urdf"
     urdf.write_text(
-        """<robot name="marked">
-  <link name="base"><visual><geometry><box size="0.2 0.2 0.1"/></geometry></visual></link>
-  <link name="tool"><visual><geometry><box size="0 0 0"/></geometry></visual>
-    <visual><geometry><cylinder radius="0.02" length="0"/></geometry></visual></link>
-  <joint name="flange" type="revolute"><parent link="base"/><child link="tool"/>
-    <origin xyz="0 0 0.3"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
-</robot>
-"""
+        _base_and_tool(
+            "marked",
+            '<visual><geometry><box size="0 0 0"/></geometry></visual>'
+            '<visual><geometry><cylinder radius="0.02" length="0"/></geometry></visual>',
+        )
     )
     out = tmp_path / "marked.yaml"
     res = run_rigc("import", "urdf", urdf, "-o", out)
@@ -366,13 +377,7 @@ def test_meshes_without_volume_are_left_out_and_unreadable_ones_refused(tmp_path
     (tmp_path / "wire.obj").write_text("v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n")
     (tmp_path / "empty.stl").write_bytes(b"")
     (tmp_path / "corrupt.stl").write_bytes(b"solid x\n" + bytes(range(256)))
-    body = """<robot name="plated">
-  <link name="base"><visual><geometry><box size="0.2 0.2 0.1"/></geometry></visual></link>
-  <link name="tool"><visual><geometry><mesh filename="MESH"/></geometry></visual></link>
-  <joint name="flange" type="revolute"><parent link="base"/><child link="tool"/>
-    <origin xyz="0 0 0.3"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
-</robot>
-"""
+    body = _base_and_tool("plated", '<visual><geometry><mesh filename="MESH"/></geometry></visual>')
     for mesh, why in (
         ("plate.obj", "the mesh encloses no volume: it is flat"),
         ("wire.obj", "the mesh has no faces of any area"),
@@ -410,14 +415,12 @@ def test_names_yaml_reads_as_other_values_and_zero_scaled_meshes(tmp_path):
     )
     urdf = tmp_path / "keywords.urdf"
     urdf.write_text(
-        """<robot name="null">
-  <link name="false"><visual><geometry><box size="0.2 0.2 0.1"/></geometry></visual></link>
-  <link name="true"><visual><geometry><mesh filename="cube.obj" scale="0.1 0.1 0.1"/></geometry></visual>
-    <visual><geometry><mesh filename="cube.obj" scale="0.1 0 0.1"/></geometry></visual></link>
-  <joint name="True" type="revolute"><parent link="false"/><child link="true"/>
-    <origin xyz="0 0 0.3"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
-</robot>
-"""
+        _base_and_tool(
+            "null",
+            '<visual><geometry><mesh filename="cube.obj" scale="0.1 0.1 0.1"/></geometry></visual>'
+            '<visual><geometry><mesh filename="cube.obj" scale="0.1 0 0.1"/></geometry></visual>',
+            names=("false", "true", "True"),
+        )
     )
     out = tmp_path / "keywords.yaml"
     res = run_rigc("import", "urdf", urdf, "-o", out)
@@ -452,9 +455,7 @@ def test_urdf_xml_that_ros_reads_and_xml_does_not(tmp_path):
     unexpanded.write_text(
         '<robot name="v" xmlns:xacro="http://ros.org/wiki/xacro"><xacro:make_pelvis/><xacro:make_legs/></robot>'
     )
-    res = run_rigc("import", "urdf", unexpanded, "-o", tmp_path / "unexpanded.yaml")
-    assert res.returncode == 2 and "Traceback" not in res.stderr
-    assert res.stderr.strip() == (
+    assert _refused(unexpanded) == (
         f"error: {unexpanded}: URDF robot 'v' defines no links; it still holds 2 xacro elements "
         "(e.g. <xacro:make_pelvis>), which URDF ignores: import the .xacro it was made from"
     )
@@ -464,9 +465,17 @@ def test_urdf_xml_that_ros_reads_and_xml_does_not(tmp_path):
         '<joint name="ab" type="fixed"><parent link="a"/><child link="b"/></joint>'
         '<joint name="ba" type="fixed"><parent link="b"/><child link="a"/></joint></robot>'
     )
-    res = run_rigc("import", "urdf", loop, "-o", tmp_path / "loop.yaml")
-    assert res.returncode == 2 and "Traceback" not in res.stderr
-    assert "URDF robot 'o': every link is some joint's child (its joints form a loop)" in res.stderr
+    assert "URDF robot 'o': every link is some joint's child (its joints form a loop)" in _refused(loop)
+
+
+def _refused(description: Path) -> str:
+    """`rigc import urdf DESCRIPTION`'s one-line error, asserting exit 2, no traceback and no spec."""
+    out = description.with_name(description.name.split(".")[0] + ".yaml")
+    res = run_rigc("import", "urdf", description, "-o", out)
+    assert res.returncode == 2 and "Traceback" not in res.stderr, res.stderr
+    assert not out.exists()
+    (line,) = res.stderr.strip().splitlines()
+    return line
 
 
 def test_rest_outside_limits_warned_on_a_quadruped(tmp_path):
@@ -742,13 +751,10 @@ def test_import_xacro_args_and_packages_as_a_user_types_them(tmp_path):
         '<xacro:property name="p" value="$(find nopkg)"/>'
         '<xacro:macro name="m" params="q:=${p}"><link name="base"/></xacro:macro><xacro:m/></robot>'
     )
-    res = run_rigc("import", "urdf", nested, "-o", tmp_path / "nested.yaml")
-    assert res.returncode == 2 and "Traceback" not in res.stderr
-    (line,) = res.stderr.strip().splitlines()
-    assert line.endswith(
+    assert _refused(nested).endswith(
         "xacro could not expand it: it asks for $(find nopkg); pass --package nopkg=DIR (the package's folder)"
     )
-    assert not any((tmp_path / n).exists() for n in ("typo.yaml", "nested.yaml"))
+    assert not (tmp_path / "typo.yaml").exists()
 
 
 def test_description_stem_keeps_the_name_dots():
