@@ -466,6 +466,25 @@ def test_urdf_xml_that_ros_reads_and_xml_does_not(tmp_path):
         '<joint name="ba" type="fixed"><parent link="b"/><child link="a"/></joint></robot>'
     )
     assert "URDF robot 'o': every link is some joint's child (its joints form a loop)" in _refused(loop)
+    # Drake's models hang from a `world` they never declare: the fixed frame, as Drake takes it
+    hung = tmp_path / "hung.urdf"
+    hung.write_text(
+        _base_and_tool("hung", '<visual><geometry><sphere radius="0.05"/></geometry></visual>').replace(
+            "</robot>",
+            '<joint name="to_world" type="fixed"><parent link="world"/><child link="base"/>'
+            '<origin xyz="0 0 1"/></joint></robot>',
+        )
+    )
+    res = run_rigc("import", "urdf", hung, "-o", tmp_path / "hung.yaml")
+    assert res.returncode == 0, res.stderr
+    assert (
+        "warning: a joint hangs from link 'world', which the file does not define: taken as the fixed world frame"
+        in res.stderr
+    )
+    rig = load_rig(tmp_path / "hung.yaml")
+    assert rig.joints[0].name == "world" and [j.name for j in rig.joints[1:]] == ["flange"]
+    c = compile_rig(rig)
+    assert c.points[:, 2].min() == pytest.approx(1.0 - 0.05)  # the base box sits 1 up, its bottom at 0.95
 
 
 def _refused(description: Path) -> str:

@@ -303,7 +303,8 @@ def _named(path: Path, source: bytes | None) -> tuple[bytes, bool, list[str]]:
     without one does), the text with the file's stem as the name. Prefixes used but never
     declared (Fetch's `<sensor:camera>`: urdfdom reads through them, lxml refuses the file) are
     declared on <robot>, with a name of their own. xacro elements left in a plain URDF (a file
-    saved before its macros ran) are named: URDF ignores them, so their links are missing."""
+    saved before its macros ran) are named: URDF ignores them, so their links are missing. A
+    joint whose parent is an undeclared `world` (Drake's implicit fixed frame) gets that link."""
     from lxml import etree
 
     text = path.read_bytes() if source is None else source
@@ -332,6 +333,14 @@ def _named(path: Path, source: bytes | None) -> tuple[bytes, bool, list[str]]:
             f"it still holds {len(leftover)} xacro element{'s' if len(leftover) > 1 else ''} (e.g. <xacro:{first}>), "
             "which URDF ignores: import the .xacro it was made from"
         )
+    links = {link.get("name") for link in root.iterchildren("link")}
+    if "world" not in links and any(p.get("link") == "world" for p in root.iterfind("joint/parent")):
+        # Drake's convention: `world` is the fixed frame every model has, never declared
+        root.insert(0, etree.Element("link", name="world"))
+        notes.append(
+            "a joint hangs from link 'world', which the file does not define: taken as the fixed world frame"
+        )
+        text = etree.tostring(root)
     if root.get("name"):
         return text, False, notes
     root.set("name", description_stem(path))
