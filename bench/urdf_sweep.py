@@ -73,32 +73,40 @@ def one_try(urdf: Path, geometry: str, root: Path, folders, out: Path) -> dict:
     return {**result, "stage": "ok"}
 
 
+def summary(results: list[dict]) -> str:
+    counts = collections.Counter((r["geometry"], r["stage"]) for r in results)
+    lines = []
+    for geometry in ("visual", "collision"):
+        complete = sum(v for (g, stage), v in counts.items() if g == geometry and stage != "incomplete")
+        lines.append(
+            f"{geometry}: {counts[(geometry, 'ok')]} of {complete} with their files import and compile"
+            f" ({counts[(geometry, 'refused')]} refused, {counts[(geometry, 'compile failed')]} compile failed,"
+            f" {counts[(geometry, 'incomplete')]} without their files)"
+        )
+    lines.append(
+        f"tries ending in a traceback: {sum(bool(r.get('traceback')) for r in results)} of {len(results)}"
+    )
+    return "\n".join(lines)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("root", type=Path, help="the tree of URDFs and their packages")
     ap.add_argument("out", type=Path, help="JSON lines, one per try")
+    ap.add_argument("--summary", action="store_true", help="only summarize OUT from an earlier run")
     args = ap.parse_args()
-    root = args.root.resolve()
-    folders = package_folders(root)
-    tries = [(u, g) for u in sorted(root.rglob("*.urdf")) for g in ("visual", "collision")]
-    counts: collections.Counter = collections.Counter()
-    with (
-        tempfile.TemporaryDirectory(prefix="rigc-sweep-") as tmp,
-        open(args.out, "w") as fh,
-        ThreadPoolExecutor(2) as pool,
-    ):
-        for result in pool.map(lambda t: one_try(*t, root, folders, Path(tmp)), tries):
-            fh.write(json.dumps(result) + "\n")
-            counts[(result["geometry"], result["stage"])] += 1
-            counts["traceback"] += result.get("traceback", False)
-    for geometry in ("visual", "collision"):
-        complete = sum(v for (g, s), v in counts.items() if g == geometry and s != "incomplete")
-        ok = counts[(geometry, "ok")]
-        print(f"{geometry}: {ok} of {complete} with their files import and compile", end="")
-        print(
-            f" ({counts[(geometry, 'refused')]} refused, {counts[(geometry, 'compile failed')]} compile failed)"
-        )
-    print(f"tries ending in a traceback: {counts['traceback']}")
+    if not args.summary:
+        root = args.root.resolve()
+        folders = package_folders(root)
+        tries = [(u, g) for u in sorted(root.rglob("*.urdf")) for g in ("visual", "collision")]
+        with (
+            tempfile.TemporaryDirectory(prefix="rigc-sweep-") as tmp,
+            open(args.out, "w") as fh,
+            ThreadPoolExecutor(2) as pool,
+        ):
+            for result in pool.map(lambda t: one_try(*t, root, folders, Path(tmp)), tries):
+                fh.write(json.dumps(result) + "\n")
+    print(summary([json.loads(line) for line in args.out.read_text().splitlines()]))
 
 
 if __name__ == "__main__":
