@@ -131,6 +131,9 @@ def test_an_ik_drag_of_the_hand_moves_the_arm_chain(page):
     drag(browser.page, [tuple(grab), *[(grab[0], grab[1] - 8 * k) for k in range(1, 13)]])
     moved = wait_until(lambda: np.abs(poser.state.rotations - before).max() > 5.0, 20)
     assert moved, poser.state.rotations
+    # the drag's events reach Python while the test watches: measure once its last is handled
+    # (a check right after the first 5 degrees once saw the hand only 5 mm up, mid-drag)
+    assert wait_until(lambda: not manip.busy, 30)
     changed = {
         rig.joints[i].name for i in np.flatnonzero(np.abs(poser.state.rotations - before).max(axis=1) > 1e-9)
     }
