@@ -110,6 +110,7 @@ def test_a_drag_of_a_ring_turns_the_joint_and_stops_at_its_limit(page):
             assert wait_until(lambda b=before: poser.state.rotations[shin, 0] != b, 10), (
                 "the drag did not turn it"
             )
+            assert wait_until(lambda: not manip.busy, 30)  # the drag's last event handled
             assert poser.state.rotations[shin, 1:].tolist() == [0.0, 0.0]  # locked axes stay at 0
             if poser.state.rotations[shin, 0] in (0.0, 150.0):
                 break
