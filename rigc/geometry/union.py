@@ -128,6 +128,15 @@ def _chunk_unions(
     1M bench centipede, 600 parts: 10 chunks of ~100k triangles 0.935x, 25 chunks of 40k
     0.980x (12 runs each; 16 chunks 0.96x); a 400k centipede of 600 parts, 10 chunks of 40k:
     0.89x; the 100k centipede, 2 to 12 chunks: 1.05x to 1.34x (so it keeps the one union).
+
+    Regrouping does not help either (measured on the 100k centipede): manifold3d's batch union
+    already composes bounding-box-disjoint parts into groups (three here: 50k, 32k and 18k
+    triangles) and unions them smallest first. Its 239 overlapping box pairs are all true
+    overlaps (capsule axes closer than the radii) and form odd cycles (hip, knee, segment), so no
+    two groups suffice; the three orders of the groups cost 212-217 ms in one sitting (the
+    smallest-first one least in another); and one 720-triangle part against the 50k group costs
+    27 ms, two lone capsules 1.3 ms. A boolean's cost is a pass over both operands plus a share
+    for every overlapping pair, which no order or grouping removes.
     """
     if skeleton is None or len(solids) < MIN_CHUNKS * CHUNK_PARTS:
         return list(solids)
