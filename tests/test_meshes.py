@@ -403,6 +403,37 @@ def test_ply_truncated_in_mixed_records():
         read_mesh_bytes(data[:-7], ".ply")
 
 
+def _box_ply(
+    faces: str, count_type: str = "uchar", index_type: str = "int", records: bytes | None = None
+) -> bytes:
+    """A binary PLY of the unit box's 8 corners and 6 quads, with a given face count line."""
+    import struct
+
+    corners = [(x, y, z) for x in (0, 1) for y in (0, 1) for z in (0, 1)]
+    quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    head = (
+        "ply\nformat binary_little_endian 1.0\nelement vertex 8\nproperty float x\nproperty float y\n"
+        f"property float z\nelement face {faces}\nproperty list {count_type} {index_type} vertex_indices\nend_header\n"
+    )
+    c, i = {"uchar": "B", "uint64": "Q"}[count_type], {"int": "i", "uint64": "Q"}[index_type]
+    body = records if records is not None else b"".join(struct.pack(f"<{c}4{i}", 4, *q) for q in quads)
+    return head.encode() + b"".join(struct.pack("<3f", *v) for v in corners) + body
+
+
+def test_ply_record_counts_past_the_file_are_refused_before_anything_is_sized_by_them():
+    import struct
+
+    assert read_mesh_bytes(_box_ply("6"), ".ply").faces.shape == (12, 3)
+    with pytest.raises(MeshFileError, match=r"header says 4,000,000,000 faces, file holds at most \d+$"):
+        read_mesh_bytes(_box_ply("4000000000"), ".ply")  # once: 30 GB of arrays, then MemoryError
+    huge = b"".join(struct.pack("<Q4i", 2**63 + 4 if k == 2 else 4, 0, 1, 2, 3) for k in range(6))
+    with pytest.raises(MeshFileError, match=r"face 2 has a list of 9,223,372,036,854,775,812 values"):
+        read_mesh_bytes(_box_ply("6", count_type="uint64", records=huge), ".ply")  # once: OverflowError
+    far = b"".join(struct.pack("<B4Q", 4, 0, 1, 2, 2**63 + 5 if k == 3 else 3) for k in range(6))
+    with pytest.raises(MeshFileError, match=r"face 3 uses vertex index 9,223,372,036,854,775,813, but"):
+        read_mesh_bytes(_box_ply("6", index_type="uint64", records=far), ".ply")  # once: a negative index
+
+
 def test_off_extra_line_is_refused():
     data = (MESHES / "cube_comments.off").read_bytes() + b"4 0 1 2 3\n"
     with pytest.raises(MeshFileError, match="more lines than the header"):
@@ -872,6 +903,42 @@ def test_large_concave_polygon_is_ear_clipped_exactly():
     x, y = p[:, 0], p[:, 1]
     area = 0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))  # shoelace
     assert (nz > 0).all() and 0.5 * nz.sum() == pytest.approx(area)
+
+
+@pytest.mark.parametrize("axis", [0, 1, 2])
+@pytest.mark.parametrize("flip", [False, True])
+def test_ear_clipping_works_facing_any_axis_and_way(axis, flip):
+    # The comb normal to each axis, wound both ways, and turned a little off it: no triangle
+    # faces against the polygon's own normal and together they cover its area once. (Facing +-Y, the
+    # projection's axes were once in the wrong order, so reflex corners were clipped as ears.)
+    flat = _comb(3)
+    p = np.roll(flat, -1 - axis, axis=1)  # the comb's normal (its zero column) onto `axis`
+    if flip:
+        p = p[::-1]
+    turn = np.deg2rad(7.0)
+    c, s = np.cos(turn), np.sin(turn)
+    p = p @ np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]) @ np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+    normal = np.cross(p - p.mean(0), np.roll(p, -1, axis=0) - p.mean(0)).sum(0)
+    tris, clipped = base.triangulate(p, np.arange(len(p)), np.array([len(p)]))
+    assert clipped == 1 and len(tris) == len(p) - 2
+    n = np.cross(p[tris[:, 1]] - p[tris[:, 0]], p[tris[:, 2]] - p[tris[:, 0]])
+    facing = n @ (normal / np.linalg.norm(normal))
+    assert (facing > -1e-9).all()  # none folded over (a straight corner may leave a sliver)
+    assert 0.5 * np.abs(facing).sum() == pytest.approx(0.5 * np.linalg.norm(normal))
+
+
+def test_prism_with_concave_caps_facing_y_reads_closed():
+    teeth = _comb(4)[:, [0, 2, 1]]  # the comb in the x-z plane, caps facing -Y and +Y
+    n = len(teeth)
+    v = np.concatenate([teeth, teeth + [0.0, 0.2, 0.0]])
+    polys = [list(range(n)), list(range(2 * n - 1, n - 1, -1))]
+    polys += [[k, k + n, (k + 1) % n + n, (k + 1) % n] for k in range(n)]
+    raw = read_mesh_bytes(MM.obj_text(v, polys).encode(), ".obj")
+    solid = solid_mesh(raw)
+    x, z = teeth[:, 0], teeth[:, 2]
+    area = 0.5 * abs(np.dot(x, np.roll(z, -1)) - np.dot(z, np.roll(x, -1)))
+    assert solid.volume == pytest.approx(0.2 * area)
+    assert manifold_volume(solid.vertices, solid.faces).volume() == pytest.approx(0.2 * area)
 
 
 def test_too_much_ear_clipping_is_refused():

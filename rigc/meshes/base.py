@@ -8,6 +8,7 @@ polygons of 5+ corners that are not star-shaped from their first corner (ear cli
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -384,17 +385,23 @@ def _ear_clip(points: np.ndarray) -> np.ndarray:
     centre = points.mean(axis=0)
     normal = np.cross(points - centre, np.roll(points, -1, axis=0) - centre).sum(axis=0)
     axis = int(np.argmax(np.abs(normal)))
-    xy = points[:, [a for a in range(3) if a != axis]]
+    # the two other axes in cyclic order (y, z / z, x / x, y), so that a polygon turning
+    # counter-clockwise about +axis is counter-clockwise in the projection
+    xy = points[:, [(axis + 1) % 3, (axis + 2) % 3]]
     if normal[axis] < 0:  # make the projection counter-clockwise
         xy = xy[:, ::-1]
     xs, ys = xy[:, 0].tolist(), xy[:, 1].tolist()
 
-    def turn(a: int, b: int, c: int) -> float:
-        return (xs[b] - xs[a]) * (ys[c] - ys[b]) - (ys[b] - ys[a]) * (xs[c] - xs[b])
+    def reflex_at(a: int, b: int, c: int) -> bool:
+        """Not strictly convex at b: a right turn, or straight up to rounding (relative to
+        the edges: corners collinear in the file but turned off the axes must not make ears
+        of zero area, which the hygiene would drop, leaving a hole)."""
+        ux, uy, vx, vy = xs[b] - xs[a], ys[b] - ys[a], xs[c] - xs[b], ys[c] - ys[b]
+        return ux * vy - uy * vx <= 1e-12 * math.hypot(ux, uy) * math.hypot(vx, vy)
 
     prev = [(i - 1) % k for i in range(k)]
     nxt = [(i + 1) % k for i in range(k)]
-    reflex = np.array([turn(prev[i], i, nxt[i]) <= 0 for i in range(k)])
+    reflex = np.array([reflex_at(prev[i], i, nxt[i]) for i in range(k)])
     tris = []
     remaining = k
     i = 0
@@ -405,9 +412,8 @@ def _ear_clip(points: np.ndarray) -> np.ndarray:
             tris.append((a, i, c))
             nxt[a], prev[c] = c, a
             remaining -= 1
-            for j in (a, c):
-                if reflex[j] and turn(prev[j], j, nxt[j]) > 0:
-                    reflex[j] = False
+            for j in (a, c):  # both ways: a convex corner can turn straight (a zero-area ear)
+                reflex[j] = reflex_at(prev[j], j, nxt[j])
             i = a
             stall = 0
         else:

@@ -352,6 +352,13 @@ def _binary_element(data: bytes, offset: int, el: _Element, bo: str, names) -> t
         cols = {(el.name, p.name): rec[f"p{i}"] for i, p in enumerate(el.props) if p.name in names}
         return offset + dt.itemsize * el.count, cols
 
+    # Every record holds at least its fixed fields and list counts: a header claiming more
+    # records than that fits in the file is refused before anything is sized by its count.
+    least = sum(np.dtype(p.count_type or p.type).itemsize for p in el.props)
+    if least * el.count > remaining:
+        raise base.fail(
+            f"binary PLY is truncated: header says {_count(el)}, file holds at most {remaining // least:,}"
+        )
     # lists: first try "every record like the first" (all triangles, all quads)
     lens = _record_lists(data, offset, el, bo)
     if lens is None:
@@ -373,10 +380,19 @@ def _binary_element(data: bytes, offset: int, el: _Element, bo: str, names) -> t
                     items = rec[f"l{i}"]
                     # one copy out of the records: to int64 at once when the indices are integers
                     # (what the caller wants; reshaping the strided field first copied it twice)
-                    items = (items.astype(np.int64) if items.dtype.kind in "iu" else items).reshape(-1)
+                    # (uint64 indices past int64 stay as they are: the index check names them)
+                    if items.dtype.kind in "iu" and not _past_int64(items):
+                        items = items.astype(np.int64)
+                    items = items.reshape(-1)
                     cols[(el.name, p.name)] = (items, np.full(el.count, lens[i], np.int64))
             return offset + dt.itemsize * el.count, cols
     return _scan_records(data, offset, el, bo, names)
+
+
+def _past_int64(items: np.ndarray) -> bool:
+    return (
+        items.dtype.kind == "u" and items.dtype.itemsize == 8 and items.size > 0 and int(items.max()) >= 2**63
+    )
 
 
 def _record_lists(data, offset, el, bo):
@@ -457,6 +473,10 @@ class _RecordScanner:
             c = st.unpack_from(self.data, off + rel)[0]
             if c < 0:
                 raise base.fail(f"{self.el.name} {r:,} has a list of negative length ({c})")
+            if c * isz > self.size:  # (a uint64 count can be past what int64 arrays hold)
+                raise base.fail(
+                    f"binary PLY is truncated: {self.el.name} {r:,} has a list of {c:,} values, more than the file holds"
+                )
             cs.append(c)
             where.append(rel)
             rel += st.size + c * isz
