@@ -8,6 +8,7 @@ third-party files copied from trimesh's models/ folder (see tests/meshes/README.
 from __future__ import annotations
 
 import importlib.util
+import io
 import json
 import os
 import random
@@ -969,3 +970,107 @@ def test_one_solid_split_over_two_gltf_nodes_still_loads():
     halves = RawMesh(one.vertices, one.faces, bodies=np.repeat([0, 1], 6))
     solid = solid_mesh(halves)
     assert len(solid.faces) == 12 and solid.volume == pytest.approx(8.0)
+
+
+# ---------------------------------------------------------------------------------- Collada
+
+_BOX = [(x, y, z) for x in (0, 1) for y in (0, 1) for z in (0, 1)]
+_BOX_QUADS = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+
+
+def _dae(points, primitive: str, unit: str = "1", matrix: str = "") -> bytes:
+    """A one-geometry Collada file: `points` as float_array 'pa', `primitive` its one element."""
+    pos = points if isinstance(points, str) else " ".join(f"{c:g}" for p in points for c in p)
+    n = len(pos.split()) // 3
+    return f"""<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+<asset><unit meter="{unit}"/></asset>
+<library_geometries><geometry id="g"><mesh>
+<source id="p"><float_array id="pa" count="{3 * n}">{pos}</float_array>
+<technique_common><accessor source="#pa" count="{n}" stride="3"><param name="X" type="float"/>
+<param name="Y" type="float"/><param name="Z" type="float"/></accessor></technique_common></source>
+<vertices id="v"><input semantic="POSITION" source="#p"/></vertices>
+{primitive}
+</mesh></geometry></library_geometries>
+<library_visual_scenes><visual_scene id="s"><node id="n">{matrix}<instance_geometry url="#g"/></node>
+</visual_scene></library_visual_scenes><scene><instance_visual_scene url="#s"/></scene>
+</COLLADA>
+""".encode()
+
+
+def _polylist(polys, vcount: str | None = None) -> str:
+    counts = vcount if vcount is not None else " ".join(str(len(p)) for p in polys)
+    corners = " ".join(str(i) for p in polys for i in p)
+    return (
+        f'<polylist count="{len(polys)}"><input semantic="VERTEX" source="#v" offset="0"/>'
+        f"<vcount>{counts}</vcount><p>{corners}</p></polylist>"
+    )
+
+
+def test_collada_polylist_is_fanned_as_pycollada_fans_it_and_concave_ones_are_ear_clipped():
+    import collada
+
+    data = _dae(_BOX, _polylist(_BOX_QUADS))
+    raw = read_mesh_bytes(data, ".dae")
+    fanned = collada.Collada(io.BytesIO(data)).geometries[0].primitives[0].triangleset()
+    assert np.array_equal(raw.faces, np.asarray(fanned.vertex_index).reshape(-1, 3))
+    assert solid_mesh(raw).volume == pytest.approx(1.0)
+    comb = _comb(3)[:, [0, 2, 1]]  # caps facing -Y and +Y, not star-shaped from corner 0
+    n = len(comb)
+    polys = [list(range(n)), list(range(2 * n - 1, n - 1, -1))]
+    polys += [[k, k + n, (k + 1) % n + n, (k + 1) % n] for k in range(n)]
+    raw = read_mesh_bytes(_dae(np.concatenate([comb, comb + [0, 2, 0]]), _polylist(polys)), ".dae")
+    x, z = comb[:, 0], comb[:, 2]
+    assert solid_mesh(raw).volume == pytest.approx(abs(np.dot(x, np.roll(z, -1)) - np.dot(z, np.roll(x, -1))))
+
+
+@pytest.mark.parametrize(
+    "data, message",
+    [
+        # once 24 GB of pycollada arrays (then killed), and a ValueError traceback
+        (
+            _dae(_BOX, _polylist(_BOX_QUADS, "1000000000 4 4 4 4 4")),
+            "<vcount> adds up to 1,000,000,020 corners, but its <p> holds 24",
+        ),
+        (_dae(_BOX, _polylist(_BOX_QUADS, "-4 4 4 4 4 4")), "polygon 0 of a <polylist> has -4 corners"),
+        (
+            _dae(_BOX, _polylist([(0, 1), (3, 2, 4, 6, 7, 5)] + _BOX_QUADS[2:])),
+            "polygon 0 of a <polylist> has 2 corners",
+        ),
+        (
+            _dae(_BOX, _polylist([(0, 1, 3, 9)] + _BOX_QUADS[1:])),
+            "(maxindex=9) for source 'p' (len=8) go beyond the limits",
+        ),
+        (
+            _dae(_BOX, _polylist([(0, 1, 3, -1)] + _BOX_QUADS[1:])),
+            "a polylist uses vertex -1, but the source has 8",
+        ),
+        # once an AttributeError traceback from inside pycollada
+        (
+            _dae(_BOX, _polylist(_BOX_QUADS)).replace(b'source="#p"/>', b'source="#zz"/>'),
+            "an element refers to one it does not have",
+        ),
+        # pycollada reads a NaN as 0: once a silently misshapen box
+        (
+            _dae("nan 0 0 " + " ".join(f"{c:g}" for p in _BOX[1:] for c in p), _polylist(_BOX_QUADS)),
+            "float_array 'pa' holds 'nan'",
+        ),
+        # float32 in pycollada: once "(inf, nan, nan)" after a RuntimeWarning on stderr
+        (
+            _dae("1e308 0 0 " + " ".join(f"{c:g}" for p in _BOX[1:] for c in p), _polylist(_BOX_QUADS)),
+            "float_array 'pa' holds 1e+308; rigc reads coordinates up to 1e+30",
+        ),
+        (
+            _dae(_BOX, _polylist(_BOX_QUADS), unit="0"),
+            r"<unit meter> is 0; it must be a positive number",
+        ),  # once read as 1
+        (
+            _dae(_BOX, _polylist(_BOX_QUADS), matrix="<matrix>1 0 0 nan 0 1 0 0 0 0 1 0 0 0 0 1</matrix>"),
+            "a node's transform holds a value that is not a finite number",
+        ),
+    ],
+)
+def test_collada_refusals(data, message, recwarn):
+    with pytest.raises(MeshFileError, match=re.escape(message) if "\\" not in message else message):
+        read_mesh_bytes(data, ".dae")
+    assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)]
