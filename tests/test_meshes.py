@@ -562,6 +562,43 @@ def test_gltf_refusals():
             read_mesh_bytes(builder.glb(), ".glb")
 
 
+def test_gltf_data_less_accessors_are_bounded_by_what_the_file_holds(monkeypatch):
+    """An accessor without a bufferView is zeros (with its sparse values over them): a few
+    hundred bytes once asked for 30M positions (47 s, 5 GB before a refusal) or 20M instance
+    matrices (22 s, 7 GB). Now refused at once (and instances before their matrices are built);
+    a small one (a placeholder morph target) is read."""
+    g = _mini_gltf()
+    g.doc["accessors"][0] = {"componentType": 5126, "count": 30_000_000, "type": "VEC3"}
+    with pytest.raises(
+        MeshFileError,
+        match=r"accessor 0 \(mesh 0 primitive 0 POSITION\) has 30,000,000 elements but no bufferView",
+    ):
+        read_mesh_bytes(g.glb(), ".glb")
+    g = _mini_gltf()
+    g.doc["accessors"].append({"componentType": 5126, "count": 19_999_999, "type": "VEC3"})
+    g.doc["nodes"][0]["extensions"] = {"EXT_mesh_gpu_instancing": {"attributes": {"TRANSLATION": 2}}}
+    with pytest.raises(
+        MeshFileError, match=r"instance TRANSLATION\) has 19,999,999 elements but no bufferView"
+    ):
+        read_mesh_bytes(g.glb(), ".glb")
+    g = _mini_gltf()
+    tr = g.accessor(np.arange(33, dtype=np.float32).reshape(11, 3), 5126, "VEC3")
+    g.doc["nodes"][0]["extensions"] = {"EXT_mesh_gpu_instancing": {"attributes": {"TRANSLATION": tr}}}
+    monkeypatch.setattr(base, "MAX_VERTICES", 30)  # each instance adds at least 3 vertices
+    with pytest.raises(
+        MeshFileError, match=r"node 0 has 11 instances; rigc reads meshes of up to 30 vertices"
+    ):
+        read_mesh_bytes(g.glb(), ".glb")
+    monkeypatch.undo()
+    g = _mini_gltf()
+    n = len(MM.cube()[0])
+    g.doc["accessors"].append({"componentType": 5126, "count": n, "type": "VEC3"})  # all zero: no change
+    g.doc["meshes"][0]["primitives"][0]["targets"] = [{"POSITION": 2}]
+    g.doc["meshes"][0]["weights"] = [1.0]
+    plain = read_mesh_bytes(_mini_gltf().glb(), ".glb")
+    assert np.array_equal(read_mesh_bytes(g.glb(), ".glb").vertices, plain.vertices)
+
+
 def test_gltf_external_image_is_fine_but_external_geometry_buffer_is_not():
     g = _mini_gltf()
     g.doc["images"] = [{"uri": "texture.png"}]

@@ -326,6 +326,17 @@ class _Reader:
             else:
                 arr = np.zeros((0, ncomp), dtype=dtype)
         else:
+            # No bufferView: zeros, with the sparse values (if any) written over them. The file
+            # holds nothing for the zeros, so a tiny file could ask for millions (47 s, 5 GB
+            # before "no faces of any area"): beyond ZERO_FILLED elements, each sparse value
+            # vouches for at most 16 of them.
+            sparse_values = acc["sparse"].get("count") if isinstance(acc.get("sparse"), dict) else 0
+            sparse_values = sparse_values if isinstance(sparse_values, int) else 0
+            if count > max(ZERO_FILLED, 16 * sparse_values):
+                raise base.fail(
+                    f"{name} ({who}) has {count:,} elements but no bufferView: the file gives values for "
+                    f"{sparse_values:,} of them (sparse) and the rest would all be 0; export the data itself"
+                )
             arr = np.zeros((count, ncomp), dtype=dtype)
         sparse = acc.get("sparse")
         if sparse is not None and count:
@@ -649,12 +660,17 @@ class _Reader:
                 n = len(arrays[key])
         if not n:
             raise base.fail(f"{who}'s EXT_mesh_gpu_instancing has no instances")
-        if n > base.MAX_TRIANGLES:
-            raise base.fail(f"{who} has {n:,} instances")
+        if n > base.MAX_VERTICES // 3:  # each instance adds at least one triangle's 3 vertices
+            raise base.fail(
+                f"{who} has {n:,} instances; rigc reads meshes of up to {base.MAX_VERTICES:,} vertices"
+            )
         t = arrays.get("TRANSLATION", np.zeros((n, 3)))
         r = arrays.get("ROTATION", np.tile([0.0, 0.0, 0.0, 1.0], (n, 1)))
         s = arrays.get("SCALE", np.ones((n, 3)))
         return _trs_many(t, r, s)
+
+
+ZERO_FILLED = 1 << 16  # elements an accessor without a bufferView may have beyond its sparse ones
 
 
 def _trs_many(t: np.ndarray, r: np.ndarray, s: np.ndarray) -> np.ndarray:
