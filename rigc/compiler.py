@@ -16,7 +16,7 @@ import numpy as np
 
 from rigc.diagnostics import Diagnostic, SpecError
 from rigc.geometry.binding import bind_rigid, bone_rank
-from rigc.geometry.parts import build_part_instances, part_thickness, with_rows
+from rigc.geometry.parts import build_part_instances, float32_cramped, part_thickness, with_rows
 from rigc.geometry.rows import plan_rows
 from rigc.geometry.shells import seam_part_pairs, union_with_shells
 from rigc.geometry.skeleton import Skeleton, compute_skeleton, pose_skinning
@@ -64,6 +64,7 @@ def compile_rig(rig: Rig) -> CompiledRig:
     t0 = time.perf_counter()
     skel = compute_skeleton(rig)
     parts = build_part_instances(rig, skel)
+    _refuse_cramped(rig, skel, parts.placements)
     smooth_rig = any(rig.smooth_joints())
     if smooth_rig:
         t_rows = time.perf_counter()
@@ -113,6 +114,24 @@ def compile_rig(rig: Rig) -> CompiledRig:
         warnings,
         timings,
     )
+
+
+def _refuse_cramped(rig: Rig, skel: Skeleton, placements: np.ndarray) -> None:
+    """A part too small for float32 where it lies is an error at its line, before the union."""
+    errors = [
+        Diagnostic.error(
+            rig.display_path,
+            rig.parts[k].line,
+            rig.parts[k].column,
+            "part-far-from-origin",
+            f"part '{rig.parts[k].name}' is {size:.3g} across but lies {far:.3g} from the origin, where "
+            f"float32 coordinates (rigc's mesh and its outputs) are {spacing:.3g} apart: it cannot keep "
+            "its shape; move the model nearer the origin (re-export the mesh around it, or place it with `at`)",
+        )
+        for k, size, far, spacing in float32_cramped(rig, skel, placements)
+    ]
+    if errors:
+        raise SpecError(errors)
 
 
 def _part_face_start(face_part: np.ndarray, n_parts: int) -> np.ndarray:

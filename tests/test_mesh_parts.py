@@ -351,3 +351,35 @@ def test_the_schema_offers_exactly_the_repairs_the_mesh_stage_has():
 
     walk(schema)
     assert found == [REPAIRS]
+
+
+@pytest.mark.parametrize("far", [1e7, 1e6])
+def test_a_part_too_small_for_float32_where_it_lies_is_an_error_at_its_line(tmp_path, far):
+    """A 0.2 box at x = 1e7 (float32 values 1 apart there) once vanished in the union ("the union
+    of all parts is empty", at line 1); at 1e6 it was crushed to a few float32 steps, silently."""
+
+    def box_at(path: Path, offset: float) -> None:
+        corners = [(x + offset, y, z) for x in (0, 0.2) for y in (0, 0.2) for z in (0, 0.2)]
+        quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+        path.write_text(
+            "".join(f"v {x!r} {y} {z}\n" for x, y, z in corners)
+            + "".join(f"f {a + 1} {b + 1} {c + 1} {d + 1}\n" for a, b, c, d in quads)
+        )
+
+    box_at(tmp_path / "far.obj", far)
+    spec = tmp_path / "far.yaml"
+    spec.write_text(
+        "rigc: 1\nname: far\nskeleton:\n  - name: root\n    tail: [0, 1, 0]\nparts:\n"
+        "  - name: box\n    bone: root\n    mesh: {file: far.obj, space: model}\n"
+        "  - name: near\n    bone: root\n    capsule: {radius: 0.1}\n"
+    )
+    res = run_rigc("compile", spec, "-o", tmp_path / "far.usdc")
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    assert res.stderr.startswith(
+        f"{spec}:7:5: error: part 'box' is 0.346 across but lies {far:.3g} from the origin"
+    )
+    assert "move the model nearer the origin" in res.stderr and not (tmp_path / "far.usdc").exists()
+    assert len(res.stderr.strip().splitlines()) == 1  # the capsule at the origin is fine
+    spec.write_text(spec.read_text().replace("far.obj", "near.obj"))
+    box_at(tmp_path / "near.obj", 1000.0)
+    assert run_rigc("compile", spec, "-o", tmp_path / "near.usdc").returncode == 0

@@ -207,6 +207,41 @@ def canonical_bounds(part: Part, skel: Skeleton) -> np.ndarray:
     return np.stack([-half, half])
 
 
+FLOAT32_STEPS = 100  # float32 steps a part must span where it lies (else it cannot keep its shape)
+
+
+def float32_cramped(
+    rig: Rig, skel: Skeleton, placements: np.ndarray
+) -> list[tuple[int, float, float, float]]:
+    """(part, its size, its distance from the origin, the float32 spacing there) of each part
+    too small for where it lies: fewer than FLOAT32_STEPS float32 steps across its placed
+    bounding box. rigc's mesh and every output are float32, so such a part is crushed (a 0.2
+    box at x = 1e7, where float32 values are 1 apart, vanished: "the union is empty")."""
+    if not rig.parts:
+        return []
+    shapes: dict[tuple, np.ndarray] = {}  # primitive bounds once per shape (the 1M centipede: 17 of 600)
+    boxes = []
+    for part in rig.parts:
+        key = shape_key(part, skel)
+        if key is None:
+            boxes.append(canonical_bounds(part, skel))
+        else:
+            boxes.append(
+                shapes[key] if key in shapes else shapes.setdefault(key, canonical_bounds(part, skel))
+            )
+    pick = np.array([[i, j, m] for i in (0, 1) for j in (0, 1) for m in (0, 1)])
+    box = np.stack(boxes)  # (P, 2, 3)
+    local = box[:, pick, [0, 1, 2]]  # (P, 8, 3) the corners
+    corners = np.einsum("pij,pkj->pki", placements[:, :3, :3], local) + placements[:, None, :3, 3]
+    size = np.linalg.norm(corners.max(axis=1) - corners.min(axis=1), axis=1)
+    far = np.abs(corners).max(axis=(1, 2))
+    spacing = np.spacing(far.astype(np.float32)).astype(np.float64)
+    return [
+        (int(k), float(size[k]), float(far[k]), float(spacing[k]))
+        for k in np.flatnonzero(size < FLOAT32_STEPS * spacing)
+    ]
+
+
 def with_rows(
     instances: PartInstances, rig: Rig, skel: Skeleton, rows: dict[int, tuple[float, ...]]
 ) -> PartInstances:
