@@ -365,6 +365,19 @@ def test_stl_ascii_and_binary_agree():
     assert a.volume == pytest.approx(b.volume, rel=1e-6)
 
 
+def test_ascii_stl_padded_with_nul_bytes_is_read_with_a_note_and_a_nul_inside_is_named():
+    text = (MESHES / "icosphere_ascii.stl").read_bytes()
+    plain = read_mesh_bytes(text, ".stl")
+    padded = read_mesh_bytes(text + bytes(4), ".stl")  # once "not an STL file; it looks like ASCII STL"
+    assert np.array_equal(padded.vertices, plain.vertices) and np.array_equal(padded.faces, plain.faces)
+    assert padded.notes == (*plain.notes, "the file ends in 4 NUL bytes after its text (ignored)")
+    with pytest.raises(
+        MeshFileError,
+        match=r"starts like an ASCII STL \('solid'\) but holds binary data \(a NUL byte at byte 40\)",
+    ):
+        read_mesh_bytes(text[:40] + bytes(1) + text[40:], ".stl")
+
+
 def test_ply_three_encodings_agree():
     ref = read_mesh(MESHES / "torus_ascii.ply")
     for name in [
@@ -439,6 +452,16 @@ def test_off_extra_line_is_refused():
     data = (MESHES / "cube_comments.off").read_bytes() + b"4 0 1 2 3\n"
     with pytest.raises(MeshFileError, match="more lines than the header"):
         read_mesh_bytes(data, ".off")
+
+
+def test_off_bad_vertex_indices_are_named_as_written():
+    box = "OFF\n8 6 0\n" + "".join(f"{x} {y} {z}\n" for x in (0, 1) for y in (0, 1) for z in (0, 1))
+    quads = "4 0 1 3 2\n4 4 6 7 5\n4 0 4 5 1\n4 2 3 7 6\n4 0 2 6 4\n4 1 5 7 3\n"
+    assert len(read_mesh_bytes((box + quads).encode(), ".off").faces) == 12
+    with pytest.raises(MeshFileError, match=r"vertex index 1.0000001 is not a whole number$"):
+        read_mesh_bytes((box + quads.replace("4 0 1 3 2", "4 0 1.0000001 3 2")).encode(), ".off")
+    with pytest.raises(MeshFileError, match=r"vertex index 9 is not valid: the file has 8 vertices"):
+        read_mesh_bytes((box + quads.replace("4 0 1 3 2", "4 0 9 3 2")).encode(), ".off")
 
 
 # ---------------------------------------------------------------------------------- glTF
@@ -704,7 +727,9 @@ def test_a_weld_drops_the_faces_it_collapses_or_is_refused_when_too_large():
     assert len(solid.faces) == 80 and 0 < solid.volume < 0.3  # 320 faces, 3.9 before
     with pytest.raises(MeshFileError) as info:
         solid_mesh(raw, 5.0)
-    assert str(info.value) == "the mesh has no faces of any area (every face is a point or a line)"
+    assert (
+        str(info.value) == "weld 5 collapsed every face of the mesh (it is 3.46 across); use a smaller weld"
+    )
     pts = np.random.default_rng(1).uniform(0, 1, (30000, 3))
     with pytest.raises(MeshFileError, match="weld 10 is too large for this mesh"):
         weld.close_pairs(pts, 10.0)

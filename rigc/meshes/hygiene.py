@@ -130,6 +130,11 @@ def clean(raw: RawMesh, weld: float | None = None) -> Cleaned:
     if dups:
         changes.append(f"dropped {plural(dups, 'duplicated face')} (the same triangle twice)")
     if len(faces) == 0:
+        if welded[1]:
+            raise fail(
+                f"weld {weld:g} collapsed every face of the mesh (it is {size:.3g} across); use a smaller weld",
+                no_volume=True,
+            )
         raise fail("the mesh has no faces of any area (every face is a point or a line)", no_volume=True)
     if not (zero_faces or welded[1] or dups):
         # no face dropped: every merged position is a corner of some face (no compaction pass),

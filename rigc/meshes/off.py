@@ -195,8 +195,11 @@ def _check(idx, k, nv, where) -> None:
     if bad.any():
         c = int(np.argmax(bad))
         f = int(np.searchsorted(np.cumsum(k), c, side="right"))
+        value = float(idx[c])
+        if value != np.floor(value):  # (shown in full: '{:g}' printed 1.0000001 as 1)
+            raise base.fail(f"{where(f)}: vertex index {value!r} is not a whole number")
         raise base.fail(
-            f"{where(f)}: vertex index {idx[c]:g} is not valid: the file has "
+            f"{where(f)}: vertex index {value:.0f} is not valid: the file has "
             f"{base.plural(nv, 'vertex', 'vertices')} (indices 0 to {nv - 1:,})"
         )
 

@@ -25,8 +25,16 @@ def read_stl(data: bytes) -> base.RawMesh:
         if size == 84 + 50 * n:
             return _binary(data, n)
     head = data[:512].lstrip(b"\xef\xbb\xbf \t\r\n")
-    if head[:5].lower() == b"solid" and _texty(data[:4096]):
-        return _ascii(data)
+    if head[:5].lower() == b"solid":
+        text = data.rstrip(b"\x00")  # some writers pad an ASCII STL with NUL bytes
+        if _texty(text[:4096]):
+            if len(text) == len(data):
+                return _ascii(data)
+            raw = _ascii(text)
+            padding = (
+                f"the file ends in {base.plural(len(data) - len(text), 'NUL byte')} after its text (ignored)"
+            )
+            return base.RawMesh(raw.vertices, raw.faces, (*raw.notes, padding), raw.bodies)
     if size == 0:
         raise base.fail("the file is empty (0 bytes)", no_volume=True)
     if _texty(data[:4096]) and not _BINARY_BYTES[np.frombuffer(data[:4096], np.uint8)].any():
@@ -43,6 +51,11 @@ def read_stl(data: bytes) -> base.RawMesh:
     if n == 0 and (size - 84) % 50 == 0:
         return _binary(data, held)
     hint = base.looks_like(data, "binary STL")
+    if hint and head[:5].lower() == b"solid":  # text with a NUL byte in it: neither kind
+        raise base.fail(
+            f"the file starts like an ASCII STL ('solid') but holds binary data (a NUL byte at byte "
+            f"{data.index(bytes(1)):,}), and as a binary STL its size does not fit its triangle count: re-export it"
+        )
     if hint:
         raise base.fail(f"the file is not an STL file{hint}")
     if size < 84 + 50 * n <= base.MAX_FILE_BYTES:
