@@ -1,7 +1,9 @@
 """Atomic output: write to a temporary file in the target's folder, then rename over it.
 
 A failure (or a crash) therefore never leaves a partial file under the output's name. Several
-outputs of one command are all written first, then all renamed, so they land together.
+outputs of one command are all written first, then all renamed, so they land together. A
+target the file system refuses (a read-only folder, a folder where a file should be) is the
+user's to fix: an OutputError (a UsageError: one line, exit 2), never a traceback.
 """
 
 from __future__ import annotations
@@ -10,6 +12,8 @@ import contextlib
 import os
 from collections.abc import Callable, Iterator
 from typing import TYPE_CHECKING
+
+from rigc.diagnostics import UsageError
 
 if TYPE_CHECKING:  # only called with Paths: importing pathlib would cost `rigc --help` 4 ms
     from pathlib import Path
@@ -21,26 +25,66 @@ def temp_path_for(target: Path) -> Path:
     return target.with_name(f".{target.stem}.rigc-tmp-{token}{target.suffix}")
 
 
+class OutputError(UsageError):
+    """An output the file system would not take: '<target>: cannot write it: <reason>'."""
+
+
+def output_error(exc: OSError, shown: str | os.PathLike | None = None) -> OutputError:
+    """The OutputError of `exc`, naming `shown` (default: the file the error names)."""
+    name = shown if shown is not None else (exc.filename or "output")
+    return OutputError(f"cannot write {name}: {exc.strerror or exc}")
+
+
 @contextlib.contextmanager
 def staged_outputs(targets: list[Path]) -> Iterator[list[Path]]:
     """Yield temp paths for `targets`; rename them into place only if the block succeeds.
 
     On failure, temporaries are removed and so are existing files at the targets (like a
-    compiler deleting its output), so a failed build never leaves a stale result behind.
+    compiler deleting its output), so a failed build never leaves a stale result behind. An
+    OSError of the block's writes or of the renames becomes an OutputError naming the target.
     """
     temps = [temp_path_for(t) for t in targets]
     try:
         yield temps
         for tmp, target in zip(temps, targets, strict=True):
             os.replace(tmp, target)
-    except BaseException:
+    except BaseException as exc:
         for path in (*temps, *targets):
-            with contextlib.suppress(FileNotFoundError):
+            with contextlib.suppress(
+                FileNotFoundError, NotADirectoryError, PermissionError, IsADirectoryError
+            ):
                 path.unlink()
+        if isinstance(exc, OSError):
+            named = {str(t): str(target) for t, target in zip(temps, targets, strict=True)}
+            raise output_error(exc, named.get(str(exc.filename), exc.filename or targets[0])) from None
         raise
+
+
+def make_folder(path: Path) -> None:
+    """`path.mkdir(parents=True, exist_ok=True)`, its OSError an OutputError (e.g. a file there)."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:
+        raise OutputError(f"cannot make the folder {path}: a file of that name is there") from None
+    except OSError as exc:
+        raise output_error(exc, path) from None
 
 
 def write_atomic(target: Path, write: Callable[[Path], None]) -> None:
     """Write one file atomically with `write(temp_path)`."""
     with staged_outputs([target]) as (tmp,):
         write(tmp)
+
+
+def writable_path(path: Path, what: str) -> None:
+    """Refuse, before any work, an output the file system will not take: its folder missing,
+    not a folder, or not writable, or a folder in the output's place."""
+    folder = path.parent
+    if not folder.exists():
+        raise UsageError(f"{what} folder '{folder}' does not exist; create it first")
+    if not folder.is_dir():
+        raise UsageError(f"{what} folder '{folder}' is not a folder")
+    if path.is_dir():
+        raise UsageError(f"{what} '{path}' is a folder; name a file")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise UsageError(f"{what} folder '{folder}' is not writable")

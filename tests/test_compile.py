@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import os
+import shutil
 import signal
+import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -12,7 +16,7 @@ import trimesh
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from support import assert_same_bytes_in_two_processes, bench_gen, run_rigc, usdskel_posed
+from support import RIGC, assert_same_bytes_in_two_processes, bench_gen, run_rigc, usdskel_posed
 
 from rigc.backends import write_outputs
 from rigc.backends.obj import shortest_digits, vertex_lines
@@ -200,6 +204,85 @@ def test_failed_compile_leaves_no_output(tmp_path):
 def test_bad_output_extension_is_usage_error(tmp_path):
     res = run_rigc("compile", str(ROOT / "examples" / "snake.yaml"), "-o", str(tmp_path / "x.fbx"))
     assert res.returncode == 2 and "unknown extension" in res.stderr and "Traceback" not in res.stderr
+
+
+def test_outputs_the_file_system_will_not_take_are_one_line_usage_errors(tmp_path):
+    """Each of these once ended in a traceback and exit 1 (or a rename that found nothing and
+    took an existing output with it): now exit 2 with one line naming the output, before any work."""
+    snake = ROOT / "examples" / "snake.yaml"
+    (tmp_path / "dir.usda").mkdir()
+    (tmp_path / "file").write_text("")
+    cases = [
+        (("-o", "a.usda", "-o", "./a.usda"), "output 'a.usda' is given twice; name each output once"),
+        (
+            ("-o", "a.obj", "-o", "a.OBJ"),
+            "outputs 'a.obj' and 'a.OBJ' both write 'a.mtl'; name each output once",
+        ),
+        (("-o", "dir.usda"), "output 'dir.usda' is a folder; name a file"),
+        (("-o", "file/x.usda"), "output folder 'file' is not a folder"),
+        (("--depfile", "nowhere/x.d"), "--depfile folder 'nowhere' does not exist; create it first"),
+    ]
+    for args, message in cases:
+        res = run_rigc("compile", snake, *args, cwd=tmp_path)
+        assert res.returncode == 2 and res.stderr == f"error: rigc compile: {message}\n", (args, res.stderr)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["dir.usda", "file"]  # nothing written
+    golden = tmp_path / "golden"
+    assert run_rigc("check", snake, "--golden", golden, "--update", "-q").returncode == 0
+    res = run_rigc("check", snake, "--golden", golden, "--junit", tmp_path / "nowhere" / "j.xml")
+    assert res.returncode == 2 and res.stderr.endswith(
+        "--junit folder '" + str(tmp_path / "nowhere") + "' does not exist; create it first\n"
+    )
+    bent = tmp_path / "bent.yaml"
+    bent.write_text(snake.read_text().replace("seg01: {z: 30, x: -4}", "seg01: {z: 40, x: -4}"))
+    res = run_rigc("check", bent, "--golden", golden, "--report", tmp_path / "file")
+    assert (
+        res.returncode == 2
+        and f"cannot make the folder {tmp_path / 'file'}: a file of that name is there" in res.stderr
+    )
+    assert "Traceback" not in res.stderr
+
+
+@pytest.mark.skipif(
+    not hasattr(os, "geteuid") or os.geteuid() != 0 or shutil.which("setpriv") is None,
+    reason="needs root and setpriv to run as another user",
+)
+def test_a_read_only_folder_is_a_usage_error_for_every_writer():
+    import tempfile
+
+    with tempfile.TemporaryDirectory(prefix="rigc-ro-") as top:  # (pytest's tmp folders are root's alone)
+        top = Path(top)
+        top.chmod(0o755)
+        snake = top / "snake.yaml"
+        snake.write_text((ROOT / "examples" / "snake.yaml").read_text())
+        locked = top / "locked"
+        locked.mkdir(mode=0o555)
+        locked.chmod(0o555)
+        nobody = ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", *RIGC]
+        for args, message in [
+            (
+                ("compile", snake, "-o", locked / "x.usda"),
+                f"error: rigc compile: output folder '{locked}' is not writable",
+            ),
+            (("compile", snake), "error: rigc compile: output folder '.' is not writable"),  # ./snake.usda
+            (
+                ("render", snake, "-o", locked / "x.png"),
+                f"error: cannot write {locked / 'x.png'}: could not create the file",
+            ),
+        ]:
+            res = subprocess.run([*nobody, *map(str, args)], capture_output=True, text=True, cwd=locked)
+            assert res.returncode == 2 and res.stderr.startswith(message), (args, res.stderr)
+        assert list(locked.iterdir()) == []
+
+
+def test_usdz_is_byte_identical_at_any_time_and_in_any_time_zone(tmp_path):
+    """The package's zip entry took the inner file's modification time: two compiles a second
+    apart differed in bytes 11 and 80010."""
+    snake = ROOT / "examples" / "snake.yaml"
+    assert run_rigc("compile", snake, "-q", "-o", tmp_path / "a.usdz").returncode == 0
+    time.sleep(2.1)  # zip times have a resolution of 2 s
+    env = {**os.environ, "TZ": "America/New_York"}
+    assert run_rigc("compile", snake, "-q", "-o", tmp_path / "b.usdz", env=env).returncode == 0
+    assert (tmp_path / "a.usdz").read_bytes() == (tmp_path / "b.usdz").read_bytes()
 
 
 def test_unknown_pose_is_usage_error(tmp_path):

@@ -225,8 +225,10 @@ def write_usd(compiled: CompiledRig, out: Output, pose: str | None = None) -> No
         if not layer.Export(str(path)):
             raise RuntimeError(f"USD could not write {path}")
         return
+    import os
     import shutil  # start-up: only .usdz needs these (with bz2, lzma, random: ~7 ms)
     import tempfile
+    import time
 
     from pxr import UsdUtils
 
@@ -234,6 +236,10 @@ def write_usd(compiled: CompiledRig, out: Output, pose: str | None = None) -> No
     try:
         inner = tmpdir / f"{compiled.rig.name}.usdc"
         layer.Export(str(inner))
+        # the package's zip entry takes the file's modification time: a fixed one (the zip
+        # format's first date, local time as zip stores it) keeps the .usdz byte for byte the same
+        epoch = time.mktime((1980, 1, 1, 0, 0, 0, 0, 0, -1))
+        os.utime(inner, (epoch, epoch))
         if not UsdUtils.CreateNewUsdzPackage(str(inner), str(path)):
             raise RuntimeError(f"USD could not package {path}")
     finally:

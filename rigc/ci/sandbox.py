@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from rigc.atomic import staged_outputs
+from rigc.atomic import make_folder, staged_outputs
 from rigc.ci.batch import JobResult, guarded
 from rigc.diagnostics import SpecError
 from rigc.frontend.yaml_source import load_yaml
@@ -160,7 +160,7 @@ def land(returned: Returned) -> None:
     it removed."""
     targets = [Path(p) for p in sorted(returned.written)]
     for target in targets:
-        target.parent.mkdir(parents=True, exist_ok=True)
+        make_folder(target.parent)
     with staged_outputs(targets) as temps:
         for target, tmp in zip(targets, temps, strict=True):
             tmp.write_bytes(returned.written[str(target)])

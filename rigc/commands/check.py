@@ -18,6 +18,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from rigc.atomic import writable_path
 from rigc.ci.batch import JobResult
 from rigc.ci.cluster import run_batch
 from rigc.ci.junit import Case, Suite, write_junit
@@ -115,6 +116,8 @@ class CheckJob:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.junit:
+        writable_path(Path(args.junit), "rigc check: --junit")
     jobs, results = run_batch(check_job, _jobs(args), args, "check", _bundle)
     for r in results:
         sys.stdout.write(r.stdout)
@@ -174,7 +177,16 @@ def _jobs(args: argparse.Namespace) -> list[CheckJob]:
 
 
 def check_job(job: CheckJob) -> JobResult[Suite]:
-    """Check (or update) one spec's goldens; prints nothing, returns its text and JUnit cases."""
+    """Check (or update) one spec's goldens; prints nothing, returns its text and JUnit cases.
+    A report or golden the file system will not take is exit 2 with its one line."""
+    try:
+        return _check_job(job)
+    except UsageError as exc:
+        case = Case(job.spec, "check", False, str(exc), detail=str(exc), invalid_spec=True)
+        return JobResult(EXIT_INVALID, f"error: {exc}\n", payload=Suite(Path(job.spec).stem, (case,)))
+
+
+def _check_job(job: CheckJob) -> JobResult[Suite]:
     start = time.perf_counter()
     built = build(job.spec, job.root)
     if built.compiled is None:

@@ -8,13 +8,14 @@ exit 2 with every diagnostic and no output left behind, stale ones included.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from rigc.atomic import write_atomic
+from rigc.atomic import writable_path, write_atomic
 from rigc.backends import DEFAULT_FORMAT, EXTENSIONS, files_written, write_outputs
 from rigc.ci.batch import JobResult
 from rigc.ci.cluster import run_batch
@@ -72,6 +73,8 @@ class CompileJob:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.depfile:
+        writable_path(Path(args.depfile), "rigc compile: --depfile")
     jobs = [
         CompileJob(spec, outputs, args.pose, args.root, args.format, args.quiet)
         for spec, outputs in _outputs(args)
@@ -131,8 +134,11 @@ def compile_job(job: CompileJob) -> JobResult[Dependencies]:
         _remove_stale(_targets(job.outputs, built.name))
         return JobResult(EXIT_INVALID, format_diagnostics(built.diagnostics, job.fmt) + "\n")
     compiled, rig = built.compiled, built.compiled.rig
-    paths = output_paths(_targets(job.outputs, rig.name))
-    write_outputs(compiled, paths, pose=job.pose)
+    try:
+        paths = output_paths(_targets(job.outputs, rig.name))
+        write_outputs(compiled, paths, pose=job.pose)
+    except UsageError as exc:  # the default ./<name>.usda's folder, or the file system refused
+        return JobResult(EXIT_INVALID, f"error: {exc}\n")
     lines = [format_diagnostics(compiled.warnings, job.fmt)] if compiled.warnings else []
     if not job.quiet:
         names = ", ".join(str(p) for p in paths)
@@ -195,9 +201,25 @@ def output_paths(outputs: Sequence[str]) -> list[Path]:
             raise UsageError(
                 f"rigc compile: output '{path}' has an unknown extension; use one of {' '.join(EXTENSIONS)}"
             )
-        if not path.parent.exists():
-            raise UsageError(f"rigc compile: output folder '{path.parent}' does not exist; create it first")
+        writable_path(path, "rigc compile: output")
+    # two names of one file (a.usda, ./a.usda) or two outputs sharing a companion (a.obj and
+    # a.OBJ both write a.mtl) would stage one file twice: the second rename found nothing
+    seen: dict[str, Path] = {}
+    for path, written in zip(paths, _written_by(paths), strict=True):
+        for file in written:
+            key = os.path.abspath(file)
+            if key in seen:
+                if seen[key] == path or file == path:
+                    raise UsageError(f"rigc compile: output '{file}' is given twice; name each output once")
+                raise UsageError(
+                    f"rigc compile: outputs '{seen[key]}' and '{path}' both write '{file}'; name each output once"
+                )
+            seen[key] = path
     return paths
+
+
+def _written_by(paths: list[Path]) -> list[list[Path]]:
+    return [files_written([p]) for p in paths]
 
 
 def _remove_stale(outputs: Sequence[str]) -> None:

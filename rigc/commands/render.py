@@ -12,7 +12,7 @@ import sys
 import time
 from pathlib import Path
 
-from rigc.atomic import staged_outputs
+from rigc.atomic import make_folder, staged_outputs
 from rigc.commands import options
 from rigc.diagnostics import EXIT_OK, UsageError, print_diagnostics
 from rigc.frontend.values import hex_color
@@ -92,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
         images = [render(p) for p in poses]
         metas = [image_metadata(rig.name, p, args.view, args.color_by) for p in poses]
     if args.all:
-        targets[0].parent.mkdir(parents=True, exist_ok=True)
+        make_folder(targets[0].parent)
     with staged_outputs(targets) as temps:
         for tmp, pixels, meta in zip(temps, images, metas, strict=True):
             write_png(tmp, pixels, meta)

@@ -7,7 +7,7 @@ import html
 import time
 from pathlib import Path
 
-from rigc.atomic import write_atomic
+from rigc.atomic import make_folder, write_atomic
 from rigc.golden.images import DIFF_GAIN, ImageResult, diff_image
 from rigc.golden.poses import PoseResult
 from rigc.render.images import image_metadata, write_png
@@ -37,7 +37,7 @@ def write_report(
 ) -> Path:
     """index.html and the images of every failing pose; returns the index."""
     report_dir = Path(report_dir)
-    report_dir.mkdir(parents=True, exist_ok=True)
+    make_folder(report_dir)
     failed = [r for r in results if not r.ok]
     sections = [_pose_section(report_dir, r, rig_name, color_by) for r in failed]
     page = f"""<!DOCTYPE html>

@@ -67,12 +67,19 @@ def write_png(path: Path, pixels: np.ndarray, metadata: dict[str, str] | None = 
         spec.attribute(key, str(value))
     out = oiio.ImageOutput.create(str(path))
     if out is None:
-        raise OSError(f"cannot write {path}: {oiio.geterror()}")
+        raise OSError(None, oiio.geterror() or "no PNG writer", str(path))
     try:
         if not out.open(str(path), spec) or not out.write_image(np.ascontiguousarray(pixels)):
-            raise OSError(f"cannot write {path}: {out.geterror()}")
+            # (errno None, OpenImageIO's reason, the file: staged_outputs names the target)
+            raise OSError(None, _reason(out.geterror()), str(path))
     finally:
         out.close()
+
+
+def _reason(error: str) -> str:
+    """OpenImageIO's 'Could not open file "x.png"' says no more than the file; the folder's
+    permissions are the usual cause."""
+    return "could not create the file (is its folder writable?)" if "Could not open file" in error else error
 
 
 def read_png(path: Path) -> tuple[np.ndarray, dict[str, str]]:
