@@ -319,7 +319,12 @@ def _report(ctx: SpecContext, err: Any, pointers: dict[int, str]) -> None:
     elif (location, kind) in MESSAGES or kind in DEFAULT_MESSAGES:
         code, template = MESSAGES.get((location, kind)) or DEFAULT_MESSAGES[kind]
         n = len(inst) if isinstance(inst, (list, str)) else 0
-        ctx.error(path, code, template.format(what=what, value=show(inst), n=n))
+        message = template.format(what=what, value=show(inst), n=n)
+        if "propertyNames" in err.schema_path and isinstance(inst, str):
+            # a key of a mapping (a pose's name): at that key's line, not at the mapping's start
+            ctx.error((*path, inst), code, message, at_key=True)
+        else:
+            ctx.error(path, code, message)
     else:
         ctx.error(path, kind, f"{what}: {err.message}")
 
