@@ -12,6 +12,7 @@ rigc's joint frames, limits and sliding axes pose it as the URDF does).
 from __future__ import annotations
 
 import math
+import os
 import shutil
 from pathlib import Path
 
@@ -210,6 +211,26 @@ def test_import_cli_writes_a_spec_that_compiles(tmp_path):
     assert "union: false" in text
     res = run_rigc("compile", out, "-o", tmp_path / "r2d2.usda")
     assert res.returncode == 0, res.stderr
+
+
+def test_import_into_a_folder_without_the_meshes_says_which_root_compiles_it(tmp_path):
+    """A spec written away from its meshes is refused by `rigc compile` as is (they lie outside
+    its asset root): the import says so and names the --root that compiles it."""
+    shutil.copytree(
+        Path(__file__).resolve().parent / "robots" / "r2d2", tmp_path / "r2d2"
+    )  # with its .dae fingers
+    source = tmp_path / "r2d2" / "urdf" / "06-flexible.urdf"
+    (tmp_path / "specs").mkdir()
+    out = tmp_path / "specs" / "r2d2.yaml"
+    res = run_rigc("import", "urdf", source, "-o", out, "--package", f"urdf_tutorial={tmp_path / 'r2d2'}")
+    assert res.returncode == 0, res.stderr
+    root = os.path.commonpath([out.parent.resolve(), (tmp_path / "r2d2" / "meshes").resolve()])
+    assert f"{out}:1:1: warning: " in res.stderr and f"compile it with --root {root}," in res.stderr
+    assert run_rigc("validate", out).returncode == 2
+    assert run_rigc("validate", out, "--root", root).returncode == 0
+    here = tmp_path / "r2d2.yaml"  # above the meshes' package: no warning
+    res = run_rigc("import", "urdf", source, "-o", here, "--package", f"urdf_tutorial={tmp_path / 'r2d2'}")
+    assert res.returncode == 0 and "--root" not in res.stderr
 
 
 def test_import_cli_errors(tmp_path):

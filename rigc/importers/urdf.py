@@ -149,7 +149,29 @@ def import_urdf(
             said = f"{m}; left out of the spec" if m.startswith("link ") else m
             notes.append(Diagnostic.warning(str(urdf_path), 0, 0, "urdf-changed", said))
         notes.extend(_part_notes(text, parts, shown or str(spec_path)))
+        notes.extend(_root_note(parts, spec_path, shown or str(spec_path)))
     return text
+
+
+def _root_note(parts: list[_Part], spec_path: Path, shown: str) -> list[Diagnostic]:
+    """A warning when some mesh lies outside the spec's folder (its default asset root, which
+    rigc refuses to read outside of): the spec then compiles only with --root."""
+    folder = spec_path.parent.resolve()
+    files = [Path(p.shape["mesh"]["file"]).resolve() for p in parts if "mesh" in p.shape]
+    outside = [f for f in files if not f.is_relative_to(folder)]
+    if not outside:
+        return []
+    root = Path(os.path.commonpath([folder, *(f.parent for f in outside)]))
+    return [
+        Diagnostic.warning(
+            shown,
+            1,
+            1,
+            "asset-root",
+            f"{len(outside)} mesh file(s) (e.g. {_rel(outside[0], spec_path)}) lie outside the spec's folder, "
+            f"its default asset root: compile it with --root {root}, or write the spec inside {root}",
+        )
+    ]
 
 
 def _part_notes(text: str, parts: list[_Part], shown: str) -> list[Diagnostic]:
