@@ -165,7 +165,16 @@ def test_yaml_positions_keys_tags_and_duplicates(tmp_path):
     with pytest.raises(SpecError) as err:
         load_yaml(bad, "bad.yaml")
     got = [(d.line, d.column, d.code) for d in err.value.diagnostics]
-    assert got == [(2, 4, "yaml-tag"), (3, 11, "duplicate-key"), (4, 10, "yaml-tag")]
+    assert got == [(2, 4, "yaml-tag"), (3, 11, "duplicate-key"), (4, 1, "yaml-tag"), (4, 10, "yaml-tag")]
+    # the contract: no tags, standard ones included (`!!float "0.1"` once made a number of a string)
+    tagged = tmp_path / "tagged.yaml"
+    tagged.write_text('r: !!float "0.1"\nm: !!map {a: 1}\ns: !!seq [1]\nn: !!str 12\nplain: "0.1"\n')
+    with pytest.raises(SpecError) as err:
+        load_yaml(tagged, "tagged.yaml")
+    assert [(d.line, d.column, d.message) for d in err.value.diagnostics] == [
+        (row, col, f"tag '{tag}' is not allowed (a spec has no tags); write the plain value")
+        for row, col, tag in [(1, 4, "!!float"), (2, 4, "!!map"), (3, 4, "!!seq"), (4, 4, "!!str")]
+    ]
 
 
 def test_shape_cache_gives_the_same_mesh_as_a_fresh_build(monkeypatch):

@@ -1,7 +1,7 @@
 """Safe YAML loading that remembers where every key and value came from.
 
 PyYAML's composer gives a node graph with marks; we convert it to plain dicts/lists ourselves so
-that (a) positions survive for diagnostics, (b) only the standard YAML tags are accepted (no
+that (a) positions survive for diagnostics, (b) no tag is accepted, standard or not (no
 Python objects), (c) duplicate keys are errors rather than silently overwritten, and (d) alias
 expansion is bounded, so an alias bomb is refused in milliseconds instead of eating memory.
 
@@ -77,11 +77,22 @@ for _tag, _pattern, _first in CORE_SCHEMA:
 assert not _CoreSchemaLoader.yaml_path_resolvers, "a tag must depend on the node alone to be cached"
 
 
+class _Resolved(str):
+    """A tag the loader resolved (the node had none). The composer asks `resolve` only for
+    nodes without a tag, so a tag of any other type was written in the file: the contract
+    allows none ("no tags"), and `!!float "0.1"` would silently make a number of a string."""
+
+
+_RESOLVED = {t: _Resolved(t) for t in (_NULL, _BOOL, _INT, _FLOAT, _STR_TAG, _SEQ_TAG, _MAP_TAG)}
+_RESOLVED_STR = _RESOLVED[_STR_TAG]  # the fast paths' test: `node.tag is _RESOLVED_STR`
+
+
 # bounded: what it holds is at most the text of the specs loaded (16 MB a file, 16k texts)
 @functools.lru_cache(maxsize=1 << 14)
 def _core_tag(kind: type, value: str | None, implicit: Any) -> str:
     """PyYAML's own `resolve` with the core schema's resolvers (it reads only class data)."""
-    return yaml.resolver.BaseResolver.resolve(_CoreSchemaLoader, kind, value, implicit)
+    tag = yaml.resolver.BaseResolver.resolve(_CoreSchemaLoader, kind, value, implicit)
+    return _RESOLVED.get(tag, tag)
 
 
 _CoreSchemaLoader.resolve = staticmethod(_core_tag)  # type: ignore[assignment]
@@ -173,15 +184,24 @@ class _Converter:
         mark = node.start_mark
         self.errors.append(Diagnostic.error(self.path, mark.line + 1, mark.column + 1, code, message))
 
+    def tagged(self, node: yaml.Node) -> bool:
+        """True (and an error) if the file gave the node a tag."""
+        if type(node.tag) is _Resolved:
+            return False
+        shown = node.tag.replace("tag:yaml.org,2002:", "!!")
+        self.error(
+            node, "yaml-tag", f"tag '{shown}' is not allowed (a spec has no tags); write the plain value"
+        )
+        return True
+
     def scalar(self, node: yaml.ScalarNode) -> Any:
-        if node.tag == _STR_TAG:
+        if node.tag is _RESOLVED_STR:
             return node.value
+        if self.tagged(node):
+            return None
         key = (node.tag, node.value)
         value = self.scalars.get(key, _MISSING)
         if value is _MISSING:
-            if node.tag not in (_NULL, _BOOL, _INT, _FLOAT):
-                self.error(node, "yaml-tag", f"tag '{node.tag}' is not allowed; use plain YAML values")
-                return None
             try:
                 value = self.scalars[key] = core_scalar(node.tag, node.value)
             except ValueError as exc:
@@ -204,17 +224,11 @@ class _Converter:
         self.positions.values[path] = (mark.line + 1, mark.column + 1)
         kind = type(node)
         if kind is _SCALAR:
-            return node.value if node.tag == _STR_TAG else self.scalar(node)
+            return node.value if node.tag is _RESOLVED_STR else self.scalar(node)
         if kind is _SEQUENCE:
-            if node.tag != _SEQ_TAG:
-                self.error(node, "yaml-tag", f"tag '{node.tag}' is not allowed; use plain YAML values")
-                return None
-            return self._sequence(node, path, depth)
+            return None if self.tagged(node) else self._sequence(node, path, depth)
         if kind is _MAPPING:
-            if node.tag != _MAP_TAG:
-                self.error(node, "yaml-tag", f"tag '{node.tag}' is not allowed; use plain YAML values")
-                return None
-            return self._mapping(node, path, depth)
+            return None if self.tagged(node) else self._mapping(node, path, depth)
         raise TypeError(f"unexpected YAML node {node!r}")
 
     # The two containers convert their scalar children in place, the same steps as `convert`
@@ -235,7 +249,7 @@ class _Converter:
                 self.count += 1
                 mark = child.start_mark
                 values[(*path, i)] = (mark.line + 1, mark.column + 1)
-                out.append(child.value if child.tag == _STR_TAG else self.scalar(child))
+                out.append(child.value if child.tag is _RESOLVED_STR else self.scalar(child))
             else:
                 out.append(self.convert(child, (*path, i), depth + 1))
         return out
@@ -254,7 +268,7 @@ class _Converter:
                 continue
             if inline and self.count < MAX_NODES:
                 self.count += 1  # a key is a node too (its position is never looked up)
-                key = key_node.value if key_node.tag == _STR_TAG else self.scalar(key_node)
+                key = key_node.value if key_node.tag is _RESOLVED_STR else self.scalar(key_node)
             else:
                 key = self.convert(key_node, (*path, "\0key"), depth + 1)
             if not isinstance(key, str):
@@ -269,7 +283,7 @@ class _Converter:
                 self.count += 1
                 mark = value_node.start_mark
                 values[child] = (mark.line + 1, mark.column + 1)
-                result[key] = value_node.value if value_node.tag == _STR_TAG else self.scalar(value_node)
+                result[key] = value_node.value if value_node.tag is _RESOLVED_STR else self.scalar(value_node)
             else:
                 result[key] = self.convert(value_node, child, depth + 1)
         return result
