@@ -27,6 +27,7 @@ from rigc.diagnostics import (
     EXIT_OK,
     SpecError,
     UsageError,
+    format_note,
     print_diagnostics,
 )
 
@@ -134,7 +135,10 @@ def _run(args: argparse.Namespace) -> int:
         print_diagnostics(exc.diagnostics, getattr(args, "format", "text"))
         return EXIT_INVALID
     except UsageError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(
+            format_note(str(exc), getattr(args, "format", "text"), severity="error", code="usage"),
+            file=sys.stderr,
+        )
         return EXIT_INVALID
     except KeyboardInterrupt:
         return EXIT_INTERRUPTED

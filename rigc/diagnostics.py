@@ -69,6 +69,17 @@ def did_you_mean(word: object, candidates: Iterable[str]) -> str:
     return f"; did you mean '{matches[0]}'?" if matches else ""
 
 
+def format_note(
+    message: str, fmt: str = "text", path: str = "", severity: str = "info", code: str = "summary"
+) -> str:
+    """A stderr line that is about no place in a spec (a summary, a usage error): as written,
+    or with `--format json` a JSON line with the diagnostics' keys (line and column 0), so that
+    stderr stays JSON lines throughout."""
+    if fmt != "json":
+        return message if severity != "error" else f"error: {message}"
+    return Diagnostic(path, 0, 0, severity, code, message).format_json()
+
+
 def format_diagnostics(diagnostics: Iterable[Diagnostic], fmt: str = "text") -> str:
     """All diagnostics, one per line, as text or JSON lines."""
     render = Diagnostic.format_json if fmt == "json" else Diagnostic.format_text

@@ -92,3 +92,23 @@ def test_info_text_shows_tree_lengths_limits():
     assert "joints:" in res.stdout and "parts:" in res.stdout and "poses:" in res.stdout
     assert "length" in res.stdout and "rest (time 0)" in res.stdout
     assert "locked" in res.stdout or "[" in res.stdout
+
+
+def test_format_json_keeps_stderr_json_lines_throughout(tmp_path):
+    """Summaries and usage errors were plain text between the JSON diagnostics."""
+    snake = ROOT / "examples" / "snake.yaml"
+    runs = [
+        (("validate", snake), 0, "summary"),
+        (("compile", snake, "-o", tmp_path / "s.usda"), 0, "summary"),
+        (("compile", snake, "--pose", "nope", "-o", tmp_path / "s.obj"), 2, "usage"),
+        (("compile", snake, "-o", tmp_path / "s.fbx"), 2, "usage"),
+        (("check", snake, "--golden", tmp_path / "g", "--update"), 0, "summary"),
+        (("check", snake, "--golden", tmp_path / "g"), 0, "summary"),
+        (("render", snake, "-o", tmp_path / "s.png", "--size", "64"), 0, "summary"),
+    ]
+    for args, code, kind in runs:
+        res = run_rigc(*args, "--format", "json")
+        assert res.returncode == code, (args, res.stderr)
+        records = [json.loads(line) for line in res.stderr.splitlines()]  # every line is JSON
+        assert records and records[-1]["code"] == kind, (args, records)
+        assert set(records[-1]) == {"code", "column", "file", "line", "message", "path", "severity"}

@@ -24,7 +24,7 @@ from rigc.ci.cluster import run_batch
 from rigc.ci.junit import Case, Suite, write_junit
 from rigc.ci.sandbox import Bundle, folder_files, spec_inputs
 from rigc.commands import options
-from rigc.diagnostics import EXIT_INVALID, EXIT_MISMATCH, EXIT_OK, UsageError, format_diagnostics
+from rigc.diagnostics import EXIT_INVALID, EXIT_MISMATCH, EXIT_OK, UsageError, format_diagnostics, format_note
 from rigc.golden import images, poses
 from rigc.golden.fingerprint import DEFAULT_GEOMETRY_TOLERANCE
 from rigc.golden.images import Tolerance
@@ -183,7 +183,8 @@ def check_job(job: CheckJob) -> JobResult[Suite]:
         return _check_job(job)
     except UsageError as exc:
         case = Case(job.spec, "check", False, str(exc), detail=str(exc), invalid_spec=True)
-        return JobResult(EXIT_INVALID, f"error: {exc}\n", payload=Suite(Path(job.spec).stem, (case,)))
+        line = format_note(str(exc), job.fmt, job.spec, severity="error", code="usage")
+        return JobResult(EXIT_INVALID, line + "\n", payload=Suite(Path(job.spec).stem, (case,)))
 
 
 def _check_job(job: CheckJob) -> JobResult[Suite]:
@@ -210,15 +211,14 @@ def _check_job(job: CheckJob) -> JobResult[Suite]:
     if failed:
         title = f"rigc check: {rig.name} against {golden_dir}"
         index = write_report(report_dir, results, title, rig.name, job.color_by)
-        err.append(f"rigc check: {rig.name}: {len(failed)} of {len(results)} poses FAILED; report: {index}")
+        failed_line = f"rigc check: {rig.name}: {len(failed)} of {len(results)} poses FAILED; report: {index}"
+        err.append(format_note(failed_line, job.fmt, job.spec, code="golden-mismatch"))
         if any(i.problem == "missing" for r in failed for i in r.images):
-            err.append(
-                f"rigc check: create missing goldens with: rigc check {job.spec} --golden {job.golden} --update"
-            )
+            hint = f"rigc check: create missing goldens with: rigc check {job.spec} --golden {job.golden} --update"
+            err.append(format_note(hint, job.fmt, job.spec, code="hint"))
     elif not job.quiet:
-        err.append(
-            f"rigc check: {rig.name}: all {len(results)} poses match {golden_dir} ({time.perf_counter() - start:.2f} s)"
-        )
+        matched = f"rigc check: {rig.name}: all {len(results)} poses match {golden_dir} ({time.perf_counter() - start:.2f} s)"
+        err.append(format_note(matched, job.fmt, job.spec))
     cases = tuple(_case(job, r, report_dir) for r in results)
     code = EXIT_MISMATCH if failed else EXIT_OK
     return JobResult(code, _text(err), _text(out), Suite(rig.name, cases))
@@ -239,9 +239,8 @@ def _update(
         else:
             out.append(f"wrote {', '.join(new)} (was: {r.summary()})")
     if not job.quiet:
-        err.append(
-            f"rigc check: {rig.name}: {len(written)} golden files written to {job.golden} ({time.perf_counter() - start:.2f} s)"
-        )
+        summary = f"rigc check: {rig.name}: {len(written)} golden files written to {job.golden} ({time.perf_counter() - start:.2f} s)"
+        err.append(format_note(summary, job.fmt, job.spec))
     return JobResult(EXIT_OK, _text(err), _text(out), Suite(rig.name, ()))
 
 
@@ -262,7 +261,15 @@ def _stale_golden_notes(job: CheckJob, rig: Rig, golden_dir: Path) -> list[str]:
     if not golden_dir.is_dir():
         return []
     stale = poses.stale_goldens(golden_dir, rig.pose_names(), job.views)
-    return [f"note: {path} matches no pose of {job.spec}; delete it if the pose is gone" for path in stale]
+    return [
+        format_note(
+            f"note: {path} matches no pose of {job.spec}; delete it if the pose is gone",
+            job.fmt,
+            job.spec,
+            code="stale-golden",
+        )
+        for path in stale
+    ]
 
 
 def _case(job: CheckJob, r: PoseResult, report_dir: Path) -> Case:

@@ -23,7 +23,7 @@ from rigc.ci.depfile import Dependencies, depfile_text
 from rigc.ci.sandbox import Bundle, spec_inputs
 from rigc.commands import options
 from rigc.compiler import CompiledRig
-from rigc.diagnostics import EXIT_INVALID, EXIT_OK, UsageError, format_diagnostics
+from rigc.diagnostics import EXIT_INVALID, EXIT_OK, UsageError, format_diagnostics, format_note
 from rigc.frontend import spec_name
 from rigc.model import Rig
 from rigc.pipeline import build
@@ -129,7 +129,7 @@ def compile_job(job: CompileJob) -> JobResult[Dependencies]:
         built = build(job.spec, job.root, check=lambda rig: _check_pose(job, rig))
     except UsageError as exc:
         _remove_stale(_targets(job.outputs, spec_name(job.spec)))
-        return JobResult(EXIT_INVALID, f"error: {exc}\n")
+        return JobResult(EXIT_INVALID, _usage(exc, job))
     if built.compiled is None:
         _remove_stale(_targets(job.outputs, built.name))
         return JobResult(EXIT_INVALID, format_diagnostics(built.diagnostics, job.fmt) + "\n")
@@ -138,16 +138,19 @@ def compile_job(job: CompileJob) -> JobResult[Dependencies]:
         paths = output_paths(_targets(job.outputs, rig.name))
         write_outputs(compiled, paths, pose=job.pose)
     except UsageError as exc:  # the default ./<name>.usda's folder, or the file system refused
-        return JobResult(EXIT_INVALID, f"error: {exc}\n")
+        return JobResult(EXIT_INVALID, _usage(exc, job))
     lines = [format_diagnostics(compiled.warnings, job.fmt)] if compiled.warnings else []
     if not job.quiet:
         names = ", ".join(str(p) for p in paths)
-        lines.append(
-            f"rigc: {rig.name}: {len(rig.joints)} joints, {len(rig.parts)} parts, {len(compiled.faces)} triangles{smooth_summary(compiled)}{repair_summary(rig)} -> {names} ({time.perf_counter() - start:.2f} s)"
-        )
+        summary = f"rigc: {rig.name}: {len(rig.joints)} joints, {len(rig.parts)} parts, {len(compiled.faces)} triangles{smooth_summary(compiled)}{repair_summary(rig)} -> {names} ({time.perf_counter() - start:.2f} s)"
+        lines.append(format_note(summary, job.fmt, str(job.spec)))
     deps = [str(Path(job.spec)), *map(str, sorted({p.file for p in rig.parts if p.file is not None}))]
     rule = Dependencies(tuple(str(t) for t in files_written(paths)), tuple(deps))
     return JobResult(EXIT_OK, "".join(line + "\n" for line in lines), payload=rule)
+
+
+def _usage(exc: UsageError, job: CompileJob) -> str:
+    return format_note(str(exc), job.fmt, str(job.spec), severity="error", code="usage") + "\n"
 
 
 def _bundle(job: CompileJob) -> Bundle:

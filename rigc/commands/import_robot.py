@@ -12,7 +12,7 @@ from pathlib import Path
 
 from rigc.atomic import write_atomic
 from rigc.commands import options
-from rigc.diagnostics import EXIT_OK, UsageError, print_diagnostics
+from rigc.diagnostics import EXIT_OK, UsageError, format_note, print_diagnostics
 from rigc.importers.urdf import description_stem, identifier, import_urdf
 
 
@@ -87,5 +87,6 @@ def run(args: argparse.Namespace) -> int:
     write_atomic(target, lambda tmp: tmp.write_text(text, encoding="utf-8"))
     print_diagnostics(notes, args.format)
     if not args.quiet:
-        print(f"rigc: {source} -> {target} ({time.perf_counter() - start:.2f} s)", file=sys.stderr)
+        summary = f"rigc: {source} -> {target} ({time.perf_counter() - start:.2f} s)"
+        print(format_note(summary, args.format, str(target)), file=sys.stderr)
     return EXIT_OK

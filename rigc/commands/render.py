@@ -14,7 +14,7 @@ from pathlib import Path
 
 from rigc.atomic import make_folder, staged_outputs
 from rigc.commands import options
-from rigc.diagnostics import EXIT_OK, UsageError, print_diagnostics
+from rigc.diagnostics import EXIT_OK, UsageError, format_note, print_diagnostics
 from rigc.frontend.values import hex_color
 from rigc.model import REST, Rig
 from rigc.pipeline import build
@@ -101,10 +101,8 @@ def run(args: argparse.Namespace) -> int:
         what = "a sheet of " if args.sheet else ""
         n = len(names) if (args.all or args.sheet) else 1
         h, w = images[0].shape[:2]
-        print(
-            f"rigc: {rig.name}: {what}{n} pose{'s' if n != 1 else ''}, {args.view} view, {w}x{h}, colour by {args.color_by} -> {shown} ({time.perf_counter() - start:.2f} s)",
-            file=sys.stderr,
-        )
+        summary = f"rigc: {rig.name}: {what}{n} pose{'s' if n != 1 else ''}, {args.view} view, {w}x{h}, colour by {args.color_by} -> {shown} ({time.perf_counter() - start:.2f} s)"
+        print(format_note(summary, args.format, str(args.spec)), file=sys.stderr)
     return EXIT_OK
 
 

@@ -10,7 +10,7 @@ import argparse
 import sys
 
 from rigc.commands import options
-from rigc.diagnostics import EXIT_INVALID, EXIT_OK, SpecError, print_diagnostics
+from rigc.diagnostics import EXIT_INVALID, EXIT_OK, SpecError, format_note, print_diagnostics
 from rigc.frontend import load_rig
 
 
@@ -31,8 +31,6 @@ def run(args: argparse.Namespace) -> int:
             continue
         print_diagnostics(rig.warnings, args.format)
         if not args.quiet:
-            print(
-                f"{spec}: ok ({len(rig.joints)} joints, {len(rig.parts)} parts, {len(rig.poses)} poses)",
-                file=sys.stderr,
-            )
+            summary = f"{spec}: ok ({len(rig.joints)} joints, {len(rig.parts)} parts, {len(rig.poses)} poses)"
+            print(format_note(summary, args.format, str(spec)), file=sys.stderr)
     return status
