@@ -44,6 +44,8 @@ def staged_outputs(targets: list[Path]) -> Iterator[list[Path]]:
     OSError of the block's writes or of the renames becomes an OutputError naming the target.
     """
     temps = [temp_path_for(t) for t in targets]
+    staged = (*temps, *targets)
+    _IN_FLIGHT.update(staged)
     try:
         yield temps
         for tmp, target in zip(temps, targets, strict=True):
@@ -58,6 +60,21 @@ def staged_outputs(targets: list[Path]) -> Iterator[list[Path]]:
             named = {str(t): str(target) for t, target in zip(temps, targets, strict=True)}
             raise output_error(exc, named.get(str(exc.filename), exc.filename or targets[0])) from None
         raise
+    finally:
+        _IN_FLIGHT.difference_update(staged)
+
+
+# The files of the stagings under way in this process (their temporaries and targets): what a
+# batch worker told to stop removes before it exits (`abandon_staged`), since it cannot unwind.
+_IN_FLIGHT: set = set()
+
+
+def abandon_staged() -> None:
+    """Remove the files of every staging under way (as a failed one does), for a process that
+    is about to end without unwinding (a batch worker stopped by Ctrl-C in its parent)."""
+    for path in list(_IN_FLIGHT):
+        with contextlib.suppress(OSError):
+            path.unlink()
 
 
 def make_folder(path: Path) -> None:

@@ -198,3 +198,90 @@ def test_check_invalid_spec_is_a_junit_error(tmp_path):
     assert res.returncode == 2 and "Traceback" not in res.stderr
     (case,) = [c for s in JUnitXml.fromfile(str(junit)) for c in s]
     assert isinstance(case.result[0], Error)
+
+
+def _capsule_chain(path: Path, links: int, segments: int) -> Path:
+    lines = ["rigc: 1", f"name: {path.stem}", "skeleton:", "  - name: root"]
+    for i in range(links):
+        lines += [
+            f"  - name: j{i}",
+            f"    parent: {'root' if i == 0 else f'j{i - 1}'}",
+            "    at: [0, 0.1, 0]",
+        ]
+    lines.append("parts:")
+    for i in range(links):
+        lines += [f"  - bone: j{i}", "    capsule: {radius: 0.06}", f"    segments: {segments}"]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def _batch(tmp_path: Path, *specs: Path) -> subprocess.Popen:
+    from support import RIGC, sigint_default
+
+    out = tmp_path / "out"
+    out.mkdir(exist_ok=True)
+    cmd = [
+        *RIGC,
+        "compile",
+        *map(str, specs),
+        "--out-dir",
+        str(out),
+        "--out-format",
+        "usda,glb,obj",
+        "-j",
+        "2",
+    ]
+    return subprocess.Popen(
+        cmd, stderr=subprocess.PIPE, text=True, preexec_fn=sigint_default, start_new_session=True
+    )
+
+
+def _wait_for(test, proc: subprocess.Popen, seconds: float = 120) -> None:
+    deadline = time.monotonic() + seconds
+    while not test() and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.005)
+    assert proc.poll() is None, "the batch ended too soon: make its rigs larger"
+
+
+def test_ctrl_c_stops_a_parallel_batch_at_once_and_nothing_lands_after_it(tmp_path):
+    """Ctrl-C in the parent while a worker is deep in a union: the command once waited for that
+    job and wrote its outputs, then exited 130. Now each worker is stopped, its outputs under
+    way removed: exit 130, nothing printed, no file of the unfinished job, none later either."""
+    import signal
+
+    small = _capsule_chain(tmp_path / "small.yaml", 2, 16)
+    big = _capsule_chain(tmp_path / "big.yaml", 200, 100)  # seconds of union
+    proc = _batch(tmp_path, small, big)
+    out = tmp_path / "out"
+    try:
+        _wait_for(lambda: (out / "small.obj").exists(), proc)
+        time.sleep(0.3)  # the big one is in its union now
+        os.kill(proc.pid, signal.SIGINT)  # the parent's Ctrl-C
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 130 and err == "", err[-2000:]
+    time.sleep(2)  # (a worker left running would write big.* now)
+    assert sorted(p.name for p in out.iterdir()) == ["small.glb", "small.mtl", "small.obj", "small.usda"]
+
+
+def test_a_workers_own_sigint_is_ignored_the_parents_handles_ctrl_c(tmp_path):
+    """A terminal's Ctrl-C reaches every process of the group: a worker that took it inside
+    pxr's lazy import printed some 140 lines of pxr errors and went on writing. Workers leave
+    Ctrl-C to the parent: a SIGINT to a worker alone changes nothing."""
+    import signal
+
+    specs = [_capsule_chain(tmp_path / f"b{k}.yaml", 120, 64) for k in (1, 2)]
+    proc = _batch(tmp_path, *specs)
+    children = Path(f"/proc/{proc.pid}/task/{proc.pid}/children")
+    try:
+        _wait_for(lambda: len(children.read_text().split()) >= 2, proc, 60)
+        for pid in children.read_text().split():
+            os.kill(int(pid), signal.SIGINT)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 0 and "Traceback" not in err, err[-2000:]
+    assert len(list((tmp_path / "out").glob("b?.usda"))) == 2

@@ -7,7 +7,9 @@ worst one. A progress line is shown only on a terminal.
 
 from __future__ import annotations
 
+import contextlib
 import os
+import signal
 import sys
 import time
 import traceback
@@ -16,7 +18,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Generic, TypeVar
 
-from rigc.diagnostics import EXIT_BUG
+from rigc.atomic import abandon_staged
+from rigc.diagnostics import EXIT_BUG, EXIT_INTERRUPTED
 
 Payload = TypeVar("Payload")
 
@@ -99,6 +102,32 @@ class Progress:
             sys.stderr.flush()
 
 
+def _worker_signals() -> None:
+    """In a worker: Ctrl-C is the parent's to handle (the terminal sends it to every process
+    of the group; a worker interrupted inside pxr's lazy import printed some 140 lines and
+    then went on writing its outputs), and SIGTERM from the parent removes the files of the
+    outputs under way and ends the worker at once."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    def stop(signum, frame) -> None:
+        abandon_staged()
+        os._exit(EXIT_INTERRUPTED)
+
+    signal.signal(signal.SIGTERM, stop)
+
+
+def _stop_workers(pool) -> None:
+    """Ctrl-C in the parent: no job starts, each running one is stopped (its outputs under way
+    removed), and every worker has ended before the command exits, so no output lands later."""
+    workers = list(getattr(pool, "_processes", {}).values())  # (the executor's own processes)
+    for process in workers:
+        with contextlib.suppress(OSError):
+            process.terminate()
+    pool.shutdown(wait=True, cancel_futures=True)
+    for process in workers:
+        process.join(timeout=10)
+
+
 def run_jobs(
     fn: Callable[[Any], JobResult],
     jobs: Sequence[Any],
@@ -124,14 +153,18 @@ def run_jobs(
         from concurrent.futures import ProcessPoolExecutor, as_completed
 
         n = min(workers, len(jobs))
-        with ProcessPoolExecutor(max_workers=n) as pool:
+        with ProcessPoolExecutor(max_workers=n, initializer=_worker_signals) as pool:
             futures = {pool.submit(_timed, fn, job): i for i, job in enumerate(jobs)}
             progress.running = n
             progress.update(labels[0])
-            for fut in as_completed(futures):
-                i = futures[fut]
-                results[i], seconds = fut.result()
-                progress.running = min(n, len(jobs) - progress.done - 1)
-                progress.finished(labels[i], results[i], "local", seconds)
+            try:
+                for fut in as_completed(futures):
+                    i = futures[fut]
+                    results[i], seconds = fut.result()
+                    progress.running = min(n, len(jobs) - progress.done - 1)
+                    progress.finished(labels[i], results[i], "local", seconds)
+            except KeyboardInterrupt:
+                _stop_workers(pool)
+                raise
     progress.finish()
     return [r for r in results if r is not None]
