@@ -91,7 +91,10 @@ def console() -> None:
     with its traceback; `view` and a batch on a Dask cluster exit as usual.
     """
     argv = sys.argv[1:]
-    code = main(argv)
+    try:
+        code = main(argv)
+    except KeyboardInterrupt:  # Ctrl-C outside a command's own handling (after its outputs landed)
+        code = EXIT_INTERRUPTED
     if not _one_shot(_command(argv), argv):
         sys.exit(code)
     atexit._run_exitfuncs()
