@@ -275,8 +275,15 @@ def test_a_workers_own_sigint_is_ignored_the_parents_handles_ctrl_c(tmp_path):
     specs = [_capsule_chain(tmp_path / f"b{k}.yaml", 120, 64) for k in (1, 2)]
     proc = _batch(tmp_path, *specs)
     children = Path(f"/proc/{proc.pid}/task/{proc.pid}/children")
-    try:
+
+    def ignoring_sigint(pid: str) -> bool:
+        status = Path(f"/proc/{pid}/status").read_text()
+        mask = int(next(line.split()[1] for line in status.splitlines() if line.startswith("SigIgn:")), 16)
+        return bool(mask & (1 << (signal.SIGINT - 1)))
+
+    try:  # (each worker ignores Ctrl-C from its fork on: it is never without it)
         _wait_for(lambda: len(children.read_text().split()) >= 2, proc, 60)
+        assert all(ignoring_sigint(pid) for pid in children.read_text().split())
         for pid in children.read_text().split():
             os.kill(int(pid), signal.SIGINT)
         _, err = proc.communicate(timeout=120)

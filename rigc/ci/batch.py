@@ -116,6 +116,23 @@ def _worker_signals() -> None:
     signal.signal(signal.SIGTERM, stop)
 
 
+@contextlib.contextmanager
+def _sigint_ignored():
+    """Ctrl-C ignored for the block (in the main thread; elsewhere signals cannot be set): a
+    worker forked here starts with it ignored, so none dies of a Ctrl-C that arrives before its
+    initializer has run (the pool broke: a traceback). The parent's own handler is back after."""
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 def _stop_workers(pool) -> None:
     """Ctrl-C in the parent: no job starts, each running one is stopped (its outputs under way
     removed), and every worker has ended before the command exits, so no output lands later."""
@@ -154,7 +171,8 @@ def run_jobs(
 
         n = min(workers, len(jobs))
         with ProcessPoolExecutor(max_workers=n, initializer=_worker_signals) as pool:
-            futures = {pool.submit(_timed, fn, job): i for i, job in enumerate(jobs)}
+            with _sigint_ignored():  # the workers are forked on submit: none is ever without it
+                futures = {pool.submit(_timed, fn, job): i for i, job in enumerate(jobs)}
             progress.running = n
             progress.update(labels[0])
             try:
