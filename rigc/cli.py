@@ -55,7 +55,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
         prog="rigc",
         formatter_class=HelpFormatter,
         description="rigc: a declarative rig compiler (YAML skeleton + parts -> UsdSkel, OBJ, glTF).",
-        epilog=f"Exit codes: {EXIT_OK} success, {EXIT_MISMATCH} golden mismatch, {EXIT_INVALID} invalid spec, bad usage or unreadable input; anything else is a bug in rigc ({EXIT_BUG} for one spec of a batch).",
+        epilog=f"Exit codes: {EXIT_OK} success, {EXIT_MISMATCH} golden mismatch, {EXIT_INVALID} invalid spec, bad usage or unreadable input; anything else is a bug in rigc ({EXIT_BUG}).",
     )
     parser.add_argument("--version", action="version", version=f"rigc {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
@@ -88,13 +88,19 @@ def console() -> None:
     start compiled there), stdout and stderr are flushed and the process ends with os._exit.
     Outputs are complete by then (written and renamed in place by rigc.atomic) and no thread
     of rigc's is left working on one. A bug raises out of main and takes the normal way out,
-    with its traceback; `view` and a batch on a Dask cluster exit as usual.
+    with its traceback and EXIT_BUG; `view` and a batch on a Dask cluster exit as usual.
     """
     argv = sys.argv[1:]
     try:
         code = main(argv)
     except KeyboardInterrupt:  # Ctrl-C outside a command's own handling (after its outputs landed)
         code = EXIT_INTERRUPTED
+    except Exception:  # a bug: its traceback, and not Python's exit 1, which is check's "mismatch"
+        import traceback  # (only on this way out: start-up)
+
+        traceback.print_exc()
+        sys.stderr.flush()
+        sys.exit(EXIT_BUG)
     if not _one_shot(_command(argv), argv):
         sys.exit(code)
     atexit._run_exitfuncs()

@@ -292,3 +292,58 @@ def test_a_workers_own_sigint_is_ignored_the_parents_handles_ctrl_c(tmp_path):
             os.killpg(proc.pid, signal.SIGKILL)
     assert proc.returncode == 0 and "Traceback" not in err, err[-2000:]
     assert len(list((tmp_path / "out").glob("b?.usda"))) == 2
+
+
+_FAULTY = """
+import os, sys
+import rigc.pipeline
+from rigc.cli import console
+
+real = rigc.pipeline.build
+
+
+def build(spec, *args, **kwargs):  # test-only faults, by spec name
+    if "crash" in str(spec):
+        os._exit(9)  # as the OOM killer would: no exception, no reply
+    if "bug" in str(spec):
+        raise RuntimeError("a bug")
+    return real(spec, *args, **kwargs)
+
+
+rigc.pipeline.build = build
+import rigc.commands.compile
+
+rigc.commands.compile.build = build
+sys.argv = ["rigc", *sys.argv[1:]]
+console()
+"""
+
+
+def test_a_bug_exits_70_with_its_traceback_and_a_dead_worker_is_reported_per_spec(tmp_path):
+    """Python's own exit code for an uncaught exception is 1, which is `rigc check`'s "golden
+    mismatch"; and a worker killed outright once broke the whole batch with a traceback."""
+    good = _capsule_chain(tmp_path / "good.yaml", 3, 16)
+    bug = _capsule_chain(tmp_path / "bug.yaml", 3, 16)
+    crash = _capsule_chain(tmp_path / "crash.yaml", 3, 16)
+    script = tmp_path / "faulty.py"
+    script.write_text(_FAULTY)
+    res = subprocess.run(
+        [sys.executable, script, "compile", bug, "-o", tmp_path / "b.usda"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert res.returncode == 70 and "RuntimeError: a bug" in res.stderr and "Traceback" in res.stderr
+    out = tmp_path / "out"
+    out.mkdir()
+    res = subprocess.run(
+        [sys.executable, script, "compile", crash, good, "--out-dir", out, "-j", "2"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert res.returncode == 70 and "Traceback" not in res.stderr, res.stderr
+    assert (
+        f"error: {crash}: a worker process of this batch died (killed, or out of memory?); this spec was not done"
+        in res.stderr
+    )

@@ -133,6 +133,18 @@ def _sigint_ignored():
         signal.signal(signal.SIGINT, previous)
 
 
+def _result(fut, label: str) -> tuple[JobResult, float]:
+    """A finished job's (result, seconds); a worker that died (killed, out of memory) breaks the
+    pool, and then this job and every one not done are reported as bugs, one line each."""
+    from concurrent.futures.process import BrokenProcessPool
+
+    try:
+        return fut.result()
+    except BrokenProcessPool:
+        message = f"error: {label}: a worker process of this batch died (killed, or out of memory?); this spec was not done\n"
+        return JobResult(EXIT_BUG, message), 0.0
+
+
 def _stop_workers(pool) -> None:
     """Ctrl-C in the parent: no job starts, each running one is stopped (its outputs under way
     removed), and every worker has ended before the command exits, so no output lands later."""
@@ -178,7 +190,7 @@ def run_jobs(
             try:
                 for fut in as_completed(futures):
                     i = futures[fut]
-                    results[i], seconds = fut.result()
+                    results[i], seconds = _result(fut, labels[i])
                     progress.running = min(n, len(jobs) - progress.done - 1)
                     progress.finished(labels[i], results[i], "local", seconds)
             except KeyboardInterrupt:
