@@ -26,7 +26,7 @@ def temp_path_for(target: Path) -> Path:
 
 
 class OutputError(UsageError):
-    """An output the file system would not take: '<target>: cannot write it: <reason>'."""
+    """An output the file system would not take: 'cannot write <target>: <reason>'."""
 
 
 def output_error(exc: OSError, shown: str | os.PathLike | None = None) -> OutputError:
@@ -52,9 +52,7 @@ def staged_outputs(targets: list[Path]) -> Iterator[list[Path]]:
             os.replace(tmp, target)
     except BaseException as exc:
         for path in (*temps, *targets):
-            with contextlib.suppress(
-                FileNotFoundError, NotADirectoryError, PermissionError, IsADirectoryError
-            ):
+            with contextlib.suppress(OSError):  # (gone, never made, or not ours to remove)
                 path.unlink()
         if isinstance(exc, OSError):
             named = {str(t): str(target) for t, target in zip(temps, targets, strict=True)}
