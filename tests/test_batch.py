@@ -347,3 +347,17 @@ def test_a_bug_exits_70_with_its_traceback_and_a_dead_worker_is_reported_per_spe
         f"error: {crash}: a worker process of this batch died (killed, or out of memory?); this spec was not done"
         in res.stderr
     )
+
+
+def test_two_specs_of_one_name_into_one_out_dir_are_refused(tmp_path):
+    """a/x.yaml and b/x.yaml both wrote DIR/x.usda, and the last one silently won."""
+    for folder in ("a", "b", "out"):
+        (tmp_path / folder).mkdir()
+    for folder in ("a", "b"):
+        _capsule_chain(tmp_path / folder / "x.yaml", 2, 16)
+    res = run_rigc("compile", "a/x.yaml", "b/x.yaml", "--out-dir", "out", cwd=tmp_path)
+    assert res.returncode == 2 and res.stderr == (
+        "error: rigc compile: specs 'a/x.yaml' and 'b/x.yaml' would both write out/x.*; "
+        "rename one, or compile them into different --out-dir folders\n"
+    )
+    assert list((tmp_path / "out").iterdir()) == []

@@ -113,6 +113,14 @@ def _outputs(args: argparse.Namespace) -> list[tuple[str, tuple[str, ...] | None
         return [(spec, None) for spec in args.specs]
     # Batch outputs are named after the spec file, which build systems know up front.
     out_dir = Path(args.out_dir or ".")
+    named: dict[str, str] = {}
+    for spec in args.specs:  # a/x.yaml and b/x.yaml would both write DIR/x.usda: the last one won
+        first = named.setdefault(Path(spec).stem, spec)
+        if first != spec:
+            raise UsageError(
+                f"rigc compile: specs '{first}' and '{spec}' would both write {out_dir / Path(spec).stem}.*; "
+                "rename one, or compile them into different --out-dir folders"
+            )
     return [
         (spec, tuple(str(out_dir / f"{Path(spec).stem}.{f}") for f in (formats or [DEFAULT_FORMAT])))
         for spec in args.specs
