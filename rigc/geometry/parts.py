@@ -219,20 +219,7 @@ def float32_cramped(
     box at x = 1e7, where float32 values are 1 apart, vanished: "the union is empty")."""
     if not rig.parts:
         return []
-    shapes: dict[tuple, np.ndarray] = {}  # primitive bounds once per shape (the 1M centipede: 17 of 600)
-    boxes = []
-    for part in rig.parts:
-        key = shape_key(part, skel)
-        if key is None:
-            boxes.append(canonical_bounds(part, skel))
-        else:
-            boxes.append(
-                shapes[key] if key in shapes else shapes.setdefault(key, canonical_bounds(part, skel))
-            )
-    pick = np.array([[i, j, m] for i in (0, 1) for j in (0, 1) for m in (0, 1)])
-    box = np.stack(boxes)  # (P, 2, 3)
-    local = box[:, pick, [0, 1, 2]]  # (P, 8, 3) the corners
-    corners = np.einsum("pij,pkj->pki", placements[:, :3, :3], local) + placements[:, None, :3, 3]
+    corners = np.stack(placed_corners(shape_bounds(rig, skel), placements))  # (P, 8, 3)
     size = np.linalg.norm(corners.max(axis=1) - corners.min(axis=1), axis=1)
     far = np.abs(corners).max(axis=(1, 2))
     spacing = np.spacing(far.astype(np.float32)).astype(np.float64)
@@ -240,6 +227,32 @@ def float32_cramped(
         (int(k), float(size[k]), float(far[k]), float(spacing[k]))
         for k in np.flatnonzero(size < FLOAT32_STEPS * spacing)
     ]
+
+
+def shape_bounds(rig: Rig, skel: Skeleton) -> list[np.ndarray]:
+    """`canonical_bounds` of every part, once per distinct primitive shape (the bench
+    centipedes' 200 parts have 18)."""
+    seen: dict[tuple, np.ndarray] = {}
+    out = []
+    for part in rig.parts:
+        key = shape_key(part, skel)
+        if key is None:
+            out.append(canonical_bounds(part, skel))
+            continue
+        if key not in seen:
+            seen[key] = canonical_bounds(part, skel)
+        out.append(seen[key])
+    return out
+
+
+def placed_corners(bounds: list[np.ndarray], placements: np.ndarray) -> list[np.ndarray]:
+    """(8, 3) model-space corners of each part's placed canonical bounding box."""
+    pick = np.array([[i, j, m] for i in (0, 1) for j in (0, 1) for m in (0, 1)])
+    out = []
+    for k, b in enumerate(bounds):
+        c = b[pick, np.arange(3)]
+        out.append(c @ placements[k, :3, :3].T + placements[k, :3, 3])
+    return out
 
 
 def with_rows(

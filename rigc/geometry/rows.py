@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from rigc.geometry.parts import canonical_bounds, part_matrices, shape_key
+from rigc.geometry.parts import part_matrices, placed_corners, shape_bounds
 from rigc.geometry.seams import TARGET_RATIO, bend_factor, joint_bend, joint_blend
 from rigc.geometry.skeleton import Skeleton
 from rigc.model import Rig
@@ -45,8 +45,8 @@ def plan_rows(rig: Rig, skel: Skeleton, thickness: np.ndarray) -> dict[int, tupl
     np.maximum.at(bone_thick, part_bone, thickness)
     bend, given = joint_bend(rig), joint_blend(rig)
     placements = part_matrices(rig.parts, skel)
-    bounds = _bounds(rig, skel)
-    corners = _corners(bounds, placements)
+    bounds = shape_bounds(rig, skel)
+    corners = placed_corners(bounds, placements)
     factor = bend_factor(bend)
     inverse = np.linalg.inv(placements) if len(placements) else placements
     order = np.argsort(part_bone, kind="stable")
@@ -76,32 +76,6 @@ def plan_rows(rig: Rig, skel: Skeleton, thickness: np.ndarray) -> dict[int, tupl
         if heights:
             rows[k] = heights
     return rows
-
-
-def _bounds(rig: Rig, skel: Skeleton) -> list[np.ndarray]:
-    """`canonical_bounds` of every part, once per distinct primitive shape (the bench
-    centipedes' 200 parts have 18)."""
-    seen: dict[tuple, np.ndarray] = {}
-    out = []
-    for part in rig.parts:
-        key = shape_key(part, skel)
-        if key is None:
-            out.append(canonical_bounds(part, skel))
-            continue
-        if key not in seen:
-            seen[key] = canonical_bounds(part, skel)
-        out.append(seen[key])
-    return out
-
-
-def _corners(bounds: list[np.ndarray], placements: np.ndarray) -> list[np.ndarray]:
-    """(8, 3) model-space corners of each part's placed canonical bounding box."""
-    pick = np.array([[i, j, m] for i in (0, 1) for j in (0, 1) for m in (0, 1)])
-    out = []
-    for k, b in enumerate(bounds):
-        c = b[pick, np.arange(3)]
-        out.append(c @ placements[k, :3, :3].T + placements[k, :3, 3])
-    return out
 
 
 def _heights(lo: float, hi: float, half: float, step: float) -> tuple[float, ...]:
