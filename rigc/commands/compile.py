@@ -216,8 +216,8 @@ def output_paths(outputs: Sequence[str]) -> list[Path]:
     # two names of one file (a.usda, ./a.usda) or two outputs sharing a companion (a.obj and
     # a.OBJ both write a.mtl) would stage one file twice: the second rename found nothing
     seen: dict[str, Path] = {}
-    for path, written in zip(paths, _written_by(paths), strict=True):
-        for file in written:
+    for path in paths:
+        for file in files_written([path]):
             key = os.path.abspath(file)
             if key in seen:
                 if seen[key] == path or file == path:
@@ -227,10 +227,6 @@ def output_paths(outputs: Sequence[str]) -> list[Path]:
                 )
             seen[key] = path
     return paths
-
-
-def _written_by(paths: list[Path]) -> list[list[Path]]:
-    return [files_written([p]) for p in paths]
 
 
 def _remove_stale(outputs: Sequence[str]) -> None:
