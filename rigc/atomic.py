@@ -91,6 +91,42 @@ def write_atomic(target: Path, write: Callable[[Path], None]) -> None:
         write(tmp)
 
 
+def rewrite_atomic(target: Path, write: Callable[[Path], None]) -> None:
+    """Replace a file the user keeps (a spec the viewer saves, a golden image) atomically with
+    `write(temp_path)`; unlike an output, a failure (a full disk) leaves it exactly as it was.
+
+    As an editor saves: through a symlink into the file it names (the link stays a link), the
+    file's permission bits and (where allowed) owner kept, and a read-only file refused
+    (OutputError) rather than replaced behind its mode's back.
+    """
+    real = type(target)(os.path.realpath(target))  # a Path (see the import note above)
+    try:
+        info = os.stat(real)
+    except FileNotFoundError:
+        info = None
+    except OSError as exc:
+        raise output_error(exc, target) from None
+    if info is not None and not info.st_mode & 0o222:
+        raise OutputError(f"cannot write {target}: it is read-only; make it writable to save into it")
+    tmp = temp_path_for(real)
+    _IN_FLIGHT.add(tmp)
+    try:
+        write(tmp)
+        if info is not None:
+            os.chmod(tmp, info.st_mode & 0o7777)
+            with contextlib.suppress(OSError):  # only root may give a file to another owner
+                os.chown(tmp, info.st_uid, info.st_gid)
+        os.replace(tmp, real)
+    except BaseException as exc:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        if isinstance(exc, OSError):
+            raise output_error(exc, target) from None
+        raise
+    finally:
+        _IN_FLIGHT.discard(tmp)
+
+
 def writable_path(path: Path, what: str) -> None:
     """Refuse, before any work, an output the file system will not take: its folder missing,
     not a folder, or not writable, or a folder in the output's place."""

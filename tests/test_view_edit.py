@@ -470,3 +470,196 @@ def test_a_twin_is_edited_through_its_written_entry_and_both_sides_move(biped_co
     saved = load_rig(biped_copy)
     assert saved.joints[saved.joint_index("forearm_r")].limits[0] == (lo + 10.0, hi)
     assert "name: forearm_r" not in biped_copy.read_text()  # still written once, on the left
+
+
+# ---- what users' files and disks do to a save (each found by a review, each once a fault) -------
+
+JAW_SPEC = """\
+rigc: 1
+name: jaws
+symmetry: {plane: x, names: {"*_l": "*_r"}}
+skeleton:
+  - {name: head, at: [0, 1, 0], tail: [0, 0.2, 0]}
+  - {name: jaw_l, parent: head, at: [0.1, 0, 0], tail: [0.2, 0, 0], dof: {z: [-10, 30], tx: [0, 0.04], ty: [0, 0.02]}}
+parts:
+  - {bone: head, sphere: {radius: 0.15}}
+  - {bone: jaw_l, box: {size: [0.05, 0.2, 0.05]}}
+"""
+
+
+def test_a_save_that_fails_leaves_the_spec_as_it_was(biped_copy, serve, monkeypatch):
+    """A full disk mid-save: the spec keeps its bytes (it was deleted, as a failed compile's
+    output is), no temporary is left, and the page says so instead of raising."""
+    import errno
+    import pathlib
+
+    before = biped_copy.read_bytes()
+    poser = serve(biped_copy)
+    real_write = pathlib.Path.write_bytes
+
+    def full_disk(self, data):
+        if ".rigc-tmp-" in self.name:
+            real_write(self, data[:10])
+            raise OSError(errno.ENOSPC, "No space left on device", str(self))
+        return real_write(self, data)
+
+    monkeypatch.setattr(pathlib.Path, "write_bytes", full_disk)
+    poser.apply_pose("wave")
+    assert poser.manip.save_pose("wave2") is False
+    assert biped_copy.read_bytes() == before
+    assert sorted(p.name for p in biped_copy.parent.iterdir()) == ["biped.yaml"]
+    assert "Not saved" in poser.manip.message and "No space left" in poser.manip.message
+
+
+def test_a_save_writes_through_a_symlink_keeps_the_mode_and_refuses_a_read_only_file(tmp_path):
+    from rigc.atomic import OutputError
+    from rigc.view.document import SpecDocument
+
+    real = tmp_path / "real.yaml"
+    real.write_text(BIPED.read_text())
+    link = tmp_path / "link.yaml"
+    link.symlink_to(real)
+    real.chmod(0o640)
+    doc = SpecDocument(link)
+    doc.text = doc.text.replace("name: biped", "name: biped2", 1)
+    doc.save()
+    assert link.is_symlink() and "name: biped2" in real.read_text()
+    assert real.stat().st_mode & 0o777 == 0o640
+    real.chmod(0o444)
+    doc.text = doc.text.replace("name: biped2", "name: biped3", 1)
+    with pytest.raises(OutputError, match="read-only"):
+        doc.save()
+    assert "name: biped2" in real.read_text()
+
+
+def test_edits_find_their_line_past_a_lone_carriage_return():
+    """PyYAML ends a line at a lone CR (and NEL, LS, PS): edits are placed by the marks' character
+    index, so a pasted `\\r\\r\\n` no longer shifts them onto the next joint."""
+    text = "rigc: 1\nname: t   # pasted\r\r\nskeleton:\n  - {name: b, roll: 10}\n  - {name: c, roll: 20}\n"
+    out = apply_edit(text, ("skeleton", 0, "roll"), 15)
+    assert out == text.replace("roll: 10", "roll: 15")
+    old_mac = "a: 1\rb: 2\rc: {x: 1}\r"
+    assert apply_edit(old_mac, ("b",), 5) == "a: 1\rb: 5\rc: {x: 1}\r"
+    assert apply_edit(old_mac, ("d",), 7) == old_mac + "d: 7\r"
+    assert apply_edit(old_mac, ("b",), DELETE) == "a: 1\rc: {x: 1}\r"
+
+
+def test_a_block_mapping_can_lose_its_last_key():
+    text = "j:\n  dof:\n    y: [-5, 5]\n  roll: 1\n"
+    assert apply_edit(text, ("j", "dof"), {}) == "j:\n  dof:\n    {}\n  roll: 1\n"
+    assert apply_edit(text, ("j", "dof", "y"), DELETE) == "j:\n  dof:\n    {}\n  roll: 1\n"
+    poses = "poses:\n  nod:\n    head: {x: 10}\n  wave:\n    a: {x: 1}\n    b: {y: 2}\n"
+    moved = apply_edit(poses, ("poses", "nod"), {"neck": {"x": 5}})
+    assert moved == poses.replace("head: {x: 10}", "{neck: {x: 5}}")
+    zeroed = apply_edit(poses, ("poses", "wave"), {})
+    assert yaml_data(zeroed)["poses"]["wave"] == {}
+
+
+def yaml_data(text: str):
+    import yaml
+
+    return yaml.safe_load(text)
+
+
+def test_anchors_stay_and_an_edit_through_an_alias_changes_only_that_occurrence():
+    text = (
+        "sk:\n  - {name: arm, roll: &twist 10, dof: &lim {x: [-30, 30], z: [-20, 20]}}\n"
+        "  - {name: hand, roll: *twist, dof: *lim}\n"
+    )
+    # the anchored value: the anchor stays (its aliases follow, as the file says they share it)
+    assert apply_edit(text, ("sk", 0, "roll"), 15) == text.replace("&twist 10", "&twist 15")
+    # through an alias: that occurrence is spelled out, the anchored one keeps its value
+    out = apply_edit(text, ("sk", 1, "roll"), 15)
+    assert out == text.replace("roll: *twist", "roll: 15")
+    locked = apply_edit(text, ("sk", 1, "dof", "z"), DELETE)
+    assert yaml_data(locked)["sk"] == [
+        {"name": "arm", "roll": 10, "dof": {"x": [-30, 30], "z": [-20, 20]}},
+        {"name": "hand", "roll": 10, "dof": {"x": [-30, 30]}},
+    ]
+    assert apply_edit(text, ("sk", 1, "dof"), {"x": [-30, 30], "z": [-20, 20]}) == text  # unchanged
+    block = "base: &b\n  x: 1\nother:\n  q: 1\n  k: *b\n"
+    assert apply_edit(block, ("other", "n"), 2) == block + "  n: 2\n"
+    assert apply_edit(block, ("other", "k", "x"), 5) == block.replace("k: *b", "k: {x: 5}")
+
+
+def test_a_spec_left_half_written_by_another_editor_refuses_edits_in_the_page(biped_copy, serve):
+    poser = serve(biped_copy)
+    manip = poser.manip
+    manip.select(poser.compiled.rig.joint_index("spine"))
+    text = biped_copy.read_text()
+    biped_copy.write_text(text.replace("at: [0, 0.1, 0]", "at: [0, 0.1, 0", 1) + "broken: [\n")
+    manip.reloaded()
+    assert manip.set_roll(12) is False and "not valid YAML" in manip.message
+    assert manip.save_pose("x") is False and "not valid YAML" in manip.message
+
+
+def test_save_pose_keeps_the_sliding_offsets(tmp_path, serve):
+    spec = tmp_path / "gripper.yaml"
+    spec.write_text(gripper_spec("{ty: [0, 0.04], x: [-30, 30]}"))
+    poser = serve(spec)
+    finger = poser.compiled.rig.joint_index("finger")
+    poser.state.set_slide(finger, 1, 0.03)
+    poser.state.set_rotation(finger, 0, 10)
+    assert poser.manip.save_pose("grip")
+    pose = load_rig(spec).pose("grip")
+    assert pose.slide_of(finger)[1] == pytest.approx(0.03) and pose.rotations[finger][0] == 10
+
+
+def test_a_mirrored_twin_limit_edit_keeps_the_sliding_limits(tmp_path, serve):
+    spec = tmp_path / "jaws.yaml"
+    spec.write_text(JAW_SPEC)
+    poser = serve(spec)
+    rig = poser.compiled.rig
+    slides_before = {j.name: j.slides for j in rig.joints}
+    poser.manip.select(rig.joint_index("jaw_r"))
+    assert poser.manip.set_limit(2, (-30.0, 5.0))
+    assert poser.manip.save_skeleton()
+    after = load_rig(spec)
+    assert {j.name: j.slides for j in after.joints} == slides_before
+    assert after.joints[after.joint_index("jaw_r")].limits[2] == (-30.0, 5.0)
+
+
+def test_edit_mode_refuses_to_save_a_pose_and_gives_the_pose_back_by_name(biped_copy, serve):
+    poser = serve(biped_copy)
+    manip = poser.manip
+    poser.apply_pose("wave")
+    wave = {j.name: tuple(poser.state.rotations[i]) for i, j in enumerate(poser.compiled.rig.joints)}
+    manip.set_mode("edit")
+    before = biped_copy.read_bytes()
+    assert manip.save_pose("my_wave") is False and "pose mode" in manip.message
+    assert biped_copy.read_bytes() == before
+    # another editor adds a joint before the others while the page is in edit mode
+    text = biped_copy.read_text()
+    first = text.index("  - name: spine")
+    biped_copy.write_text(text[:first] + "  - {name: extra, parent: hips, at: [0, 0, 0.1]}\n" + text[first:])
+    manip.reloaded()
+    poser.load(build(biped_copy).require(), "reloaded")
+    manip.set_mode("pose")
+    rig = poser.compiled.rig
+    for i, joint in enumerate(rig.joints):
+        if joint.name in wave:
+            assert tuple(poser.state.rotations[i]) == wave[joint.name], joint.name
+
+
+def test_a_ring_drag_keeps_a_multi_turn_joint_on_its_turn():
+    from rigc.view.ik import angles_from_rotation
+
+    rig = load_rig_text(
+        "rigc: 1\nname: w\nskeleton:\n  - {name: base}\n  - {name: wheel, parent: base, at: [0, 0.5, 0], "
+        "dof: {y: [-720, 720]}}\nparts:\n  - {bone: base, sphere: {radius: 0.1}}\n"
+        "  - {bone: wheel, box: {size: [0.1, 0.1, 0.1]}}\n"
+    )
+    wheel = rig.joint_index("wheel")
+    target = rotation_xyz(np.array([0.0, 405.0, 0.0]))
+    angles = angles_from_rotation(rig, wheel, target, np.array([0.0, 400.0, 0.0]))
+    assert angles[1] == pytest.approx(405.0)
+    assert angles_from_rotation(rig, wheel, target, np.array([0.0, 50.0, 0.0]))[1] == pytest.approx(45.0)
+
+
+def load_rig_text(text: str):
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "spec.yaml"
+        path.write_text(text)
+        return load_rig(path)

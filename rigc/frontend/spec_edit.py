@@ -52,28 +52,40 @@ class _Span:
     text: str
 
 
+_BREAK = re.compile("\r\n|[\r\n\x85\u2028\u2029]")  # what the YAML parser counts as line breaks
+_BREAKS = "\r\n\x85\u2028\u2029"
+
+
 class _Text:
-    """The text with its line starts (marks give line and column; offsets index the str)."""
+    """The text and where its lines start and end. Offsets come from the marks' `index` (the
+    parser's count of characters), never from line and column: a lone CR (or NEL, LS, PS)
+    ends a line for the parser, so counting only "\n" put edits on the wrong line."""
 
     def __init__(self, text: str):
         self.text = text
-        self.starts = [0, *(m.end() for m in re.finditer("\n", text))]
-        self.newline = "\r\n" if "\r\n" in text else "\n"
+        self.newline = "\r\n" if "\r\n" in text else "\r" if "\r" in text and "\n" not in text else "\n"
 
     def offset(self, mark: Any) -> int:
-        return self.starts[mark.line] + mark.column
+        return mark.index
+
+    def line_start(self, offset: int) -> int:
+        """The offset where the line that holds `offset` starts."""
+        return max(self.text.rfind(ch, 0, offset) for ch in _BREAKS) + 1
 
     def line_end(self, offset: int) -> int:
-        """The offset just past the newline ending the line that holds `offset` (or the end)."""
-        nl = self.text.find("\n", offset)
-        return len(self.text) if nl < 0 else nl + 1
+        """The offset just past the line break ending the line that holds `offset` (or the end)."""
+        found = _BREAK.search(self.text, offset)
+        return len(self.text) if found is None else found.end()
+
+    def starts_line(self, offset: int) -> bool:
+        return offset == 0 or self.text[offset - 1] in _BREAKS
 
 
 def apply_edit(text: str, path: Sequence[str | int], value: Any) -> str:
     """`text` with the value at `path` made equal to `value` (DELETE removes the key), changing
     only what differs. Missing mappings on the way are inserted with the rest of the value."""
     doc = _Text(text)
-    root = yaml.compose(text, Loader=_CoreSchemaLoader)
+    root = _compose(text)
     if root is None:
         raise EditError("the document is empty")
     spans = _edit(doc, root, tuple(path), value)
@@ -83,6 +95,17 @@ def apply_edit(text: str, path: Sequence[str | int], value: Any) -> str:
     return out
 
 
+def _compose(text: str) -> Any:
+    """The node graph; EditError when the text is not YAML (another editor left it half-written)."""
+    try:
+        return yaml.compose(text, Loader=_CoreSchemaLoader)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or "malformed YAML"
+        raise EditError(f"the spec is not valid YAML{where} ({problem}); fix the file first") from None
+
+
 def apply_edits(text: str, edits: Sequence[tuple[Sequence[str | int], Any]]) -> str:
     """Several edits in order (each recomposes the text it gets: offsets stay right)."""
     for path, value in edits:
@@ -90,21 +113,27 @@ def apply_edits(text: str, edits: Sequence[tuple[Sequence[str | int], Any]]) -> 
     return text
 
 
-def _edit(doc: _Text, node: Any, path: Path_, value: Any) -> list[_Span]:
+def _edit(
+    doc: _Text, node: Any, path: Path_, value: Any, alias: tuple[int, int] | None = None
+) -> list[_Span]:
+    if alias is not None:  # this occurrence is an alias (`*name`): only it changes, spelled out
+        new = _with(_data(node), path, value)
+        return [] if _equal(node, new) else [_Span(*alias, flow(new))]
     if not path:
         return _diff(doc, node, value)
     head, rest = path[0], path[1:]
     if isinstance(node, yaml.SequenceNode):
         if not isinstance(head, int) or not 0 <= head < len(node.value):
             raise EditError(f"no list entry {head!r}")
-        return _edit(doc, node.value[head], rest, value)
+        _, child, span = _items(doc, node)[head]
+        return _edit(doc, child, rest, value, span)
     if not isinstance(node, yaml.MappingNode):
         raise EditError(f"'{head}' is inside a value that is not a mapping")
-    for key_node, value_node in node.value:
+    for key_node, value_node, span in _items(doc, node):
         if isinstance(key_node, yaml.ScalarNode) and key_node.value == head:
             if not rest and value is DELETE:
                 return _delete(doc, node, key_node)
-            return _edit(doc, value_node, rest, value)
+            return _edit(doc, value_node, rest, value, span)
     if value is DELETE:
         return []
     nested = value
@@ -113,6 +142,92 @@ def _edit(doc: _Text, node: Any, path: Path_, value: Any) -> list[_Span]:
             raise EditError(f"no list entry {key!r}")
         nested = {key: nested}
     return [_insert(doc, node, str(head), nested)]
+
+
+# ---- anchors and aliases -----------------------------------------------------------------------
+# The composer gives an alias (`*lim`) the very node of its anchor (`&lim {...}`), marks and all,
+# so a node whose text starts before the place where it occurs is an alias there. Editing
+# through an alias spells the new value out in the alias's place (the anchor's other users keep
+# theirs); a value replaced where it is anchored keeps its `&name`.
+
+_ANCHOR = re.compile(r"&[^\s,\[\]{}]+\s*")
+_ALIAS = re.compile(r"\*[^\s,\[\]{}]+")
+
+
+def _items(doc: _Text, node: Any) -> list[tuple[Any, Any, tuple[int, int] | None]]:
+    """A collection's (key node or index, child node, span of the alias standing for it there)."""
+    out: list[tuple[Any, Any, tuple[int, int] | None]] = []
+    if isinstance(node, yaml.MappingNode):
+        for key_node, value_node in node.value:
+            out.append((key_node, value_node, _alias_at(doc, value_node, key_node.end_mark.index)))
+        return out
+    cursor = node.start_mark.index
+    for i, child in enumerate(node.value):
+        span = _alias_at(doc, child, cursor)
+        out.append((i, child, span))
+        cursor = span[1] if span else _end(doc, child)
+    return out
+
+
+def _alias_at(doc: _Text, node: Any, floor: int) -> tuple[int, int] | None:
+    if node.start_mark.index >= floor:
+        return None
+    found = _ALIAS.search(doc.text, floor)
+    if found is None:
+        raise EditError("a value's alias could not be found in the text")
+    return found.start(), found.end()
+
+
+def _start(doc: _Text, node: Any) -> int:
+    """Where a node's value begins: past its anchor (`&name`), which a replaced value keeps."""
+    at = doc.offset(node.start_mark)
+    anchor = _ANCHOR.match(doc.text, at)
+    return anchor.end() if anchor else at
+
+
+def _data(node: Any) -> Any:
+    """A node's value as plain data (what the front end's loader makes of it)."""
+    if isinstance(node, yaml.ScalarNode):
+        return node.value if node.tag == "tag:yaml.org,2002:str" else core_scalar(node.tag, node.value)
+    if isinstance(node, yaml.SequenceNode):
+        return [_data(child) for child in node.value]
+    return {key.value: _data(child) for key, child in node.value}
+
+
+def _with(data: Any, path: Path_, value: Any) -> Any:
+    """`data` with the value at `path` set (DELETE: removed), as `_edit` would write it."""
+    if not path:
+        return value
+    head, rest = path[0], path[1:]
+    if isinstance(data, list) and isinstance(head, int) and 0 <= head < len(data):
+        return [_with(v, rest, value) if k == head else v for k, v in enumerate(data)]
+    if not isinstance(data, dict):
+        raise EditError(f"'{head}' is inside a value that is not a mapping")
+    out = dict(data)
+    if value is DELETE and not rest:
+        out.pop(head, None)
+    else:
+        out[head] = _with(out.get(head, {}), rest, value)
+    return out
+
+
+def _equal(node: Any, value: Any) -> bool:
+    if isinstance(node, yaml.MappingNode):
+        return (
+            isinstance(value, dict)
+            and len(value) == len(node.value)
+            and all(
+                isinstance(k, yaml.ScalarNode) and k.value in value and _equal(v, value[k.value])
+                for k, v in node.value
+            )
+        )
+    if isinstance(node, yaml.SequenceNode):
+        return (
+            isinstance(value, (list, tuple))
+            and len(value) == len(node.value)
+            and all(_equal(c, v) for c, v in zip(node.value, value, strict=True))
+        )
+    return not isinstance(value, (dict, list, tuple)) and _same_scalar(node, value)
 
 
 # ---- the diff ---------------------------------------------------------------------------------
@@ -134,37 +249,52 @@ def _same_scalar(node: Any, value: Any) -> bool:
     return old == value
 
 
-def _diff(doc: _Text, node: Any, value: Any) -> list[_Span]:
+def _diff(doc: _Text, node: Any, value: Any, alias: tuple[int, int] | None = None) -> list[_Span]:
+    if alias is not None:
+        return [] if _equal(node, value) else [_Span(*alias, flow(value))]
     if isinstance(value, dict) and isinstance(node, yaml.MappingNode):
+        items = {
+            key_node.value: (key_node, value_node, span) for key_node, value_node, span in _items(doc, node)
+        }
+        if items and not node.flow_style and not any(key in value for key in items):
+            return [_Span(_start(doc, node), _end(doc, node), flow(value))]  # nothing kept: anew
         spans: list[_Span] = []
-        present = {}
-        for key_node, value_node in node.value:
-            present[key_node.value] = (key_node, value_node)
-        for key, (key_node, value_node) in present.items():
+        for key, (key_node, value_node, span) in items.items():
             if key not in value:
                 spans += _delete(doc, node, key_node)
             else:
-                spans += _diff(doc, value_node, value[key])
-        missing = {k: v for k, v in value.items() if k not in present}
+                spans += _diff(doc, value_node, value[key], span)
+        missing = {k: v for k, v in value.items() if k not in items}
         if missing:
             spans.append(_insert_many(doc, node, missing))
         return spans
     if isinstance(value, (list, tuple)) and isinstance(node, yaml.SequenceNode):
         if len(value) == len(node.value):
-            return [s for child, v in zip(node.value, value, strict=True) for s in _diff(doc, child, v)]
+            items = _items(doc, node)
+            return [
+                s
+                for (_, child, span), v in zip(items, value, strict=True)
+                for s in _diff(doc, child, v, span)
+            ]
     elif not isinstance(value, (dict, list, tuple)) and _same_scalar(node, value):
         return []
-    start, end = doc.offset(node.start_mark), _end(doc, node)
-    return [_Span(start, end, flow(value))]
+    return [_Span(_start(doc, node), _end(doc, node), flow(value))]
 
 
 def _end(doc: _Text, node: Any) -> int:
     """Where a node's own text ends: a block collection's end mark lies at the next token (past
-    comments and blank lines), so it ends where its last scalar or flow collection ends."""
+    comments and blank lines), so it ends where its last scalar, flow collection or alias ends."""
     while isinstance(node, (yaml.MappingNode, yaml.SequenceNode)) and not node.flow_style and node.value:
-        last = node.value[-1]
-        node = last[1] if isinstance(last, tuple) else last
+        _, node, span = _items(doc, node)[-1]
+        if span is not None:
+            return span[1]
     return doc.offset(node.end_mark)
+
+
+def _value_end(doc: _Text, key_node: Any, value_node: Any) -> int:
+    """Where a mapping entry's value ends in the text (its alias, if it is one)."""
+    span = _alias_at(doc, value_node, key_node.end_mark.index)
+    return span[1] if span is not None else _end(doc, value_node)
 
 
 # ---- inserting and deleting keys ---------------------------------------------------------------
@@ -182,12 +312,12 @@ def _insert_many(doc: _Text, mapping: Any, items: dict[str, Any]) -> _Span:
                 raise EditError("cannot add to an empty block mapping")
             at = doc.offset(mapping.start_mark) + 1  # just after "{"
             return _Span(at, at, text)
-        at = _end(doc, mapping.value[-1][1])
+        at = _value_end(doc, *mapping.value[-1])
         return _Span(at, at, ", " + text)
     indent = mapping.value[0][0].start_mark.column
     nl = doc.newline
-    at = doc.line_end(_end(doc, mapping.value[-1][1]))
-    lead = "" if at == 0 or doc.text[at - 1] == "\n" else nl
+    at = doc.line_end(_value_end(doc, *mapping.value[-1]))
+    lead = "" if doc.starts_line(at) else nl
     lines = "".join(_block_entry(k, v, indent, nl) for k, v in items.items())
     return _Span(at, at, lead + lines)
 
@@ -205,18 +335,16 @@ def _block_entry(key: str, value: Any, indent: int, nl: str) -> str:
 def _delete(doc: _Text, mapping: Any, key_node: Any) -> list[_Span]:
     entries = mapping.value
     k = next(i for i, (kn, _) in enumerate(entries) if kn is key_node)
-    value_node = entries[k][1]
-    start, end = doc.offset(key_node.start_mark), _end(doc, value_node)
+    start, end = doc.offset(key_node.start_mark), _value_end(doc, *entries[k])
     if mapping.flow_style:
         if k + 1 < len(entries):
             return [_Span(start, doc.offset(entries[k + 1][0].start_mark), "")]
         if k > 0:
-            return [_Span(_end(doc, entries[k - 1][1]), end, "")]
+            return [_Span(_value_end(doc, *entries[k - 1]), end, "")]
         return [_Span(start, end, "")]
-    if len(entries) == 1:
-        raise EditError(f"cannot remove '{key_node.value}', the only key of a block mapping")
-    line_start = doc.starts[key_node.start_mark.line]
-    return [_Span(line_start, doc.line_end(end), "")]
+    if len(entries) == 1:  # a block mapping cannot be empty: it becomes `{}`
+        return [_Span(_start(doc, mapping), _end(doc, mapping), "{}")]
+    return [_Span(doc.line_start(start), doc.line_end(end), "")]
 
 
 # ---- writing values ----------------------------------------------------------------------------

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rigc.atomic import make_folder, write_atomic
+from rigc.atomic import make_folder, rewrite_atomic
 from rigc.render.images import image_metadata, pose_image_name, read_png, write_png
 
 DEFAULT_FAIL_THRESHOLD = 0.006  # per channel, 0..1: 2 of 255 fail, 1 of 255 passes
@@ -187,7 +187,7 @@ def update_image(result: ImageResult, rig_name: str, color_by: str) -> bool:
         return False
     make_folder(result.golden_path.parent)
     meta = image_metadata(rig_name, result.pose, result.view, color_by)
-    write_atomic(result.golden_path, lambda tmp: write_png(tmp, result.actual, meta))
+    rewrite_atomic(result.golden_path, lambda tmp: write_png(tmp, result.actual, meta))
     return True
 
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from rigc.atomic import make_folder, write_atomic
+from rigc.atomic import make_folder, rewrite_atomic
 from rigc.compiler import CompiledRig
 from rigc.golden import fingerprint as fp
 from rigc.golden.images import ImageResult, Tolerance, compare_with_golden, golden_file, update_image
@@ -156,7 +156,7 @@ def update_goldens(results: list[PoseResult], rig_name: str, color_by: str = "pa
         if result.fingerprint_problem or not result.fingerprint_ok:
             make_folder(result.fingerprint_path.parent)
             text = fp.dumps(result.fingerprint)
-            write_atomic(
+            rewrite_atomic(
                 result.fingerprint_path, lambda tmp, text=text: tmp.write_text(text, encoding="utf-8")
             )
             written.append(result.fingerprint_path)

@@ -21,7 +21,7 @@ from functools import partial
 from pathlib import Path
 from typing import Any
 
-from rigc.atomic import write_atomic
+from rigc.atomic import rewrite_atomic
 from rigc.frontend.mirror import flip
 from rigc.frontend.spec_edit import apply_edit
 from rigc.model import AXES, SLIDES, Generated, Rig
@@ -68,7 +68,8 @@ def _to_written(g: Generated, field: str, value: Any) -> Any:
     if field == "roll":
         return flip(value)
     if field == "dof":
-        signs = dict(zip(AXES, g.signs, strict=True))
+        # g.signs are the rotation axes'; a sliding axis maps by the opposite sign (mirror.axis_signs)
+        signs = dict(zip((*AXES, *SLIDES), (*g.signs, *(-s for s in g.signs)), strict=True))
         return {a: (lim if signs.get(a, 1) > 0 else [flip(lim[1]), flip(lim[0])]) for a, lim in value.items()}
     return value
 
@@ -94,21 +95,25 @@ def joint_edit(rig: Rig, joint: int, field: str, value: Any) -> tuple[tuple[str 
     return (*entry.path, field), entry.to_written(field, value)
 
 
-def pose_value(rig: Rig, rotations: Any, translate: Any, old: Any = None) -> dict[str, Any]:
-    """A `poses:` entry: per joint with a non-zero axis, `{x: .., z: ..}` (or `[x, y, z]` where
-    the old entry wrote that joint as a list), the root's translate where it is non-zero."""
+def pose_value(
+    rig: Rig, rotations: Any, translate: Any, old: Any = None, slides: Any = None
+) -> dict[str, Any]:
+    """A `poses:` entry: per joint with a non-zero axis, `{x: .., z: .., ty: ..}` (or `[x, y, z]`
+    where the old entry wrote that joint as a list and it does not slide), the root's translate
+    where it is non-zero; `slides` (J, 3) are the sliding offsets (None: none)."""
     old = old if isinstance(old, dict) else {}
     out: dict[str, Any] = {}
     for i, joint in enumerate(rig.joints):
         angles = [float(v) for v in rotations[i]]
+        offsets = [0.0, 0.0, 0.0] if slides is None else [float(v) for v in slides[i]]
         entry: dict[str, Any] = {}
         if joint.parent < 0 and any(float(v) != 0.0 for v in translate):
             entry["translate"] = [float(v) for v in translate]
-        if isinstance(old.get(joint.name), list) and not entry:
+        if isinstance(old.get(joint.name), list) and not entry and not any(offsets):
             if any(angles):
                 out[joint.name] = angles
             continue
-        for axis, v in zip(AXES, angles, strict=True):
+        for axis, v in zip((*AXES, *SLIDES), (*angles, *offsets), strict=True):
             if v != 0.0:
                 entry[axis] = v
         if entry:
@@ -206,7 +211,7 @@ class SpecDocument:
                 f"{self.path.name} changed on disk since the page read it; nothing was saved. "
                 "The page now shows the file as it is (live reload); make the edit again."
             )
-        write_atomic(self.path, lambda tmp: tmp.write_bytes(data))
+        rewrite_atomic(self.path, lambda tmp: tmp.write_bytes(data))
         self.disk = data
         if text is not None:
             self.text = self._decode(data)

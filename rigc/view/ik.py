@@ -96,6 +96,21 @@ def euler_zyx(s: np.ndarray) -> np.ndarray:
     return np.degrees([x, y, z])
 
 
+def nearest_turns(angles: np.ndarray, current: np.ndarray, limits: tuple) -> np.ndarray:
+    """Each angle moved by whole turns to the value nearest `current` within the axis's limits:
+    the same rotation, but a wheel limited to [-720, 720] at 400 degrees turned by 5 goes to 405,
+    not to the Euler decomposition's 45 (the slider and a saved pose would jump a turn)."""
+    out = np.array(angles, dtype=np.float64)
+    for a, lim in enumerate(limits):
+        if lim is None:
+            continue
+        k = round((float(current[a]) - out[a]) / 360.0)
+        options = [out[a] + 360.0 * t for t in (k - 1, k, k + 1) if lim[0] <= out[a] + 360.0 * t <= lim[1]]
+        if options:
+            out[a] = min(options, key=lambda v: abs(v - float(current[a])))
+    return out
+
+
 def angles_from_rotation(rig: Rig, joint: int, target: np.ndarray, current: np.ndarray) -> np.ndarray:
     """The in-limit angles (x, y, z) whose rotation is nearest `target` (3x3, the joint's own
     frame), starting from whichever of the Euler decomposition and `current` is nearer."""
@@ -106,7 +121,7 @@ def angles_from_rotation(rig: Rig, joint: int, target: np.ndarray, current: np.n
     base = clamp_angles(rig, joint, current)
     if not axes:
         return base
-    starts = [clamp_angles(rig, joint, euler_zyx(target)), base]
+    starts = [clamp_angles(rig, joint, nearest_turns(euler_zyx(target), current, limits)), base]
     start = min(starts, key=lambda v: float(np.abs(rotation_xyz(v) - target).sum()))
     lo = np.array([limits[a][0] for a in axes])
     hi = np.array([limits[a][1] for a in axes])

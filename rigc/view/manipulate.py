@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from rigc.atomic import OutputError
 from rigc.frontend.spec_edit import EditError
 from rigc.frontend.yaml_source import _CoreSchemaLoader
 from rigc.geometry.transforms import quaternions_from_matrices, rotation_xyz
@@ -40,7 +41,7 @@ from rigc.pipeline import build
 from rigc.view.document import SaveRefused, SpecDocument, joint_edit, pose_value, rounded_angle, written_entry
 from rigc.view.ik import ChainSolver, ancestors, angles_from_rotation, default_anchor
 from rigc.view.layout import pick_joint
-from rigc.view.pose import translate_step
+from rigc.view.pose import PoseState, translate_step
 
 ANGLE_DECIMALS = 2  # saved pose angles
 LIMIT_DECIMALS = 1  # limits and roll
@@ -83,7 +84,7 @@ class Manipulator:
         self.selected: int | None = None
         self.anchor: int | None = None
         self.mode = "pose"
-        self._saved_pose: tuple[np.ndarray, np.ndarray] | None = None
+        self._saved_pose: PoseState | None = None  # the pose mode's pose while edit mode shows rest
         self._solver: ChainSolver | None = None
         self._drag_key: tuple | None = None
         self._pending: tuple | None = None
@@ -463,15 +464,18 @@ class Manipulator:
                     self.mode_dropdown.value = mode
             state = poser.state
             if mode == "edit":
-                self._saved_pose = (state.rotations.copy(), state.translate.copy())
+                self._saved_pose = PoseState(
+                    state.rig, state.rotations.copy(), state.translate.copy(), state.span, state.slides.copy()
+                )
                 poser.apply_pose(REST)
             elif self._saved_pose is not None:
-                rotations, translate = self._saved_pose
-                for j in range(len(state.rig.joints)):
-                    for a in range(3):
-                        state.set_rotation(j, a, rotations[j, a] if j < len(rotations) else 0.0)
-                for a in range(3):
-                    state.set_translate(a, translate[a])
+                # by joint name: edits (here or in another editor) may have added or removed joints
+                back = self._saved_pose.carried_to(state.rig, poser.compiled.skeleton)
+                state.rotations[:], state.translate[:], state.slides[:] = (
+                    back.rotations,
+                    back.translate,
+                    back.slides,
+                )
                 poser.controls.sync()
                 poser.refresh_now()
             self.edit_folder.visible = mode == "edit"
@@ -604,6 +608,9 @@ class Manipulator:
                 )
         for a in range(3):
             state.set_translate(a, self._lengths(state.translate[a]))
+        for i in range(len(state.rig.joints)):
+            for a in range(3):
+                state.set_slide(i, a, state.rounded_slide(i, a))
         self.poser.controls.sync()
         self.poser.refresh_now()
 
@@ -617,19 +624,28 @@ class Manipulator:
             if not _NAME.match(name or "") or name == REST:
                 self.say(f"Refused: '{name}' is not a pose name (letters, digits, _; not 'rest').")
                 return False
+            if self.mode == "edit":
+                self.say("Refused: edit mode shows the rest pose; go back to pose mode to save a pose.")
+                return False
             self._rounded_state()
             state = self.poser.state
             old = _poses_data(self.poser.compiled.rig.spec_path, doc.text)
-            value = pose_value(state.rig, state.rotations, state.translate, old.get(name))
-            text = doc.preview(("poses", name), value if value else {})
-            rotations, translate = state.rotations.copy(), state.translate.copy()
+            value = pose_value(state.rig, state.rotations, state.translate, old.get(name), state.slides)
+            try:
+                text = doc.preview(("poses", name), value if value else {})
+            except EditError as exc:
+                self.say(f"Refused: {exc}.")
+                return False
+            shown = (state.rotations.copy(), state.translate.copy(), state.slides.copy())
             if not self._apply(text, note=f"pose {name} saved"):
                 return False
             if not self._write():
                 return False
             self.poser.apply_pose(name)
-            if not np.array_equal(self.poser.state.rotations, rotations) or not np.array_equal(
-                self.poser.state.translate, translate
+            now = self.poser.state
+            if not all(
+                np.array_equal(a, b)
+                for a, b in zip((now.rotations, now.translate, now.slides), shown, strict=True)
             ):
                 raise AssertionError("the saved pose does not read back as the page showed it")
             self.say(f"Saved pose **{name}** into {doc.path.name}.")
@@ -658,6 +674,9 @@ class Manipulator:
         except SaveRefused as exc:
             self.say(f"Refused: {exc}")
             return False
+        except OutputError as exc:  # a full disk, a read-only file: the file stays as it was
+            self.say(f"Not saved: {exc}; the file is as it was, the page keeps its edits.")
+            return False
         return True
 
     def undo(self) -> bool:
@@ -685,9 +704,10 @@ class Manipulator:
                 self.say(f"Refused: {doc.path.name} changed on disk since the page read it.")
                 return False
             doc.undo() if back else doc.redo()
-            if follow:
-                doc.save()
+            saved = follow and self._write()
             self.poser.load(result.compiled, "undone" if back else "redone")
+            if follow and not saved:
+                return True  # undone in the page; _write said why the file did not follow
             self.say(("Undone" if back else "Redone") + (" (and saved)." if follow else "."))
             return True
 
@@ -705,6 +725,9 @@ class Manipulator:
 
 def _poses_data(spec_path: Any, text: str) -> dict:
     """The `poses:` mapping of the page's text as plain data (for keeping an entry's shape)."""
-    data = yaml.load(text, Loader=_CoreSchemaLoader)
+    try:
+        data = yaml.load(text, Loader=_CoreSchemaLoader)
+    except yaml.YAMLError:
+        return {}  # the edit itself then says what is wrong with the text
     poses = data.get("poses") if isinstance(data, dict) else None
     return poses if isinstance(poses, dict) else {}

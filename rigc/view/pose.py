@@ -131,7 +131,7 @@ class PoseState:
                 if angle != 0.0:
                     items.append(f"{axis}: {_number(angle)}")
             for a, axis in enumerate(SLIDES):
-                offset = self._rounded_slide(i, a)
+                offset = self.rounded_slide(i, a)
                 if offset != 0.0:
                     items.append(f"{axis}: {_number(offset)}")
             if items:
@@ -149,7 +149,7 @@ class PoseState:
             value = math.ceil(lim[0] * 10.0) / 10.0
         return value
 
-    def _rounded_slide(self, joint: int, axis: int) -> float:
+    def rounded_slide(self, joint: int, axis: int) -> float:
         """A sliding offset rounded to its slider's step, towards the inside of its limits."""
         lim = self.slide_limits(joint, axis)
         if lim is None:
