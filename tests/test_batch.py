@@ -302,10 +302,11 @@ from rigc.cli import console
 real = rigc.pipeline.build
 
 
-def build(spec, *args, **kwargs):  # test-only faults, by spec name
-    if "crash" in str(spec):
+def build(spec, *args, **kwargs):  # test-only faults, by spec file name (not its folder's:
+    name = os.path.basename(str(spec))  # pytest names this test's folder test_a_bug_...)
+    if "crash" in name:
         os._exit(9)  # as the OOM killer would: no exception, no reply
-    if "bug" in str(spec):
+    if "bug" in name:
         raise RuntimeError("a bug")
     return real(spec, *args, **kwargs)
 
@@ -361,3 +362,25 @@ def test_two_specs_of_one_name_into_one_out_dir_are_refused(tmp_path):
         "rename one, or compile them into different --out-dir folders\n"
     )
     assert list((tmp_path / "out").iterdir()) == []
+
+
+def test_specs_of_one_rig_name_without_out_dir_are_refused_up_front(tmp_path):
+    """Both wrote ./snake.usda (the last won), and a failing one removed the other's output."""
+    text = (ROOT / "examples" / "snake.yaml").read_text()
+    (tmp_path / "a.yaml").write_text(text)
+    (tmp_path / "c.yaml").write_text(
+        text.replace("parts:", "parts:\n  - {bone: nowhere, sphere: {radius: 1}}", 1)
+    )
+    res = run_rigc("compile", "a.yaml", "c.yaml", cwd=tmp_path)
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    assert "specs 'a.yaml' and 'c.yaml' are both named 'snake' and would both write snake.usda" in res.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.yaml", "c.yaml"]
+    res = run_rigc("compile", "a.yaml", "c.yaml", "--out-dir", ".", cwd=tmp_path)
+    assert res.returncode == 2 and (tmp_path / "a.usda").is_file() and not (tmp_path / "c.usda").exists()
+
+
+def test_jobs_must_be_at_least_one(tmp_path):
+    for value in ("0", "-3", "two"):
+        res = run_rigc("compile", ROOT / "examples" / "snake.yaml", "-j", value, "-o", tmp_path / "s.usda")
+        assert res.returncode == 2 and "argument -j/--jobs" in res.stderr and "Traceback" not in res.stderr
+        assert not (tmp_path / "s.usda").exists()

@@ -279,3 +279,87 @@ def test_check_usage_errors(tmp_path, capsys):
     bad.write_text("rigc: 1\nname: x\n")
     code, _, _ = run_cli(capsys, "check", bad, "--golden", tmp_path)
     assert code == 2
+
+
+# ---- what pipelines do to goldens and reports (each found by a review, each once a fault) ------
+
+SNAKE = ROOT / "examples" / "snake.yaml"
+
+
+def test_a_fingerprint_an_older_rigc_wrote_is_unreadable_not_a_crash_and_update_rewrites_it(tmp_path, capsys):
+    """Fingerprints from before parts had a `spread` crashed `check` and `--update` (KeyError,
+    exit 70): now they are golden trouble (exit 1) that `--update` replaces."""
+    import json
+
+    golden = tmp_path / "g"
+    shutil.copytree(GOLDEN / "robot_arm", golden)
+    for path in golden.glob("*.json"):
+        data = json.loads(path.read_text())
+        for part in data["parts"].values():
+            part.pop("spread", None)
+        path.write_text(json.dumps(data))
+    spec = ROOT / "examples" / "robot_arm.yaml"
+    code, out, _ = run_cli(capsys, "check", spec, "--golden", golden, "--report", tmp_path / "r")
+    assert code == 1 and out.count("cannot be compared (it has no 'spread'") == 4
+    code, _, err = run_cli(capsys, "check", spec, "--golden", golden, "--update")
+    assert code == 0 and "4 golden files written" in err
+    assert run_cli(capsys, "check", spec, "--golden", golden)[0] == 0
+
+
+def test_update_with_format_json_writes_json_lines(tmp_path, capsys):
+    import json
+
+    code, out, _ = run_cli(capsys, "check", SNAKE, "--golden", tmp_path / "g", "--update", "--format", "json")
+    records = [json.loads(line) for line in out.splitlines()]
+    assert code == 0 and len(records) == 4 and all(r["wrote"] and not r["kept"] for r in records)
+    code, out, _ = run_cli(capsys, "check", SNAKE, "--golden", tmp_path / "g", "--update", "--format", "json")
+    assert all(json.loads(line)["kept"] for line in out.splitlines())
+
+
+def test_junit_attaches_only_the_report_images_written(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, _, _ = run_cli(capsys, "check", SNAKE, "--golden", "nothing", "--junit", "j.xml")
+    text = (tmp_path / "j.xml").read_text()
+    attached = re.findall(r"\[\[ATTACHMENT\|([^\]]+)\]\]", text)
+    assert code == 1 and attached and all((tmp_path / a).is_file() for a in attached), attached
+    assert any(a.endswith(".actual.png") for a in attached) and not any(".golden." in a for a in attached)
+
+
+def test_specs_of_one_rig_name_get_reports_of_their_own_and_one_spec_finds_its_goldens(
+    tmp_path, capsys, monkeypatch
+):
+    """Two specs named `snake` wrote one check-report/snake/ (the last won); and a single spec
+    checked against a folder of several specs' goldens (CI checking only what changed) failed
+    every pose and its hint wrote goldens at the folder's top level."""
+    monkeypatch.chdir(tmp_path)
+    text = SNAKE.read_text()
+    (tmp_path / "a.yaml").write_text(text)
+    (tmp_path / "b.yaml").write_text(text.replace("coil:", "curl:"))
+    code, _, _ = run_cli(capsys, "check", "a.yaml", "b.yaml", "--golden", "multi", "--update")
+    assert code == 0 and (tmp_path / "multi" / "a").is_dir() and (tmp_path / "multi" / "b").is_dir()
+    (tmp_path / "b.yaml").write_text(text.replace("coil:", "twist:"))
+    (tmp_path / "a.yaml").write_text(text.replace("coil:", "loop:"))
+    code, _, err = run_cli(capsys, "check", "a.yaml", "b.yaml", "--golden", "multi")
+    assert code == 1 and "check-report/a/index.html" in err and "check-report/b/index.html" in err
+    assert "loop" in (tmp_path / "check-report" / "a" / "index.html").read_text()
+    assert "twist" in (tmp_path / "check-report" / "b" / "index.html").read_text()
+    (tmp_path / "a.yaml").write_text(text)
+    code, out, _ = run_cli(capsys, "check", "a.yaml", "--golden", "multi")
+    assert code == 0 and out.count("ok    ") == 4
+    assert not list((tmp_path / "multi").glob("*.json"))
+
+
+def test_a_grey_golden_is_named_so_not_a_size_mismatch(tmp_path, capsys):
+    import OpenImageIO as oiio
+
+    golden = tmp_path / "g"
+    shutil.copytree(GOLDEN / "snake", golden)
+    pixels, _ = read_png(golden / "rest-front.png")
+    grey = np.ascontiguousarray(pixels[:, :, :1])
+    out = oiio.ImageOutput.create(str(golden / "rest-front.png"))
+    out.open(str(golden / "rest-front.png"), oiio.ImageSpec(grey.shape[1], grey.shape[0], 1, "uint8"))
+    out.write_image(grey)
+    out.close()
+    code, out_text, _ = run_cli(capsys, "check", SNAKE, "--golden", golden, "--report", tmp_path / "r")
+    assert code == 1 and "is grey (1 channel(s)); rigc's goldens are RGB" in out_text
+    assert "pass --size" not in out_text

@@ -134,6 +134,39 @@ def test_compile_on_the_cluster_gives_the_bytes_of_a_local_run(cluster, work):
     assert untimed(runs["cluster"].stderr) == untimed(runs["local"].stderr, ("out_local", "out_cluster"))
 
 
+def test_a_spec_with_absolute_mesh_paths_compiles_on_the_cluster_as_it_does_here(cluster, work, tmp_path):
+    """The worker reads the copies the client shipped (it looked at its own /abs/path: outside
+    the mirrored asset root, or missing on another machine); messages name the client's paths."""
+    folder, _ = work
+    text = (folder / "examples" / "obj_parts.yaml").read_text()
+    meshes = folder / "examples" / "meshes"
+    spec = tmp_path / "absmesh.yaml"
+    spec.write_text(text.replace("file: meshes/", f"file: {meshes}/"))
+    assert f"file: {meshes}/" in spec.read_text()
+    out = {}
+    for name, extra in (("local", ("-j", "1")), ("cluster", ("--scheduler", cluster.address))):
+        (tmp_path / name).mkdir()
+        run = run_rigc(
+            "compile", str(spec), str(folder / "examples" / "snake.yaml"), "--root", "/",
+            "--out-dir", str(tmp_path / name), *extra, cwd=tmp_path, timeout=RUN_TIMEOUT,
+        )  # fmt: skip
+        assert run.returncode == 0, run.stderr
+        out[name] = tree(tmp_path / name)
+    assert out["local"] == out["cluster"] and len(out["local"]) == 2
+    missing = tmp_path / "missing.yaml"
+    missing.write_text(text.replace("file: meshes/", "file: /nowhere/meshes/"))
+    runs = [
+        run_rigc("validate", str(missing), cwd=tmp_path),
+        run_rigc("compile", str(missing), str(spec), "--out-dir", str(tmp_path / "cluster"),
+                 "--scheduler", cluster.address, cwd=tmp_path, timeout=RUN_TIMEOUT),
+    ]  # fmt: skip
+    assert all(r.returncode == 2 for r in runs)
+    said = [line for line in runs[1].stderr.splitlines() if "does not exist" in line]
+    assert said and all("looked for /nowhere/meshes/" in line and "rigc-job" not in line for line in said), (
+        said
+    )
+
+
 def test_invalid_specs_fail_alike_with_the_same_messages_and_no_stale_output(cluster, work, tmp_path):
     folder, specs = work
     bad = tmp_path / "bad.yaml"

@@ -806,3 +806,31 @@ def test_description_stem_keeps_the_name_dots():
         ("robot.v2.URDF.xacro", "robot.v2"),
     ):
         assert description_stem(Path(name)) == stem, name
+
+
+def test_a_limit_without_lower_or_upper_takes_urdfs_default_and_renames_are_said(tmp_path):
+    """URDF's lower and upper are optional (0 by default): such a joint imports, with a warning;
+    a joint whose name is taken (by the root link) or not an identifier is renamed with one."""
+    urdf = tmp_path / "lim.urdf"
+    urdf.write_text(
+        '<?xml version="1.0"?>\n<robot name="lim">\n'
+        '  <link name="base"><visual><geometry><box size="0.2 0.2 0.2"/></geometry></visual></link>\n'
+        '  <link name="a"><visual><origin xyz="0 0 0.3"/><geometry><box size="0.1 0.1 0.3"/></geometry></visual></link>\n'
+        '  <link name="b"><visual><origin xyz="0 0 0.3"/><geometry><box size="0.1 0.1 0.3"/></geometry></visual></link>\n'
+        '  <joint name="base" type="revolute"><parent link="base"/><child link="a"/><origin xyz="0 0 0.1"/>'
+        '<axis xyz="0 1 0"/><limit effort="1" velocity="1" upper="1"/></joint>\n'
+        '  <joint name="k\u00fc" type="prismatic"><parent link="a"/><child link="b"/><origin xyz="0 0 0.5"/>'
+        '<axis xyz="0 1 0"/><limit effort="1" velocity="1"/></joint>\n</robot>\n'
+    )
+    res = run_rigc("import", "urdf", urdf, "-o", tmp_path / "lim.yaml")
+    assert res.returncode == 0, res.stderr
+    assert "joint 'base': its <limit> has no lower; URDF's default 0 is used" in res.stderr
+    assert "its <limit> has no lower and upper; URDF's default 0 is used" in res.stderr
+    assert "URDF joint 'base' is 'base_1' in the spec (its name is taken by the root link" in res.stderr
+    assert "URDF joint 'k\u00fc' is 'k_' in the spec (a rigc name is letters, digits and _)" in res.stderr
+    rig = load_rig(tmp_path / "lim.yaml")
+    assert rig.joints[rig.joint_index("base_1")].limits[0] == (0.0, pytest.approx(57.29577951308232))
+    assert rig.joints[rig.joint_index("k_")].slides[0] == (0.0, 0.0)
+    urdf.write_text(urdf.read_text().replace('<limit effort="1" velocity="1"/>', ""))
+    res = run_rigc("import", "urdf", urdf, "-o", tmp_path / "lim.yaml")
+    assert res.returncode == 2 and "prismatic joint 'k\u00fc' has no <limit> (URDF requires one" in res.stderr

@@ -30,6 +30,7 @@ from typing import Any
 from rigc.atomic import make_folder, staged_outputs
 from rigc.ci.batch import JobResult, guarded
 from rigc.diagnostics import SpecError
+from rigc.frontend import mesh_parts
 from rigc.frontend.yaml_source import load_yaml
 
 _CWD_LOCK = _thread.allocate_lock()  # os.chdir is process-wide
@@ -134,9 +135,11 @@ def execute(fn: Callable[[Any], JobResult], job: Any, packed: Packed, worker: st
             _unpack(packed, fs)
             old = os.getcwd()
             os.chdir(fs + packed.cwd)
+            mesh_parts.absolute_prefix = fs  # a spec's absolute mesh paths: the shipped copies
             try:
                 result = guarded(fn, _mirrored(job, fs))
             finally:
+                mesh_parts.absolute_prefix = ""
                 os.chdir(old)
             written, removed = _collect(packed, fs)
         finally:
@@ -228,8 +231,8 @@ def _mirrored(job: Any, fs: str) -> Any:
 def _unmirror(value: Any, fs: str) -> Any:
     """`value` with the mirror's prefix taken out of every string in it, through dataclasses,
     tuples, lists and dicts (the diagnostics' text, depfile rules, JUnit cases)."""
-    if isinstance(value, str):
-        return value.replace(fs + os.sep, os.sep)
+    if isinstance(value, str):  # fs itself is the client's root: `--root /` resolves to it
+        return value.replace(fs + os.sep, os.sep).replace(fs, os.sep)
     if isinstance(value, Path):
         return Path(_unmirror(str(value), fs))
     if isinstance(value, tuple):

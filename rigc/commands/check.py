@@ -158,16 +158,15 @@ def _jobs(args: argparse.Namespace) -> list[CheckJob]:
     return [
         CheckJob(
             spec=spec,
-            golden=str(golden_dir / Path(spec).stem) if several else str(golden_dir),
+            golden=str(_golden_folder(golden_dir, Path(spec).stem, several)),
             views=views,
             size=args.size,
             color_by=args.color_by,
             tolerance=tolerance,
             geometry_tolerance=args.geometry_tolerance,
             update=args.update,
-            report=(str(Path(args.report) / Path(spec).stem) if several else args.report)
-            if args.report
-            else None,
+            # several specs may share a rig name: their default reports go per spec file, too
+            report=str(Path(args.report or "check-report") / Path(spec).stem) if several else args.report,
             root=args.root,
             fmt=args.format,
             quiet=args.quiet,
@@ -185,6 +184,18 @@ def check_job(job: CheckJob) -> JobResult[Suite]:
         case = Case(job.spec, "check", False, str(exc), detail=str(exc), invalid_spec=True)
         line = format_note(str(exc), job.fmt, job.spec, severity="error", code="usage")
         return JobResult(EXIT_INVALID, line + "\n", payload=Suite(Path(job.spec).stem, (case,)))
+
+
+def _golden_folder(golden_dir: Path, stem: str, several: bool) -> Path:
+    """A spec's golden folder: DIR/<stem>/ with several specs; with one, DIR, unless DIR is a
+    folder of several specs' goldens (it has DIR/<stem>/ and no goldens of its own), as when CI
+    checks only the specs that changed."""
+    nested = golden_dir / stem
+    if several or (
+        nested.is_dir() and not any(golden_dir.glob("*.json")) and not any(golden_dir.glob("*.png"))
+    ):
+        return nested
+    return golden_dir
 
 
 def _check_job(job: CheckJob) -> JobResult[Suite]:
@@ -232,7 +243,11 @@ def _update(
     for r in results if not job.quiet else []:
         files = [r.fingerprint_path, *(i.golden_path for i in r.images)]
         new = [f.name for f in files if f in written]
-        if not new:
+        if job.fmt == "json":
+            was = None if r.ok or not new else r.summary()
+            line = {"spec": job.spec, "pose": r.pose, "wrote": new, "kept": not new, "was": was}
+            out.append(json.dumps(line, sort_keys=True))
+        elif not new:
             out.append(f"kept  {r.pose}: {r.summary()}")
         elif r.ok or all(i.problem == "missing" for i in r.images):
             out.append(f"wrote {', '.join(new)}")
@@ -276,7 +291,8 @@ def _case(job: CheckJob, r: PoseResult, report_dir: Path) -> Case:
     """The pose's JUnit case: its message is the one-line summary of what moved."""
     report: tuple[str, ...] = ()
     if not r.ok:
-        files = (str(f) for image in r.images for f in image_files(report_dir, image).values())
+        # only what the report wrote: a pose without a golden has no golden or diff image
+        files = (str(f) for image in r.images for f in image_files(report_dir, image).values() if f.is_file())
         report = (str(report_dir / "index.html"), *files)
     return Case(
         job.spec, r.pose, r.ok, r.summary(), detail="\n".join([r.summary(), *r.details()]), report=report

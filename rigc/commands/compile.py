@@ -110,6 +110,8 @@ def _outputs(args: argparse.Namespace) -> list[tuple[str, tuple[str, ...] | None
     if args.output:
         return [(args.specs[0], tuple(args.output))]
     if args.out_dir is None and not formats:
+        if len(args.specs) > 1:
+            _refuse_shared_names(args.specs)
         return [(spec, None) for spec in args.specs]
     # Batch outputs are named after the spec file, which build systems know up front.
     out_dir = Path(args.out_dir or ".")
@@ -125,6 +127,20 @@ def _outputs(args: argparse.Namespace) -> list[tuple[str, tuple[str, ...] | None
         (spec, tuple(str(out_dir / f"{Path(spec).stem}.{f}") for f in (formats or [DEFAULT_FORMAT])))
         for spec in args.specs
     ]
+
+
+def _refuse_shared_names(specs: Sequence[str]) -> None:
+    """Several specs to their default ./<name>.usda: two of one rig name would write the same
+    file (the last one won), and a failing one would remove the other's good output."""
+    named: dict[str, str] = {}
+    for spec in specs:
+        name = spec_name(spec)
+        first = named.setdefault(name, spec) if name is not None else spec
+        if first != spec:
+            raise UsageError(
+                f"rigc compile: specs '{first}' and '{spec}' are both named '{name}' and would both write "
+                f"{default_output(name)}; use --out-dir DIR (outputs named after the spec files) or rename one"
+            )
 
 
 def compile_job(job: CompileJob) -> JobResult[Dependencies]:

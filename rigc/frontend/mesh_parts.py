@@ -24,6 +24,12 @@ from rigc.model import Joint, MeshData, Part, Vec3
 
 AHEAD_BYTES = 1 << 20  # mesh files read ahead in two threads from this many bytes in all
 
+# Where an absolute `file:` of a spec is looked for: as written ("") where the files are; under
+# the mirror of the client's filesystem in a job on a cluster worker (rigc.ci.sandbox sets it
+# while the job runs), so `/abs/head.obj` reads the copy the client shipped, as a relative
+# path does, instead of whatever the worker has (or has not) at that path.
+absolute_prefix = ""
+
 
 def locate_mesh_file(
     ctx: SpecContext, label: str, root: Callable[[], Path] | None = None
@@ -31,7 +37,7 @@ def locate_mesh_file(
     """(the file a part's `file: label` names, None) when it exists inside the asset root as a
     regular file of a supported format, else (None, (error code, message)). `root`: gives the
     resolved asset root (default `ctx.asset_root.resolve`; asked only once the file exists)."""
-    candidate = Path(label) if os.path.isabs(label) else ctx.spec_path.parent / label
+    candidate = Path(absolute_prefix + label) if os.path.isabs(label) else ctx.spec_path.parent / label
     try:
         resolved = candidate.resolve(strict=True)
     except (OSError, RuntimeError):

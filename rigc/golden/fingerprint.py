@@ -155,6 +155,13 @@ def load(path: Path) -> dict[str, Any]:
         raise ValueError(f"cannot read {path} ({exc})") from None
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise ValueError(f"{path} is not a {FORMAT} file")
+    try:  # every field `compare` reads, read once: a golden it cannot use is unreadable, not a crash
+        compare(data, data)
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError) as exc:
+        what = f"it has no {exc.args[0]!r}" if isinstance(exc, KeyError) else f"{type(exc).__name__}: {exc}"
+        raise ValueError(
+            f"{path} cannot be compared ({what}; written by an older rigc?); rewrite it with --update"
+        ) from None
     return data
 
 

@@ -162,6 +162,10 @@ def compare_with_golden(
     except OSError as exc:
         result.problem, result.detail = "unreadable", f"cannot read golden {golden_path} ({exc})"
         return result
+    if golden.shape[2] < 3:  # (it read as "is 256x256, rendered 256x256")
+        result.problem = "unreadable"
+        result.detail = f"golden {golden_path} is grey ({golden.shape[2]} channel(s)); rigc's goldens are RGB: rewrite it with --update"
+        return result
     if golden.shape[2] > 3:
         golden = golden[:, :, :3]
     result.golden = golden

@@ -123,7 +123,7 @@ def import_urdf(
         hint = next((f"; {n}" for n in read_notes if "xacro" in n), "")
         raise UsageError(f"{urdf_path}: URDF robot '{robot.name}' defines no links{hint}")
     try:  # what the robot's joints, links and meshes make impossible, named in the file
-        joints, link_joint, link_rest = _skeleton(robot)
+        joints, link_joint, link_rest = _skeleton(robot, left_out)
         parts = _parts(robot, geometry, joints, link_joint, link_rest, urdf_path, packages, left_out)
     except UsageError as exc:
         raise UsageError(f"{urdf_path}: {exc}") from None
@@ -387,9 +387,10 @@ def _origin(element) -> np.ndarray:
     return np.eye(4) if element is None or element.origin is None else np.asarray(element.origin, dtype=float)
 
 
-def _skeleton(robot) -> tuple[list[_Joint], dict[str, int], dict[str, np.ndarray]]:
+def _skeleton(robot, notes: list[str]) -> tuple[list[_Joint], dict[str, int], dict[str, np.ndarray]]:
     """Joints parents-first (URDF order among siblings), the rigc joint of every link, and every
-    link's rest world transform."""
+    link's rest world transform. `notes` gets what a pose author must know: a joint whose rigc
+    name is not its URDF name, a limit the URDF left to its defaults."""
     children: dict[str, list] = {}
     child_links = set()
     defined = {link.name for link in robot.links}
@@ -429,6 +430,15 @@ def _skeleton(robot) -> tuple[list[_Joint], dict[str, int], dict[str, np.ndarray
                 link_joint[joint.child] = link_joint[link]
                 continue
             name = _unique(identifier(joint.name), names)
+            if name != joint.name:
+                why = (
+                    "its name is taken by the root link or another joint"
+                    if name != identifier(joint.name)
+                    else "a rigc name is letters, digits and _"
+                )
+                notes.append(
+                    f"URDF joint '{joint.name}' is '{name}' in the spec ({why}); pose it by that name"
+                )
             link_joint[joint.child] = len(joints)
             joints.append(
                 _Joint(
@@ -437,7 +447,7 @@ def _skeleton(robot) -> tuple[list[_Joint], dict[str, int], dict[str, np.ndarray
                     joint.child,
                     rest[:3, 3].copy(),
                     rest[:3, :3] @ _axis_frame(joint),
-                    _dof(joint, robot.name),
+                    _dof(joint, robot.name, notes),
                     _mimic_comment(joint),
                 )
             )
@@ -466,17 +476,21 @@ def _axis_frame(joint) -> np.ndarray:
     return np.column_stack([x, y, np.cross(x, y)])
 
 
-def _dof(joint, robot: str) -> dict[str, tuple[float, float]]:
+def _dof(joint, robot: str, notes: list[str]) -> dict[str, tuple[float, float]]:
     limit = joint.limit
     if joint.type == "continuous":
         return {"x": (-360.0 * CONTINUOUS_TURNS, 360.0 * CONTINUOUS_TURNS)}
     if joint.type in ("revolute", "prismatic"):
-        lo = getattr(limit, "lower", None)
-        hi = getattr(limit, "upper", None)
-        if lo is None or hi is None:
+        if limit is None:
             raise UsageError(
-                f"URDF robot '{robot}': {joint.type} joint '{joint.name}' has no lower/upper limit"
+                f"URDF robot '{robot}': {joint.type} joint '{joint.name}' has no <limit> (URDF requires "
+                "one for revolute and prismatic joints); add <limit lower=... upper=... effort=... velocity=...>"
             )
+        lo, hi = getattr(limit, "lower", None), getattr(limit, "upper", None)
+        if lo is None or hi is None:  # URDF: lower and upper are optional and default to 0
+            missing = " and ".join(k for k, v in (("lower", lo), ("upper", hi)) if v is None)
+            notes.append(f"joint '{joint.name}': its <limit> has no {missing}; URDF's default 0 is used")
+            lo, hi = (0.0 if lo is None else lo), (0.0 if hi is None else hi)
         if lo > hi:
             raise UsageError(f"URDF robot '{robot}': joint '{joint.name}' has lower {lo} > upper {hi}")
         if joint.type == "revolute":
