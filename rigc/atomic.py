@@ -106,7 +106,7 @@ def rewrite_atomic(target: Path, write: Callable[[Path], None]) -> None:
         info = None
     except OSError as exc:
         raise output_error(exc, target) from None
-    if info is not None and not info.st_mode & 0o222:
+    if info is not None and (not info.st_mode & 0o222 or not os.access(real, os.W_OK)):
         raise OutputError(f"cannot write {target}: it is read-only; make it writable to save into it")
     tmp = temp_path_for(real)
     _IN_FLIGHT.add(tmp)

@@ -377,6 +377,8 @@ def test_specs_of_one_rig_name_without_out_dir_are_refused_up_front(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.yaml", "c.yaml"]
     res = run_rigc("compile", "a.yaml", "c.yaml", "--out-dir", ".", cwd=tmp_path)
     assert res.returncode == 2 and (tmp_path / "a.usda").is_file() and not (tmp_path / "c.usda").exists()
+    res = run_rigc("compile", "a.yaml", "./a.yaml", cwd=tmp_path)  # one file named twice: no clash
+    assert res.returncode == 0, res.stderr
 
 
 def test_jobs_must_be_at_least_one(tmp_path):

@@ -344,9 +344,15 @@ def test_specs_of_one_rig_name_get_reports_of_their_own_and_one_spec_finds_its_g
     assert "loop" in (tmp_path / "check-report" / "a" / "index.html").read_text()
     assert "twist" in (tmp_path / "check-report" / "b" / "index.html").read_text()
     (tmp_path / "a.yaml").write_text(text)
+    (tmp_path / "multi" / "index.json").write_text("{}")  # a stray file at the top changes nothing
     code, out, _ = run_cli(capsys, "check", "a.yaml", "--golden", "multi")
     assert code == 0 and out.count("ok    ") == 4
-    assert not list((tmp_path / "multi").glob("*.json"))
+    (tmp_path / "c.yaml").write_text(text)  # a new spec checked alone joins the folder
+    code, _, err = run_cli(capsys, "check", "c.yaml", "--golden", "multi")
+    assert code == 1 and "--golden multi/c --update" in err
+    assert run_cli(capsys, "check", "c.yaml", "--golden", "multi", "--update")[0] == 0
+    assert (tmp_path / "multi" / "c" / "rest.json").is_file()
+    assert sorted(p.name for p in (tmp_path / "multi").glob("*.json")) == ["index.json"]
 
 
 def test_a_grey_golden_is_named_so_not_a_size_mismatch(tmp_path, capsys):

@@ -618,3 +618,108 @@ def test_plain_specs_skip_the_expansion(monkeypatch):
 
     monkeypatch.setattr(frontend, "expand_spec", boom)
     load_rig(EXAMPLES / "quadruped.yaml")
+
+
+# ---- what hand-written specs did to the expansion (each found by a review, each once a fault) ---
+
+HEAD = "rigc: 1\nname: t\n{sym}skeleton:\n  - {{name: hips, at: [0, 1, 0], tail: [0, 0.2, 0]}}\n"
+SYM = 'symmetry: {names: {"*_l": "*_r"}}\n'
+
+
+def _validate(tmp_path: Path, text: str):
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(text)
+    return run_rigc("validate", spec, cwd=tmp_path, timeout=60)
+
+
+@pytest.mark.parametrize(
+    "body, said",
+    [
+        (  # a repeated joint whose `name` is misspelt: KeyError
+            "  - {nmae: tail, parent: hips, at: [0, 0, -0.1], repeat: 3}\nparts:\n  - {bone: hips, sphere: {radius: 0.1}}\n",
+            "5:6: error: unknown key 'nmae' in joint #2; did you mean 'name'?",
+        ),
+        (  # a mirrored cylinder's segments not an integer: TypeError
+            "  - {name: arm_l, parent: hips, at: [0.1, 0.1, 0], tail: [0.3, 0, 0]}\nparts:\n"
+            '  - {bone: hips, sphere: {radius: 0.1}}\n  - {bone: arm_l, cylinder: {radius: 0.05}, segments: "16"}\n',
+            "segments: expected an integer",
+        ),
+        (  # scale ** count overflows: OverflowError
+            "  - {name: tail, parent: hips, at: [0, 0, -0.1], repeat: {count: 2000, scale: 1.5}}\nparts:\n"
+            "  - {bone: hips, sphere: {radius: 0.1}}\n",
+            "repeat's scale 1.5 to the power 1999 (its last link) is not a finite size",
+        ),
+        (  # a billion links: walked before the limit was said (minutes)
+            "  - {name: tail, parent: hips, at: [0, 0, -0.1], repeat: 1000000000}\nparts:\n"
+            "  - {bone: hips, sphere: {radius: 0.1}}\n",
+            "repeat makes the skeleton 1000000001 joints",
+        ),
+        (  # a chain's name written twice: accepted, the part went to the chain
+            "  - {name: tail, parent: hips, at: [0, 0, -0.1], repeat: 3}\n  - {name: tail, parent: hips, at: [0, 0.1, 0.1]}\n"
+            "parts:\n  - {bone: hips, sphere: {radius: 0.1}}\n",
+            "6:12: error: joint name 'tail' is already used on line 5",
+        ),
+    ],
+    ids=["nameless-repeat", "segments-string", "scale-overflow", "huge-repeat", "chain-name-twice"],
+)
+def test_malformed_expansions_are_refused_at_their_line(tmp_path, body, said):
+    sym = SYM if "arm_l" in body else ""
+    res = _validate(tmp_path, HEAD.format(sym=sym) + body)
+    assert res.returncode == 2 and "Traceback" not in res.stderr, res.stderr
+    assert said in res.stderr
+
+
+def test_joints_and_parts_on_one_link_of_a_mirrored_chain_are_mirrored(tmp_path):
+    text = HEAD.format(sym=SYM) + (
+        "  - {name: arm_l, parent: hips, at: [0.1, 0.1, 0], tail: [0.1, 0, 0], repeat: 3}\n"
+        "  - {name: thumb_l, parent: arm_l_1, at: [0.05, 0, 0.02], tail: [0, 0, 0.05]}\n"
+        "parts:\n  - {bone: hips, capsule: {radius: 0.1}}\n  - {bone: arm_l, capsule: {radius: 0.03}}\n"
+        "  - {bone: arm_l_2, sphere: {radius: 0.04}, name: fist_l}\n"
+    )
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(text)
+    rig = load_rig(spec)
+    thumb_r = rig.joints[rig.joint_index("thumb_r")]
+    assert rig.joints[thumb_r.parent].name == "arm_r_1"
+    fist_r = next(p for p in rig.parts if p.name == "fist_r")
+    assert rig.joints[fist_r.bone].name == "arm_r_2"
+    points = compile_rig(rig).points.astype(np.float64)
+    mirrored = points * [-1.0, 1.0, 1.0]
+    gaps = np.min(np.linalg.norm(points[:, None, :] - mirrored[None, :, :], axis=2), axis=1)
+    assert gaps.max() < 1e-6
+
+
+def test_a_twin_of_a_joint_in_the_plane_is_refused(tmp_path):
+    body = (
+        "  - {name: mid_l, parent: hips, at: [0, 0, 0.1], tail: [0, 0, 0.3]}\n"
+        "parts:\n  - {bone: hips, capsule: {radius: 0.1}}\n  - {bone: mid_l, capsule: {radius: 0.05}}\n"
+    )
+    res = _validate(tmp_path, HEAD.format(sym=SYM) + body)
+    assert res.returncode == 2 and "6:12: error: joint 'mid_l' lies in the symmetry plane x" in res.stderr
+
+
+def test_an_explicit_frame_away_from_the_mirrored_joints_is_allowed(tmp_path):
+    arm = "  - {name: arm_l, parent: hips, at: [0.1, 0.1, 0], tail: [0.3, 0, 0]}\n"
+    framed = "  - {{name: {n}, parent: hips, at: [0, 0.3, 0], tail: [0, 0.2, 0], frame: {{x: [1, 0, 0], y: [0, 1, 0]}}}}\n"
+    parts = "parts:\n  - {bone: hips, capsule: {radius: 0.1}}\n"
+    res = _validate(tmp_path, HEAD.format(sym=SYM) + arm + framed.format(n="head") + parts)
+    assert res.returncode == 0, res.stderr
+    under = arm.replace("parent: hips", "parent: neck")
+    res = _validate(tmp_path, HEAD.format(sym=SYM) + framed.format(n="neck") + under + parts)
+    assert res.returncode == 2 and "joint 'neck': symmetry does not mirror an explicit `frame`" in res.stderr
+
+
+def test_messages_count_and_name_as_the_file_does(tmp_path):
+    body = (
+        "  - {name: tail, parent: hips, at: [0, 0, -0.1], repeat: 4}\nparts:\n  - {bone: tail, capsule: {radius: 0.03}}\n"
+        "  - {bone: hipz, capsule: {radius: 0.1}}\n  - {bone: tails, capsule: {radius: 0.1}}\n"
+    )
+    res = _validate(tmp_path, HEAD.format(sym="") + body)
+    assert "part #2: bone 'hipz' is not a joint; did you mean 'hips'?" in res.stderr
+    assert "part #3: bone 'tails' is not a joint; did you mean 'tail'?" in res.stderr
+
+
+def test_a_zero_length_bone_is_said_beside_an_error_elsewhere(tmp_path):
+    text = HEAD.format(sym="").replace("tail: [0, 0.2, 0]", "tail: [0, 0, 0]")
+    res = _validate(tmp_path, text + 'parts:\n  - {bone: hips, capsule: {radius: 0.1}, colour: "#ff0000"}\n')
+    assert res.returncode == 2 and "has zero length" in res.stderr and "unknown key 'colour'" in res.stderr

@@ -663,3 +663,28 @@ def load_rig_text(text: str):
         path = Path(folder) / "spec.yaml"
         path.write_text(text)
         return load_rig(path)
+
+
+def test_span_edits_past_flow_deletions_comments_block_scalars_and_a_bom():
+    """Found by a review of the edits above: removing the last two keys of a flow mapping gave
+    overlapping spans (unparseable YAML, a Save pose away); a `*` in a comment was taken for an
+    alias; a block scalar's end swallowed its line break; a leading BOM shifted every edit."""
+    import yaml
+
+    text = "poses:\n  wave: {hand_r: {x: 5, y: 6, z: 20}, arm: {x: 1}}\n"
+    assert apply_edit(text, ("poses", "wave", "hand_r"), {"x": 5}) == text.replace(
+        "x: 5, y: 6, z: 20", "x: 5"
+    )
+    assert apply_edit(text, ("poses", "wave", "hand_r"), {"y": 6}) == text.replace(
+        "x: 5, y: 6, z: 20", "y: 6"
+    )
+    assert apply_edit(text, ("poses", "wave", "hand_r"), {}) == text.replace("{x: 5, y: 6, z: 20}", "{}")
+    starred = "a: &lim [-30, 60]\nlist:\n  - [0, 1]  # *not* this\n  - *lim\n"
+    assert apply_edit(starred, ["list", 1, 0], -10) == starred.replace("- *lim", "- [-10, 60]")
+    block = "poses:\n  p:\n    note: |\n      text\n  q: {x: 1}\n"
+    for out in (
+        apply_edit(block, ["poses", "p", "note"], DELETE),
+        apply_edit(block, ["poses", "p"], {"j": {"x": 1}}),
+    ):
+        assert yaml.safe_load(out)["poses"]["q"] == {"x": 1}, out
+    assert apply_edit("\ufeffa: 1\nb: 2\n", ["b"], 3) == "\ufeffa: 1\nb: 3\n"

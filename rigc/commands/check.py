@@ -187,13 +187,20 @@ def check_job(job: CheckJob) -> JobResult[Suite]:
 
 
 def _golden_folder(golden_dir: Path, stem: str, several: bool) -> Path:
-    """A spec's golden folder: DIR/<stem>/ with several specs; with one, DIR, unless DIR is a
-    folder of several specs' goldens (it has DIR/<stem>/ and no goldens of its own), as when CI
-    checks only the specs that changed."""
+    """A spec's golden folder: DIR/<stem>/ with several specs. With one: DIR when it holds a
+    spec's goldens (every rig has the pose `rest`, so DIR/rest.json or DIR/rest-<view>.png), else
+    DIR/<stem>/ when DIR is a folder of several specs' goldens (DIR/<stem>/ there, or another
+    DIR/<name>/rest.json): CI checking only the specs that changed, a new one among them."""
+    if several:
+        return golden_dir / stem
+
+    def holds_goldens(folder: Path) -> bool:
+        return (folder / "rest.json").is_file() or any(folder.glob("rest-*.png"))
+
+    if not golden_dir.is_dir() or holds_goldens(golden_dir):
+        return golden_dir
     nested = golden_dir / stem
-    if several or (
-        nested.is_dir() and not any(golden_dir.glob("*.json")) and not any(golden_dir.glob("*.png"))
-    ):
+    if nested.is_dir() or any(holds_goldens(sub) for sub in golden_dir.iterdir() if sub.is_dir()):
         return nested
     return golden_dir
 

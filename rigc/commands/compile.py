@@ -136,7 +136,7 @@ def _refuse_shared_names(specs: Sequence[str]) -> None:
     for spec in specs:
         name = spec_name(spec)
         first = named.setdefault(name, spec) if name is not None else spec
-        if first != spec:
+        if first != spec and os.path.realpath(first) != os.path.realpath(spec):  # (one file twice is fine)
             raise UsageError(
                 f"rigc compile: specs '{first}' and '{spec}' are both named '{name}' and would both write "
                 f"{default_output(name)}; use --out-dir DIR (outputs named after the spec files) or rename one"

@@ -77,6 +77,7 @@ def expanded_context(ctx: SpecContext) -> SpecContext:
         expansion.data, expansion.positions, ctx.shown, ctx.spec_path, ctx.asset_root, ctx.diags, ctx.warnings
     )
     out.notes, out.generated, out.written = expansion.notes, expansion.generated, expansion.written
+    out.chains = expansion.chains
     out._reported.update((d.line, d.column, d.code) for d in ctx.diags)
     out._expansion_errors.update((d.line, d.column) for d in ctx.diags[before:])
     return out

@@ -29,6 +29,8 @@ class SpecContext:
     generated: dict[tuple[str, int], Generated] = field(default_factory=dict)
     written: dict[tuple[str, int], int] = field(default_factory=dict)  # expanded entry -> written index
     _reported: set = field(default_factory=set)  # (line, column, code) of errors so far
+    error_sections: set = field(default_factory=set)  # top-level keys with an error ("" the document)
+    chains: tuple[str, ...] = ()  # names of repeated joints (each stands for all its links)
     _expansion_errors: set = field(default_factory=set)  # (line, column) of the expansion's errors
     _ordinals: tuple[list, list[int]] | None = None  # (parts list, `_bone_ordinals` of it)
 
@@ -47,6 +49,7 @@ class SpecContext:
                 return
             message = f"{message} ({note})"
         self._reported.add((line, col, code))
+        self.error_sections.add(str(path[0]) if path else "")
         self.diags.append(Diagnostic.error(self.shown, line, col, code, message))
 
     def warning(self, path: Path_, code: str, message: str) -> None:
@@ -89,7 +92,8 @@ class SpecContext:
         if len(path) >= 2 and path[0] in ("skeleton", "parts") and isinstance(path[1], int):
             kind = "joint" if path[0] == "skeleton" else "part"
             name = self.entry_name(str(path[0]), path[1])
-            label = f"{kind} '{name}'" if name is not None else f"{kind} #{path[1] + 1}"
+            number = self.written.get((str(path[0]), path[1]), path[1]) + 1  # as the file counts them
+            label = f"{kind} '{name}'" if name is not None else f"{kind} #{number}"
             rest = _subpath(path[2:])
             return f"{label}{' ' + rest if rest else ''}"
         if len(path) >= 2 and path[0] == "poses":

@@ -60,6 +60,7 @@ class Expansion:
     notes: dict[Path_, str]  # ("skeleton", k), ("parts", k), ("poses", p[, joint]) -> how generated
     generated: dict[tuple[str, int], Generated]  # ("skeleton" | "parts", k) -> its origin
     written: dict[tuple[str, int], int]  # ("skeleton" | "parts", k) -> index of its written entry
+    chains: tuple[str, ...] = ()  # the names of repeated joints (a name for all their links)
 
 
 @dataclass(frozen=True)
@@ -90,7 +91,7 @@ def expand_spec(ctx: SpecContext) -> Expansion | None:
     joints = [_Entry(e, i) for i, e in enumerate(skeleton)]
     part_entries = [_Entry(e, i) for i, e in enumerate(parts)]
     if patterns is not None:
-        if _explicit_frames(ctx, skeleton):
+        if _explicit_frames(ctx, patterns, skeleton):
             return None
         joints, part_entries = _twins(ctx, patterns, joints, part_entries)
     chains = _repeat_counts(ctx, joints)
@@ -134,24 +135,47 @@ def expand_spec(ctx: SpecContext) -> Expansion | None:
                     link=e.link,
                     scale=e.scale,
                 )
-    return Expansion(out, positions, notes, generated, written)
+    return Expansion(out, positions, notes, generated, written, tuple(links))
 
 
 # ---- symmetry ---------------------------------------------------------------------------------
 
 
-def _explicit_frames(ctx: SpecContext, skeleton: list) -> bool:
-    """Refuse `frame` (robot joints) beside `symmetry`: the mirror derives every twin's frame from
-    the contract's head/tail/roll rules, and an explicit frame would be silently mirrored wrong.
-    True if any joint has one (each reported)."""
+def _explicit_frames(ctx: SpecContext, patterns: _Patterns, skeleton: list) -> bool:
+    """Refuse `frame` (robot joints) where symmetry depends on it: on a joint that gets a twin
+    and on every joint above one. The mirror derives those frames from the contract's
+    head/tail/roll rules, and an explicit frame would be silently mirrored wrong; a joint
+    elsewhere (a centre head with no twins below) may keep its frame. True if any is refused."""
+    parent = {}
+    for entry in skeleton:
+        if (
+            isinstance(entry, dict)
+            and isinstance(entry.get("name"), str)
+            and isinstance(entry.get("parent"), str)
+        ):
+            parent[entry["name"]] = entry["parent"]
+    names = {e["name"] for e in skeleton if isinstance(e, dict) and isinstance(e.get("name"), str)}
+
+    def written(name: str) -> str:  # a link of a repeated joint (`arm_1`) is its written entry's
+        base, sep, link = name.rpartition("_")
+        return base if name not in names and sep and link.isdigit() and base in names else name
+
+    involved: set[str] = set()
+    for name in names:
+        if patterns.twin(name) is not None:
+            node: str | None = name
+            while node is not None and node not in involved:
+                involved.add(node)
+                node = written(parent[node]) if node in parent else None
     found = False
     for i, entry in enumerate(skeleton):
-        if isinstance(entry, dict) and "frame" in entry:
+        if isinstance(entry, dict) and "frame" in entry and entry.get("name") in involved:
             ctx.error(
                 ("skeleton", i, "frame"),
                 "symmetry-frame",
-                f"joint '{entry.get('name', i + 1)}': symmetry does not mirror an explicit `frame`; "
-                "write both sides without `symmetry`, or give this joint head, tail and roll instead",
+                f"joint '{entry.get('name', i + 1)}': symmetry does not mirror an explicit `frame`, and this "
+                "joint gets a twin or has one below it; write both sides without `symmetry`, or give this "
+                "joint head, tail and roll instead",
                 at_key=True,
             )
             found = True
@@ -204,17 +228,37 @@ def _twins(
     """Each run of written entries with twins, followed by their twins (joints, then parts)."""
     normal = mirror.normal_index(patterns.plane)
     twin_name = _twin_names(ctx, patterns, joints, parts)
+    twin_of = _link_twins(joints, twin_name)
     joints = _interleave(
-        joints, lambda e: _name(e.data) in twin_name, lambda e: _twin_joint(e, twin_name, normal)
+        joints, lambda e: _name(e.data) in twin_name, lambda e: _twin_joint(e, twin_of, normal)
     )
     parts = _interleave(
         parts,
         lambda e: (
-            isinstance(e.data, dict) and isinstance(e.data.get("bone"), str) and e.data["bone"] in twin_name
+            isinstance(e.data, dict)
+            and isinstance(e.data.get("bone"), str)
+            and twin_of(e.data["bone"]) is not None
         ),
-        lambda e: _twin_part(ctx, e, twin_name, patterns),
+        lambda e: _twin_part(ctx, e, twin_of, patterns),
     )
     return joints, parts
+
+
+def _link_twins(joints: list[_Entry], twin_name: dict[str, str]):
+    """name -> its twin's name, or None: a written joint's (`twin_name`), or a link's of a
+    repeated one (`arm_l_1` -> `arm_r_1`: twins are made before repeats, so a joint or part hung
+    on one link of a mirrored chain would otherwise stay on the left, its twin there too)."""
+    repeated = {n for e in joints if (n := _name(e.data)) in twin_name and "repeat" in e.data}
+
+    def twin_of(name: str) -> str | None:
+        if name in twin_name:
+            return twin_name[name]
+        base, sep, link = name.rpartition("_")
+        if sep and base in repeated and link.isdigit() and link == str(int(link)):
+            return f"{twin_name[base]}_{link}"
+        return None
+
+    return twin_of
 
 
 def _twin_names(
@@ -269,14 +313,14 @@ def _twin_names(
     return twin_name
 
 
-def _twin_joint(e: _Entry, twin_name: dict[str, str], normal: int) -> _Entry:
+def _twin_joint(e: _Entry, twin_of, normal: int) -> _Entry:
     """The twin entry: renamed, on its parent's twin, `at`/`tail` reflected, roll negated (its
     dof is mapped later, once the frames are known)."""
     d = copy.deepcopy(e.data)
     name = _name(e.data)
-    d["name"] = twin_name[name]  # type: ignore[index]
-    if isinstance(d.get("parent"), str) and d["parent"] in twin_name:
-        d["parent"] = twin_name[d["parent"]]
+    d["name"] = twin_of(name)
+    if isinstance(d.get("parent"), str) and twin_of(d["parent"]) is not None:
+        d["parent"] = twin_of(d["parent"])
     for key in ("at", "tail"):
         if _vec3(d.get(key)):
             d[key] = mirror.reflect(d[key], normal)
@@ -285,18 +329,18 @@ def _twin_joint(e: _Entry, twin_name: dict[str, str], normal: int) -> _Entry:
     return _Entry(d, e.src, [f"twin of '{name}' by symmetry"], twin_of=e)
 
 
-def _twin_part(ctx: SpecContext, e: _Entry, twin_name: dict[str, str], patterns: _Patterns) -> _Entry | None:
+def _twin_part(ctx: SpecContext, e: _Entry, twin_of, patterns: _Patterns) -> _Entry | None:
     """A part's twin on the twin bone, its name mapped (its placement is mapped later)."""
     d = copy.deepcopy(e.data)
     bone = d["bone"]
-    d["bone"] = twin_name[bone]
+    d["bone"] = twin_of(bone)
     if isinstance(d.get("name"), str):
         match = patterns.twin(d["name"])
         if match is None:
             ctx.error(
                 ("parts", e.src, "name"),
                 "twin-part-name",
-                f"part '{d['name']}' on bone '{bone}' gets a twin on '{twin_name[bone]}', but its name matches no "
+                f"part '{d['name']}' on bone '{bone}' gets a twin on '{twin_of(bone)}', but its name matches no "
                 "pattern of symmetry.names; rename it to match one, or leave the name out (the twin's default name follows its bone)",
             )
             return None
@@ -346,7 +390,8 @@ def _vec3(v: Any) -> bool:
 
 
 def _repeat_counts(ctx: SpecContext, joints: list[_Entry]) -> dict[int, tuple[int, float]] | None:
-    """(count, scale) per repeated entry (by id of its dict); None if the joints would pass MAX_JOINTS."""
+    """(count, scale) per repeated entry (by id of its dict); None if the joints would pass
+    MAX_JOINTS or a chain's scale cannot be raised to its count (both reported)."""
     chains: dict[int, tuple[int, float]] = {}
     for e in joints:
         rep = e.data.get("repeat") if isinstance(e.data, dict) else None
@@ -355,27 +400,16 @@ def _repeat_counts(ctx: SpecContext, joints: list[_Entry]) -> dict[int, tuple[in
         else:
             count, scale = rep, 1
         if (
-            isinstance(count, int)
+            _name(e.data) is not None  # no name: the schema says so, there is nothing to number
+            and isinstance(count, int)
             and not isinstance(count, bool)
             and count >= 1
             and is_number(scale)
             and scale > 0
         ):
             chains[id(e.data)] = (count, scale)
-    names = {n: e for e in joints if (n := _name(e.data))}
-    for e in joints:
-        if id(e.data) in chains:
-            base = _name(e.data)
-            for i in range(chains[id(e.data)][0]):
-                if f"{base}_{i}" in names:
-                    ctx.error(
-                        ("skeleton", names[f"{base}_{i}"].src, "name"),
-                        "written-and-generated",
-                        f"joint '{base}_{i}' is written here and also generated as link {i} of '{base}' by repeat; "
-                        "rename one of them",
-                    )
     total = len(joints) + sum(n - 1 for n, _ in chains.values())
-    if total > MAX_JOINTS:
+    if total > MAX_JOINTS:  # first: a billion links must not be walked before this is said
         big = max((e for e in joints if id(e.data) in chains), key=lambda e: chains[id(e.data)][0])
         ctx.error(
             ("skeleton", big.src, "repeat"),
@@ -384,7 +418,50 @@ def _repeat_counts(ctx: SpecContext, joints: list[_Entry]) -> dict[int, tuple[in
             "(glTF's skin limit); repeat fewer links",
         )
         return None
-    return chains
+    ok = True
+    for e in joints:
+        if id(e.data) not in chains:
+            continue
+        count, scale = chains[id(e.data)]
+        try:
+            reach = float(scale) ** (count - 1)
+        except OverflowError:
+            reach = float("inf")
+        if not 0.0 < reach < float("inf"):
+            ctx.error(
+                ("skeleton", e.src, "repeat"),
+                "not-finite",
+                f"joint '{_name(e.data)}': repeat's scale {scale} to the power {count - 1} (its last link) is "
+                "not a finite size; use a scale nearer 1 or fewer links",
+            )
+            ok = False
+    names: dict[str, _Entry] = {}
+    for e in joints:  # a chain's own name too: `tail` written twice, once repeated, was accepted
+        name = _name(e.data)
+        if name is None:
+            continue
+        if name in names and (id(e.data) in chains or id(names[name].data) in chains):
+            line = ctx.positions.value(("skeleton", names[name].src, "name"))[0]
+            ctx.error(
+                ("skeleton", e.src, "name"),
+                "duplicate-name",
+                f"joint name '{name}' is already used on line {line}; joint names must be unique",
+            )
+            ok = False
+        names.setdefault(name, e)
+    link = re.compile(r"(.+)_([0-9]+)")
+    bases = {_name(e.data): chains[id(e.data)][0] for e in joints if id(e.data) in chains}
+    for name, e in names.items():  # a written name that is also a link's (by its number, not a walk)
+        found = link.fullmatch(name)
+        if found and found[1] in bases and int(found[2]) < bases[found[1]] and found[2] == str(int(found[2])):
+            base, i = found[1], int(found[2])
+            ctx.error(
+                ("skeleton", e.src, "name"),
+                "written-and-generated",
+                f"joint '{name}' is written here and also generated as link {i} of '{base}' by repeat; "
+                "rename one of them",
+            )
+    return chains if ok else None
 
 
 def _scaled(v: Any, f: float) -> Any:
@@ -583,6 +660,20 @@ def _mirror_signs(
     for e in joints:
         if e.twin_of is None:
             continue
+        mine, theirs = _name(e.data), _name(e.twin_of.data)
+        tol = 1e-9 * frames.size
+        if all(
+            max(abs(a - b) for a, b in zip(points[mine], points[theirs], strict=True)) <= tol  # type: ignore[index]
+            for points in (frames.heads, frames.tails)
+        ):
+            ctx.error(
+                ("skeleton", e.src, "name"),
+                "twin-in-plane",
+                f"joint '{theirs}' lies in the symmetry plane {patterns.plane}, so its twin '{mine}' would lie on it "
+                "(their parts inside each other, a mirrored pose no mirror image); rename it so no symmetry "
+                "pattern matches, or move it off the plane",
+            )
+            continue
         anchor = frames.parent[_name(e.data)]  # type: ignore[index]
         while anchor in side:
             anchor = frames.parent[anchor]
@@ -610,7 +701,10 @@ def centre_signs(frames: _Frames, name: str, normal: int) -> mirror.Signs | None
 def _odd_cylinder(part: dict, signs: mirror.Signs) -> bool:
     """A cylinder's tessellation is symmetric about local Z, and about local X only for an even
     segment count (rigc's sphere and capsule are symmetric about both; measured)."""
-    return "cylinder" in part and signs[0] < 0 and part.get("segments", 32) % 2 == 1
+    segments = part.get("segments", 32)
+    if not isinstance(segments, int) or isinstance(segments, bool):
+        return False  # not a count: the schema says so
+    return "cylinder" in part and signs[0] < 0 and segments % 2 == 1
 
 
 def _map_twins(

@@ -44,13 +44,18 @@ def check_rig(ctx: SpecContext) -> Rig | None:
         return None
     check_finite(ctx, ctx.data, ())
     joints = check_skeleton(ctx)
-    parts = check_parts(ctx, joints)
-    poses = check_poses(ctx, joints)
+    sound = joints if not ctx.diags else None  # parts and poses are checked against a sound spec only
+    parts = check_parts(ctx, sound)
+    poses = check_poses(ctx, sound)
     facing = check_facing(ctx)
-    if ctx.diags or joints is None:
+    if joints is None:
         return None
+    # the skeleton's own geometry, whatever else is wrong (the contract: all errors found, so a
+    # zero-length bone is not first reported after a typo in a part is fixed)
     heads, tails = derive_heads_tails(joints.joints, ctx.data.get("up_axis", "Y"))
     check_lengths(ctx, joints.joints, heads, tails)
+    if ctx.diags:
+        return None
     check_skinning(ctx, joints.joints)
     check_mesh_spaces(ctx, joints.joints, parts, heads, tails)
     if ctx.diags:
@@ -133,8 +138,8 @@ def check_skeleton(ctx: SpecContext) -> Joints | None:
         return None
     if any(not isinstance(item.get("name"), str) for _, item in entries):
         return None
-    if ctx.diags:
-        return None  # schema errors: values may have the wrong type; do not build joints
+    if ctx.error_sections & {"skeleton", "up_axis", ""}:
+        return None  # errors in it: values may have the wrong type; do not build joints
     return _build_joints(ctx, entries, roots[0])
 
 
@@ -187,7 +192,7 @@ def _check_parents(ctx: SpecContext, entries: list[tuple[int, dict]], by_name: d
                 ctx.error(
                     ("skeleton", i, "parent"),
                     "unknown-joint",
-                    f"joint '{item.get('name')}': parent '{parent}' is not a joint{did_you_mean(parent, by_name)}",
+                    f"joint '{item.get('name')}': parent '{parent}' is not a joint{did_you_mean(parent, [*by_name, *ctx.chains])}",
                 )
         elif parent == item.get("name"):
             ctx.error(
@@ -381,7 +386,8 @@ def check_parts(ctx: SpecContext, joints: Joints | None) -> list[Part]:
             ctx.error(
                 (*base, "bone"),
                 "unknown-joint",
-                f"part #{i + 1}: bone '{bone}' is not a joint{did_you_mean(bone, joint_names)}",
+                f"part #{ctx.written.get(base, i) + 1}: bone '{bone}' is not a joint"
+                f"{did_you_mean(bone, joint_names | set(ctx.chains))}",
             )
         n = per_bone.get(bone, 0) if isinstance(bone, str) else 0
         if isinstance(bone, str):
@@ -416,7 +422,7 @@ def _check_part_name(
         return
     first_line = ctx.positions.value(("parts", used[name]))[0]
     if "name" not in item:
-        msg = f"part #{i + 1} gets the default name '{name}', which the part on line {first_line} already uses; give one of them another 'name'"
+        msg = f"part #{ctx.written.get(('parts', i), i) + 1} gets the default name '{name}', which the part on line {first_line} already uses; give one of them another 'name'"
     elif name not in explicit:
         msg = f"part name '{name}' is already the default name of the part on line {first_line} (<bone>_<n>); choose another name"
     else:
@@ -572,7 +578,7 @@ def _pose_values(
                 ctx.error(
                     path,
                     "unknown-joint",
-                    f"pose '{pose}': '{joint_name}' is not a joint{did_you_mean(joint_name, by_name)}",
+                    f"pose '{pose}': '{joint_name}' is not a joint{did_you_mean(joint_name, [*by_name, *ctx.chains])}",
                     at_key=True,
                 )
             continue

@@ -84,6 +84,8 @@ class _Text:
 def apply_edit(text: str, path: Sequence[str | int], value: Any) -> str:
     """`text` with the value at `path` made equal to `value` (DELETE removes the key), changing
     only what differs. Missing mappings on the way are inserted with the rest of the value."""
+    if text.startswith("\ufeff"):  # the parser's marks do not count a leading BOM
+        return "\ufeff" + apply_edit(text[1:], path, value)
     doc = _Text(text)
     root = _compose(text)
     if root is None:
@@ -151,7 +153,8 @@ def _edit(
 # theirs); a value replaced where it is anchored keeps its `&name`.
 
 _ANCHOR = re.compile(r"&[^\s,\[\]{}]+\s*")
-_ALIAS = re.compile(r"\*[^\s,\[\]{}]+")
+# an alias, or a comment to skip (a `*` in `# see *_l` is no alias): the first alias group found
+_ALIAS = re.compile(r"(?:^|(?<=\s))#[^\r\n\x85\u2028\u2029]*|(\*[^\s,\[\]{}]+)", re.MULTILINE)
 
 
 def _items(doc: _Text, node: Any) -> list[tuple[Any, Any, tuple[int, int] | None]]:
@@ -172,10 +175,10 @@ def _items(doc: _Text, node: Any) -> list[tuple[Any, Any, tuple[int, int] | None
 def _alias_at(doc: _Text, node: Any, floor: int) -> tuple[int, int] | None:
     if node.start_mark.index >= floor:
         return None
-    found = _ALIAS.search(doc.text, floor)
-    if found is None:
-        raise EditError("a value's alias could not be found in the text")
-    return found.start(), found.end()
+    for found in _ALIAS.finditer(doc.text, floor):
+        if found.group(1):
+            return found.start(1), found.end(1)
+    raise EditError("a value's alias could not be found in the text")
 
 
 def _start(doc: _Text, node: Any) -> int:
@@ -259,9 +262,10 @@ def _diff(doc: _Text, node: Any, value: Any, alias: tuple[int, int] | None = Non
         if items and not node.flow_style and not any(key in value for key in items):
             return [_Span(_start(doc, node), _end(doc, node), flow(value))]  # nothing kept: anew
         spans: list[_Span] = []
-        for key, (key_node, value_node, span) in items.items():
+        kept = [key in value for key in items]
+        for k, (key, (key_node, value_node, span)) in enumerate(items.items()):
             if key not in value:
-                spans += _delete(doc, node, key_node)
+                spans += _delete(doc, node, key_node, kept_after=any(kept[k + 1 :]))
             else:
                 spans += _diff(doc, value_node, value[key], span)
         missing = {k: v for k, v in value.items() if k not in items}
@@ -288,7 +292,11 @@ def _end(doc: _Text, node: Any) -> int:
         _, node, span = _items(doc, node)[-1]
         if span is not None:
             return span[1]
-    return doc.offset(node.end_mark)
+    end = doc.offset(node.end_mark)
+    if isinstance(node, yaml.ScalarNode) and node.style in ("|", ">"):
+        while end > 0 and doc.text[end - 1] in _BREAKS:  # a block scalar's mark ends past its breaks
+            end -= 1
+    return end
 
 
 def _value_end(doc: _Text, key_node: Any, value_node: Any) -> int:
@@ -332,12 +340,15 @@ def _block_entry(key: str, value: Any, indent: int, nl: str) -> str:
     return f"{pad}{key}: {flow(value)}{nl}"
 
 
-def _delete(doc: _Text, mapping: Any, key_node: Any) -> list[_Span]:
+def _delete(doc: _Text, mapping: Any, key_node: Any, kept_after: bool | None = None) -> list[_Span]:
+    """Spans removing one key. In a flow mapping, `kept_after` says whether an entry after it
+    stays: then `key: value, ` goes, else `, key: value` (so removing the last two of
+    `{x: 5, y: 6, z: 20}` together leaves `{x: 5}`, not spans that overlap)."""
     entries = mapping.value
     k = next(i for i, (kn, _) in enumerate(entries) if kn is key_node)
     start, end = doc.offset(key_node.start_mark), _value_end(doc, *entries[k])
     if mapping.flow_style:
-        if k + 1 < len(entries):
+        if kept_after if kept_after is not None else k + 1 < len(entries):
             return [_Span(start, doc.offset(entries[k + 1][0].start_mark), "")]
         if k > 0:
             return [_Span(_value_end(doc, *entries[k - 1]), end, "")]

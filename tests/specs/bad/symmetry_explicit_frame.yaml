@@ -1,4 +1,4 @@
-# expect: 11:5 joint 'arm_l': symmetry does not mirror an explicit `frame`; write both sides without `symmetry`, or give this joint head, tail and roll instead
+# expect: 11:5 joint 'arm_l': symmetry does not mirror an explicit `frame`, and this joint gets a twin or has one below it; write both sides without `symmetry`, or give this joint head, tail and roll instead
 rigc: 1
 name: bad
 symmetry:

@@ -1,4 +1,4 @@
-# expect: 17:5 part #3 gets the default name 'arm_r_0', which the part on line 15 already uses; give one of them another 'name' (twin of the part on line 17 by symmetry)
+# expect: 17:5 part #2 gets the default name 'arm_r_0', which the part on line 15 already uses; give one of them another 'name' (twin of the part on line 17 by symmetry)
 rigc: 1
 name: bad
 symmetry:
