@@ -131,11 +131,14 @@ def writable_path(path: Path, what: str) -> None:
     """Refuse, before any work, an output the file system will not take: its folder missing,
     not a folder, or not writable, or a folder in the output's place."""
     folder = path.parent
-    if not folder.exists():
-        raise UsageError(f"{what} folder '{folder}' does not exist; create it first")
-    if not folder.is_dir():
-        raise UsageError(f"{what} folder '{folder}' is not a folder")
-    if path.is_dir():
-        raise UsageError(f"{what} '{path}' is a folder; name a file")
+    try:
+        if not folder.exists():
+            raise UsageError(f"{what} folder '{folder}' does not exist; create it first")
+        if not folder.is_dir():
+            raise UsageError(f"{what} folder '{folder}' is not a folder")
+        if path.is_dir():
+            raise UsageError(f"{what} '{path}' is a folder; name a file")
+    except OSError as exc:  # e.g. a name too long for the file system (a rig's 260-letter name)
+        raise output_error(exc, path) from None
     if not os.access(folder, os.W_OK | os.X_OK):
         raise UsageError(f"{what} folder '{folder}' is not writable")

@@ -386,3 +386,18 @@ def test_jobs_must_be_at_least_one(tmp_path):
         res = run_rigc("compile", ROOT / "examples" / "snake.yaml", "-j", value, "-o", tmp_path / "s.usda")
         assert res.returncode == 2 and "argument -j/--jobs" in res.stderr and "Traceback" not in res.stderr
         assert not (tmp_path / "s.usda").exists()
+
+
+def test_a_rig_name_too_long_for_a_file_name_is_an_error_not_a_traceback_and_usdz_still_packs(tmp_path):
+    from pxr import Usd
+
+    name = "R" * 260
+    text = (ROOT / "examples" / "snake.yaml").read_text()
+    spec = tmp_path / "long.yaml"
+    spec.write_text(text.replace("name: snake", f"name: {name}", 1))
+    res = run_rigc("compile", spec, cwd=tmp_path)  # the default ./<name>.usda
+    assert res.returncode == 2 and "Traceback" not in res.stderr and "File name too long" in res.stderr
+    res = run_rigc("compile", spec, "-o", tmp_path / "w.usdz", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    stage = Usd.Stage.Open(str(tmp_path / "w.usdz"))
+    assert stage.GetDefaultPrim().GetName() == name

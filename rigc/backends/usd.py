@@ -216,6 +216,19 @@ def _prim(parent, name: str, type_name: str):
     return Sdf.PrimSpec(parent, name, Sdf.SpecifierDef, type_name)
 
 
+PACKAGE_NAME_CHARS = 100  # a .usdz's inner layer is named after the rig up to this length
+
+
+def _package_name(name: str) -> str:
+    """The inner layer's file name: the rig's name, or for a name too long for a file system
+    (USD's safe-output temporary adds to it; 249 letters failed) its start and a digest."""
+    if len(name) <= PACKAGE_NAME_CHARS:
+        return name
+    import hashlib
+
+    return f"{name[:80]}_{hashlib.sha256(name.encode()).hexdigest()[:12]}"
+
+
 def write_usd(compiled: CompiledRig, out: Output, pose: str | None = None) -> None:
     """Write the asset; the format follows the extension (.usdz is packaged). Every pose is in
     the asset, so `pose` (which OBJ output uses) changes nothing here."""
@@ -234,7 +247,7 @@ def write_usd(compiled: CompiledRig, out: Output, pose: str | None = None) -> No
 
     tmpdir = Path(tempfile.mkdtemp(prefix="rigc-usdz-"))
     try:
-        inner = tmpdir / f"{compiled.rig.name}.usdc"
+        inner = tmpdir / f"{_package_name(compiled.rig.name)}.usdc"
         layer.Export(str(inner))
         # the package's zip entry takes the file's modification time: a fixed one (the zip
         # format's first date, local time as zip stores it) keeps the .usdz byte for byte the same
