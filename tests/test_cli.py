@@ -10,6 +10,8 @@ from pathlib import Path
 import pytest
 from support import run_rigc
 
+from rigc.frontend import load_rig
+
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
 
@@ -92,6 +94,24 @@ def test_info_text_shows_tree_lengths_limits():
     assert "joints:" in res.stdout and "parts:" in res.stdout and "poses:" in res.stdout
     assert "length" in res.stdout and "rest (time 0)" in res.stdout
     assert "locked" in res.stdout or "[" in res.stdout
+
+
+def test_info_text_draws_each_joint_under_its_parent():
+    """Printed parents-first, the biped's clavicle_r sat indented under toe_l."""
+    res = run("info", str(ROOT / "examples" / "biped.yaml"))
+    lines = res.stdout.split("joints:\n", 1)[1].split("parts:", 1)[0].splitlines()
+    rig = load_rig(ROOT / "examples" / "biped.yaml")
+    stack: list[tuple[int, str]] = []
+    for line in lines:
+        depth, name = (len(line) - len(line.lstrip())) // 2 - 1, line.split()[0]
+        while stack and stack[-1][0] >= depth:
+            stack.pop()
+        joint = rig.joints[rig.joint_index(name)]
+        assert (rig.joints[joint.parent].name if joint.parent >= 0 else None) == (
+            stack[-1][1] if stack else None
+        ), line
+        stack.append((depth, name))
+    assert len(lines) == len(rig.joints)
 
 
 def test_format_json_keeps_stderr_json_lines_throughout(tmp_path):

@@ -113,6 +113,21 @@ def _fmt_limits(j: dict) -> str:
     return " ".join(f"{a}[{lo:g},{hi:g}]" for a, (lo, hi) in j["dof"].items())
 
 
+def _tree_order(joints: list[dict]) -> list[dict]:
+    """The joints depth first (children in spec order), as the indentation draws them: in
+    parents-first order the biped's clavicle_r was printed, indented, under toe_l."""
+    children: dict[str | None, list[dict]] = {}
+    for j in joints:
+        children.setdefault(j["parent"], []).append(j)
+    out: list[dict] = []
+    stack = list(reversed(children.get(None, [])))
+    while stack:
+        j = stack.pop()
+        out.append(j)
+        stack.extend(reversed(children.get(j["name"], [])))
+    return out
+
+
 def run(args: argparse.Namespace) -> int:
     info = describe(load_rig(args.spec, root=args.root))
     if args.json:
@@ -122,7 +137,7 @@ def run(args: argparse.Namespace) -> int:
         f"{info['name']}: up {info['up_axis']}, {info['meters_per_unit']:g} m/unit, {len(info['joints'])} joints, {len(info['parts'])} parts, {len(info['poses'])} poses"
     )
     print("joints:")
-    for j in info["joints"]:
+    for j in _tree_order(info["joints"]):
         band = ""
         if info["smooth"] is not None and j["skinning"] == "smooth":
             width = info["smooth"]["band_width"].get(j["name"])
