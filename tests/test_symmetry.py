@@ -723,3 +723,10 @@ def test_a_zero_length_bone_is_said_beside_an_error_elsewhere(tmp_path):
     text = HEAD.format(sym="").replace("tail: [0, 0.2, 0]", "tail: [0, 0, 0]")
     res = _validate(tmp_path, text + 'parts:\n  - {bone: hips, capsule: {radius: 0.1}, colour: "#ff0000"}\n')
     assert res.returncode == 2 and "has zero length" in res.stderr and "unknown key 'colour'" in res.stderr
+
+
+def test_a_repeat_mapping_without_count_says_so_in_rigcs_words(tmp_path):
+    body = "  - {name: tail, parent: hips, at: [0, 0, -0.1], repeat: {scale: 0.9}}\nparts:\n  - {bone: hips, sphere: {radius: 0.1}}\n"
+    res = _validate(tmp_path, HEAD.format(sym="") + body)
+    assert res.returncode == 2 and "joint 'tail' repeat: missing required key 'count'" in res.stderr
+    assert "is a required property" not in res.stderr

@@ -309,6 +309,9 @@ def _report(ctx: SpecContext, err: Any, pointers: dict[int, str]) -> None:
     elif kind == "type":
         expected = EXPECTED.get(location) or _TYPE_NAMES.get(err.validator_value, str(err.validator_value))
         ctx.error(path, "type", f"{what}: expected {expected}, got {got(inst)}{number_hint(inst)}")
+    elif kind == "required" and isinstance(inst, dict):  # reached through anyOf (repeat: {scale: 0.9})
+        for key in (k for k in err.validator_value if k not in inst):
+            ctx.error(path, "missing-key", f"{what}: missing required key '{key}'")
     elif kind == "enum":
         options = [str(o) for o in err.validator_value]
         ctx.error(
