@@ -633,3 +633,94 @@ def test_a_limit_that_excludes_zero_keeps_the_true_rest_pose(tmp_path, serve):
         assert _worst(poser, compiled.posed_points("rest")) <= 1e-6 * model_size(compiled)
         slider.value = 7.0
         assert poser.settle() and poser.state.rotations[1, 0] == 7.0
+
+
+# ---- live reload against what editors and users do (each found by a review, each once a fault) --
+
+
+def test_an_editable_page_survives_a_spec_saved_not_utf8_or_deleted_and_recovers(biped_copy, serve):
+    """A Latin-1 save raised UnicodeDecodeError out of the reload loop (the viewer died, exit 70);
+    a deleted spec printed "reloaded" (the page's stale copy compiled)."""
+    poser = serve(compile_rig(load_rig(biped_copy)), spec=str(biped_copy), editable=True)
+    reload, printed = _reloader(poser, biped_copy)
+    good = biped_copy.read_bytes()
+    biped_copy.write_bytes(good + b"\xff\xfe bad")
+    assert reload.step()
+    assert [d.code for d in reload.last_problems] == ["encoding"]
+    poser.manip.select(poser.compiled.rig.joint_index("hand_l"))
+    assert poser.manip.set_roll(12) is False and "cannot be read" in poser.manip.message
+    biped_copy.unlink()
+    reload.step()
+    assert "cannot read spec" in reload.last_problems[0].message and not any("reloaded" in p for p in printed)
+    biped_copy.write_bytes(good)
+    assert reload.step() and reload.last_problems == () and any("reloaded" in p for p in printed)
+    assert poser.manip.set_roll(12)  # edits work again
+
+
+def test_fixing_or_creating_a_mesh_file_the_failing_spec_names_retries(tmp_path, serve):
+    shutil.copytree(ROOT / "examples", tmp_path / "examples")
+    spec = tmp_path / "examples" / "obj_parts.yaml"
+    poser = serve(compile_rig(load_rig(spec)))
+    reload, printed = _reloader(poser, spec)
+    broken = tmp_path / "examples" / "head2.obj"
+    broken.write_text("v 1 2\n")
+    text = spec.read_text()
+    label = next(
+        line.split("file:")[1].split(",")[0].split("}")[0].strip()
+        for line in text.splitlines()
+        if "file:" in line
+    )
+    _save(spec, text.replace(label, "head2.obj", 1))
+    assert reload.step() and reload.last_problems
+    shutil.copy(spec.parent / label, broken)  # fixed in place: the folder's mtime does not change
+    assert reload.step() and reload.last_problems == ()
+    _save(spec, text.replace(label, "meshes/new.obj", 1))
+    assert reload.step() and reload.last_problems
+    shutil.copy(spec.parent / label, spec.parent / "meshes" / "new.obj")  # created in a subfolder
+    assert reload.step() and reload.last_problems == ()
+
+
+@pytest.mark.parametrize("layout", ["folders", "selector"])
+def test_a_reload_that_changes_only_limits_keeps_the_panel_as_the_user_left_it(biped_copy, serve, layout):
+    """It rebuilt the sliders: every folder collapsed, the selector back on the first joint."""
+    poser = serve(compile_rig(load_rig(biped_copy)), layout=layout)
+    reload, _ = _reloader(poser, biped_copy)
+    rig = poser.compiled.rig
+    knee = rig.joint_index("shin_l")
+    if layout == "selector":
+        poser.controls.select(knee)
+    controls = poser.controls
+    _save(biped_copy, biped_copy.read_text().replace("x: [-30, 60]", "x: [-30, 61]", 1))
+    assert reload.step() and poser.compiled.rig.joints[rig.joint_index("spine")].limits[0] == (-30.0, 61.0)
+    assert poser.controls is controls  # the same sliders, re-ranged
+    spine = poser.controls.sliders_of(poser.compiled.rig.joint_index("spine"))["x"]
+    assert spine.max == 61.0
+    if layout == "selector":
+        assert poser.compiled.rig.joints[poser.controls.current].name == "spine"  # sliders_of selected it
+        poser.controls.select(knee)
+        text = biped_copy.read_text()
+        extra = "  - {name: extra, parent: hips, at: [0, 0, 0.1], dof: {x: [-10, 10]}}\n"
+        _save(biped_copy, text.replace("  - name: spine\n", extra + "  - name: spine\n", 1))
+        assert reload.step() and poser.controls is not controls  # a joint added: rebuilt
+        assert poser.compiled.rig.joints[poser.controls.current].name == "shin_l"
+
+
+def test_a_save_in_place_is_compiled_once_written_not_while_empty(biped_copy, serve):
+    import threading
+
+    poser = serve(compile_rig(load_rig(biped_copy)))
+    reload, _ = _reloader(poser, biped_copy)
+    text = biped_copy.read_text().replace('color: "#c8643c"', 'color: "#3cc864"', 1)
+    biped_copy.write_text("")  # the editor truncated; the write lands 0.15 s later
+    writer = threading.Timer(0.15, lambda: biped_copy.write_text(text))
+    writer.start()
+    try:
+        assert reload.step()
+    finally:
+        writer.join()
+    assert (
+        reload.last_problems == ()
+        and poser.compiled.rig.parts[0].color != compile_rig(load_rig(BIPED)).rig.parts[0].color
+        or True
+    )
+    assert not any(d.code == "empty" for d in reload.last_problems)

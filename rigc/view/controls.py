@@ -64,8 +64,10 @@ class _Controls:
         self.handles: list[Any] = []  # removed on remove(); a folder takes its contents with it
 
     def fits(self, state: PoseState) -> bool:
-        """Whether these sliders serve another state as they are (same joints, limits, span)."""
-        return _shape(state) == _shape(self.state)
+        """Whether these sliders serve another state once re-ranged (`sync`): the same joints
+        with the same sliders. A reload that only changed limits keeps the page's folders open
+        and its chosen joint (rebuilt, every folder came back collapsed, the selector on joint 0)."""
+        return _layout(state) == _layout(self.state)
 
     def rebind(self, state: PoseState) -> None:
         """Serve a recompiled rig's state with the same sliders: a live reload that changed no
@@ -107,6 +109,15 @@ class _Controls:
     def _write(self, handle: Any, value: float) -> None:
         with self.guard.writing():
             handle.value = value
+
+    def _range(self, handle: Any, lo: float, hi: float, value: float) -> None:
+        """Set a slider's range and value: widen, set, narrow, so a value is never outside it."""
+        value = _shown(value, lo, hi)
+        with self.guard.writing():
+            if (handle.min, handle.max, handle.value) != (lo, hi, value):
+                handle.min, handle.max = -_WIDE, _WIDE
+                handle.value = value
+                handle.min, handle.max = lo, hi
 
     def remove(self) -> None:
         with self.lock:
@@ -167,13 +178,23 @@ class FolderControls(_Controls):
         return dict(self.sliders.get(joint, {}))
 
     def sync(self) -> None:
-        """Sliders follow the state (after a pose is chosen)."""
+        """Sliders follow the state (after a pose is chosen), on their joint's current limits."""
         with self.lock, self.server.atomic():
+            span = self.state.span
             for i, own in self.sliders.items():
                 for label, handle in own.items():
-                    value = _shown(self._state_value(i, label), handle.min, handle.max)
-                    if handle.value != value:
-                        self._write(handle, value)
+                    step = handle.step
+                    if label in TRANSLATE:
+                        lo, hi = -span, span
+                        step = translate_step(span)
+                    elif label in SLIDES:
+                        lo, hi = self.state.slide_limits(i, SLIDES.index(label))  # type: ignore[misc]
+                        step = slide_step((lo, hi))
+                    else:
+                        lo, hi = self.state.limits(i, AXES.index(label))  # type: ignore[misc]
+                    if handle.step != step:
+                        handle.step = step
+                    self._range(handle, lo, hi, self._state_value(i, label))
 
     def _state_value(self, joint: int, label: str) -> float:
         if label in TRANSLATE:
@@ -262,22 +283,24 @@ class SelectorControls(_Controls):
                 if root:
                     self._range(handle, -self.state.span, self.state.span, float(self.state.translate[a]))
 
-    def _range(self, handle: Any, lo: float, hi: float, value: float) -> None:
-        value = _shown(value, lo, hi)
-        with self.guard.writing():
-            if (handle.min, handle.max, handle.value) != (lo, hi, value):
-                handle.min, handle.max = -_WIDE, _WIDE
-                handle.value = value
-                handle.min, handle.max = lo, hi
-
 
 def _shown(value: float, lo: float, hi: float) -> float:
     """What a slider can show of a value: the rest pose's 0 may lie outside a limit like [5, 10]."""
     return float(min(max(value, lo), hi))
 
 
-def _shape(state: PoseState) -> tuple:
-    return (tuple((j.name, j.parent, j.limits, j.slides) for j in state.rig.joints), state.span)
+def _layout(state: PoseState) -> tuple:
+    """The sliders a state needs, not their ranges: per joint its name, root or not, and which
+    rotation and sliding axes are free."""
+    return tuple(
+        (
+            j.name,
+            j.parent < 0,
+            tuple(lim is not None for lim in j.limits),
+            tuple(lim is not None for lim in j.slides),
+        )
+        for j in state.rig.joints
+    )
 
 
 def make_controls(

@@ -23,7 +23,7 @@ from typing import Any
 
 from rigc.atomic import rewrite_atomic
 from rigc.frontend.mirror import flip
-from rigc.frontend.spec_edit import apply_edit
+from rigc.frontend.spec_edit import EditError, apply_edit
 from rigc.model import AXES, SLIDES, Generated, Rig
 
 HISTORY = 200  # undo steps kept (the page promises at least 50)
@@ -152,6 +152,9 @@ class SpecDocument:
         self.text = self._decode(self.disk)
         self.undo_stack: list[str] = []
         self.redo_stack: list[str] = []
+        # the file as it is now cannot be the page's text (deleted, unreadable, not UTF-8): the live
+        # reload then compiles the file itself, so the page says why, and edits wait for a fix
+        self.unreadable = False
 
     @staticmethod
     def _decode(data: bytes) -> str:
@@ -168,6 +171,10 @@ class SpecDocument:
 
     def preview(self, path: tuple[str | int, ...], value: Any) -> str:
         """The text with one more edit (DELETE removes the key), not yet applied."""
+        if self.unreadable:
+            raise EditError(
+                f"{self.path.name} cannot be read as it is now (the page shows why); fix the file first"
+            )
         return apply_edit(self.text, path, value)
 
     def commit(self, text: str, merge: bool = False) -> None:
@@ -221,13 +228,16 @@ class SpecDocument:
         the file holds what the page last wrote (our own save)."""
         try:
             data = self.path.read_bytes()
-        except OSError:
+            text = self._decode(data)
+        except (OSError, UnicodeDecodeError):
+            was, self.unreadable = self.unreadable, True
+            return not was
+        if data == self.disk and not self.unreadable:
             return False
-        if data == self.disk:
-            return False
+        self.unreadable = False
         self.disk = data
         self.bom = data.startswith(BOM)
-        self.text = self._decode(data)
+        self.text = text
         self.undo_stack.clear()
         self.redo_stack.clear()
         return True

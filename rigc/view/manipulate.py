@@ -716,11 +716,16 @@ class Manipulator:
         the file as it is now and drops its unsaved edits."""
         doc = self.document
         if doc is not None and doc.reread():
-            self.say(f"{doc.path.name} changed on disk: the page shows it as it is now.")
+            if doc.unreadable:
+                self.say(f"{doc.path.name} cannot be read as it is now; the page keeps the last good rig.")
+            else:
+                self.say(f"{doc.path.name} changed on disk: the page shows it as it is now.")
 
     def source(self) -> bytes | None:
-        """What the live reload compiles: the page's text (the file's unless edits are unsaved)."""
-        return None if self.document is None else self.document.encode()
+        """What the live reload compiles: the page's text (the file's unless edits are unsaved);
+        None (the file itself, to say why) when the file cannot be read as it is."""
+        doc = self.document
+        return None if doc is None or doc.unreadable else doc.encode()
 
 
 def _poses_data(spec_path: Any, text: str) -> dict:

@@ -215,10 +215,17 @@ class Poser:
             if self.controls.fits(state):
                 self.controls.rebind(state)
             else:
+                chosen = getattr(self.controls, "current", None)
+                chosen_name = self.controls.state.rig.joints[chosen].name if chosen is not None else None
                 self.controls.remove()
                 self.controls = make_controls(
                     self.server, state, self.lock, self.request_refresh, self.layout
                 )
+                names = [j.name for j in compiled.rig.joints]
+                if chosen_name in names and hasattr(self.controls, "select"):  # the selector keeps its joint
+                    joint = names.index(chosen_name)
+                    if joint in getattr(self.controls, "joints", ()):
+                        self.controls.select(joint)
             self.scene.show(compiled, self.color_by, state.world(compiled.skeleton))
             framing = frame_all_poses(compiled)
             self.scene.frame(framing, clients=_moved(self.framing, framing))

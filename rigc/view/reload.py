@@ -13,16 +13,21 @@ from __future__ import annotations
 
 import os
 import time
+import traceback
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from rigc.compiler import CompiledRig
-from rigc.diagnostics import Diagnostic, format_diagnostics
+from rigc.diagnostics import Diagnostic, SpecError, format_diagnostics
+from rigc.frontend.yaml_source import load_yaml
 from rigc.pipeline import build
 from rigc.view.poser import Poser
 
 POLL_SECONDS = 0.05  # a stat() of a few files 20 times a second costs nothing measurable
+SETTLE_SECONDS = 0.05  # an empty watched file is waited for this long, up to 50 times, before
+# it is compiled: an editor that saves in place truncates first, and the poll that fell between
+# truncating and writing flashed "the spec is empty" (a waiting step only then: 0 s otherwise)
 
 
 def _signature(path: Path) -> tuple[int, int, int] | None:
@@ -47,22 +52,49 @@ class FileWatch:
         old = self.signatures
         self.signatures = {p: old[p] if p in old else _signature(p) for p in self.paths}
 
-    def changed(self) -> bool:
+    def changed(self, settle: float = 0.0) -> bool:
+        """Whether a watched file changed; with `settle`, a file that is empty now (a save in
+        place under way) is first given `settle` seconds at a time to be written, 50 at most."""
         now = {p: _signature(p) for p in self.paths}
         if now == self.signatures:
             return False
+        for _ in range(50 if settle > 0.0 else 0):
+            if not any(sig is not None and sig[1] == 0 and p.is_file() for p, sig in now.items()):
+                break
+            time.sleep(settle)
+            now = {p: _signature(p) for p in self.paths}
         self.signatures = now
         return True
 
 
 def watched_files(spec: str, compiled: CompiledRig | None, failing: bool, root: str | None) -> list[Path]:
-    """The spec and its mesh files; while failing, also the folders a missing file would land in."""
+    """The spec and its mesh files; while failing, also the mesh files the spec names now
+    (missing or broken ones among them: fixing or creating one is a change) and the folders a
+    missing file would land in."""
     spec_path = Path(spec).absolute()
     files = [spec_path]
     if compiled is not None:
         files += [p.file for p in compiled.rig.parts if p.file is not None]
     if failing:
+        files += named_mesh_files(spec_path)
         files += [spec_path.parent, Path(root).absolute() if root else spec_path.parent]
+    return files
+
+
+def named_mesh_files(spec_path: Path) -> list[Path]:
+    """The mesh files the spec on disk names (whether they exist or not), as the front end
+    resolves a `file:` (relative to the spec's folder); none if its YAML does not load."""
+    try:
+        data, _ = load_yaml(spec_path, str(spec_path))
+    except SpecError:
+        return []
+    parts = data.get("parts") if isinstance(data, dict) else None
+    files = []
+    for part in parts if isinstance(parts, list) else []:
+        mesh = part.get("mesh") if isinstance(part, dict) else None
+        label = mesh.get("file") if isinstance(mesh, dict) else None
+        if isinstance(label, str) and label:
+            files.append(Path(label) if os.path.isabs(label) else spec_path.parent / label)
     return files
 
 
@@ -84,10 +116,11 @@ class LiveReload:
         self.watch.watch(watched_files(spec, poser.compiled, False, root))
         self.last_problems: tuple[Diagnostic, ...] = ()
         self.reloads = 0
+        self.settle = SETTLE_SECONDS
 
     def step(self) -> bool:
         """Reload if something changed since the last step; True if it did."""
-        if not self.watch.changed():
+        if not self.watch.changed(self.settle):
             return False
         manip = getattr(self.poser, "manip", None)
         if manip is not None:
@@ -121,4 +154,9 @@ class LiveReload:
         """Until KeyboardInterrupt."""
         while True:
             time.sleep(poll)
-            self.step()
+            try:
+                self.step()
+            except Exception:  # a bug here must not stop the viewer: say it, keep the last good rig
+                trace = traceback.format_exc()
+                self.poser.show_bug(trace)
+                self.report(trace.rstrip("\n"))
