@@ -101,7 +101,7 @@ def compile_rig(rig: Rig) -> CompiledRig:
             smooth = _rigid_shells(smooth, unite, part_bone)
         timings["smooth"] = time.perf_counter() - t3
         timings.update({k: v for k, v in smooth.stats.items() if k.startswith("t_")})
-        return _compiled(rig, skel, smooth, warnings, timings)
+        return _compiled(rig, skel, smooth, (*warnings, *_thin_blend_warnings(rig, smooth.width)), timings)
     return CompiledRig(
         rig,
         skel,
@@ -114,6 +114,23 @@ def compile_rig(rig: Rig) -> CompiledRig:
         warnings,
         timings,
     )
+
+
+def _thin_blend_warnings(rig: Rig, width: np.ndarray) -> list[Diagnostic]:
+    """A `blend` the band had to widen (below rigc.geometry.seams.MIN_BLEND_SHARE of its parts'
+    thickness): said at the joint, with the width used."""
+    return [
+        Diagnostic.warning(
+            rig.display_path,
+            j.line,
+            j.column,
+            "blend-too-thin",
+            f"joint '{j.name}': blend {j.blend:g} is thinner than its parts can carry (under a tenth of "
+            f"their thickness at the seam); the band is {float(width[k]):.4g} wide",
+        )
+        for k, j in enumerate(rig.joints)
+        if j.blend is not None and np.isfinite(width[k]) and width[k] > j.blend * (1 + 1e-9)
+    ]
 
 
 def _refuse_cramped(rig: Rig, skel: Skeleton, placements: np.ndarray) -> None:

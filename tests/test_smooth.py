@@ -276,3 +276,59 @@ def test_a_box_parent_keeps_its_flat_faces_when_a_short_child_bends():
                 [summary[k] for k in ("stretched_or_inverted", "intersecting_pairs", "bad_area_share")]
             )
         assert all(s <= r for r, s in zip(*measures, strict=True)), (pose.name, measures)
+
+
+# ---- found by a review of smooth rigs unlike the examples (each once a fault) -------------------
+
+
+def _chain_with_blend(tmp_path: Path, blend: float) -> Path:
+    joints = "".join(
+        f"  - {{name: j{i}, parent: j{i - 1}, at: [0, 0.2, 0], tail: [0, 0.2, 0], blend: {blend}, "
+        "dof: {x: [-90, 90], z: [-90, 90]}}\n"
+        for i in range(1, 5)
+    )
+    spec = tmp_path / f"chain_{blend}.yaml"
+    spec.write_text(
+        "rigc: 1\nname: chain\nskinning: smooth\nskeleton:\n"
+        "  - {name: j0, at: [0, 0, 0], tail: [0, 0.2, 0], dof: {x: [-90, 90], z: [-90, 90]}}\n"
+        + joints
+        + "parts:\n"
+        + "".join(f"  - {{bone: j{i}, capsule: {{radius: 0.05}}}}\n" for i in range(5))
+        + "poses:\n  bend: {j1: {x: 45}, j2: {x: 45}, j3: {x: 45}, j4: {x: 45}}\n"
+    )
+    return spec
+
+
+def test_a_tiny_blend_is_widened_with_a_warning_instead_of_refining_without_end(tmp_path):
+    """The refinement split edges down to a quarter of the band: blend 1e-4 made 570k triangles,
+    1e-6 ran out of memory. A given blend is at least a tenth of its parts' thickness."""
+    floor = compile_rig(load_rig(_chain_with_blend(tmp_path, 0.0045)))  # just above the floor
+    for blend in (1e-4, 1e-9):
+        c = compile_rig(load_rig(_chain_with_blend(tmp_path, blend)))
+        assert len(c.faces) <= 2 * len(floor.faces), (blend, len(c.faces), len(floor.faces))
+        said = [w for w in c.warnings if w.code == "blend-too-thin"]
+        assert [w.message.split("'")[1] for w in said] == ["j1", "j2", "j3", "j4"]
+        assert "the band is 0.004421 wide" in said[0].message
+    assert not [w for w in floor.warnings if w.code == "blend-too-thin"]
+
+
+def test_a_limb_meeting_two_ancestors_parts_at_one_place_still_blends(tmp_path):
+    """The arm's seams with the chest's part and the clavicle's shared their junction's vertices
+    and each cut the other's span to 0: band 0, the shoulder rigid whatever the arm's blend."""
+    spec = tmp_path / "shoulder.yaml"
+    spec.write_text(
+        "rigc: 1\nname: shoulder\nskinning: smooth\nskeleton:\n"
+        "  - {name: chest, at: [0, 1, 0], tail: [0, 0.5, 0], dof: {x: [-30, 30]}}\n"
+        "  - {name: clav, parent: chest, at: [0.15, 0.4, 0], tail: [0.1, 0, 0], dof: {z: [-20, 20]}}\n"
+        "  - {name: arm, parent: clav, blend: 0.1, at: [0.1, 0, 0], tail: [0.35, 0, 0], dof: {x: [-90, 90], z: [-90, 90]}}\n"
+        "  - {name: fore, parent: arm, at: [0.35, 0, 0], tail: [0.3, 0, 0], dof: {z: [0, 120]}}\n"
+        "parts:\n  - {bone: chest, box: {size: [0.4, 0.5, 0.25]}}\n"
+        "  - {bone: clav, sphere: {radius: 0.07}, at: [0.08, 0, 0]}\n"
+        "  - {bone: arm, capsule: {radius: 0.06}}\n  - {bone: fore, capsule: {radius: 0.05}}\n"
+        "poses:\n  fwd: {arm: {x: -80}}\n"
+    )
+    c = compile_rig(load_rig(spec))
+    arm = c.rig.joint_index("arm")
+    assert c.band_width[arm] == pytest.approx(0.1)
+    joints, weights = c.influences.joints, c.influences.weights
+    assert ((joints == arm) & (weights > 0.01) & (weights < 0.99)).any(axis=1).sum() > 50

@@ -79,6 +79,8 @@ def _every_span(points, seams: Seams, joint_length, need=None) -> np.ndarray:
         group = np.flatnonzero(side_bone == bone)
         if len(group) > 1:
             gaps = _gaps([pts[seams.seeds_of(g // 2)] for g in group])
+            child = group % 2 == 1  # two seams where the bone is the descendant lie on one side
+            gaps[np.ix_(child, child)] = np.inf
             span.flat[group] = np.minimum(span.flat[group], gaps.min(axis=1))
     return span
 

@@ -22,7 +22,7 @@ import math
 import numpy as np
 
 from rigc.geometry.parts import part_matrices, placed_corners, shape_bounds
-from rigc.geometry.seams import TARGET_RATIO, bend_factor, joint_bend, joint_blend
+from rigc.geometry.seams import MIN_BLEND_SHARE, TARGET_RATIO, bend_factor, joint_bend, joint_blend
 from rigc.geometry.skeleton import Skeleton
 from rigc.model import Rig
 
@@ -59,8 +59,11 @@ def plan_rows(rig: Rig, skel: Skeleton, thickness: np.ndarray) -> dict[int, tupl
         if part.shape not in ("capsule", "cylinder") or not smooth[bone] or parent < 0:
             continue
         width = given[bone]
+        thinner = min(bone_thick[parent], bone_thick[bone])
         if not np.isfinite(width):
-            width = 1.5 * min(bone_thick[parent], bone_thick[bone]) * float(factor[bone])
+            width = 1.5 * thinner * float(factor[bone])
+        else:  # a given blend has its floor here too (seams.seam_width: its rows were 1 / blend dense)
+            width = max(float(width), MIN_BLEND_SHARE * thinner)
         reach = min(width, float(skel.lengths[bone]))
         theirs = order[bone_start[parent] : bone_start[parent + 1]]
         if width <= 0 or len(theirs) == 0:

@@ -243,6 +243,12 @@ def seam_spans(
         i_all.append((base + i).reshape(-1))
         k_all.append((base + k).reshape(-1))
     i, k = np.concatenate(i_all), np.concatenate(k_all)
+    # Two seams of one bone where it is the descendant both times (an arm meeting the chest's
+    # part and the clavicle's at one shoulder) lie on the same side of it: their bands combine
+    # there, neither is the other's next seam. Measured as one, they shared their junction's
+    # vertices and cut each other's span to 0: the arm's band was 0 whatever its `blend`.
+    other = ~((slots[i] % 2 == 1) & (slots[k] % 2 == 1))
+    i, k = i[other], k[other]
     near = np.maximum(np.maximum(box_lo[k] - box_hi[i], box_lo[i] - box_hi[k]), 0.0)
     # a lower bound of the pair's E, past every rounding in it and in the boxes' distance
     low = (near * near).sum(axis=1) * (1.0 - 2.0**-20) - 4.0 * _GAP_ROUNDING * max_sq[set_group[i]]
@@ -272,6 +278,9 @@ def joint_bend(rig: Rig) -> np.ndarray:
     return out
 
 
+MIN_BLEND_SHARE = 0.1  # the narrowest band a given blend makes, as a share of the parts' thickness
+
+
 def joint_blend(rig: Rig) -> np.ndarray:
     """(J,) the spec's `blend` per joint, NaN where it leaves the width to the parts' sizes."""
     return np.array([np.nan if j.blend is None else j.blend for j in rig.joints], dtype=np.float64)
@@ -297,11 +306,16 @@ def seam_width(
     joint_blend: np.ndarray,
     scale: float = 1.5,
 ) -> np.ndarray:
-    """(P,) each seam's band width before its sides' spans cut it (see `default_blend`)."""
+    """(P,) each seam's band width before its sides' spans cut it (see `default_blend`). A
+    given `blend` is at least MIN_BLEND_SHARE of the seam's thinner side: the refinement splits
+    edges down to a quarter of the band, so the mesh grew as 1 / blend (5 bones, blend 1e-4:
+    570k triangles; 1e-6 ran out of memory) for a band no thinner than a crease to the eye."""
     child = pairs[:, 1]
     given = np.asarray(joint_blend, dtype=np.float64)[child]
-    width = scale * thickness.min(axis=1) * bend_factor(np.asarray(joint_bend)[child])
-    return np.where(np.isfinite(given), given, width)
+    thinner = thickness.min(axis=1)
+    width = scale * thinner * bend_factor(np.asarray(joint_bend)[child])
+    floor = MIN_BLEND_SHARE * np.where(np.isfinite(thinner), thinner, 0.0)
+    return np.where(np.isfinite(given), np.maximum(given, floor), width)
 
 
 def default_blend(
