@@ -383,3 +383,9 @@ def test_a_part_too_small_for_float32_where_it_lies_is_an_error_at_its_line(tmp_
     spec.write_text(spec.read_text().replace("far.obj", "near.obj"))
     box_at(tmp_path / "near.obj", 1000.0)
     assert run_rigc("compile", spec, "-o", tmp_path / "near.usdc").returncode == 0
+
+
+def test_a_nul_in_a_mesh_file_name_is_an_error_not_a_crash(tmp_path):
+    spec = _spec(tmp_path, '  - {bone: root, mesh: {file: "a\\0b.obj"}}\n', ())
+    res = run_rigc("validate", spec)
+    assert res.returncode == 2 and "Traceback" not in res.stderr and "holds a NUL character" in res.stderr

@@ -79,8 +79,10 @@ def _every_span(points, seams: Seams, joint_length, need=None) -> np.ndarray:
         group = np.flatnonzero(side_bone == bone)
         if len(group) > 1:
             gaps = _gaps([pts[seams.seeds_of(g // 2)] for g in group])
-            child = group % 2 == 1  # two seams where the bone is the descendant lie on one side
-            gaps[np.ix_(child, child)] = np.inf
+            child = group % 2 == 1  # two seams where the bone is the descendant, meeting: one place
+            gaps[np.ix_(child, child)] = np.where(
+                gaps[np.ix_(child, child)] == 0.0, np.inf, gaps[np.ix_(child, child)]
+            )
             span.flat[group] = np.minimum(span.flat[group], gaps.min(axis=1))
     return span
 

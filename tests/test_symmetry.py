@@ -689,13 +689,55 @@ def test_joints_and_parts_on_one_link_of_a_mirrored_chain_are_mirrored(tmp_path)
     assert gaps.max() < 1e-6
 
 
-def test_a_twin_of_a_joint_in_the_plane_is_refused(tmp_path):
+def test_a_twin_of_a_joint_in_the_plane_is_warned_about(tmp_path):
+    """Its twin lies on it: a part in the plane hides its twin (a mirrored pose moved the hidden
+    one); a part off the plane is a true twin (a cheek), so a warning, not an error."""
     body = (
         "  - {name: mid_l, parent: hips, at: [0, 0, 0.1], tail: [0, 0, 0.3]}\n"
         "parts:\n  - {bone: hips, capsule: {radius: 0.1}}\n  - {bone: mid_l, capsule: {radius: 0.05}}\n"
     )
     res = _validate(tmp_path, HEAD.format(sym=SYM) + body)
-    assert res.returncode == 2 and "6:12: error: joint 'mid_l' lies in the symmetry plane x" in res.stderr
+    assert res.returncode == 0 and "6:12: warning: joint 'mid_l' lies in the symmetry plane x" in res.stderr
+
+
+@pytest.mark.parametrize(
+    "joint",
+    [
+        '{name: arm_l, parent: hips, at: "oops", tail: [0.3, 0, 0]}',
+        "{name: arm_l, parent: hips, at: [0.1, 0.1, 0], tail: [0.3, 'a', 0]}",
+    ],
+)
+def test_a_wrong_type_in_a_mirrored_skeleton_is_an_error_not_a_crash(tmp_path, joint):
+    """The expansion's context lost the schema's record of errors in the skeleton, so its
+    joints were built from wrong-typed values (ValueError, exit 70)."""
+    res = _validate(
+        tmp_path, HEAD.format(sym=SYM) + f"  - {joint}\nparts:\n  - {{bone: hips, sphere: {{radius: 0.1}}}}\n"
+    )
+    assert res.returncode == 2 and "Traceback" not in res.stderr and "expected" in res.stderr
+
+
+def test_a_written_joint_named_like_a_link_past_the_chain_is_not_a_link(tmp_path):
+    body = (
+        "  - {name: finger_l, parent: hips, at: [0.1, 0, 0], tail: [0.1, 0, 0], repeat: 2}\n"
+        "  - {name: finger_l_5, parent: hips, at: [0, 0.1, 0], tail: [0, 0.1, 0]}\n"
+        "  - {name: nail_l, parent: finger_l_5, at: [0.05, 0.1, 0], tail: [0.05, 0, 0]}\n"
+        "parts:\n  - {bone: hips, sphere: {radius: 0.1}}\n  - {bone: finger_l_5, sphere: {radius: 0.03}}\n"
+    )
+    res = _validate(tmp_path, HEAD.format(sym=SYM) + body)
+    assert res.returncode == 0, res.stderr  # it said: nail_r: parent 'finger_r_5' is not a joint
+    rig = load_rig(tmp_path / "spec.yaml")
+    assert rig.joints[rig.joints[rig.joint_index("nail_r")].parent].name == "finger_l_5"
+    assert [rig.joints[p.bone].name for p in rig.parts].count("finger_l_5") == 1  # no twin part
+
+
+def test_a_chain_name_written_twice_does_not_hide_the_specs_other_errors(tmp_path):
+    body = (
+        "  - {name: tail, parent: hips, at: [0, 0, -0.1], repeat: 3}\n  - {name: tail, parent: hips, at: [0, 0.1, 0.1]}\n"
+        "parts:\n  - {bone: rooot, sphere: {radius: 0.1}}\nposes:\n  p: {nope: {x: 1}}\n"
+    )
+    res = _validate(tmp_path, HEAD.format(sym="") + body)
+    assert res.returncode == 2 and "joint name 'tail' is already used" in res.stderr
+    assert "bone 'rooot' is not a joint" in res.stderr and "'nope' is not a joint" in res.stderr
 
 
 def test_an_explicit_frame_away_from_the_mirrored_joints_is_allowed(tmp_path):

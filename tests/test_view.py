@@ -724,3 +724,21 @@ def test_a_save_in_place_is_compiled_once_written_not_while_empty(biped_copy, se
         or True
     )
     assert not any(d.code == "empty" for d in reload.last_problems)
+
+
+def test_an_empty_mesh_file_that_did_not_change_does_not_stall_the_reload(tmp_path):
+    """The settle waited 2.5 s on every save while any watched file was empty (a failing spec's
+    empty mesh file), not only one a save had just emptied; a NUL in a `file:` raised on every poll."""
+    import time
+
+    from rigc.view.reload import FileWatch
+
+    spec, empty = tmp_path / "s.yaml", tmp_path / "empty.obj"
+    spec.write_text("a: 1\n")
+    empty.write_text("")
+    watch = FileWatch()
+    watch.watch([spec, empty, Path("a\0b.obj")])
+    _save(spec, "a: 2\n")
+    start = time.perf_counter()
+    assert watch.changed(0.05)
+    assert time.perf_counter() - start < 0.5

@@ -78,6 +78,7 @@ def expanded_context(ctx: SpecContext) -> SpecContext:
     )
     out.notes, out.generated, out.written = expansion.notes, expansion.generated, expansion.written
     out.chains = expansion.chains
+    out.error_sections = set(ctx.error_sections)  # the schema's and the expansion's errors count too
     out._reported.update((d.line, d.column, d.code) for d in ctx.diags)
     out._expansion_errors.update((d.line, d.column) for d in ctx.diags[before:])
     return out

@@ -248,13 +248,19 @@ def _link_twins(joints: list[_Entry], twin_name: dict[str, str]):
     """name -> its twin's name, or None: a written joint's (`twin_name`), or a link's of a
     repeated one (`arm_l_1` -> `arm_r_1`: twins are made before repeats, so a joint or part hung
     on one link of a mirrored chain would otherwise stay on the left, its twin there too)."""
-    repeated = {n for e in joints if (n := _name(e.data)) in twin_name and "repeat" in e.data}
+    counts: dict[str, int] = {}  # repeated joints with twins: their link counts
+    for e in joints:
+        name = _name(e.data)
+        rep = e.data.get("repeat") if name in twin_name else None
+        count = rep.get("count") if isinstance(rep, dict) else rep
+        if isinstance(count, int) and not isinstance(count, bool):
+            counts[name] = count  # type: ignore[index]
 
     def twin_of(name: str) -> str | None:
         if name in twin_name:
             return twin_name[name]
         base, sep, link = name.rpartition("_")
-        if sep and base in repeated and link.isdigit() and link == str(int(link)):
+        if sep and base in counts and link.isdigit() and link == str(int(link)) and int(link) < counts[base]:
             return f"{twin_name[base]}_{link}"
         return None
 
@@ -418,8 +424,7 @@ def _repeat_counts(ctx: SpecContext, joints: list[_Entry]) -> dict[int, tuple[in
             "(glTF's skin limit); repeat fewer links",
         )
         return None
-    ok = True
-    for e in joints:
+    for e in list(joints):
         if id(e.data) not in chains:
             continue
         count, scale = chains[id(e.data)]
@@ -434,7 +439,7 @@ def _repeat_counts(ctx: SpecContext, joints: list[_Entry]) -> dict[int, tuple[in
                 f"joint '{_name(e.data)}': repeat's scale {scale} to the power {count - 1} (its last link) is "
                 "not a finite size; use a scale nearer 1 or fewer links",
             )
-            ok = False
+            del chains[id(e.data)]  # left one joint: the spec's other errors are still found
     names: dict[str, _Entry] = {}
     for e in joints:  # a chain's own name too: `tail` written twice, once repeated, was accepted
         name = _name(e.data)
@@ -447,7 +452,6 @@ def _repeat_counts(ctx: SpecContext, joints: list[_Entry]) -> dict[int, tuple[in
                 "duplicate-name",
                 f"joint name '{name}' is already used on line {line}; joint names must be unique",
             )
-            ok = False
         names.setdefault(name, e)
     link = re.compile(r"(.+)_([0-9]+)")
     bases = {_name(e.data): chains[id(e.data)][0] for e in joints if id(e.data) in chains}
@@ -461,7 +465,7 @@ def _repeat_counts(ctx: SpecContext, joints: list[_Entry]) -> dict[int, tuple[in
                 f"joint '{name}' is written here and also generated as link {i} of '{base}' by repeat; "
                 "rename one of them",
             )
-    return chains if ok else None
+    return chains
 
 
 def _scaled(v: Any, f: float) -> Any:
@@ -666,14 +670,13 @@ def _mirror_signs(
             max(abs(a - b) for a, b in zip(points[mine], points[theirs], strict=True)) <= tol  # type: ignore[index]
             for points in (frames.heads, frames.tails)
         ):
-            ctx.error(
+            ctx.warning(  # (an off-plane part on it is a true twin: a cheek on a centre bone)
                 ("skeleton", e.src, "name"),
                 "twin-in-plane",
-                f"joint '{theirs}' lies in the symmetry plane {patterns.plane}, so its twin '{mine}' would lie on it "
-                "(their parts inside each other, a mirrored pose no mirror image); rename it so no symmetry "
-                "pattern matches, or move it off the plane",
+                f"joint '{theirs}' lies in the symmetry plane {patterns.plane}, so its twin '{mine}' lies on it: "
+                "a part of it that is in the plane too hides its twin, and a mirrored pose moves the hidden "
+                "one; rename it so no symmetry pattern matches, or move it off the plane",
             )
-            continue
         anchor = frames.parent[_name(e.data)]  # type: ignore[index]
         while anchor in side:
             anchor = frames.parent[anchor]

@@ -37,6 +37,11 @@ def locate_mesh_file(
     """(the file a part's `file: label` names, None) when it exists inside the asset root as a
     regular file of a supported format, else (None, (error code, message)). `root`: gives the
     resolved asset root (default `ctx.asset_root.resolve`; asked only once the file exists)."""
+    if "\0" in label:
+        return None, (
+            "mesh-missing",
+            f"mesh file '{label.replace(chr(0), '<NUL>')}' holds a NUL character; no file has that name",
+        )
     candidate = Path(absolute_prefix + label) if os.path.isabs(label) else ctx.spec_path.parent / label
     try:
         resolved = candidate.resolve(strict=True)

@@ -243,12 +243,6 @@ def seam_spans(
         i_all.append((base + i).reshape(-1))
         k_all.append((base + k).reshape(-1))
     i, k = np.concatenate(i_all), np.concatenate(k_all)
-    # Two seams of one bone where it is the descendant both times (an arm meeting the chest's
-    # part and the clavicle's at one shoulder) lie on the same side of it: their bands combine
-    # there, neither is the other's next seam. Measured as one, they shared their junction's
-    # vertices and cut each other's span to 0: the arm's band was 0 whatever its `blend`.
-    other = ~((slots[i] % 2 == 1) & (slots[k] % 2 == 1))
-    i, k = i[other], k[other]
     near = np.maximum(np.maximum(box_lo[k] - box_hi[i], box_lo[i] - box_hi[k]), 0.0)
     # a lower bound of the pair's E, past every rounding in it and in the boxes' distance
     low = (near * near).sum(axis=1) * (1.0 - 2.0**-20) - 4.0 * _GAP_ROUNDING * max_sq[set_group[i]]
@@ -260,6 +254,11 @@ def seam_spans(
         dot = x[a][:, None] * x[b][None, :] + y[a][:, None] * y[b][None, :] + z[a][:, None] * z[b][None, :]
         d2[m] = (sq[a][:, None] + sq[b][None, :] - 2.0 * dot).min(initial=np.inf)
     gap = np.sqrt(np.where(d2 < 0.0, 0.0, d2))  # max(d2, 0.0), as a loop took it
+    # Two seams of one bone where it is the descendant both times and that meet (share vertices:
+    # an arm touching the chest's part and the clavicle's at one shoulder) are one place, where
+    # their bands combine: neither is the other's next seam. Measured, they cut each other's
+    # span to 0, and the arm's band was 0 whatever its `blend`. Apart, they still cut.
+    gap = np.where((slots[i] % 2 == 1) & (slots[k] % 2 == 1) & (gap == 0.0), np.inf, gap)
     best = np.full(len(slots), np.inf)
     np.minimum.at(best, i, gap)
     np.minimum.at(best, k, gap)

@@ -33,7 +33,7 @@ SETTLE_SECONDS = 0.05  # an empty watched file is waited for this long, up to 50
 def _signature(path: Path) -> tuple[int, int, int] | None:
     try:
         st = os.stat(path)
-    except OSError:
+    except (OSError, ValueError):  # ValueError: a NUL in a `file:` the spec names
         return None
     return (st.st_mtime_ns, st.st_size, st.st_ino)
 
@@ -58,11 +58,19 @@ class FileWatch:
         now = {p: _signature(p) for p in self.paths}
         if now == self.signatures:
             return False
-        for _ in range(50 if settle > 0.0 else 0):
-            if not any(sig is not None and sig[1] == 0 and p.is_file() for p, sig in now.items()):
+        for _ in range(50 if settle > 0.0 else 0):  # only a file that changed to empty is waited for
+            emptied = [
+                p
+                for p, sig in now.items()
+                if sig is not None and sig[1] == 0 and sig != self.signatures.get(p)
+            ]
+            if not any(p.is_file() for p in emptied):
                 break
             time.sleep(settle)
-            now = {p: _signature(p) for p in self.paths}
+            later = {p: _signature(p) for p in self.paths}
+            if later == now:
+                continue
+            now = later
         self.signatures = now
         return True
 
