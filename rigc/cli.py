@@ -47,22 +47,46 @@ COMMANDS = {
 MODULES = {"import": "import_robot"}  # `import` is a Python keyword: its module has another name
 
 
-def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+class _ArgumentError(Exception):
+    """A command line argparse refuses, raised instead of printed (with --format json)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser, whose errors can be raised (`json_errors`) to be said as a JSON line:
+    with --format json, stderr is JSON lines throughout, usage errors included."""
+
+    json_errors = False
+
+    def error(self, message: str):  # type: ignore[override]
+        if self.json_errors:
+            raise _ArgumentError(f"{self.prog}: {message}")
+        super().error(message)
+
+
+def _wants_json(argv: list[str]) -> bool:
+    return "--format=json" in argv or any(
+        a == "--format" and b == "json" for a, b in zip(argv, argv[1:], strict=False)
+    )
+
+
+def build_parser(command: str | None = None, json_errors: bool = False) -> argparse.ArgumentParser:
     """The parser; with a `command`, only its sub-parser is made (its module imported), else
     every command's, for the list in `rigc --help` and a misspelt command's error. (Each
     sub-parser costs a millisecond: argparse's gettext looks for translation files.)"""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="rigc",
         formatter_class=HelpFormatter,
         description="rigc: a declarative rig compiler (YAML skeleton + parts -> UsdSkel, OBJ, glTF).",
         epilog=f"Exit codes: {EXIT_OK} success, {EXIT_MISMATCH} golden mismatch, {EXIT_INVALID} invalid spec, bad usage or unreadable input; anything else is a bug in rigc ({EXIT_BUG}).",
     )
+    parser.json_errors = json_errors
     parser.add_argument("--version", action="version", version=f"rigc {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name, help_text in COMMANDS.items():
         if command is not None and name != command:
             continue
         cmd = sub.add_parser(name, help=help_text, description=help_text, formatter_class=HelpFormatter)
+        cmd.json_errors = json_errors
         if name == command:
             module = importlib.import_module(f"rigc.commands.{MODULES.get(name, name)}")
             module.add_arguments(cmd)
@@ -73,8 +97,15 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     command = _command(argv)
+    json_errors = _wants_json(argv)
     with _collector_paused(_one_shot(command, argv)):
-        return _run(build_parser(command if command in COMMANDS else None).parse_args(argv))
+        parser = build_parser(command if command in COMMANDS else None, json_errors)
+        try:
+            args = parser.parse_args(argv)
+        except _ArgumentError as exc:
+            print(format_note(str(exc), "json", severity="error", code="usage"), file=sys.stderr)
+            return EXIT_INVALID
+        return _run(args)
 
 
 def console() -> None:

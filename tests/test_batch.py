@@ -9,6 +9,7 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
 from support import run_rigc
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -401,3 +402,36 @@ def test_a_rig_name_too_long_for_a_file_name_is_an_error_not_a_traceback_and_usd
     assert res.returncode == 0, res.stderr
     stage = Usd.Stage.Open(str(tmp_path / "w.usdz"))
     assert stage.GetDefaultPrim().GetName() == name
+
+
+def _on_a_full_disk(tmp_path: Path, *args: str) -> tuple[int, str, list[str]]:
+    """`rigc ARGS` writing into an 8 KiB tmpfs of its own mount namespace (root only): (exit
+    code, stderr, the files left in it)."""
+    import shlex
+
+    if (
+        shutil.which("unshare") is None
+        or subprocess.run(["unshare", "-m", "true"], capture_output=True).returncode
+    ):
+        pytest.skip("needs unshare -m (root) to mount a small tmpfs")
+    disk = tmp_path / "disk"
+    disk.mkdir(exist_ok=True)
+    command = " ".join(shlex.quote(str(a)) for a in (sys.executable, "-m", "rigc", *args))
+    script = f'mount -t tmpfs -o size=8k tmpfs {disk} && cd {disk} && {command}; echo "rc=$?"; ls -A {disk}'
+    res = subprocess.run(
+        ["unshare", "-m", "bash", "-c", script], capture_output=True, text=True, timeout=120, cwd=ROOT
+    )
+    lines = res.stdout.splitlines()
+    code = int(next(line for line in lines if line.startswith("rc="))[3:])
+    return code, res.stderr, [line for line in lines if not line.startswith("rc=")]
+
+
+@pytest.mark.parametrize("target", ["b.png", "b.usda", "b.usdc", "b.usdz"])
+def test_a_full_disk_is_an_error_and_leaves_no_file(tmp_path, target):
+    """A PNG and a .usdz were left cut off with exit 0 (OpenImageIO and USD said nothing), a
+    .usda/.usdc write was a Tf traceback (exit 70)."""
+    biped = ROOT / "examples" / "biped.yaml"
+    args = ("render", biped, "-o", target) if target.endswith(".png") else ("compile", biped, "-o", target)
+    code, err, left = _on_a_full_disk(tmp_path, *args)
+    assert code == 2 and "Traceback" not in err and f"cannot write {target}" in err, err
+    assert left == []

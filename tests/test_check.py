@@ -369,3 +369,14 @@ def test_a_grey_golden_is_named_so_not_a_size_mismatch(tmp_path, capsys):
     code, out_text, _ = run_cli(capsys, "check", SNAKE, "--golden", golden, "--report", tmp_path / "r")
     assert code == 1 and "is grey (1 channel(s)); rigc's goldens are RGB" in out_text
     assert "pass --size" not in out_text
+
+
+def test_a_golden_mismatch_is_an_error_in_json(tmp_path, capsys):
+    import json
+
+    spec = write_spec_with(tmp_path, BIPED, "walk", "thigh_l", "x", 5.0)
+    code, _, err = run_cli(
+        capsys, "check", spec, "--golden", GOLDEN / "biped", "--report", tmp_path / "r", "--format", "json"
+    )
+    said = [json.loads(line) for line in err.splitlines()]
+    assert code == 1 and [d["severity"] for d in said if d["code"] == "golden-mismatch"] == ["error"]

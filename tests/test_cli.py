@@ -132,3 +132,30 @@ def test_format_json_keeps_stderr_json_lines_throughout(tmp_path):
         records = [json.loads(line) for line in res.stderr.splitlines()]  # every line is JSON
         assert records and records[-1]["code"] == kind, (args, records)
         assert set(records[-1]) == {"code", "column", "file", "line", "message", "path", "severity"}
+
+
+def test_format_json_says_argparse_errors_as_json_lines_too():
+    snake = str(ROOT / "examples" / "snake.yaml")
+    for args in (
+        ("validate", "--format", "json"),
+        ("render", snake, "--size", "abc", "--format", "json"),
+        ("compile", snake, "--out-dir", ".", "-j", "0", "--format=json"),
+    ):
+        res = run(*args)
+        lines = [json.loads(line) for line in res.stderr.splitlines()]
+        assert res.returncode == 2 and len(lines) == 1, res.stderr
+        assert lines[0]["severity"] == "error" and lines[0]["code"] == "usage"
+    res = run("render", snake, "--size", "abc")  # text: argparse's usage and error, as before
+    assert res.returncode == 2 and res.stderr.startswith("usage: rigc render")
+
+
+def test_expand_keeps_a_line_break_in_the_spec_path_inside_its_comment(tmp_path):
+    odd = tmp_path / "nl\nname: evil.yaml"
+    odd.write_text((ROOT / "examples" / "snake.yaml").read_text())
+    res = run("expand", str(odd))
+    out = tmp_path / "ex.yaml"
+    out.write_text(res.stdout)
+    assert res.returncode == 0 and run("validate", str(out)).returncode == 0
+    assert (
+        res.stdout.splitlines()[0].startswith("# ") and "\\x0aname: evil.yaml" in res.stdout.splitlines()[0]
+    )

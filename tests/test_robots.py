@@ -834,3 +834,21 @@ def test_a_limit_without_lower_or_upper_takes_urdfs_default_and_renames_are_said
     urdf.write_text(urdf.read_text().replace('<limit effort="1" velocity="1"/>', ""))
     res = run_rigc("import", "urdf", urdf, "-o", tmp_path / "lim.yaml")
     assert res.returncode == 2 and "prismatic joint 'k\u00fc' has no <limit> (URDF requires one" in res.stderr
+
+
+def test_import_leaves_no_probe_file_and_refuses_a_missing_folder_up_front(tmp_path):
+    """The overlap probe was a tmp*.yaml written into the output folder (a traceback in a
+    read-only one); it is compiled from the text now."""
+    source = tmp_path / "mini.urdf"
+    source.write_text(MINI)
+    out = tmp_path / "out"
+    out.mkdir()
+    res = run_rigc("import", "urdf", source, "-o", out / "mini.yaml")
+    assert res.returncode == 0, res.stderr
+    assert sorted(p.name for p in out.iterdir()) == ["mini.yaml"]
+    res = run_rigc("import", "urdf", source, "-o", tmp_path / "nowhere" / "mini.yaml")
+    assert (
+        res.returncode == 2
+        and "does not exist; create it first" in res.stderr
+        and "Traceback" not in res.stderr
+    )

@@ -216,6 +216,22 @@ def _prim(parent, name: str, type_name: str):
     return Sdf.PrimSpec(parent, name, Sdf.SpecifierDef, type_name)
 
 
+def _export(layer, path: Path) -> None:
+    """layer.Export, a file system's refusal (a full disk) an OSError naming the file (so the
+    command says `cannot write X: ...`, exit 2) rather than a Tf.ErrorException (a traceback)."""
+    from pxr import Tf
+
+    try:
+        ok = layer.Export(str(path))
+    except Tf.ErrorException as exc:
+        import re
+
+        said = re.findall(r": '([^']+)'", str(exc))
+        raise OSError(None, said[0] if said else "USD could not write the file", str(path)) from None
+    if not ok:
+        raise OSError(None, "USD could not write the file", str(path))
+
+
 PACKAGE_NAME_CHARS = 100  # a .usdz's inner layer is named after the rig up to this length
 
 
@@ -235,8 +251,7 @@ def write_usd(compiled: CompiledRig, out: Output, pose: str | None = None) -> No
     layer = build_layer(compiled)
     path = Path(out.temp)
     if path.suffix.lower() != ".usdz":
-        if not layer.Export(str(path)):
-            raise RuntimeError(f"USD could not write {path}")
+        _export(layer, path)
         return
     import os
     import shutil  # start-up: only .usdz needs these (with bz2, lzma, random: ~7 ms)
@@ -248,12 +263,16 @@ def write_usd(compiled: CompiledRig, out: Output, pose: str | None = None) -> No
     tmpdir = Path(tempfile.mkdtemp(prefix="rigc-usdz-"))
     try:
         inner = tmpdir / f"{_package_name(compiled.rig.name)}.usdc"
-        layer.Export(str(inner))
+        _export(layer, inner)
         # the package's zip entry takes the file's modification time: a fixed one (the zip
         # format's first date, local time as zip stores it) keeps the .usdz byte for byte the same
         epoch = time.mktime((1980, 1, 1, 0, 0, 0, 0, 0, -1))
         os.utime(inner, (epoch, epoch))
         if not UsdUtils.CreateNewUsdzPackage(str(inner), str(path)):
             raise RuntimeError(f"USD could not package {path}")
+        import zipfile
+
+        if not zipfile.is_zipfile(path):  # a full disk: USD says True and leaves a cut-off zip
+            raise OSError(None, "the package was cut short (is the disk full?)", str(path))
     finally:
         shutil.rmtree(tmpdir, ignore_errors=True)

@@ -230,7 +230,9 @@ def _check_job(job: CheckJob) -> JobResult[Suite]:
         title = f"rigc check: {rig.name} against {golden_dir}"
         index = write_report(report_dir, results, title, rig.name, job.color_by)
         failed_line = f"rigc check: {rig.name}: {len(failed)} of {len(results)} poses FAILED; report: {index}"
-        err.append(format_note(failed_line, job.fmt, job.spec, code="golden-mismatch"))
+        # a failure (exit 1): "error" in JSON, for scripts that filter on it; the text line as it was
+        severity = "error" if job.fmt == "json" else "info"
+        err.append(format_note(failed_line, job.fmt, job.spec, severity=severity, code="golden-mismatch"))
         if any(i.problem == "missing" for r in failed for i in r.images):
             hint = f"rigc check: create missing goldens with: rigc check {job.spec} --golden {job.golden} --update"
             err.append(format_note(hint, job.fmt, job.spec, code="hint"))

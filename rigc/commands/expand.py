@@ -17,6 +17,7 @@ from typing import Any
 from rigc.commands import options
 from rigc.diagnostics import EXIT_OK
 from rigc.frontend import load_expanded
+from rigc.frontend.spec_edit import comment_text
 from rigc.frontend.yaml_source import CORE_SCHEMA
 
 _PLAIN = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
@@ -31,7 +32,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     data = load_expanded(args.spec, root=args.root)
-    sys.stdout.write(f"# {args.spec} with symmetry, repeats and mirrored poses written out (rigc expand)\n")
+    # the path as a comment: a line break in it would end the comment (and the rest be YAML)
+    header = (
+        f"# {comment_text(args.spec)} with symmetry, repeats and mirrored poses written out (rigc expand)\n"
+    )
+    sys.stdout.write(header)
     sys.stdout.write(to_yaml(data))
     return EXIT_OK
 

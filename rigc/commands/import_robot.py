@@ -10,7 +10,7 @@ import sys
 import time
 from pathlib import Path
 
-from rigc.atomic import write_atomic
+from rigc.atomic import writable_path, write_atomic
 from rigc.commands import options
 from rigc.diagnostics import EXIT_OK, UsageError, format_note, print_diagnostics
 from rigc.importers.urdf import description_stem, identifier, import_urdf
@@ -74,6 +74,7 @@ def run(args: argparse.Namespace) -> int:
     target = Path(args.output) if args.output else Path(identifier(description_stem(source)) + ".yaml")
     if target.suffix.lower() not in (".yaml", ".yml"):
         raise UsageError(f"{target}: the spec must be a .yaml file")
+    writable_path(target, "rigc import: output")  # before the work, as compile does
     notes: list = []
     text = import_urdf(
         source,

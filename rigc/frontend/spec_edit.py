@@ -390,6 +390,17 @@ def flow(value: Any) -> str:
     raise EditError(f"cannot write a {type(value).__name__} into a spec")
 
 
+_LINE_ENDERS = re.compile("[\x00-\x1f\x7f\x85\u2028\u2029]")
+
+
+def comment_text(text: str) -> str:
+    """Text made safe for a `# ...` comment: a line break in it (LF, CR, or NEL, LS, PS, which
+    the parser also counts) would end the comment and put the rest into the YAML."""
+    return _LINE_ENDERS.sub(
+        lambda m: f"\\x{ord(m.group()):02x}" if ord(m.group()) < 256 else f"\\u{ord(m.group()):04x}", text
+    )
+
+
 def _plain(text: str) -> bool:
     """A string that reads back as the same string when written plain (names, '#rrggbb' is not)."""
     if not text or not (text[0].isalpha() or text[0] == "_"):

@@ -37,7 +37,6 @@ import io
 import math
 import os
 import re
-import tempfile
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -47,6 +46,7 @@ import numpy as np
 from rigc import meshes
 from rigc.diagnostics import Diagnostic, UsageError
 from rigc.frontend import load_rig
+from rigc.frontend.spec_edit import comment_text
 from rigc.geometry.parts import build_part_instances
 from rigc.geometry.skeleton import compute_skeleton
 
@@ -808,14 +808,15 @@ def _quote(text: str) -> str:
 def _comment(text: str) -> str:
     """Text from the description made safe for a `#` comment: a newline in a name or an xacro
     argument would otherwise end the comment and put the rest into the spec as YAML."""
-    return _CONTROL.sub(_escape, text)
-
-
-_CONTROL = re.compile(r"[\x00-\x1f\x7f]")
+    return comment_text(text)
 
 
 def _escape(match: re.Match) -> str:
-    return f"\\x{ord(match.group()):02x}"
+    code = ord(match.group())
+    return f"\\x{code:02x}" if code < 256 else f"\\u{code:04x}"
+
+
+_CONTROL = re.compile("[\x00-\x1f\x7f\x85\u2028\u2029]")  # what ends a line for the parser, too
 
 
 def _overlapping_parts(text: str, spec_path: Path, parts: list[_Part], shown: str) -> list[int]:
@@ -825,15 +826,11 @@ def _overlapping_parts(text: str, spec_path: Path, parts: list[_Part], shown: st
     folder = spec_path.parent.resolve()
     if not folder.is_dir():
         raise UsageError(f"{shown}: its folder {folder} does not exist")
-    with tempfile.NamedTemporaryFile("w", suffix=".yaml", dir=folder, delete=False, encoding="utf-8") as fh:
-        fh.write(text)
-        probe = Path(fh.name)
     meshes = [p.shape["mesh"]["file"].parent for p in parts if "mesh" in p.shape]
     root = Path(os.path.commonpath([folder, *meshes]))
-    try:  # a SpecError (a mesh rigc refuses) names the spec to be written, at the same lines
-        rig = load_rig(probe, root=root, display_path=shown)
-    finally:
-        probe.unlink()
+    # the text as the spec to be written (no probe file in the user's folder: it could not be
+    # written in a read-only one, a traceback); a SpecError names that spec, at the same lines
+    rig = load_rig(folder / spec_path.name, root=root, display_path=shown, source=text.encode("utf-8"))
     solids = build_part_instances(rig, compute_skeleton(rig)).solids
     boxes = [np.asarray(s.bounding_box()).reshape(2, 3) for s in solids]
     volumes = [s.volume() for s in solids]

@@ -4,6 +4,7 @@ contact sheets of several renders."""
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -57,6 +58,9 @@ def contact_sheet(
     return np.floor(np.clip(out, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
 
 
+_PNG_END = b"\x00\x00\x00\x00IEND\xaeB`\x82"  # the IEND chunk: length 0, type, CRC
+
+
 def write_png(path: Path, pixels: np.ndarray, metadata: dict[str, str] | None = None) -> None:
     """Write a (H, W, 3) uint8 image as PNG with string metadata (OpenImageIO)."""
     import OpenImageIO as oiio
@@ -68,12 +72,21 @@ def write_png(path: Path, pixels: np.ndarray, metadata: dict[str, str] | None = 
     out = oiio.ImageOutput.create(str(path))
     if out is None:
         raise OSError(None, oiio.geterror() or "no PNG writer", str(path))
+    closed = False
     try:
         if not out.open(str(path), spec) or not out.write_image(np.ascontiguousarray(pixels)):
             # (errno None, OpenImageIO's reason, the file: staged_outputs names the target)
             raise OSError(None, _reason(out.geterror()), str(path))
+        closed = True
+        if not out.close():  # the last bytes reach the file here: a full disk says so now
+            raise OSError(None, out.geterror() or "the file could not be finished (disk full?)", str(path))
     finally:
-        out.close()
+        if not closed:
+            out.close()
+    with open(path, "rb") as written:  # OpenImageIO's PNG writer does not report a full disk:
+        written.seek(max(0, os.path.getsize(path) - len(_PNG_END)))  # a PNG ends with its IEND chunk
+        if written.read() != _PNG_END:
+            raise OSError(None, "the file was cut short (is the disk full?)", str(path))
 
 
 def _reason(error: str) -> str:
