@@ -254,10 +254,8 @@ def seam_spans(
         dot = x[a][:, None] * x[b][None, :] + y[a][:, None] * y[b][None, :] + z[a][:, None] * z[b][None, :]
         d2[m] = (sq[a][:, None] + sq[b][None, :] - 2.0 * dot).min(initial=np.inf)
     gap = np.sqrt(np.where(d2 < 0.0, 0.0, d2))  # max(d2, 0.0), as a loop took it
-    # Two seams of one bone where it is the descendant both times and that meet (share vertices:
-    # an arm touching the chest's part and the clavicle's at one shoulder) are one place, where
-    # their bands combine: neither is the other's next seam. Measured, they cut each other's
-    # span to 0, and the arm's band was 0 whatever its `blend`. Apart, they still cut.
+    # two seams where the bone is the descendant both times and that meet are one place (their
+    # bands combine): not each other's next seam (an arm at chest and clavicle had band 0)
     gap = np.where((slots[i] % 2 == 1) & (slots[k] % 2 == 1) & (gap == 0.0), np.inf, gap)
     best = np.full(len(slots), np.inf)
     np.minimum.at(best, i, gap)
