@@ -86,15 +86,7 @@ def spec_inputs(spec: str) -> list[str]:
         data, _ = load_yaml(path.absolute(), spec)
     except (SpecError, OSError):
         return [spec]
-    parts = data.get("parts") if isinstance(data, dict) else None
-    files = []
-    for part in parts if isinstance(parts, list) else []:
-        mesh = part.get("mesh") if isinstance(part, dict) else None
-        label = mesh.get("file") if isinstance(mesh, dict) else None
-        if isinstance(label, str) and label:
-            candidate = Path(label) if os.path.isabs(label) else path.parent / label
-            if candidate.is_file():
-                files.append(str(candidate))
+    files = [str(f) for f in mesh_parts.named_mesh_files(data, path.parent) if f.is_file()]
     return [spec, *dict.fromkeys(files)]
 
 

@@ -14,6 +14,7 @@ import math
 import os
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from rigc import meshes
 from rigc.frontend.bones import bone_lengths
@@ -29,6 +30,20 @@ AHEAD_BYTES = 1 << 20  # mesh files read ahead in two threads from this many byt
 # while the job runs), so `/abs/head.obj` reads the copy the client shipped, as a relative
 # path does, instead of whatever the worker has (or has not) at that path.
 absolute_prefix = ""
+
+
+def named_mesh_files(data: Any, folder: Path) -> list[Path]:
+    """The files the mesh parts of a loaded spec (plain data) name, whether they exist or not,
+    resolved as `locate_mesh_file` does: relative to the spec's `folder` unless absolute. For
+    what must find them before the front end runs: a cluster job's inputs, live reload's watch."""
+    parts = data.get("parts") if isinstance(data, dict) else None
+    files = []
+    for part in parts if isinstance(parts, list) else []:
+        mesh = part.get("mesh") if isinstance(part, dict) else None
+        label = mesh.get("file") if isinstance(mesh, dict) else None
+        if isinstance(label, str) and label:
+            files.append(Path(label) if os.path.isabs(label) else folder / label)
+    return files
 
 
 def locate_mesh_file(

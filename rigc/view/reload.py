@@ -20,6 +20,7 @@ from pathlib import Path
 
 from rigc.compiler import CompiledRig
 from rigc.diagnostics import Diagnostic, SpecError, format_diagnostics
+from rigc.frontend.mesh_parts import named_mesh_files
 from rigc.frontend.yaml_source import load_yaml
 from rigc.pipeline import build
 from rigc.view.poser import Poser
@@ -84,26 +85,19 @@ def watched_files(spec: str, compiled: CompiledRig | None, failing: bool, root: 
     if compiled is not None:
         files += [p.file for p in compiled.rig.parts if p.file is not None]
     if failing:
-        files += named_mesh_files(spec_path)
+        files += mesh_files_on_disk(spec_path)
         files += [spec_path.parent, Path(root).absolute() if root else spec_path.parent]
     return files
 
 
-def named_mesh_files(spec_path: Path) -> list[Path]:
+def mesh_files_on_disk(spec_path: Path) -> list[Path]:
     """The mesh files the spec on disk names (whether they exist or not), as the front end
     resolves a `file:` (relative to the spec's folder); none if its YAML does not load."""
     try:
         data, _ = load_yaml(spec_path, str(spec_path))
     except SpecError:
         return []
-    parts = data.get("parts") if isinstance(data, dict) else None
-    files = []
-    for part in parts if isinstance(parts, list) else []:
-        mesh = part.get("mesh") if isinstance(part, dict) else None
-        label = mesh.get("file") if isinstance(mesh, dict) else None
-        if isinstance(label, str) and label:
-            files.append(Path(label) if os.path.isabs(label) else spec_path.parent / label)
-    return files
+    return named_mesh_files(data, spec_path.parent)
 
 
 class LiveReload:
