@@ -435,3 +435,21 @@ def test_a_full_disk_is_an_error_and_leaves_no_file(tmp_path, target):
     code, err, left = _on_a_full_disk(tmp_path, *args)
     assert code == 2 and "Traceback" not in err and f"cannot write {target}" in err, err
     assert left == []
+
+
+def test_junit_suites_of_two_specs_of_one_rig_name_are_told_apart(tmp_path):
+    """Dashboards key a test by suite and case name: two `snake` suites (a spec and its variant,
+    both naming the rig snake) would merge into one."""
+    from junitparser import JUnitXml
+
+    specs = [
+        shutil.copy(ROOT / "examples" / "snake.yaml", tmp_path / f) for f in ("snake.yaml", "snake_v2.yaml")
+    ]
+    specs.append(shutil.copy(ROOT / "examples" / "biped.yaml", tmp_path / "biped.yaml"))
+    junit = tmp_path / "check.xml"
+    res = run_rigc(
+        "check", *map(str, specs), "--golden", str(tmp_path / "g"), "--update", "--junit", str(junit)
+    )
+    assert res.returncode == 0, res.stderr
+    names = [suite.name for suite in JUnitXml.fromfile(str(junit))]
+    assert names == [f"snake ({specs[0]})", f"snake ({specs[1]})", "biped"]

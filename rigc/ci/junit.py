@@ -34,6 +34,19 @@ class Suite:
     cases: tuple[Case, ...]
 
 
+def distinct_suites(suites: list[Suite], specs: list[str]) -> list[Suite]:
+    """The suites, those sharing a rig name (two specs of one rig in different folders) named
+    `name (spec)`: dashboards key a test by suite and case name, so two `char`s would merge."""
+    from collections import Counter
+    from dataclasses import replace
+
+    shared = Counter(suite.name for suite in suites)
+    return [
+        replace(suite, name=f"{suite.name} ({spec})") if shared[suite.name] > 1 else suite
+        for suite, spec in zip(suites, specs, strict=True)
+    ]
+
+
 def junit_tree(suites: list[Suite], codes: list[int]) -> ET.ElementTree:
     """The report of a check run: `codes` are the run's exit codes per suite (a code other
     than 0, 1 or 2 is a crash of rigc while checking that spec: one <error> case)."""

@@ -21,7 +21,7 @@ from pathlib import Path
 from rigc.atomic import writable_path
 from rigc.ci.batch import JobResult
 from rigc.ci.cluster import run_batch
-from rigc.ci.junit import Case, Suite, write_junit
+from rigc.ci.junit import Case, Suite, distinct_suites, write_junit
 from rigc.ci.sandbox import Bundle, folder_files, spec_inputs
 from rigc.commands import options
 from rigc.diagnostics import EXIT_INVALID, EXIT_MISMATCH, EXIT_OK, UsageError, format_diagnostics, format_note
@@ -124,6 +124,7 @@ def run(args: argparse.Namespace) -> int:
         sys.stderr.write(r.stderr)
     if args.junit:
         suites = [r.payload or Suite(Path(job.spec).stem, ()) for r, job in zip(results, jobs, strict=True)]
+        suites = distinct_suites(suites, [job.spec for job in jobs])
         write_junit(Path(args.junit), suites, [r.code for r in results])
     return max((r.code for r in results), default=EXIT_OK)
 
