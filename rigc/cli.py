@@ -13,6 +13,7 @@ import contextlib
 import gc
 import importlib
 import os
+import re
 import sys
 from collections.abc import Iterator
 from typing import TYPE_CHECKING
@@ -51,6 +52,9 @@ class _ArgumentError(Exception):
     """A command line argparse refuses, raised instead of printed (with --format json)."""
 
 
+_SWALLOWED_SPEC = re.compile(r"argument (--[\w-]+): invalid choice: '([^']*\.ya?ml)'", re.IGNORECASE)
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse's parser, whose errors can be raised (`json_errors`) to be said as a JSON line:
     with --format json, stderr is JSON lines throughout, usage errors included."""
@@ -58,6 +62,10 @@ class _Parser(argparse.ArgumentParser):
     json_errors = False
 
     def error(self, message: str):  # type: ignore[override]
+        swallowed = _SWALLOWED_SPEC.search(message)
+        if swallowed:  # `check --view front char.yaml`: argparse gives --view every word up to an option
+            option, spec = swallowed.groups()
+            message += f"; {spec} was read as one of {option}'s values: write the specs before {option}"
         if self.json_errors:
             raise _ArgumentError(f"{self.prog}: {message}")
         super().error(message)

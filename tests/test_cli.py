@@ -50,6 +50,14 @@ def test_usage_error_exits_2():
     assert res.returncode == 2 and "usage:" in res.stderr
 
 
+def test_a_spec_written_after_check_view_is_named_in_the_error():
+    res = run_rigc("check", "--view", "front", "side", "examples/biped.yaml", "--golden", "g")
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    assert res.stderr.strip().endswith(
+        "biped.yaml was read as one of --view's values: write the specs before --view"
+    )
+
+
 def test_validate_all_examples():
     res = run("validate", *map(str, EXAMPLES))
     assert res.returncode == 0, res.stderr
