@@ -648,6 +648,8 @@ def _frames_joint_by_joint(rig: Rig) -> np.ndarray:
             p = joint.parent
             pd = skel.tails[p] - skel.heads[p]
             pd = pd / max(np.linalg.norm(pd), 1e-12)
+            if rig.joints[p].frame is not None:  # the arc from an explicit frame's own +Y
+                pd = frames[p][:, 1]
             frames[i] = (shortest_arc(pd, d, frames[p][:, 0]) @ frames[p]) @ roll
     return frames
 
@@ -681,3 +683,8 @@ def test_frames_match_the_rule_joint_by_joint_bit_for_bit(tmp_path):
     assert len(backs) >= 5  # the half-turn branch really runs, at several depths
     assert len(set(skel.depth[backs].tolist())) >= 3
     assert np.array_equal(skel.rest_world[:, :3, :3], expected)
+    # every derived frame's +Y points from head to tail, those under the explicit one included
+    derived = [i for i, j in enumerate(rig.joints) if j.frame is None]
+    assert any(rig.joints[i].parent == 20 for i in derived)
+    directions = (skel.tails - skel.heads) / skel.lengths[:, None]
+    assert np.allclose(skel.rest_world[derived, :3, 1], directions[derived], atol=1e-12)

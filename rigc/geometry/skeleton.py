@@ -80,6 +80,12 @@ def compute_skeleton(rig: Rig) -> Skeleton:
             if len(flip):
                 fp = parents[flip]
                 arcs[flip] = shortest_arcs(dirs[fp], dirs[flip], frames[fp][:, :, 0])
+            # Under an explicit frame the arc starts from that frame's +Y, which need not be the
+            # parent's direction: so the child's +Y still points from its head to its tail.
+            after_given = idx[explicit[p]]
+            if len(after_given):
+                fp = parents[after_given]
+                arcs[after_given] = shortest_arcs(frames[fp][:, :, 1], dirs[after_given], frames[fp][:, :, 0])
             unrolled = arcs[idx] @ frames[p]
         frames[idx] = unrolled @ rolls[idx]
         if explicit[idx].any():
@@ -96,7 +102,7 @@ def compute_skeleton(rig: Rig) -> Skeleton:
 def _explicit_frames(rig: Rig, idx: np.ndarray, frames: np.ndarray) -> None:
     """Replace the derived frames of the joints in `idx` that give `frame: {x, y}` (unit model
     directions, checked orthogonal by the front end): columns x, y, x cross y. Their children
-    derive from these frames by the usual shortest arc (they are computed a level later)."""
+    derive from these frames by the shortest arc from the frame's +Y (a level later)."""
     for i in idx.tolist():
         given = rig.joints[i].frame
         if given is not None:
