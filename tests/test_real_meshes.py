@@ -146,3 +146,59 @@ def test_collada_applies_the_unit_and_the_node_transforms():
     solid = solid_mesh(raw)
     assert np.allclose(solid.vertices.min(0), [-4, -1, -1]) and np.allclose(solid.vertices.max(0), [4, 1, 1])
     assert solid.volume == pytest.approx(16.0) and not solid.flipped
+
+
+CUBE_FACES = np.array(
+    [
+        [0, 2, 3],
+        [0, 3, 1],
+        [4, 5, 7],
+        [4, 7, 6],
+        [0, 1, 5],
+        [0, 5, 4],
+        [2, 6, 7],
+        [2, 7, 3],
+        [0, 4, 6],
+        [0, 6, 2],
+        [1, 3, 7],
+        [1, 7, 5],
+    ]
+)
+CUBE_FACES = np.ascontiguousarray(CUBE_FACES[:, ::-1])  # wound outward
+CUBE_POINTS = np.array([[x, y, z] for x in (0.0, 1.0) for y in (0.0, 1.0) for z in (0.0, 1.0)])
+
+
+def test_small_loops_are_closed_wound_against_the_boundary_and_long_ones_left():
+    from rigc.meshes.hygiene import edges_pair_up
+    from rigc.meshes.measure import signed_volume
+    from rigc.meshes.repair import SMALL_LOOP_EDGES, close_small_loops
+
+    assert signed_volume(CUBE_POINTS, CUBE_FACES) == pytest.approx(1.0)
+    for removed in ([3], [2, 3]):  # a 3-edge loop, then a 4-edge one (two faces of one side)
+        open_cube = np.delete(CUBE_FACES, removed, axis=0)
+        closed, left = close_small_loops(open_cube)
+        assert left == 0 and len(closed) == 12 and edges_pair_up(closed, 8)
+        assert signed_volume(CUBE_POINTS, closed) == pytest.approx(1.0)
+    # a prism of 2 * (SMALL_LOOP_EDGES + 1) sides without its caps: two long loops stay open
+    n = SMALL_LOOP_EDGES + 1
+    ring = np.arange(n)
+    tube = np.concatenate(
+        [
+            np.stack([ring, (ring + 1) % n, ring + n], 1),
+            np.stack([(ring + 1) % n, (ring + 1) % n + n, ring + n], 1),
+        ]
+    )
+    same, left = close_small_loops(tube)
+    assert left == 2 and np.array_equal(same, tube)
+
+
+def test_scraps_that_enclose_nothing_are_dropped_only_beside_a_solid():
+    from rigc.meshes.repair import drop_flat_shells
+
+    scrap_points = np.array([[3.0, 0, 0], [4.0, 0, 0], [3.0, 1.0, 0]])
+    points = np.vstack([CUBE_POINTS, scrap_points])
+    scrap = np.array([[8, 9, 10], [8, 10, 9]])  # one triangle and its back: closed, no volume
+    faces, dropped = drop_flat_shells(points, np.vstack([CUBE_FACES, scrap]))
+    assert dropped == 1 and np.array_equal(faces, CUBE_FACES)
+    faces, dropped = drop_flat_shells(scrap_points, scrap - 8)  # nothing but a scrap: kept, refused later
+    assert dropped == 0 and len(faces) == 2

@@ -318,9 +318,9 @@ def test_open_cad_meshes_get_the_repair_that_closes_them(tmp_path):
     )
 
 
-def test_a_mesh_hole_filling_cannot_close_becomes_its_hull(tmp_path):
-    """A real CAD export (ABB IRB 1600, link 5) that MeshFix's filler leaves open: the importer
-    falls back to `repair: hull`, says so and why, and the spec compiles."""
+def _abb_link5(tmp_path) -> tuple[Path, Path]:
+    """A one-link URDF of a real CAD export (ABB IRB 1600, link 5: 388 boundary edges, and
+    scraps that enclose nothing once MeshFix cuts it apart) and where its spec goes."""
     from robot_support import ROBOTS_DIR
 
     shutil.copytree(ROBOTS_DIR / "abb_irb1600", tmp_path / "abb")
@@ -330,17 +330,38 @@ def test_a_mesh_hole_filling_cannot_close_becomes_its_hull(tmp_path):
         '<mesh filename="package://abb_irb1600_support/meshes/irb1600/visual/link_5.stl"/>'
         "</geometry></visual></link></robot>"
     )
-    out = tmp_path / "abb" / "link5.yaml"
+    return urdf, tmp_path / "abb" / "link5.yaml"
+
+
+def test_hole_filling_closes_what_meshfix_leaves_and_drops_the_scraps(tmp_path):
+    """MeshFix leaves link 5 open and in 38 shells, 37 of them two-sided scraps: rigc closes the
+    loops left and drops the scraps, so the part keeps its shape (it went to its convex hull)."""
+    urdf, out = _abb_link5(tmp_path)
     res = run_rigc("import", "urdf", urdf, "-o", out, "--package", f"abb_irb1600_support={urdf.parent}")
     assert res.returncode == 0, res.stderr
-    assert "repair: hull}" in out.read_text()
-    assert (
-        "is not a closed solid (the mesh is not closed: it has 388 boundary edges) and filling its holes "
-        "does not make it one (the mesh is not closed: it has" in res.stderr
-    )
-    assert "the spec uses its convex hull (`repair: hull`), which only approximates its shape" in res.stderr
+    assert "repair: holes}" in out.read_text()
     res = run_rigc("compile", out, "-o", tmp_path / "link5.usda")
-    assert res.returncode == 0 and "repaired: link_5 (hull: its convex hull" in res.stderr, res.stderr
+    assert res.returncode == 0, res.stderr
+    assert "repaired: link_5 (holes: filled 61 holes (388 boundary edges) with " in res.stderr
+    assert "new faces and dropped 37 shells that enclosed no volume (two-sided scraps))" in res.stderr
+
+
+def test_a_mesh_hole_filling_cannot_close_becomes_its_hull(tmp_path, monkeypatch):
+    """When filling leaves the mesh open (here: rigc's closing of MeshFix's leftover loops
+    switched off), the importer falls back to `repair: hull`, says so and why."""
+    from rigc.importers import urdf as importer
+    from rigc.meshes import repair
+
+    monkeypatch.setattr(repair, "SMALL_LOOP_EDGES", 0)
+    urdf, _ = _abb_link5(tmp_path)
+    mesh = urdf.parent / "meshes" / "irb1600" / "visual" / "link_5.stl"
+    how, note = importer._repair_for(mesh, "link_5.stl")
+    assert how == "hull"
+    assert note.startswith(
+        "mesh 'link_5.stl' is not a closed solid (the mesh is not closed: it has 388 boundary edges) "
+        "and filling its holes does not make it one (the mesh is not closed: it has"
+    )
+    assert "the spec uses its convex hull (`repair: hull`), which only approximates its shape" in note
 
 
 def _base_and_tool(

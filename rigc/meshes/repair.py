@@ -22,6 +22,8 @@ import numpy as np
 from rigc.meshes.base import fail, plural
 from rigc.meshes.hygiene import Cleaned, compacted
 from rigc.meshes.keys import REPAIRS
+from rigc.meshes.measure import FLAT, signed_volumes
+from rigc.meshes.weld import components
 
 __all__ = ["REPAIRS", "repair_mesh"]
 
@@ -53,7 +55,10 @@ def fill_holes(cleaned: Cleaned) -> tuple[Cleaned, str]:
     f = np.ascontiguousarray(f, dtype=np.int64)
     if len(f) == 0:
         raise fail("repair: holes could not fill the mesh's holes (nothing was left of it)")
+    f, left_open = close_small_loops(f)
+    holes -= left_open
     added = len(f) - len(cleaned.faces)
+    f, flat = drop_flat_shells(v, f)
     done = [f"cut the mesh apart along {plural(singular, 'edge')} of more than two faces"] if singular else []
     if holes:
         done.append(
@@ -65,8 +70,82 @@ def fill_holes(cleaned: Cleaned) -> tuple[Cleaned, str]:
         done.append(
             f"found no hole; wound its faces consistently ({plural(same_way, 'edge')} ran the same way on both sides)"
         )
+    if flat:
+        done.append(f"dropped {plural(flat, 'shell')} that enclosed no volume (two-sided scraps)")
     what = "holes: " + " and ".join(done)
     return compacted(v, f, v, cleaned.size, cleaned.changes), what
+
+
+SMALL_LOOP_EDGES = 8  # boundary loops up to this long that MeshFix leaves are closed by a fan
+
+
+def close_small_loops(faces: np.ndarray) -> tuple[np.ndarray, int]:
+    """(faces with every small boundary loop closed, loops still open).
+
+    MeshFix's filler leaves a few loops open (seen on real robot meshes: Talos's ankle, Go2's
+    calf, Unitree H2's links, one 3-edge loop each), and one open loop sent a whole part to its
+    convex hull. A loop of at most SMALL_LOOP_EDGES edges is closed by a fan from its first
+    vertex, wound against the loop (each new edge runs opposite its boundary edge). Only simple
+    loops are closed (each vertex on at most one); anything longer or tangled stays open for
+    the caller's check to report. Few edges are left by then, so the loops are walked in Python.
+    """
+    directed = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    undirected = np.sort(directed, axis=1)
+    n = int(faces.max(initial=-1)) + 1
+    keys = undirected[:, 0] * n + undirected[:, 1]
+    unique, inverse, counts = np.unique(keys, return_inverse=True, return_counts=True)
+    boundary = directed[counts[inverse] == 1]
+    if len(boundary) == 0:
+        return faces, 0
+    starts, ends = boundary[:, 0].tolist(), boundary[:, 1].tolist()
+    following = dict(zip(starts, ends, strict=True))
+    if len(following) < len(starts) or len(set(ends)) < len(ends):
+        return faces, _loop_count(following)  # a vertex on two loops: not a simple loop
+    patches, left_open, seen = [], 0, set()
+    for first in starts:
+        if first in seen:
+            continue
+        loop = [first]
+        while following[loop[-1]] != first and len(loop) <= len(starts):
+            loop.append(following[loop[-1]])
+        seen.update(loop)
+        if len(loop) > SMALL_LOOP_EDGES:
+            left_open += 1
+            continue
+        patches.extend((loop[0], loop[k + 1], loop[k]) for k in range(1, len(loop) - 1))
+    if not patches:
+        return faces, left_open
+    return np.vstack([faces, np.array(patches, dtype=faces.dtype)]), left_open
+
+
+def drop_flat_shells(points: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, int]:
+    """(faces without the shells that enclose no volume, how many were dropped), when some
+    shell does enclose one. Cutting a mesh apart along edges of more than two faces leaves
+    scraps (a triangle and its back, a folded strip) that close but hold nothing: Romeo's and
+    Talos's meshes had 1 to 4 of them among 6 to 20 shells, and each sent its whole part to
+    the convex hull. A scrap adds nothing to the solid, so it goes (the summary says so)."""
+    nv = len(points)
+    shell = components(
+        nv, np.concatenate([faces[:, 0], faces[:, 1]]), np.concatenate([faces[:, 1], faces[:, 2]])
+    )
+    roots, vshell = np.unique(shell, return_inverse=True)
+    if len(roots) < 2:
+        return faces, 0
+    fshell = vshell[faces[:, 0]]
+    vol = signed_volumes(points, faces, fshell, len(roots))
+    lo = np.full((len(roots), 3), np.inf)
+    hi = np.full((len(roots), 3), -np.inf)
+    np.minimum.at(lo, vshell, points)
+    np.maximum.at(hi, vshell, points)
+    flat = np.abs(vol) <= FLAT * np.linalg.norm(hi - lo, axis=1) ** 3
+    if not flat.any() or flat.all():
+        return faces, 0
+    return faces[~flat[fshell]], int(flat.sum())
+
+
+def _loop_count(following: dict[int, int]) -> int:
+    """How many loops the boundary's edges form, roughly (for the summary's count)."""
+    return max(1, len(following) // 3)
 
 
 def _hull(cleaned: Cleaned) -> tuple[Cleaned, str]:
