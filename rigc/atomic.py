@@ -91,6 +91,23 @@ def write_atomic(target: Path, write: Callable[[Path], None]) -> None:
         write(tmp)
 
 
+def store_cache_file(target: Path, data: bytes) -> bool:
+    """Put a cache entry in place atomically; False (and nothing changed) when the file system
+    will not take it. A cache that cannot be written (a read-only folder, a folder where the
+    file goes) only means generating again, so unlike an output's, this failure neither
+    raises nor removes the entry already there (other processes may be reading it)."""
+    tmp = temp_path_for(target)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        tmp.write_bytes(data)
+        os.replace(tmp, target)
+        return True
+    except OSError:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        return False
+
+
 def rewrite_atomic(target: Path, write: Callable[[Path], None]) -> None:
     """Replace a file the user keeps (a spec the viewer saves, a golden image) atomically with
     `write(temp_path)`; unlike an output, a failure (a full disk) leaves it exactly as it was.

@@ -36,7 +36,7 @@ from importlib._bootstrap_external import MAGIC_NUMBER
 from types import CodeType
 from typing import Any
 
-from rigc.atomic import write_atomic
+from rigc.atomic import store_cache_file
 
 MAX_PER_MODULE = 256  # dataclass texts kept per module (past versions too), then start again
 MAX_PATTERNS = 1024  # patterns kept or noted (a library user's too), then start again
@@ -73,11 +73,7 @@ class _Stored:
         data = marshal.dumps((MAGIC_NUMBER, _sre.MAGIC, update(_read(path))))
         from pathlib import Path  # start-up: only a start that compiled something writes
 
-        try:
-            os.makedirs(os.path.dirname(path), exist_ok=True)
-            write_atomic(Path(path), lambda tmp: tmp.write_bytes(data))
-        except OSError:
-            pass
+        store_cache_file(Path(path), data)
 
 
 def _read(path: str | None) -> dict:

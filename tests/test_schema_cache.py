@@ -76,3 +76,23 @@ def test_an_unwritable_cache_still_validates(tmp_path, monkeypatch):
     res = run_rigc("validate", BIPED, BAD)
     assert res.returncode == 2 and "biped.yaml: ok" in res.stderr, res.stderr
     assert "color" in res.stderr and res.stderr == expected.stderr  # the same diagnostics
+
+
+def test_a_cache_whose_entries_cannot_be_replaced_is_generated_again_silently(tmp_path, monkeypatch):
+    """A cache folder that exists but will not take a file (here each entry's name is taken by
+    a folder, as a read-only or immutable cache does for root): every command works as without a
+    cache, prints nothing of it (no atexit traceback) and leaves what is there alone."""
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("RIGC_CACHE_DIR", str(cache))
+    assert run_rigc("validate", BIPED).returncode == 0
+    entries = sorted(cache.glob("*.marshal"))
+    assert len(entries) >= 2  # the schema validator's and rigc.cache's tables
+    for entry in entries:
+        entry.unlink()
+        (entry / "kept").mkdir(parents=True)
+    for args in (("validate", BIPED), ("compile", BIPED, "-o", tmp_path / "b.usda")):
+        res = run_rigc(*args)
+        assert res.returncode == 0 and "Traceback" not in res.stderr, res.stderr
+        assert "marshal" not in res.stderr
+    assert all((entry / "kept").is_dir() for entry in entries)
+    assert not [p for p in cache.iterdir() if "rigc-tmp" in p.name]  # no temporaries left

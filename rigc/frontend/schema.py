@@ -23,7 +23,7 @@ from functools import cache
 from pathlib import Path
 from typing import Any
 
-from rigc.atomic import write_atomic
+from rigc.atomic import store_cache_file
 from rigc.cache import cache_folder
 from rigc.diagnostics import did_you_mean
 from rigc.frontend.context import SpecContext
@@ -82,12 +82,7 @@ def _fast_validator() -> tuple[Any, type]:
             raise ValueError("a different schema or fastjsonschema")
     except (OSError, ValueError, EOFError, TypeError):
         code = compile(_generate_validator_code(made_from[0]), str(schema_path()), "exec")
-        try:
-            cached.parent.mkdir(parents=True, exist_ok=True)
-            entry = marshal.dumps((*made_from, code))
-            write_atomic(cached, lambda tmp: Path(tmp).write_bytes(entry))
-        except OSError:
-            pass
+        store_cache_file(cached, marshal.dumps((*made_from, code)))
     namespace: dict[str, Any] = {"__name__": "rigc_schema_validator"}
     exec(code, namespace)
     return namespace["rigc_validate"], namespace["JsonSchemaValueException"]
