@@ -229,6 +229,9 @@ def test_a_mismatch_says_what_moved_in_the_terminal_junit_and_report(tmp_path, c
     actual, _ = read_png(report / "walk-front.actual.png")
     golden, _ = read_png(GOLDEN / "biped" / "walk-front.png")
     assert np.array_equal(diff, np.clip(np.abs(actual.astype(int) - golden.astype(int)) * 10, 0, 255))
+    # the report is reproducible too: no time in it (it differed on every run, and with TZ)
+    run_cli(capsys, "check", spec, "--golden", GOLDEN / "biped", "--report", tmp_path / "again")
+    assert (tmp_path / "again" / "index.html").read_bytes() == (report / "index.html").read_bytes()
 
 
 def test_goldens_of_an_older_rigc_still_check_and_update_adds_fingerprints(tmp_path, capsys):

@@ -80,14 +80,8 @@ def work(tmp_path_factory) -> tuple[Path, list[str]]:
 
 
 def tree(folder: Path) -> dict[str, bytes]:
-    """Every file under `folder` by relative path; a report's generation time taken out."""
-    out = {}
-    for path in sorted(p for p in folder.rglob("*") if p.is_file()):
-        data = path.read_bytes()
-        if path.name == "index.html":
-            data = re.sub(rb"Generated [0-9: -]+\.", b"Generated.", data)
-        out[str(path.relative_to(folder))] = data
-    return out
+    """Every file under `folder` by relative path (a report too: it holds no time)."""
+    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
 def untimed(text: str, *renames: tuple[str, str]) -> str:

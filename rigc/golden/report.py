@@ -4,7 +4,6 @@ first), above its golden / actual / difference images in every view."""
 from __future__ import annotations
 
 import html
-import time
 from pathlib import Path
 
 from rigc.atomic import make_folder, write_atomic
@@ -45,7 +44,7 @@ def write_report(
 <h1>{html.escape(title)}</h1>
 <p>{len(failed)} of {len(results)} poses failed. Per pose: what changed in numbers (the joints whose
 own rotation or offset changed first), then golden, actual and |actual - golden| x {DIFF_GAIN:g} in every
-view. Generated {time.strftime("%Y-%m-%d %H:%M:%S")}.</p>
+view.</p>
 {"".join(sections)}
 </body></html>
 """
