@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import os
 from pathlib import Path
 
 import numpy as np
@@ -585,6 +586,9 @@ def test_expand_output_compiles_to_the_same_bytes(name, tmp_path):
     assert run_rigc("validate", out).returncode == 0
     assert_same_bytes(compile_bytes(spec, tmp_path / "a"), compile_bytes(out, tmp_path / "b"))
     assert run_rigc("expand", spec).stdout == res.stdout  # stable
+    # however the spec's path is spelt: its header names the file, not the path as typed
+    relative = os.path.relpath(spec)
+    assert run_rigc("expand", relative).stdout == run_rigc("expand", f"./{relative}").stdout == res.stdout
 
 
 def test_generated_joints_and_parts_know_their_written_entry():

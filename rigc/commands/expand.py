@@ -12,6 +12,7 @@ import argparse
 import json
 import re
 import sys
+from pathlib import Path
 from typing import Any
 
 from rigc.commands import options
@@ -32,10 +33,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     data = load_expanded(args.spec, root=args.root)
-    # the path as a comment: a line break in it would end the comment (and the rest be YAML)
-    header = (
-        f"# {comment_text(args.spec)} with symmetry, repeats and mirrored poses written out (rigc expand)\n"
-    )
+    # The file's name only (as `import urdf` writes its source's): the path as typed made the
+    # output differ between `x.yaml`, `./x.yaml` and an absolute path. A comment: a line break
+    # in the name would end it (and the rest be YAML).
+    name = comment_text(Path(args.spec).name)
+    header = f"# {name} with symmetry, repeats and mirrored poses written out (rigc expand)\n"
     sys.stdout.write(header)
     sys.stdout.write(to_yaml(data))
     return EXIT_OK
