@@ -594,3 +594,27 @@ def test_a_failed_compile_removes_the_default_output(tmp_path: Path):
     res = run_rigc("compile", spec, "--pose", "nosuchpose", cwd=tmp_path)
     assert res.returncode == 2 and "no pose 'nosuchpose'" in res.stderr
     assert not default.exists()
+
+
+@pytest.mark.parametrize("skinning", ["rigid", "smooth"])
+def test_the_bytes_do_not_depend_on_the_cpus_blas_kernel(tmp_path, skinning):
+    """OpenBLAS picks its kernel for the CPU (this machine's fuses multiply-adds; a CPU without
+    FMA gets Sandybridge's), and numpy's `@` used it: the biped's bind transforms and the
+    quadruped's union came out different in their last bits on another CPU. rigc's products are
+    its own now (rigc.meshes.measure.matmul), so forcing the other kernel changes no byte."""
+    outputs = []
+    for kernel in ("", "Sandybridge"):
+        env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_CORETYPE"}
+        if kernel:
+            env["OPENBLAS_CORETYPE"] = kernel
+        folder = tmp_path / (kernel or "native")
+        folder.mkdir()
+        for name in ("biped", "quadruped"):
+            spec = folder / f"{name}.yaml"
+            spec.write_text(f"skinning: {skinning}\n" + (ROOT / "examples" / f"{name}.yaml").read_text())
+            outs = [folder / f"{name}{ext}" for ext in (".usda", ".obj", ".glb")]
+            args = [sys.executable, "-m", "rigc", "compile", str(spec), "-q"]
+            res = subprocess.run([*args, *(f"-o{o}" for o in outs)], capture_output=True, text=True, env=env)
+            assert res.returncode == 0, res.stderr
+            outputs.append({o.name: o.read_bytes() for o in outs})
+    assert outputs[:2] == outputs[2:]

@@ -37,7 +37,7 @@ from rigc.backends.output import Output
 from rigc.compiler import CompiledRig
 from rigc.diagnostics import Diagnostic, SpecError
 from rigc.geometry.skeleton import pose_arrays, posed_local
-from rigc.geometry.transforms import column_bounds, rigid_inverse, to_y_up, unit_quaternions_f32
+from rigc.geometry.transforms import column_bounds, matmul, rigid_inverse, to_y_up, unit_quaternions_f32
 from rigc.meshes.measure import unit_normals
 
 FLOAT = 5126
@@ -51,7 +51,7 @@ MAX_JOINTS = 65536  # JOINTS_0 as unsigned short: joint indices 0..65535
 def convert_points(points: np.ndarray, up_axis: str, meters_per_unit: float) -> np.ndarray:
     """Model-space points (N, 3) -> glTF Y-up metres (float64)."""
     rc = to_y_up(up_axis)
-    return (np.asarray(points, dtype=np.float64) @ rc.T) * float(meters_per_unit)
+    return matmul(points, rc.T) * float(meters_per_unit)
 
 
 def convert_transforms(m: np.ndarray, up_axis: str, meters_per_unit: float) -> np.ndarray:
@@ -59,8 +59,8 @@ def convert_transforms(m: np.ndarray, up_axis: str, meters_per_unit: float) -> n
     rc = to_y_up(up_axis)
     m = np.asarray(m, dtype=np.float64)
     out = np.zeros_like(m)
-    out[..., :3, :3] = rc @ m[..., :3, :3] @ rc.T
-    out[..., :3, 3] = (m[..., :3, 3] @ rc.T) * float(meters_per_unit)
+    out[..., :3, :3] = matmul(matmul(rc, m[..., :3, :3]), rc.T)
+    out[..., :3, 3] = matmul(m[..., :3, 3], rc.T) * float(meters_per_unit)
     out[..., 3, 3] = 1.0
     return out
 

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rigc.geometry.seams import Seams
+from rigc.geometry.transforms import matmul
 
 _BLOCK = 1 << 22  # distance-table entries per block of the brute force
 _BLAS_THREADED = 1 << 18  # m n k past which OpenBLAS splits a dgemm over threads (65536 x its
@@ -87,7 +88,7 @@ def nearest_seed(
     rows = max(1, _BLOCK // max(len(seeds), 1))
     if len(queries) <= rows:  # one block (nearly always): no output arrays to fill
         q = queries - centre
-        d2 = q @ minus_2s.T
+        d2 = matmul(q, minus_2s.T)
         d2 += s2
         j = np.argmin(d2, axis=1)
         return np.sqrt(((q - s[j]) ** 2).sum(axis=1)), j
@@ -95,7 +96,7 @@ def nearest_seed(
     best = np.empty(len(queries), dtype=np.int64)
     for lo in range(0, len(queries), rows):
         q = queries[lo : lo + rows] - centre
-        d2 = q @ minus_2s.T
+        d2 = matmul(q, minus_2s.T)
         d2 += s2
         j = np.argmin(d2, axis=1)
         best[lo : lo + rows] = j

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rigc.geometry.skeleton import Skeleton
-from rigc.geometry.transforms import rotation_xyz
+from rigc.geometry.transforms import matmul, rotation_xyz
 from rigc.meshes.measure import triangle_normals
 from rigc.model import Part, Rig
 
@@ -37,7 +37,7 @@ def part_matrices(parts: tuple[Part, ...] | list[Part], skel: Skeleton) -> np.nd
     local[:, :3, :3] = rotation_xyz(rotate) * scale[:, None, :]  # R @ diag(scale)
     local[:, :3, 3] = at
     local[:, 3, 3] = 1.0
-    out = skel.rest_world[bones] @ local if n else local
+    out = matmul(skel.rest_world[bones], local) if n else local
     model = np.array([p.shape == "mesh" and p.space == "model" for p in parts], dtype=bool)
     out[model] = np.eye(4)
     return out
@@ -251,7 +251,7 @@ def placed_corners(bounds: list[np.ndarray], placements: np.ndarray) -> list[np.
     out = []
     for k, b in enumerate(bounds):
         c = b[pick, np.arange(3)]
-        out.append(c @ placements[k, :3, :3].T + placements[k, :3, 3])
+        out.append(matmul(c, placements[k, :3, :3].T) + placements[k, :3, 3])
     return out
 
 

@@ -24,6 +24,7 @@ import numpy as np
 from rigc.geometry.parts import part_matrices, placed_corners, shape_bounds
 from rigc.geometry.seams import MIN_BLEND_SHARE, TARGET_RATIO, bend_factor, joint_bend, joint_blend
 from rigc.geometry.skeleton import Skeleton
+from rigc.geometry.transforms import affine_inverse, matmul
 from rigc.model import Rig
 
 ROW_STEP = 0.9 * TARGET_RATIO  # row spacing in band widths, a little under the refinement's target
@@ -48,7 +49,7 @@ def plan_rows(rig: Rig, skel: Skeleton, thickness: np.ndarray) -> dict[int, tupl
     bounds = shape_bounds(rig, skel)
     corners = placed_corners(bounds, placements)
     factor = bend_factor(bend)
-    inverse = np.linalg.inv(placements) if len(placements) else placements
+    inverse = affine_inverse(placements) if len(placements) else placements
     order = np.argsort(part_bone, kind="stable")
     bone_start = np.searchsorted(part_bone[order], np.arange(len(rig.joints) + 1))
     bone_corners: dict[int, np.ndarray] = {}  # a bone's parts' corners, stacked once per bone
@@ -72,7 +73,7 @@ def plan_rows(rig: Rig, skel: Skeleton, thickness: np.ndarray) -> dict[int, tupl
         local = inverse[k]
         if parent not in bone_corners:
             bone_corners[parent] = np.concatenate([corners[j] for j in theirs])
-        pts = bone_corners[parent] @ local[:3, :3].T + local[:3, 3]
+        pts = matmul(bone_corners[parent], local[:3, :3].T) + local[:3, 3]
         half = float(bounds[k][1, 1]) - (float(part.radius) if part.shape == "capsule" else 0.0)
         lo, hi = max(-half, pts[:, 1].min() - reach), min(half, pts[:, 1].max() + reach)
         heights = _heights(lo, hi, half, ROW_STEP * width)

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rigc.geometry.transforms import half_turn_rows, rigid_inverse, rotation_xyz, shortest_arcs
+from rigc.geometry.transforms import half_turn_rows, matmul, rigid_inverse, rotation_xyz, shortest_arcs
 from rigc.meshes.measure import diagonal
 from rigc.model import Pose, Rig
 
@@ -86,8 +86,8 @@ def compute_skeleton(rig: Rig) -> Skeleton:
             if len(after_given):
                 fp = parents[after_given]
                 arcs[after_given] = shortest_arcs(frames[fp][:, :, 1], dirs[after_given], frames[fp][:, :, 0])
-            unrolled = arcs[idx] @ frames[p]
-        frames[idx] = unrolled @ rolls[idx]
+            unrolled = matmul(arcs[idx], frames[p])
+        frames[idx] = matmul(unrolled, rolls[idx])
         if explicit[idx].any():
             _explicit_frames(rig, idx, frames)
     rest_world = np.zeros((n, 4, 4))
@@ -95,7 +95,7 @@ def compute_skeleton(rig: Rig) -> Skeleton:
     rest_world[:, :3, 3] = heads
     rest_world[:, 3, 3] = 1.0
     offsets = rest_world.copy()
-    offsets[has_parent] = rigid_inverse(rest_world[parents[has_parent]]) @ rest_world[has_parent]
+    offsets[has_parent] = matmul(rigid_inverse(rest_world[parents[has_parent]]), rest_world[has_parent])
     return Skeleton(parents, heads, tails, lengths, rest_world, offsets, depth)
 
 
@@ -131,7 +131,7 @@ def posed_local(
     s[:, 3, 3] = 1.0
     if slides is not None:
         s[:, :3, 3] = slides
-    local = skel.offsets @ s
+    local = matmul(skel.offsets, s)
     roots = skel.parents < 0
     local[roots, :3, 3] += translate
     return local
@@ -140,11 +140,15 @@ def posed_local(
 def posed_world(
     skel: Skeleton, rotations_deg: np.ndarray, translate: np.ndarray, slides: np.ndarray | None = None
 ) -> np.ndarray:
-    """SC_i = SC_parent * O_i * S_i for every joint, (J, 4, 4)."""
+    """SC_i = SC_parent * O_i * S_i for every joint, (J, 4, 4): level by level (every joint of
+    one depth at once), each product by `matmul` (the same bits on every machine)."""
     local = posed_local(skel, rotations_deg, translate, slides)
-    world = np.empty_like(local)
-    for i, p in enumerate(skel.parents):  # parents first
-        world[i] = local[i] if p < 0 else world[p] @ local[i]
+    world = local.copy()
+    by_level = np.argsort(skel.depth, kind="stable")
+    level_start = np.searchsorted(skel.depth[by_level], np.arange(1, int(skel.depth.max(initial=0)) + 2))
+    for lo, hi in zip(level_start[:-1].tolist(), level_start[1:].tolist(), strict=True):
+        idx = by_level[lo:hi]
+        world[idx] = matmul(world[skel.parents[idx]], local[idx])
     return world
 
 
@@ -152,7 +156,7 @@ def skinning_transforms(
     skel: Skeleton, rotations_deg: np.ndarray, translate: np.ndarray, slides: np.ndarray | None = None
 ) -> np.ndarray:
     """T_i = SC_i * OC_i^-1, (J, 4, 4): the matrix moving a rest vertex bound to joint i."""
-    return posed_world(skel, rotations_deg, translate, slides) @ rigid_inverse(skel.rest_world)
+    return matmul(posed_world(skel, rotations_deg, translate, slides), rigid_inverse(skel.rest_world))
 
 
 def pose_skinning(skel: Skeleton, pose: Pose) -> np.ndarray:

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rigc.geometry.transforms import matmul
+
 
 @dataclass(frozen=True)
 class Influences:
@@ -68,7 +70,7 @@ def apply_skinning(transforms: np.ndarray, joint_of_vertex: np.ndarray, points: 
         idx = order[starts[j] : starts[j + 1]]
         if len(idx):
             m = transforms[j]
-            out[idx] = points[idx] @ m[:3, :3].T + m[:3, 3]
+            out[idx] = matmul(points[idx], m[:3, :3].T) + m[:3, 3]
     return out
 
 

@@ -10,11 +10,33 @@ import math
 
 import numpy as np
 
-from rigc.meshes.measure import column_bounds as column_bounds  # its home is the mesh maths
+from rigc.meshes.measure import column_bounds as column_bounds  # their home is the mesh maths
+from rigc.meshes.measure import matmul as matmul
 
 # (x, y, z) -> (x, z, -y): a Z-up model turned Y-up (a -90 degree turn about X). glTF is Y-up,
 # and the renderer's views are defined in Y-up axes.
 Z_UP_TO_Y_UP = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
+
+
+def affine_inverse(m: np.ndarray) -> np.ndarray:
+    """Inverse of (..., 4, 4) affine transforms (any invertible 3x3 part) by the adjugate:
+    elementwise IEEE operations, the same bits on every machine (np.linalg.inv is LAPACK's,
+    whose BLAS kernel depends on the CPU; see `matmul`)."""
+    m = np.asarray(m, dtype=np.float64)
+    a = m[..., :3, :3]
+    cof = np.empty_like(a)
+    for i in range(3):
+        for j in range(3):
+            r0, r1 = [r for r in range(3) if r != i]
+            c0, c1 = [c for c in range(3) if c != j]
+            minor = a[..., r0, c0] * a[..., r1, c1] - a[..., r0, c1] * a[..., r1, c0]
+            cof[..., i, j] = minor if (i + j) % 2 == 0 else -minor
+    det = a[..., 0, 0] * cof[..., 0, 0] + a[..., 0, 1] * cof[..., 0, 1] + a[..., 0, 2] * cof[..., 0, 2]
+    out = np.zeros_like(m)
+    out[..., :3, :3] = np.swapaxes(cof, -1, -2) / det[..., None, None]
+    out[..., :3, 3] = -matmul(out[..., :3, :3], m[..., :3, 3, None])[..., 0]
+    out[..., 3, 3] = 1.0
+    return out
 
 
 def to_y_up(up_axis: str) -> np.ndarray:
@@ -25,7 +47,7 @@ def to_y_up(up_axis: str) -> np.ndarray:
 def facing_turn(up_axis: str, facing) -> np.ndarray:
     """The turn about canonical +Y (Y-up axes) taking a rig's `facing` (model axes, perpendicular
     to its up axis) to +Z, where the render views and the viewer's camera expect the face."""
-    f = to_y_up(up_axis) @ np.asarray(facing, dtype=np.float64)
+    f = matmul(to_y_up(up_axis), np.asarray(facing, dtype=np.float64))
     yaw = math.atan2(f[0], f[2])  # the facing's angle from +Z towards +X
     c, s = math.cos(yaw), math.sin(yaw)
     return np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])
@@ -66,7 +88,7 @@ def shortest_arcs(a: np.ndarray, b: np.ndarray, half_turn_axes: np.ndarray) -> n
     general = s2 >= _GENERAL_SIN2
     # 1 / (1 + c) written as (1 - c) / sin^2: no cancellation near opposite directions.
     factor = np.where(general, (1.0 - c) / np.where(general, s2, 1.0), 0.0)
-    out = np.eye(3) + vx + (vx @ vx) * factor[:, None, None]
+    out = np.eye(3) + vx + matmul(vx, vx) * factor[:, None, None]
     opposite = ~general & (c <= 0)
     if opposite.any():
         k = half_turn_axes[opposite] / np.linalg.norm(half_turn_axes[opposite], axis=1)[:, None]

@@ -16,7 +16,7 @@ import numpy as np
 from rigc.geometry.parts import PartInstances
 from rigc.geometry.quality import signed_volume
 from rigc.geometry.transforms import column_bounds
-from rigc.meshes.measure import unique_sorted
+from rigc.meshes.measure import unique_sorted, vector_length
 
 THREADED_FACES = 1 << 16  # from this many faces the sliver check runs in a second thread
 
@@ -414,7 +414,7 @@ def _sliver_setup(points: np.ndarray) -> tuple[tuple[np.ndarray, ...], float]:
     pts = np.asarray(points, dtype=np.float64)
     lo, hi = column_bounds(pts)
     columns = tuple(np.ascontiguousarray(pts[:, k]) for k in range(3))
-    return columns, (1e-11 * float(np.linalg.norm(hi - lo))) ** 2
+    return columns, (1e-11 * vector_length(hi - lo)) ** 2
 
 
 def _sliver_block(

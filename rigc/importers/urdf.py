@@ -49,6 +49,8 @@ from rigc.frontend import load_rig
 from rigc.frontend.spec_edit import comment_text
 from rigc.geometry.parts import build_part_instances
 from rigc.geometry.skeleton import compute_skeleton
+from rigc.geometry.transforms import affine_inverse, matmul
+from rigc.meshes.measure import diagonal
 
 CONTINUOUS_TURNS = 10  # a continuous joint's range: this many full turns each way
 ROUND_TRIP = 1e-9  # the largest entry error allowed when Euler angles rebuild a part's rotation
@@ -423,7 +425,7 @@ def _skeleton(robot, notes: list[str]) -> tuple[list[_Joint], dict[str, int], di
     while queue:
         link = queue.pop(0)
         for joint in children.get(link, []):
-            rest = link_rest[link] @ _origin(joint)
+            rest = matmul(link_rest[link], _origin(joint))
             link_rest[joint.child] = rest
             queue.append(joint.child)
             if joint.type == "fixed":
@@ -446,7 +448,7 @@ def _skeleton(robot, notes: list[str]) -> tuple[list[_Joint], dict[str, int], di
                     link_joint[link],
                     joint.child,
                     rest[:3, 3].copy(),
-                    rest[:3, :3] @ _axis_frame(joint),
+                    matmul(rest[:3, :3], _axis_frame(joint)),
                     _dof(joint, robot.name, notes),
                     _mimic_comment(joint),
                 )
@@ -466,13 +468,13 @@ def _axis_frame(joint) -> np.ndarray:
     """(3, 3) columns x = the joint's unit axis (in the joint frame), y, z completing a right-
     handed frame: y from the joint frame's basis vector least aligned with the axis."""
     axis = np.asarray(joint.axis if joint.axis is not None else (1.0, 0.0, 0.0), dtype=float)
-    norm = float(np.linalg.norm(axis))
+    norm = math.sqrt(float((axis * axis).sum()))
     if norm < 1e-12:
         raise UsageError(f"joint '{joint.name}': its axis is a zero vector")
     x = axis / norm
     e = np.eye(3)[int(np.argmin(np.abs(x)))]
-    y = e - np.dot(e, x) * x
-    y /= np.linalg.norm(y)
+    y = e - float((e * x).sum()) * x
+    y /= math.sqrt(float((y * y).sum()))
     return np.column_stack([x, y, np.cross(x, y)])
 
 
@@ -523,7 +525,7 @@ def _parts(robot, geometry, joints, link_joint, link_rest, urdf_path, packages, 
         bone = joints[k]
         world_bone = np.eye(4)
         world_bone[:3, :3], world_bone[:3, 3] = bone.frame, bone.head
-        inv_bone = np.linalg.inv(world_bone)
+        inv_bone = affine_inverse(world_bone)
         for item in link.visuals if geometry == "visual" else link.collisions:
             shape, extra, scale = _shape(item.geometry, link.name, urdf_path, packages)
             if shape is None:
@@ -555,7 +557,7 @@ def _parts(robot, geometry, joints, link_joint, link_rest, urdf_path, packages, 
                 if repair is not None:
                     shape["mesh"]["repair"] = repair
                     notes.append(f"link '{link.name}': {note}")
-            pose = inv_bone @ link_rest[link.name] @ _origin(item) @ extra
+            pose = matmul(matmul(matmul(inv_bone, link_rest[link.name]), _origin(item)), extra)
             color = _color(item, materials) if geometry == "visual" else None
             name = _unique(identifier(link.name), names)
             parts.append(_Part(name, k, link.name, shape, pose, scale, color, notes=notes))
@@ -696,12 +698,12 @@ def _tails(joints: list[_Joint], parts: list[_Part]) -> None:
     a stub along its local +Y of a tenth of the robot's size (URDF joints often share an origin;
     the tail sets only the bone's drawn length, since every frame is explicit)."""
     heads = np.array([j.head for j in joints])
-    extent = float(np.linalg.norm(heads.max(0) - heads.min(0))) if len(heads) > 1 else 0.0
+    extent = diagonal(heads) if len(heads) > 1 else 0.0
     stub = 0.1 * extent if extent > 1e-9 else 0.1
     for i, joint in enumerate(joints):
         kids = [c.head for c in joints if c.parent == i]
         vec = np.mean(kids, axis=0) - joint.head if kids else np.zeros(3)
-        joint.tail = vec if np.linalg.norm(vec) > 1e-6 else joint.frame[:, 1] * stub
+        joint.tail = vec if float((vec * vec).sum()) > 1e-12 else joint.frame[:, 1] * stub
 
 
 def _euler_xyz(r: np.ndarray) -> np.ndarray:
@@ -720,7 +722,7 @@ def _euler_xyz(r: np.ndarray) -> np.ndarray:
         # (M20 = -sin y, M22 = cos y, M01 = -sin z, M11 = cos z), so z absorbs x's error exactly
         x = math.atan2(r[2, 1], r[2, 2])
         c, s = math.cos(x), math.sin(x)
-        m = r @ np.array([[1.0, 0.0, 0.0], [0.0, c, s], [0.0, -s, c]])  # R Rx(x)^T
+        m = matmul(r, np.array([[1.0, 0.0, 0.0], [0.0, c, s], [0.0, -s, c]]))  # R Rx(x)^T
         closed = np.degrees([x, math.atan2(-m[2, 0], m[2, 2]), math.atan2(-m[0, 1], m[1, 1])])
         closed_error = np.abs(Rotation.from_euler("xyz", closed, degrees=True).as_matrix() - r).max()
         if closed_error < error:

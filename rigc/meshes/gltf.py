@@ -27,6 +27,7 @@ from urllib.parse import unquote_to_bytes
 import numpy as np
 
 from rigc.meshes import base
+from rigc.meshes.measure import matmul
 
 _COMPONENT = {5120: "i1", 5121: "u1", 5122: "i2", 5123: "u2", 5125: "u4", 5126: "f4"}
 _NCOMP = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
@@ -420,7 +421,7 @@ class _Reader:
         stack = [(r, np.eye(4)) for r in reversed(roots)]
         while stack:
             i, above = stack.pop()
-            world[i] = above @ self.local(i)
+            world[i] = matmul(above, self.local(i))
             for c in reversed(self.nodes[i].get("children", [])):
                 stack.append((c, world[i]))
         if any(w is None for w in world):
@@ -538,7 +539,7 @@ class _Reader:
             if len(ibm) < len(joints):
                 raise base.fail(f"skin {s} has fewer inverse bind matrices than joints")
             ibm = ibm[: len(joints)].reshape(-1, 4, 4).transpose(0, 2, 1)
-            mats = mats @ ibm
+            mats = matmul(mats, ibm)
         return mats
 
     def mesh(self):
@@ -557,7 +558,7 @@ class _Reader:
                 )
             placed = [_skinned_at_rest(pos, tris, skin_attr, skin, who)] if skin is not None else []
             for mat in mats if skin is None else []:
-                v = pos @ mat[:3, :3].T + mat[:3, 3]
+                v = matmul(pos, mat[:3, :3].T) + mat[:3, 3]
                 _finite(v, f"{who}, placed by its node transforms,")
                 placed.append((v, tris[:, ::-1] if np.linalg.det(mat[:3, :3]) < 0 else tris))
             for k, (v, t) in enumerate(placed):  # a body per node instance of a mesh
@@ -599,7 +600,7 @@ class _Reader:
             if inst is not None:
                 if not isinstance(inst, dict):
                     raise base.fail(f"node {i}'s EXT_mesh_gpu_instancing is not an object")
-                mats = list(world[i] @ self.instances(inst, f"node {i}"))
+                mats = list(matmul(world[i], self.instances(inst, f"node {i}")))
             uses.append((m, mats, weights, None))
         if not self.nodes:
             for m in range(len(self.meshes)):

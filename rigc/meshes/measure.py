@@ -7,6 +7,8 @@ rig in millimetres and the same rig in metres are judged alike.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 NOISE = 1e-9
@@ -27,6 +29,29 @@ FLAT = 1e-12
 all faces in one plane)."""
 
 
+def matmul(a, b) -> np.ndarray:
+    """`a @ b` in float64 ((..., n, k) @ (..., k, m) stacks, broadcast; a (k,) vector `b` too) as
+    IEEE products summed in index order, each one numpy operation: the same bits on every
+    machine. Why: numpy's `@` calls BLAS, whose kernel is chosen for the CPU (OpenBLAS's Haswell
+    kernel fuses multiply-adds, its Sandybridge one does not), so bind transforms and placed
+    tessellations, hence unions, differed in their last bits between machines: 47 of 91 outputs
+    of the examples and test rigs under OPENBLAS_CORETYPE=Sandybridge. k is 3 or 4 here (k
+    passes); measured no slower than `@` on rigc's stacks of small matrices."""
+    a = np.asarray(a, dtype=np.float64)
+    b = np.asarray(b, dtype=np.float64)
+    if b.ndim == 1:
+        out = a[..., 0] * b[0]
+        for j in range(1, len(b)):
+            out += a[..., j] * b[j]
+        return out
+    if a.ndim == 1:
+        return matmul(a[None], b)[..., 0, :]
+    out = a[..., :, 0, None] * b[..., None, 0, :]
+    for j in range(1, a.shape[-1]):
+        out += a[..., :, j, None] * b[..., None, j, :]
+    return out
+
+
 def column_bounds(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(min, max) of each column of an (N, k) array, in its dtype.
 
@@ -40,6 +65,13 @@ def column_bounds(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     )
 
 
+def vector_length(v: np.ndarray) -> float:
+    """|v| of one vector as sqrt(sum of squares) in index order: np.linalg.norm of a vector is
+    BLAS's dot, whose kernel (and so its last bit) depends on the CPU (see `matmul`)."""
+    v = np.asarray(v, dtype=np.float64)
+    return math.sqrt(float((v * v).sum()))
+
+
 def diagonal(points: np.ndarray, floor: float = 0.0) -> float:
     """The bounding-box diagonal of the points (model units), at least `floor`: the scale of
     every relative tolerance."""
@@ -47,7 +79,7 @@ def diagonal(points: np.ndarray, floor: float = 0.0) -> float:
     if len(p) == 0:
         return floor
     lo, hi = column_bounds(p)
-    return max(float(np.linalg.norm(hi - lo)), floor)
+    return max(vector_length(hi - lo), floor)
 
 
 def triangle_normals(points: np.ndarray, faces: np.ndarray) -> np.ndarray:

@@ -30,7 +30,7 @@ from __future__ import annotations
 import numpy as np
 
 from rigc.meshes.base import fail
-from rigc.meshes.measure import column_bounds
+from rigc.meshes.measure import column_bounds, matmul
 
 MAX_WELD_PAIRS = 60_000_000
 _OFFSETS = [
@@ -49,7 +49,7 @@ def unique_positions(v: np.ndarray, group: np.ndarray | None = None) -> tuple[np
     v = np.ascontiguousarray(v + 0.0)  # -0.0 -> 0.0
     bits = v.view(np.uint64).reshape(-1, 3)
     g = None if group is None else np.asarray(group, dtype=np.int64)
-    key = v @ _KEY_DIRECTION
+    key = matmul(v, _KEY_DIRECTION)
     order = np.lexsort((key, g)) if g is not None else np.argsort(key)
 
     def same_group(order, out):  # without groups every vertex is in one: nothing to compare
@@ -196,7 +196,7 @@ def _projected_pairs(p, weld, cell, lo, hi, max_pairs) -> tuple[np.ndarray, np.n
     # |computed - exact| of a projection is below 3 ulp of the point's norm; 16 ulp of the
     # largest norm on each side covers both ends of a difference and its own rounding
     slack = 16 * 2.0**-52 * float(np.sqrt(3.0) * np.abs(np.stack([lo, hi])).max())
-    key = p @ _KEY_DIRECTION
+    key = matmul(p, _KEY_DIRECTION)
     # the hygiene's distinct positions come sorted by this very key (`unique_positions`)
     ascending = bool((key[1:] >= key[:-1]).all())
     order = np.arange(n) if ascending else np.argsort(key, kind="stable")

@@ -13,7 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rigc.geometry.transforms import column_bounds, facing_turn, to_y_up
+from rigc.geometry.transforms import column_bounds, facing_turn, matmul, to_y_up
+from rigc.meshes.measure import vector_length
 
 VIEWS = ("front", "side", "top", "three-quarter")
 _MARGIN = 0.05  # fraction of the framed extent left free on every side
@@ -31,7 +32,7 @@ def _view_basis(view: str) -> np.ndarray:
         az, el = math.radians(45.0), math.radians(30.0)
         back = np.array([math.sin(az) * math.cos(el), math.sin(el), math.cos(az) * math.cos(el)])
         right = np.cross([0.0, 1.0, 0.0], back)
-        right /= np.linalg.norm(right)
+        right /= vector_length(right)
         up = np.cross(back, right)
         return np.array([right, up, back])
     raise ValueError(f"unknown view '{view}'; use one of {', '.join(VIEWS)}")
@@ -41,8 +42,8 @@ def view_rotation(view: str, up_axis: str = "Y", facing=None) -> np.ndarray:
     """The 3x3 rotation from rig (model) axes to camera axes (x right, y up, z to the viewer);
     `facing`: the rig's face direction (model axes, perpendicular to up), None = the default."""
     if facing is None:
-        return _view_basis(view) @ to_y_up(up_axis)
-    return _view_basis(view) @ facing_turn(up_axis, facing) @ to_y_up(up_axis)
+        return matmul(_view_basis(view), to_y_up(up_axis))
+    return matmul(matmul(_view_basis(view), facing_turn(up_axis, facing)), to_y_up(up_axis))
 
 
 def rotate_points(points: np.ndarray, rotation: np.ndarray) -> np.ndarray:
