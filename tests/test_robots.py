@@ -873,3 +873,43 @@ def test_import_leaves_no_probe_file_and_refuses_a_missing_folder_up_front(tmp_p
         and "does not exist; create it first" in res.stderr
         and "Traceback" not in res.stderr
     )
+
+
+def test_a_package_uri_with_an_empty_host_names_its_package_by_the_first_folder(tmp_path):
+    """Talos (example-robot-data) writes package:///talos_data/meshes/...: read as
+    package://talos_data/meshes/..., as Pinocchio does (was: 'is in package ''; pass --package
+    =DIR', advice the option itself refuses)."""
+    from robot_support import ROBOTS_DIR
+
+    shutil.copytree(ROBOTS_DIR / "abb_irb1600", tmp_path / "abb")
+    mesh = "meshes/irb1600/visual/link_5.stl"
+    urdf = tmp_path / "abb" / "slashes.urdf"
+    tool = f'<visual><geometry><mesh filename="package:///abb_support/{mesh}"/></geometry></visual>'
+    urdf.write_text(_base_and_tool("slashes", tool))
+    out = tmp_path / "abb" / "slashes.yaml"
+    res = run_rigc("import", "urdf", urdf, "-o", out, "--package", f"abb_support={urdf.parent}")
+    assert res.returncode == 0, res.stderr
+    assert f'file: "{mesh}"' in out.read_text()
+
+
+@pytest.mark.parametrize("kind", ["link", "joint"])
+def test_a_link_or_joint_defined_twice_is_refused(tmp_path, kind):
+    """Two <link name="tool"> became two parts on one joint, silently (ROS refuses the file)."""
+    text = _base_and_tool("twice", '<visual><geometry><sphere radius="0.05"/></geometry></visual>')
+    if kind == "link":
+        text = text.replace(
+            "</robot>",
+            '<link name="tool"><visual><geometry><box size="1 1 1"/></geometry></visual></link></robot>',
+        )
+    else:
+        text = text.replace(
+            "</robot>",
+            '<link name="tip"/><joint name="flange" type="fixed"><parent link="tool"/><child link="tip"/></joint></robot>',
+        )
+    urdf = tmp_path / "twice.urdf"
+    urdf.write_text(text)
+    res = run_rigc("import", "urdf", urdf, "-o", tmp_path / "twice.yaml")
+    name = "tool" if kind == "link" else "flange"
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    assert f"{kind} '{name}' is defined more than once; give each {kind} its own name" in res.stderr
+    assert not (tmp_path / "twice.yaml").exists()

@@ -396,6 +396,13 @@ def _skeleton(robot, notes: list[str]) -> tuple[list[_Joint], dict[str, int], di
     children: dict[str, list] = {}
     child_links = set()
     defined = {link.name for link in robot.links}
+    for kind, names in (("link", [x.name for x in robot.links]), ("joint", [x.name for x in robot.joints])):
+        twice = sorted({n for n in names if names.count(n) > 1})
+        if twice:  # yourdfpy keeps both; ROS's parser refuses the file ("is not unique")
+            raise UsageError(
+                f"URDF robot '{robot.name}': {kind} '{twice[0]}' is defined more than once; "
+                f"give each {kind} its own name"
+            )
     for joint in robot.joints:
         for role, link in (("parent", joint.parent), ("child", joint.child)):
             if link not in defined:
@@ -664,9 +671,11 @@ def _shape(geom, link: str, urdf_path: Path, packages: dict[str, Path]):
 
 def _resolve(uri: str, link: str, urdf_path: Path, packages: dict[str, Path]) -> Path:
     """A mesh URI as a file: package://NAME/rest through --package NAME=DIR, file:// and plain
-    paths relative to the URDF's folder."""
+    paths relative to the URDF's folder. `package:///NAME/rest` (an empty host, as Talos's
+    URDF in example-robot-data writes 93 of its paths) is read as package://NAME/rest, as
+    Pinocchio reads it (the path after package:// is looked up under the package folders)."""
     if uri.startswith("package://"):
-        name, _, rest = uri[len("package://") :].partition("/")
+        name, _, rest = uri[len("package://") :].lstrip("/").partition("/")
         if name not in packages:
             raise UsageError(
                 f"link '{link}': mesh '{uri}' is in package '{name}'; pass --package {name}=DIR (the package's folder)"
