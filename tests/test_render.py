@@ -267,3 +267,30 @@ def test_render_usage_errors(tmp_path, capsys, args, message):
         argv += ["-o", tmp_path / "x.png"]
     code, _, err = run_cli(capsys, *argv)
     assert code == 2 and message in err
+
+
+def test_a_sheets_labels_do_not_depend_on_the_fonts_the_machine_has(tmp_path):
+    """OpenImageIO looks its default font up in $OPENIMAGEIO_FONTS (and the system's fonts)
+    first: another DroidSans.ttf there (here a serif one) changed 2,672 pixels of the labels."""
+    import os
+    import shutil
+    import subprocess
+    import sys
+
+    import OpenImageIO
+
+    fonts = tmp_path / "fonts"
+    fonts.mkdir()
+    shipped = Path(OpenImageIO.__file__).parent / "share" / "fonts" / "OpenImageIO"
+    shutil.copy(shipped / "DroidSerif.ttf", fonts / "DroidSans.ttf")
+    sheets = []
+    for env_fonts in (None, str(fonts)):
+        env = {k: v for k, v in os.environ.items() if k != "OPENIMAGEIO_FONTS"}
+        if env_fonts:
+            env["OPENIMAGEIO_FONTS"] = env_fonts
+        out = tmp_path / f"sheet{len(sheets)}.png"
+        args = ["render", str(BIPED), "--sheet", "--size", "96", "-q", "-o", str(out)]
+        res = subprocess.run([sys.executable, "-m", "rigc", *args], capture_output=True, text=True, env=env)
+        assert res.returncode == 0, res.stderr
+        sheets.append(out.read_bytes())
+    assert sheets[0] == sheets[1]

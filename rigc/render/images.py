@@ -47,11 +47,17 @@ def contact_sheet(
         sheet[y : y + h, x : x + w] = img.astype(np.float32) / 255.0
     buf = oiio.ImageBuf(np.ascontiguousarray(sheet))
     font = max(12, w // 18)
+    # The font file OpenImageIO ships, by path: its default ("") is looked up in
+    # $OPENIMAGEIO_FONTS and the system's font folders first, so a sheet's labels (its pixels)
+    # depended on what else the machine had installed.
+    typeface = str(Path(oiio.__file__).parent / "share" / "fonts" / "OpenImageIO" / "DroidSans.ttf")
+    if not Path(typeface).is_file():
+        typeface = ""  # a build without its fonts: OpenImageIO's own lookup
     for k, label in enumerate(labels):
         r, c = divmod(k, cols)
         y, x = gap + r * (h + gap), gap + c * (w + gap)
         if not oiio.ImageBufAlgo.render_text(
-            buf, x + font // 2, y + font + font // 3, label, font, "", [0.1, 0.1, 0.1]
+            buf, x + font // 2, y + font + font // 3, label, font, typeface, [0.1, 0.1, 0.1]
         ):
             raise RuntimeError(f"OpenImageIO could not draw text: {oiio.geterror()}")
     out = buf.get_pixels(oiio.FLOAT)
