@@ -389,3 +389,33 @@ def test_a_nul_in_a_mesh_file_name_is_an_error_not_a_crash(tmp_path):
     spec = _spec(tmp_path, '  - {bone: root, mesh: {file: "a\\0b.obj"}}\n', ())
     res = run_rigc("validate", spec)
     assert res.returncode == 2 and "Traceback" not in res.stderr and "holds a NUL character" in res.stderr
+
+
+@pytest.mark.parametrize(
+    ("file_up", "spec_up", "said"),
+    [
+        ("Z_UP", "Z", None),  # a ROS robot's usual case: nothing to say
+        ("Z_UP", "Y", "give it rotate: [-90, 0, 0]"),
+        ("Y_UP", "Z", "give it rotate: [90, 0, 0]"),  # iCub's meshes in a Z-up URDF
+        ("Y_UP", "Y", None),  # a DCC export's usual case
+    ],
+)
+def test_a_collada_up_axis_is_said_once_and_only_where_it_is_not_the_specs(tmp_path, file_up, spec_up, said):
+    """Romeo's compile printed "the file says Z_UP" 44 times, once per part, in a Z-up spec."""
+    source = (MESHES / "real" / "franka_fer_visual_finger.dae").read_text()
+    (tmp_path / "finger.dae").write_text(
+        source.replace("<up_axis>Z_UP</up_axis>", f"<up_axis>{file_up}</up_axis>")
+    )
+    spec = tmp_path / "fingers.yaml"
+    spec.write_text(
+        f"rigc: 1\nname: fingers\nup_axis: {spec_up}\n"
+        "skeleton:\n  - {name: a, tail: [0, 0.1, 0]}\n  - {name: b, parent: a, at: [0, 0.1, 0], tail: [0, 0.1, 0]}\n"
+        "parts:\n  - {bone: a, mesh: {file: finger.dae}}\n  - {bone: b, mesh: {file: finger.dae}}\n"
+    )
+    res = run_rigc("validate", spec)
+    assert res.returncode == 0, res.stderr
+    notes = [line for line in res.stderr.splitlines() if "the file says" in line]
+    if said is None:
+        assert notes == []
+    else:
+        assert len(notes) == 1 and "fingers.yaml:8:" in notes[0] and notes[0].endswith(said), notes

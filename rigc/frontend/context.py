@@ -33,6 +33,7 @@ class SpecContext:
     chains: tuple[str, ...] = ()  # names of repeated joints (each stands for all its links)
     _expansion_errors: set = field(default_factory=set)  # (line, column) of the expansion's errors
     _ordinals: tuple[list, list[int]] | None = None  # (parts list, `_bone_ordinals` of it)
+    said_of_files: set = field(default_factory=set)  # (mesh file, warning) said once per compile
 
     def error(self, path: Path_, code: str, message: str, *, at_key: bool = False) -> None:
         """An error at the value under `path` (or at its key, for 'unknown key'-like errors).

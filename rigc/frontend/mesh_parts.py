@@ -21,6 +21,7 @@ from rigc.frontend.bones import bone_lengths
 from rigc.frontend.context import SpecContext
 from rigc.frontend.values import is_number
 from rigc.frontend.yaml_source import Path_
+from rigc.meshes.keys import file_up_axis
 from rigc.model import Joint, MeshData, Part, Vec3
 
 AHEAD_BYTES = 1 << 20  # mesh files read ahead in two threads from this many bytes in all
@@ -152,10 +153,25 @@ def read_part_mesh(
     except meshes.MeshFileError as exc:
         ctx.error(where, "mesh-invalid", f"{label}: {exc}")
         return None
-    for note in solid.notes:
-        ctx.warning(where, "mesh-note", f"{label}: {note}")
-    for change in solid.changes:
-        ctx.warning(where, "mesh-cleaned", f"{label}: {change}")
+    spec_up = "Z" if ctx.section("up_axis") == "Z" else "Y"
+    for code, said in [("mesh-note", n) for n in solid.notes] + [("mesh-cleaned", c) for c in solid.changes]:
+        # What a file says is said once, at its first part (Romeo's 44 parts of a few Z_UP
+        # files printed the note 44 times), and a file's up axis only where it is not the spec's.
+        up = file_up_axis(said)
+        if up == spec_up or (file, said) in ctx.said_of_files:
+            continue
+        ctx.said_of_files.add((file, said))
+        if up is not None:
+            turn = "[90, 0, 0]" if (up, spec_up) == ("Y", "Z") else "[-90, 0, 0]" if up == "Z" else None
+            said += (
+                f", as RViz reads it, though the spec is {spec_up}-up; some tools (Gazebo) turn such a file"
+            )
+            said += (
+                f" to the scene's up axis: if the part comes out turned, give it rotate: {turn}"
+                if turn
+                else ""
+            )
+        ctx.warning(where, code, f"{label}: {said}")
     if solid.flipped:
         ctx.warning(where, "mesh-inverted", f"{label} is wound inside out; rigc turned it outward")
     return MeshData(solid.vertices, solid.faces, solid.repaired)

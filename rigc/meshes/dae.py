@@ -8,7 +8,8 @@ untransformed. A node transform with a negative determinant (a mirror) reverses 
 winding so the surface keeps facing outwards. Each geometry instance is its own body (vertices
 are merged within it only).
 
-Not applied: `<up_axis>` (ROS tools read the coordinates as stored; a Z_UP file is noted).
+Not applied: `<up_axis>` (ROS tools read the coordinates as stored); it is noted, and a part
+warns where it differs from the spec's up axis.
 Only geometry: materials, images, lights, cameras, controllers and animations are ignored, and
 no other file is opened (pycollada's loader for referenced files is given one that refuses).
 """
@@ -22,6 +23,7 @@ import warnings
 import numpy as np
 
 from rigc.meshes import base
+from rigc.meshes.keys import UP_AXIS_NOTE
 
 
 def read_dae(data: bytes) -> base.RawMesh:
@@ -92,8 +94,8 @@ def _read(collada, DaeError, data: bytes) -> base.RawMesh:
     if unit != 1.0:
         notes.append(f"coordinates scaled by the file's unit ({unit:g} m) into metres")
     up = doc.assetInfo.upaxis if doc.assetInfo is not None else None
-    if up not in (None, "Y_UP"):
-        notes.append(f"the file says {up}; coordinates are read as stored (no axis conversion)")
+    if up is not None:  # (rigc.frontend.mesh_parts says it only where it differs from the spec's)
+        notes.append(UP_AXIS_NOTE.format(up))
     verts, faces, bodies = [], [], []
     offset = 0
     try:
