@@ -913,3 +913,23 @@ def test_a_link_or_joint_defined_twice_is_refused(tmp_path, kind):
     assert res.returncode == 2 and "Traceback" not in res.stderr
     assert f"{kind} '{name}' is defined more than once; give each {kind} its own name" in res.stderr
     assert not (tmp_path / "twice.yaml").exists()
+
+
+def test_an_axis_not_of_unit_length_and_a_mimic_of_no_joint_are_said(tmp_path):
+    """yourdfpy slides a prismatic joint by q * axis, KDL and rigc by q along the unit axis: a
+    pose author must know which (7 mm apart at 0.02 for axis 0 1 1). Alex's hands mimic joints
+    the file does not have: the comment named them, nothing warned."""
+    text = _base_and_tool("axes", '<visual><geometry><sphere radius="0.05"/></geometry></visual>')
+    text = text.replace('type="revolute"', 'type="prismatic"').replace(
+        '<axis xyz="0 0 1"/>', '<axis xyz="0 1 1"/>'
+    )
+    text = text.replace("</joint>", '<mimic joint="index_q1" multiplier="1"/></joint>')
+    urdf = tmp_path / "axes.urdf"
+    urdf.write_text(text)
+    res = run_rigc("import", "urdf", urdf, "-o", tmp_path / "axes.yaml")
+    assert res.returncode == 0, res.stderr
+    assert (
+        "URDF joint 'flange': its axis [0, 1, 1] is not of unit length (1.4142135623730951); rigc uses it "
+        "normalised, so a pose value is the joint's angle or distance along the unit axis" in res.stderr
+    )
+    assert "URDF joint 'flange' mimics 'index_q1', which the robot does not have" in res.stderr

@@ -449,6 +449,7 @@ def _skeleton(robot, notes: list[str]) -> tuple[list[_Joint], dict[str, int], di
                     f"URDF joint '{joint.name}' is '{name}' in the spec ({why}); pose it by that name"
                 )
             link_joint[joint.child] = len(joints)
+            _axis_notes(joint, robot, notes)
             joints.append(
                 _Joint(
                     name,
@@ -509,6 +510,26 @@ def _dof(joint, robot: str, notes: list[str]) -> dict[str, tuple[float, float]]:
         f"URDF robot '{robot}': joint '{joint.name}' is {joint.type}; rigc imports revolute, continuous, "
         "prismatic and fixed joints"
     )
+
+
+def _axis_notes(joint, robot, notes: list[str]) -> None:
+    """What a pose author must know of a joint's axis and mimic: an axis not of unit length is
+    used normalised (as KDL, MoveIt and Pinocchio do; yourdfpy moves a prismatic joint by
+    q * axis instead), and a mimic of a joint the robot does not have couples nothing."""
+    axis = joint.axis
+    if axis is not None:
+        length = math.sqrt(float(sum(float(a) * float(a) for a in axis)))
+        if length > 1e-12 and abs(length - 1.0) > 1e-6:
+            notes.append(
+                f"URDF joint '{joint.name}': its axis {_vec(axis)} is not of unit length ({_n(length)}); "
+                "rigc uses it normalised, so a pose value is the joint's angle or distance along the unit axis"
+            )
+    mimic = getattr(joint, "mimic", None)
+    if mimic is not None and mimic.joint not in {j.name for j in robot.joints}:
+        notes.append(
+            f"URDF joint '{joint.name}' mimics '{mimic.joint}', which the robot does not have; "
+            "the spec leaves it an independent joint"
+        )
 
 
 def _mimic_comment(joint) -> str:
