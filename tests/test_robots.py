@@ -933,3 +933,38 @@ def test_an_axis_not_of_unit_length_and_a_mimic_of_no_joint_are_said(tmp_path):
         "normalised, so a pose value is the joint's angle or distance along the unit axis" in res.stderr
     )
     assert "URDF joint 'flange' mimics 'index_q1', which the robot does not have" in res.stderr
+
+
+def test_a_floating_joint_from_an_empty_world_link_becomes_the_root(tmp_path):
+    """Unitree's G1 files (for MuJoCo), Drake's exports: `world` -> floating -> pelvis. That joint is
+    what rigc's root is: the pelvis becomes the root where the joint's origin puts it, free to turn;
+    a floating joint anywhere else is refused with what to do."""
+    body = '<visual><geometry><box size="0.3 0.2 0.1"/></geometry></visual>'
+    thigh = '<visual><geometry><sphere radius="0.05"/></geometry></visual>'
+    urdf = tmp_path / "floater.urdf"
+    urdf.write_text(
+        '<robot name="floater"><link name="world"/>'
+        '<joint name="base" type="floating"><parent link="world"/><child link="pelvis"/>'
+        '<origin xyz="0 0 0.8"/></joint>'
+        f'<link name="pelvis">{body}</link><link name="thigh">{thigh}</link>'
+        '<joint name="hip" type="revolute"><parent link="pelvis"/><child link="thigh"/><origin xyz="0 0.1 -0.05"/>'
+        '<axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>'
+    )
+    out = tmp_path / "floater.yaml"
+    res = run_rigc("import", "urdf", urdf, "-o", out)
+    assert res.returncode == 0, res.stderr
+    assert (
+        "URDF joint 'base' is floating from link 'world', which holds nothing: link 'pelvis' is the spec's root"
+        in res.stderr
+    )
+    rig = load_rig(out)
+    assert [j.name for j in rig.joints] == ["pelvis", "hip"]
+    assert rig.heads[0] == pytest.approx((0, 0, 0.8)) and rig.heads[1] == pytest.approx((0, 0.1, 0.75))
+    assert rig.joints[0].limits_record()["x"] == [-180, 180]
+    # below a link with geometry it is not the root: refused, saying what would do
+    urdf.write_text(urdf.read_text().replace('<link name="world"/>', f'<link name="world">{thigh}</link>'))
+    res = run_rigc("import", "urdf", urdf, "-o", out)
+    assert (
+        res.returncode == 2
+        and "a floating joint is what rigc's root is: make its child the URDF's root link" in res.stderr
+    )

@@ -424,9 +424,18 @@ def _skeleton(robot, notes: list[str]) -> tuple[list[_Joint], dict[str, int], di
             f"URDF robot '{robot.name}' has {len(roots)} root links ({', '.join(roots)}); it needs one"
         )
     root = roots[0]
-    joints = [_Joint(identifier(root), -1, root, np.zeros(3), np.eye(3), {})]
+    root_rest = np.eye(4)
+    floating = _floating_base(robot, root, children)
+    if floating is not None:
+        notes.append(
+            f"URDF joint '{floating.name}' is floating from link '{root}', which holds nothing: link "
+            f"'{floating.child}' is the spec's root (a rigc root moves freely: translate and rotate it in poses)"
+        )
+        root, root_rest = floating.child, _origin(floating)
+    free = {a: (-180.0, 180.0) for a in "xyz"} if floating is not None else {}  # a floating base turns
+    joints = [_Joint(identifier(root), -1, root, root_rest[:3, 3].copy(), root_rest[:3, :3].copy(), free)]
     link_joint = {root: 0}
-    link_rest = {root: np.eye(4)}
+    link_rest = {root: root_rest}
     names = {joints[0].name}
     queue = [root]
     while queue:
@@ -462,6 +471,17 @@ def _skeleton(robot, notes: list[str]) -> tuple[list[_Joint], dict[str, int], di
                 )
             )
     return joints, link_joint, link_rest
+
+
+def _floating_base(robot, root: str, children: dict[str, list]):
+    """The floating joint from an empty root link (`world` -> pelvis, as MuJoCo conversions and
+    Unitree's files write it), or None. That joint is what rigc's root is: its child becomes the
+    root, placed where the joint's origin puts it."""
+    below = children.get(root, [])
+    if len(below) != 1 or below[0].type != "floating":
+        return None
+    link = next(x for x in robot.links if x.name == root)
+    return below[0] if not (link.visuals or link.collisions) else None
 
 
 def _unique(name: str, used: set[str]) -> str:
@@ -506,9 +526,14 @@ def _dof(joint, robot: str, notes: list[str]) -> dict[str, tuple[float, float]]:
         if joint.type == "revolute":
             return {"x": (math.degrees(lo), math.degrees(hi))}
         return {"tx": (float(lo), float(hi))}
+    hint = (
+        "; a floating joint is what rigc's root is: make its child the URDF's root link (remove the link above it and this joint)"
+        if joint.type == "floating"
+        else ""
+    )
     raise UsageError(
         f"URDF robot '{robot}': joint '{joint.name}' is {joint.type}; rigc imports revolute, continuous, "
-        "prismatic and fixed joints"
+        f"prismatic and fixed joints{hint}"
     )
 
 
@@ -804,9 +829,11 @@ def _spec_text(robot_name, origin: str, geometry, joints, parts, spec_path) -> s
         lines.append(f"    at: {_vec(at)}")
         lines.append(f"    tail: {_vec(joint.tail)}")
         lines.append(f"    frame: {{x: {_vec(joint.frame[:, 0])}, y: {_vec(joint.frame[:, 1])}}}")
+        dof = ", ".join(f"{a}: [{_n(lo)}, {_n(hi)}]" for a, (lo, hi) in joint.dof.items())
         if joint.parent >= 0:
-            dof = ", ".join(f"{a}: [{_n(lo)}, {_n(hi)}]" for a, (lo, hi) in joint.dof.items())
             lines.append(f"    dof: {{{dof}}}")
+        elif joint.dof:
+            lines.append(f"    dof: {{{dof}}}  # a floating base: it turns (and translates) freely")
         else:
             lines.append("    dof: {}  # the base does not turn")
     lines.append("parts:")
