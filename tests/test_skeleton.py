@@ -628,8 +628,9 @@ def test_random_rig_frames_and_offsets(tmp_path):
 
 
 def _frames_joint_by_joint(rig: Rig) -> np.ndarray:
-    """The frames as spec-v1 words them, one joint at a time (no batching at all)."""
-    from rigc.geometry.transforms import shortest_arc
+    """The frames as spec-v1 words them, one joint at a time (no batching at all; the products
+    are rigc's own `matmul`, which gives the same bits on every CPU)."""
+    from rigc.geometry.transforms import matmul, shortest_arc
 
     skel = compute_skeleton(rig)  # for the heads and tails only
     frames = np.zeros((len(rig.joints), 3, 3))
@@ -643,14 +644,14 @@ def _frames_joint_by_joint(rig: Rig) -> np.ndarray:
         roll = rotation_xyz(np.array([[0.0, joint.roll, 0.0]]))[0]
         if joint.parent < 0:
             arc = shortest_arc(np.array([0.0, 1.0, 0.0]), d, np.array([1.0, 0.0, 0.0]))
-            frames[i] = arc @ roll
+            frames[i] = matmul(arc, roll)
         else:
             p = joint.parent
             pd = skel.tails[p] - skel.heads[p]
             pd = pd / max(np.linalg.norm(pd), 1e-12)
             if rig.joints[p].frame is not None:  # the arc from an explicit frame's own +Y
                 pd = frames[p][:, 1]
-            frames[i] = (shortest_arc(pd, d, frames[p][:, 0]) @ frames[p]) @ roll
+            frames[i] = matmul(matmul(shortest_arc(pd, d, frames[p][:, 0]), frames[p]), roll)
     return frames
 
 

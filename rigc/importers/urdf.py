@@ -645,17 +645,16 @@ def _repair_for(file: Path, uri: str) -> tuple[str | None, str | None]:
     file holds no volume however repaired (flat, or only lines), and UsageError naming `uri`
     when it cannot be read as a mesh at all."""
     found: list[str] = []  # what each try left wrong, in the words of the mesh stage
+    raw = _readable(file, uri)  # read once for all three tries
     for repair in (None, "holes", "hull"):
         try:
-            meshes.load_mesh(file, repair=repair)
+            meshes.solid_mesh(raw, repair=repair, hint=False)
         except meshes.NoVolumeError:
             if repair == "hull":
                 raise
             found.append("it encloses no volume")
             continue
         except meshes.MeshFileError as exc:
-            if repair is None:
-                _readable(file, uri)
             found.append(_first_phrase(str(exc)))
             continue
         if repair is None:
@@ -673,11 +672,13 @@ def _repair_for(file: Path, uri: str) -> tuple[str | None, str | None]:
     raise AssertionError("the hull of a mesh with volume is a closed solid")
 
 
-def _readable(file: Path, uri: str) -> None:
-    """Raise UsageError when the file cannot be read as a mesh at all (unreadable, empty):
-    no repair changes that, so the robot cannot be imported as it is."""
+def _readable(file: Path, uri: str):
+    """The file read as a mesh (`meshes.read_mesh`); UsageError when it cannot be read at all
+    (unreadable, empty): no repair changes that, so the robot cannot be imported as it is."""
     try:
-        meshes.read_mesh(file)
+        return meshes.read_mesh(file)
+    except meshes.NoVolumeError:
+        raise  # (an empty file: left out, as a flat one is)
     except meshes.MeshFileError as exc:
         raise UsageError(f"mesh '{uri}': {exc}") from None
 

@@ -21,7 +21,7 @@ from rigc.meshes.errors import MeshFileError, NoVolumeError
 if TYPE_CHECKING:
     from rigc.meshes import load
 
-__all__ = ["MeshFileError", "NoVolumeError", "load_mesh", "read_mesh", "unsupported_message"]
+__all__ = ["MeshFileError", "NoVolumeError", "load_mesh", "read_mesh", "solid_mesh", "unsupported_message"]
 
 
 def load_mesh(
@@ -35,6 +35,11 @@ def read_mesh(path: str | os.PathLike) -> load.RawMesh:
     """A mesh file only read, as its format gives it (no hygiene, no checks): MeshFileError
     when it is not a readable mesh file at all."""
     return importlib.import_module("rigc.meshes.load").read_mesh(path)
+
+
+def solid_mesh(raw: load.RawMesh, repair: str | None = None, hint: bool = True) -> load.SolidMesh:
+    """A mesh already read (`read_mesh`), cleaned, repaired if asked and checked."""
+    return importlib.import_module("rigc.meshes.solid").solid_mesh(raw, None, repair, hint)
 
 
 def unsupported_message(ext: str) -> str | None:

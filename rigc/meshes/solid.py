@@ -56,8 +56,13 @@ class SolidMesh:
     repaired: str | None = None  # what `repair` did, one sentence (None without `repair`)
 
 
-def solid_mesh(raw: RawMesh, weld: float | None = None, repair: str | None = None) -> SolidMesh:
-    """The hygiene, `repair` if asked, then the check that the result is a solid."""
+def solid_mesh(
+    raw: RawMesh, weld: float | None = None, repair: str | None = None, hint: bool = True
+) -> SolidMesh:
+    """The hygiene, `repair` if asked, then the check that the result is a solid. `hint`: an
+    open mesh's error suggests a weld that would close it (`_suggest_weld`: several clean-ups
+    more, 50-60 s of a 1.4M-triangle mesh); a caller that only wants to know (the URDF
+    importer trying repairs) goes without."""
     if repair is not None and repair not in REPAIRS:
         raise fail(f"repair must be one of {', '.join(REPAIRS)}, not {repair!r}")
     cleaned, repaired = _cleaned(raw, weld, repair)
@@ -69,7 +74,7 @@ def solid_mesh(raw: RawMesh, weld: float | None = None, repair: str | None = Non
         if not defects(merged):
             cleaned, repaired, problems = merged, merged_repair, []
     if problems:
-        if problems[0].startswith("not closed") and repair is None:
+        if problems[0].startswith("not closed") and repair is None and hint:
             hint = (
                 _suggest_weld(raw, weld, cleaned)
                 or "; fill the holes with `repair: holes`, or use `repair: hull`"
