@@ -174,3 +174,24 @@ def test_fast_schema_validator_agrees_with_jsonschema():
         assert schema_accepts(data) == full.is_valid(data), spec.name
         checked += 1
     assert checked >= 60
+
+
+def test_names_blender_cuts_to_one_are_warned(tmp_path):
+    """Blender keeps 63 bytes of a bone's, vertex group's or action's name and adds .001 to the
+    copies, bones and vertex groups in different orders: it bound an arm to the wrong bone."""
+    stem, short = "a" * 63, "a" * 61
+    spec = tmp_path / "long.yaml"
+    spec.write_text(
+        "rigc: 1\nname: long\nskeleton:\n  - {name: root}\n"
+        f"  - {{name: {stem}_left, parent: root, at: [0, 1, 0]}}\n"
+        f"  - {{name: {stem}_right, parent: root, at: [1, 0, 0]}}\n"
+        f"  - {{name: {short}_x, parent: root, at: [0, 0, 1]}}\n"  # 63 bytes: kept whole
+        "parts:\n  - {bone: root, sphere: {radius: 0.3}}\n"
+        f"poses:\n  {short}_wave: {{root: [0, 10, 0]}}\n  wave: {{root: [0, 20, 0]}}\n"
+    )
+    res = run_rigc("validate", spec)
+    assert res.returncode == 0, res.stderr
+    cut = [line for line in res.stderr.splitlines() if "Blender" in line]
+    assert len(cut) == 2, res.stderr
+    assert cut[0].startswith(f"{spec}:6:") and f"joint names '{stem}_left' and '{stem}_right' share" in cut[0]
+    assert cut[1].startswith(f"{spec}:11:") and f"there it is '{short}_w'; shorten it" in cut[1]

@@ -158,7 +158,34 @@ def _joints_by_name(ctx: SpecContext, entries: list[tuple[int, dict]]) -> dict[s
             )
         else:
             by_name[name] = (i, item)
+    _warn_names_blender_cuts(ctx, by_name)
     return by_name
+
+
+BLENDER_NAME_BYTES = 63  # Blender keeps a bone's, vertex group's or action's name to 63 bytes
+
+
+def blender_name(name: str) -> str:
+    """The name as Blender keeps it: its first 63 UTF-8 bytes, cut at a character."""
+    return name.encode("utf-8")[:BLENDER_NAME_BYTES].decode("utf-8", errors="ignore")
+
+
+def _warn_names_blender_cuts(ctx: SpecContext, by_name: dict[str, tuple[int, dict]]) -> None:
+    """Joint names that agree in their first 63 bytes are one name in Blender, which then adds
+    .001 to bones and vertex groups in different orders: its USD import bound a whole arm to
+    the wrong bone (0.92 of the rig's size off in a pose), while every other client agreed."""
+    first: dict[str, str] = {}
+    for name, (i, _) in by_name.items():
+        cut = blender_name(name)
+        if cut in first and cut != name:
+            ctx.warning(
+                ("skeleton", i, "name"),
+                "name-cut-in-blender",
+                f"joint names '{first[cut]}' and '{name}' share their first {BLENDER_NAME_BYTES} bytes, "
+                "which is all of a name Blender keeps: its import binds their vertices to the wrong bones; "
+                "make the names differ within 63 bytes",
+            )
+        first.setdefault(cut, name)
 
 
 def _check_roots(ctx: SpecContext, entries: list[tuple[int, dict]]) -> list[int]:
@@ -550,6 +577,13 @@ def check_poses(ctx: SpecContext, joints: Joints | None) -> list[Pose]:
             continue
         if not isinstance(body, dict):
             continue
+        if blender_name(pose_name) != pose_name:
+            ctx.warning(
+                base,
+                "name-cut-in-blender",
+                f"pose name '{pose_name}' is longer than the {BLENDER_NAME_BYTES} bytes Blender keeps of an "
+                f"animation's name: there it is '{blender_name(pose_name)}'; shorten it to find it by name",
+            )
         rotations, translate, slid = _pose_values(ctx, pose_name, body, by_name)
         if joints is not None:
             rot = [(0.0, 0.0, 0.0)] * len(joints.joints)
