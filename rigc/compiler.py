@@ -22,6 +22,7 @@ from rigc.geometry.shells import seam_part_pairs, union_with_shells
 from rigc.geometry.skeleton import Skeleton, compute_skeleton, pose_skinning
 from rigc.geometry.skinning import Influences, skin_points
 from rigc.geometry.smooth import SmoothMesh, smooth_skinning
+from rigc.geometry.transforms import column_bounds
 from rigc.geometry.union import UnionMesh, union_with_provenance
 from rigc.model import Pose, Rig
 
@@ -93,6 +94,7 @@ def compile_rig(rig: Rig) -> CompiledRig:
         *rig.warnings,
         *_union_warnings(rig, union, binding.present, binding.touching | ~unite),
         *_overlap_warnings(rig, union, binding.seam_vertex),
+        *_far_from_origin_warnings(rig, union.points),
     )
     if smooth_rig:
         mesh = (union.points, union.faces, union.face_part)
@@ -130,6 +132,37 @@ def _thin_blend_warnings(rig: Rig, width: np.ndarray) -> list[Diagnostic]:
         )
         for k, j in enumerate(rig.joints)
         if j.blend is not None and np.isfinite(width[k]) and width[k] > j.blend * (1 + 1e-9)
+    ]
+
+
+FLOAT32_KEEPS = 1e-4  # of the rig's size: the float32 spacing past which a warning says so
+
+
+def _far_from_origin_warnings(rig: Rig, points: np.ndarray) -> list[Diagnostic]:
+    """The rig, at rest or moved by a pose's translate, so far from the origin that float32
+    (every output's points, USD's and glTF's translations) keeps its vertices only to more than
+    FLOAT32_KEEPS of its size: a 1.1 m rig at 1.7 km came out 1e-4 to 7e-4 of its size off in
+    every client, while rigc's own float64 posing was exact. One warning, the worst place."""
+    lo, hi = column_bounds(points)
+    size = float(np.sqrt(((hi.astype(np.float64) - lo) ** 2).sum()))
+    rest = float(max(np.abs(lo).max(initial=0.0), np.abs(hi).max(initial=0.0)))
+    moved = [(rest + max(abs(v) for v in pose.translate), pose) for pose in rig.poses if any(pose.translate)]
+    far, pose = max([(rest, None), *moved], key=lambda item: item[0])
+    spacing = float(np.spacing(np.float32(far)))
+    if size <= 0 or spacing <= FLOAT32_KEEPS * size:
+        return []
+    where = f"in pose '{pose.name}'" if pose is not None else "at rest"
+    line, column = (pose.line, 1) if pose is not None else (rig.joints[0].line, rig.joints[0].column)
+    return [
+        Diagnostic.warning(
+            rig.display_path,
+            line,
+            column,
+            "far-from-origin",
+            f"the rig lies up to {far:.4g} from the origin {where}, {far / size:.0f} times its size: float32 "
+            f"outputs (USD, glTF, OBJ) keep its vertices only to {spacing:.2g} there ({spacing / size:.1g} of its "
+            "size); model it near the origin and place it in the scene",
+        )
     ]
 
 

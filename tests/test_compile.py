@@ -618,3 +618,23 @@ def test_the_bytes_do_not_depend_on_the_cpus_blas_kernel(tmp_path, skinning):
             assert res.returncode == 0, res.stderr
             outputs.append({o.name: o.read_bytes() for o in outs})
     assert outputs[:2] == outputs[2:]
+
+
+def test_a_rig_so_far_from_the_origin_that_float32_loses_it_is_warned(tmp_path):
+    """At 2,000 times its size from the origin a rig's float32 outputs keep its vertices only to
+    1e-4 of its size (every client measured 1e-4 to 7e-4 off); nearer, nothing is said."""
+    for translate, warned in ((100.0, False), (3000.0, True)):
+        spec = tmp_path / f"far{translate:g}.yaml"
+        spec.write_text(
+            "rigc: 1\nname: far\nskeleton:\n  - {name: root, tail: [0, 1, 0]}\n"
+            "parts:\n  - {bone: root, capsule: {radius: 0.2}}\n"
+            f"poses:\n  away: {{root: {{translate: [{translate}, 0, 0]}}}}\n"
+        )
+        res = run_rigc("compile", spec, "-o", tmp_path / f"far{translate:g}.usda")
+        assert res.returncode == 0, res.stderr
+        said = [line for line in res.stderr.splitlines() if "from the origin" in line]
+        assert bool(said) == warned, res.stderr
+        if warned:
+            assert said[0].startswith(
+                f"{spec}:8:1: warning: the rig lies up to 3001 from the origin in pose 'away'"
+            )
