@@ -160,15 +160,22 @@ def _hull(cleaned: Cleaned) -> tuple[Cleaned, str]:
     return compacted(v, f, v, cleaned.size, cleaned.changes), what
 
 
+def _edge_keys(edges: np.ndarray) -> np.ndarray:
+    """One int64 per (a, b) row: a 1-D `np.unique` is ~10x faster than a row-wise one (axis=0),
+    which took ~25 s of a 1.4M-triangle mesh's repair."""
+    n = int(edges.max(initial=-1)) + 1
+    return edges[:, 0].astype(np.int64) * n + edges[:, 1]
+
+
 def _same_way_edges(faces: np.ndarray) -> int:
     """Directed edges that two faces both run along the same way (inconsistent winding)."""
     directed = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
-    _, counts = np.unique(directed, axis=0, return_counts=True)
+    _, counts = np.unique(_edge_keys(directed), return_counts=True)
     return int((counts > 1).sum())
 
 
 def _open_and_singular_edges(faces: np.ndarray) -> tuple[int, int]:
     """(edges of one face, edges of three or more faces)."""
     e = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1)
-    _, counts = np.unique(e, axis=0, return_counts=True)
+    _, counts = np.unique(_edge_keys(e), return_counts=True)
     return int((counts == 1).sum()), int((counts > 2).sum())
