@@ -24,7 +24,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from rigc.geometry.seams import Seams
-from rigc.geometry.transforms import matmul
 
 _BLOCK = 1 << 22  # distance-table entries per block of the brute force
 _BLAS_THREADED = 1 << 18  # m n k past which OpenBLAS splits a dgemm over threads (65536 x its
@@ -86,22 +85,32 @@ def nearest_seed(
     `centred`: `centred_seeds(seeds)`, when the same seeds are asked again."""
     centre, s, s2, minus_2s = centred_seeds(seeds) if centred is None else centred
     rows = max(1, _BLOCK // max(len(seeds), 1))
+    table = np.empty((min(rows, len(queries)), len(seeds)))  # reused by every block
+    term = np.empty_like(table)
     if len(queries) <= rows:  # one block (nearly always): no output arrays to fill
         q = queries - centre
-        d2 = matmul(q, minus_2s.T)
-        d2 += s2
-        j = np.argmin(d2, axis=1)
+        j = np.argmin(_squared_table(q, s2, minus_2s, table, term), axis=1)
         return np.sqrt(((q - s[j]) ** 2).sum(axis=1)), j
     dist = np.empty(len(queries))
     best = np.empty(len(queries), dtype=np.int64)
     for lo in range(0, len(queries), rows):
         q = queries[lo : lo + rows] - centre
-        d2 = matmul(q, minus_2s.T)
-        d2 += s2
-        j = np.argmin(d2, axis=1)
+        j = np.argmin(_squared_table(q, s2, minus_2s, table[: len(q)], term[: len(q)]), axis=1)
         best[lo : lo + rows] = j
         dist[lo : lo + rows] = np.sqrt(((q - s[j]) ** 2).sum(axis=1))
     return dist, best
+
+
+def _squared_table(q: np.ndarray, s2: np.ndarray, minus_2s: np.ndarray, table: np.ndarray, term: np.ndarray):
+    """|s|^2 - 2 (q.s) for every (query, seed) into `table`, as IEEE products and sums in a fixed
+    order (not BLAS's: its kernel, hence near-ties between seeds, depended on the CPU; see
+    rigc.meshes.measure.matmul), in two preallocated tables (a fresh one per term cost 3x)."""
+    np.multiply(q[:, 0, None], minus_2s[:, 0], out=table)
+    for k in (1, 2):
+        np.multiply(q[:, k, None], minus_2s[:, k], out=term)
+        table += term
+    table += s2
+    return table
 
 
 def centred_seeds(seeds: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -39,16 +39,17 @@ def matmul(a, b) -> np.ndarray:
     passes); measured no slower than `@` on rigc's stacks of small matrices."""
     a = np.asarray(a, dtype=np.float64)
     b = np.asarray(b, dtype=np.float64)
-    if b.ndim == 1:
-        out = a[..., 0] * b[0]
-        for j in range(1, len(b)):
-            out += a[..., j] * b[j]
-        return out
     if a.ndim == 1:
         return matmul(a[None], b)[..., 0, :]
-    out = a[..., :, 0, None] * b[..., None, 0, :]
-    for j in range(1, a.shape[-1]):
-        out += a[..., :, j, None] * b[..., None, j, :]
+    if b.ndim == 1:
+        terms = [(a[..., j], b[j]) for j in range(len(b))]
+    else:
+        terms = [(a[..., :, j, None], b[..., None, j, :]) for j in range(a.shape[-1])]
+    out = np.multiply(*terms[0])
+    step = np.empty_like(out)  # one buffer for every later term: no allocation (and page faults) per term
+    for x, y in terms[1:]:
+        np.multiply(x, y, out=step)
+        out += step
     return out
 
 
