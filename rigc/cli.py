@@ -15,6 +15,7 @@ import importlib
 import os
 import re
 import sys
+import warnings
 from collections.abc import Iterator
 from typing import TYPE_CHECKING
 
@@ -104,6 +105,10 @@ def build_parser(command: str | None = None, json_errors: bool = False) -> argpa
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
+    # numpy's floating-point RuntimeWarnings (an overflow on absurd input, in rigc's steps or
+    # numpy's own functions they call, which the step then reports as a one-line error) are not
+    # for the user: they printed a source line before the error (`weld: 1e308`)
+    warnings.filterwarnings("ignore", category=RuntimeWarning)
     command = _command(argv)
     json_errors = _wants_json(argv)
     with _collector_paused(_one_shot(command, argv)):

@@ -90,6 +90,7 @@ def compile_rig(rig: Rig) -> CompiledRig:
         raise SpecError(
             [Diagnostic.error(rig.display_path, 1, 1, "empty-mesh", "the union of all parts is empty")]
         )
+    _refuse_beyond_float32(rig, skel, union.points)
     warnings = (
         *rig.warnings,
         *_union_warnings(rig, union, binding.present, binding.touching | ~unite),
@@ -135,6 +136,36 @@ def _thin_blend_warnings(rig: Rig, width: np.ndarray) -> list[Diagnostic]:
     ]
 
 
+FLOAT32_REACH = 1e37  # model units or metres: beyond this (float32's 3.4e38, with room) outputs overflow
+FLOAT32_SMALLEST = 1e-30  # metres: a rig smaller than this is below float32's normal range in glTF
+
+
+def _refuse_beyond_float32(rig: Rig, skel: Skeleton, points: np.ndarray) -> None:
+    """A rig whose outputs cannot hold it: a pose's translate (or a joint) beyond float32's range
+    wrote inf into .usda, .glb and .obj with exit 0, and `meters_per_unit` 1e308 broke the glTF
+    writer (1e-50 made every glTF position 0). An error, at the pose or the root joint."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        rest = float(max(np.abs(points).max(initial=0.0), np.abs(skel.heads).max(), np.abs(skel.tails).max()))
+        size = float(np.sqrt(((points.max(axis=0) - points.min(axis=0)).astype(np.float64) ** 2).sum()))
+        moved = [(rest + max(abs(v) for v in p.translate), p) for p in rig.poses if any(p.translate)]
+        far, pose = max([(rest, None), *moved], key=lambda item: item[0])
+        metres, mpu = far * rig.meters_per_unit, rig.meters_per_unit
+    line, column = (pose.line, 1) if pose is not None else (rig.joints[0].line, rig.joints[0].column)
+    where = f" in pose '{pose.name}'" if pose is not None else ""
+    if not far <= FLOAT32_REACH:
+        why = f"the rig reaches {far:.3g} from the origin{where}, beyond the float32 coordinates of every output (about 3.4e38)"
+        fix = "move it nearer the origin"
+    elif not metres <= FLOAT32_REACH or not size * mpu >= FLOAT32_SMALLEST:
+        why = (
+            f"meters_per_unit {mpu:g} makes the rig {size * mpu:.3g} m across and {metres:.3g} m from the origin{where}, "
+            "which glTF's float32 metres cannot hold"
+        )
+        fix, line, column = "give the spec's unit in metres (0.01 for cm, 0.0254 for inches)", 1, 1
+    else:
+        return
+    raise SpecError([Diagnostic.error(rig.display_path, line, column, "beyond-float32", f"{why}; {fix}")])
+
+
 FLOAT32_KEEPS = 1e-4  # of the rig's size: the float32 spacing past which a warning says so
 
 
@@ -174,9 +205,14 @@ def _refuse_cramped(rig: Rig, skel: Skeleton, placements: np.ndarray) -> None:
             rig.parts[k].line,
             rig.parts[k].column,
             "part-far-from-origin",
-            f"part '{rig.parts[k].name}' is {size:.3g} across but lies {far:.3g} from the origin, where "
-            f"float32 coordinates (rigc's mesh and its outputs) are {spacing:.3g} apart: it cannot keep "
-            "its shape; move the model nearer the origin (re-export the mesh around it, or place it with `at`)",
+            (
+                f"part '{rig.parts[k].name}' is {size:.3g} across but lies {far:.3g} from the origin, where "
+                f"float32 coordinates (rigc's mesh and its outputs) are {spacing:.3g} apart: it cannot keep its shape"
+                if np.isfinite(spacing)
+                else f"part '{rig.parts[k].name}' reaches beyond the range of float32 coordinates (rigc's mesh and "
+                "its outputs: about 3.4e38 from the origin)"
+            )
+            + "; move the model nearer the origin (re-export the mesh around it, or place it with `at`)",
         )
         for k, size, far, spacing in float32_cramped(rig, skel, placements)
     ]

@@ -38,13 +38,24 @@ class Diagnostic:
         return cls(path, line, column, "warning", code, message)
 
     def format_text(self) -> str:
-        return f"{self.path}:{self.line}:{self.column}: {self.severity}: {self.message}"
+        return one_line(f"{self.path}:{self.line}:{self.column}: {self.severity}: {self.message}")
 
     def format_json(self) -> str:
         import json  # start-up: only `--format json` needs it
 
         # "file" is the name CI tools expect; "path" is kept as the same value for scripts.
         return json.dumps({**asdict(self), "file": self.path}, sort_keys=True)
+
+
+# Line breaks and other control characters, as escapes: a name written with a line break
+# (`name: "a\nb"`) split its diagnostic in two, and could forge a line that reads as another.
+_ESCAPES = {c: f"\\x{c:02x}" for c in (*range(0x20), 0x7F) if c != 0x09}
+_ESCAPES.update({0x0A: "\\n", 0x0D: "\\r", 0x85: "\\x85", 0x2028: "\\u2028", 0x2029: "\\u2029"})
+
+
+def one_line(text: str) -> str:
+    """The text with its line breaks and control characters escaped: one line of a terminal."""
+    return text.translate(_ESCAPES)
 
 
 class SpecError(Exception):
@@ -76,7 +87,7 @@ def format_note(
     or with `--format json` a JSON line with the diagnostics' keys (line and column 0), so that
     stderr stays JSON lines throughout."""
     if fmt != "json":
-        return message if severity != "error" else f"error: {message}"
+        return one_line(message if severity != "error" else f"error: {message}")
     return Diagnostic(path, 0, 0, severity, code, message).format_json()
 
 

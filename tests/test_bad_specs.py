@@ -195,3 +195,52 @@ def test_names_blender_cuts_to_one_are_warned(tmp_path):
     assert len(cut) == 2, res.stderr
     assert cut[0].startswith(f"{spec}:6:") and f"joint names '{stem}_left' and '{stem}_right' share" in cut[0]
     assert cut[1].startswith(f"{spec}:11:") and f"there it is '{short}_w'; shorten it" in cut[1]
+
+
+FUZZ_RIG = "rigc: 1\nname: fz\nskeleton:\n  - {name: root, tail: [0, 1, 0]}\nparts:\n  - {bone: root, capsule: {radius: 0.1}}\n"
+
+
+@pytest.mark.parametrize(
+    ("text", "where", "said"),
+    [
+        # a list or map as a parent under `symmetry`: the expansion hashed it (TypeError, exit 70)
+        (
+            "rigc: 1\nname: s\nsymmetry: {names: {'*_l': '*_r'}}\nskeleton:\n  - {name: hips}\n"
+            "  - {name: leg_l, parent: [hips], at: [0.2, 0, 0]}\nparts:\n  - {bone: hips, sphere: {radius: 0.1}}\n",
+            ":6:",
+            "parent: expected a string, got a list",
+        ),
+        # a control character: at its own place, on one line (was 1:1 and two lines)
+        (FUZZ_RIG.replace("name: fz", "name: f\x01z"), ":2:8:", "character #x0001 is not allowed in YAML"),
+        # a tail past float32's range: the union failed (NonFiniteVertex, exit 70)
+        (FUZZ_RIG.replace("tail: [0, 1, 0]", "tail: [0, 1e308, 0]"), ":6:5:", "beyond the range of float32"),
+        # a thin capsule far out: it passed by its length and came out a tetrahedron
+        (FUZZ_RIG.replace("tail: [0, 1, 0]", "tail: [0, 1e20, 0]"), ":6:5:", "is 0.2 across but lies 1e+20"),
+        # meters_per_unit 1e308 broke the glTF writer (exit 70); a pose's translate wrote inf
+        (FUZZ_RIG + "meters_per_unit: 1.0e+308\n", ":1:1:", "meters_per_unit 1e+308 makes the rig"),
+        (
+            FUZZ_RIG + "poses:\n  far: {root: {translate: [3.5e38, 0, 0]}}\n",
+            ":8:1:",
+            "in pose 'far', beyond the float32",
+        ),
+    ],
+)
+def test_what_the_fuzzer_found_is_one_clear_line(tmp_path, text, where, said):
+    spec = tmp_path / "fz.yaml"
+    spec.write_text(text)
+    outs = [tmp_path / f"fz{ext}" for ext in (".usda", ".obj", ".glb")]
+    res = run_rigc("compile", spec, *(f"-o{o}" for o in outs))
+    assert res.returncode == 2, res.stderr
+    (line,) = res.stderr.strip().splitlines()  # one line: no traceback, no numpy warning
+    assert line.startswith(f"{spec}{where}") and said in line, line
+    assert not any(o.exists() for o in outs)
+
+
+def test_a_line_break_in_a_name_is_escaped_in_its_diagnostic(tmp_path):
+    """A part named "a\\nb" split its error in two lines (and could forge one of its own)."""
+    spec = tmp_path / "nl.yaml"
+    spec.write_text(FUZZ_RIG.replace("{bone: root,", '{name: "a\\nb: error", bone: root,'))
+    res = run_rigc("validate", spec)
+    assert res.returncode == 2
+    (line,) = res.stderr.strip().splitlines()
+    assert "part 'a\\nb: error'" in line

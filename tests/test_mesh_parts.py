@@ -376,7 +376,7 @@ def test_a_part_too_small_for_float32_where_it_lies_is_an_error_at_its_line(tmp_
     res = run_rigc("compile", spec, "-o", tmp_path / "far.usdc")
     assert res.returncode == 2 and "Traceback" not in res.stderr
     assert res.stderr.startswith(
-        f"{spec}:7:5: error: part 'box' is 0.346 across but lies {far:.3g} from the origin"
+        f"{spec}:7:5: error: part 'box' is 0.2 across but lies {far:.3g} from the origin"
     )
     assert "move the model nearer the origin" in res.stderr and not (tmp_path / "far.usdc").exists()
     assert len(res.stderr.strip().splitlines()) == 1  # the capsule at the origin is fine

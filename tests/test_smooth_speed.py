@@ -250,6 +250,12 @@ def test_seam_spans_exact_below_the_need_and_at_least_it_elsewhere():
     assert skipped  # some spans were not measured exactly (so the shortcut ran)
 
 
+def _dot_table(q: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """q . s for every (query, seed): IEEE products summed in index order, as rigc forms them
+    (not BLAS's `q @ s.T`, whose bits depend on the CPU's kernel)."""
+    return q[:, 0, None] * s[:, 0] + q[:, 1, None] * s[:, 1] + q[:, 2, None] * s[:, 2]
+
+
 def _fields_one_by_one(points, seams: Seams, by_bone, reach, seed_points=None) -> Fields:
     """`seam_fields` as a loop over fields, each with its own seeds, box cut, nearest seeds
     (|s|^2 - 2 q.s) and kept entries: what it did before these were made for all at once."""
@@ -270,7 +276,7 @@ def _fields_one_by_one(points, seams: Seams, by_bone, reach, seed_points=None) -
         centre = seeds.mean(axis=0)
         s = seeds - centre
         q = c - centre
-        j = np.argmin(np.einsum("ij,ij->i", s, s)[None, :] - 2.0 * (q @ s.T), axis=1)
+        j = np.argmin(np.einsum("ij,ij->i", s, s)[None, :] - 2.0 * _dot_table(q, s), axis=1)
         d = np.sqrt(((q - s[j]) ** 2).sum(axis=1))
         keep = d < r
         out.append((np.full(int(keep.sum()), slot), cand[keep], d[keep], ids[j[keep]]))
@@ -324,7 +330,7 @@ def test_nearest_seed_by_minus_2s_as_by_2_q_s():
         queries = rng.integers(-6, 7, (3000, 3)) * scale * 0.5
         centre = seeds.mean(axis=0)
         s, q = seeds - centre, queries - centre
-        j = np.argmin(np.einsum("ij,ij->i", s, s)[None, :] - 2.0 * (q @ s.T), axis=1)
+        j = np.argmin(np.einsum("ij,ij->i", s, s)[None, :] - 2.0 * _dot_table(q, s), axis=1)
         d, got = fields_mod.nearest_seed(queries, seeds)
         assert np.array_equal(got, j)
         assert d.tobytes() == np.sqrt(((q - s[j]) ** 2).sum(axis=1)).tobytes()

@@ -609,8 +609,8 @@ def _rest_frames(ctx: SpecContext, joints: list[_Entry]) -> _Frames | None:
     children: dict[str, list[dict]] = {}
     for d in entries:
         if "parent" in d:
-            if d["parent"] not in by_name:
-                return None
+            if not isinstance(d["parent"], str) or d["parent"] not in by_name:
+                return None  # (a list or map there: the schema's error, not a crash here)
             children.setdefault(d["parent"], []).append(d)
     order, stack = [], [roots[0]]
     while stack:

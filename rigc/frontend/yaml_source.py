@@ -323,6 +323,40 @@ def _too_large(root: yaml.Node) -> yaml.Node | None:
     return root
 
 
+def _yaml_problem(exc: yaml.YAMLError, text: str) -> tuple[int, int, str]:
+    """(line, column, message) of what PyYAML refused, in rigc's words."""
+    if isinstance(exc, yaml.MarkedYAMLError):
+        mark = exc.problem_mark or exc.context_mark
+        line, col = (mark.line + 1, mark.column + 1) if mark else (1, 1)
+        problem = exc.problem or exc.context or "malformed YAML"
+        if "another document" in problem:
+            return line, col, "the file holds several YAML documents ('---'); a spec is one document"
+        if "tab character" in problem:
+            return line, col, "malformed YAML: a tab character is used for indentation; indent with spaces"
+        message = f"malformed YAML: {problem}"
+        ctx = exc.context_mark
+        if (
+            exc.context
+            and exc.context.startswith("while parsing")
+            and exc.problem
+            and ctx
+            and (ctx.line, ctx.column) != (mark.line, mark.column)
+        ):
+            # e.g. an unclosed bracket: say where the construct began, not only where it broke
+            message += f" ({exc.context} started at line {ctx.line + 1}, column {ctx.column + 1})"
+        return line, col, message
+    if isinstance(exc, yaml.reader.ReaderError):  # a character YAML refuses: at its place
+        before = text[: exc.position]  # YAML's line breaks: CR LF, CR, LF, NEL, LS, PS
+        breaks = list(_LINE_BREAK.finditer(before))
+        line, col = len(breaks) + 1, exc.position - (breaks[-1].end() if breaks else 0) + 1
+        what = f"#x{exc.character:04x}" if isinstance(exc.character, int) else repr(exc.character)
+        return line, col, f"malformed YAML: character {what} is not allowed in YAML ({exc.reason}); remove it"
+    return 1, 1, f"malformed YAML: {' '.join(str(exc).split())}"  # e.g. several documents in one file
+
+
+_LINE_BREAK = re.compile("\r\n|[\r\n\x85\u2028\u2029]")
+
+
 @paused_gc()
 def load_yaml(path: str | Path, shown: str, source: bytes | None = None) -> tuple[Any, Positions]:
     """Load one YAML document, returning plain data and where each part of it came from.
@@ -358,29 +392,9 @@ def load_yaml(path: str | Path, shown: str, source: bytes | None = None) -> tupl
         ) from None
     try:
         root = yaml.compose(text, Loader=_CoreSchemaLoader)
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        line, col = (mark.line + 1, mark.column + 1) if mark else (1, 1)
-        problem = exc.problem or exc.context or "malformed YAML"
-        if "another document" in problem:
-            message = "the file holds several YAML documents ('---'); a spec is one document"
-        elif "tab character" in problem:
-            message = "malformed YAML: a tab character is used for indentation; indent with spaces"
-        else:
-            message = f"malformed YAML: {problem}"
-            ctx = exc.context_mark
-            if (
-                exc.context
-                and exc.context.startswith("while parsing")
-                and exc.problem
-                and ctx
-                and (ctx.line, ctx.column) != (mark.line, mark.column)
-            ):
-                # e.g. an unclosed bracket: say where the construct began, not only where it broke
-                message += f" ({exc.context} started at line {ctx.line + 1}, column {ctx.column + 1})"
+    except yaml.YAMLError as exc:
+        line, col, message = _yaml_problem(exc, text)
         raise fail(line, col, "yaml-syntax", message) from None
-    except yaml.YAMLError as exc:  # e.g. several documents in one file
-        raise fail(1, 1, "yaml-syntax", f"malformed YAML: {exc}") from None
     if root is None:
         raise fail(1, 1, "empty", "the spec is empty; start it with 'rigc: 1'")
     # Without an anchor ('&') there are no aliases, so the node count is what the text holds

@@ -219,14 +219,17 @@ def float32_cramped(
     box at x = 1e7, where float32 values are 1 apart, vanished: "the union is empty")."""
     if not rig.parts:
         return []
-    corners = np.stack(placed_corners(shape_bounds(rig, skel), placements))  # (P, 8, 3)
-    size = np.linalg.norm(corners.max(axis=1) - corners.min(axis=1), axis=1)
-    far = np.abs(corners).max(axis=(1, 2))
-    spacing = np.spacing(far.astype(np.float32)).astype(np.float64)
-    return [
-        (int(k), float(size[k]), float(far[k]), float(spacing[k]))
-        for k in np.flatnonzero(size < FLOAT32_STEPS * spacing)
-    ]
+    bounds = shape_bounds(rig, skel)
+    corners = np.stack(placed_corners(bounds, placements))  # (P, 8, 3)
+    # its thinnest extent, placed (a capsule 1e20 long and 0.2 thick passed by its length and
+    # came out a tetrahedron): each canonical extent times the length of its placed axis
+    extents = np.stack([b[1] - b[0] for b in bounds]) * np.sqrt((placements[:, :3, :3] ** 2).sum(axis=1))
+    size = extents.min(axis=1)
+    with np.errstate(over="ignore", invalid="ignore"):
+        far = np.abs(corners).max(axis=(1, 2))
+        spacing = np.spacing(far.astype(np.float32)).astype(np.float64)  # NaN past float32's range
+        cramped = ~(size >= FLOAT32_STEPS * spacing)
+    return [(int(k), float(size[k]), float(far[k]), float(spacing[k])) for k in np.flatnonzero(cramped)]
 
 
 def shape_bounds(rig: Rig, skel: Skeleton) -> list[np.ndarray]:

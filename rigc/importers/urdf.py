@@ -423,16 +423,7 @@ def _skeleton(robot, notes: list[str]) -> tuple[list[_Joint], dict[str, int], di
         raise UsageError(
             f"URDF robot '{robot.name}' has {len(roots)} root links ({', '.join(roots)}); it needs one"
         )
-    root = roots[0]
-    root_rest = np.eye(4)
-    floating = _floating_base(robot, root, children)
-    if floating is not None:
-        notes.append(
-            f"URDF joint '{floating.name}' is floating from link '{root}', which holds nothing: link "
-            f"'{floating.child}' is the spec's root (a rigc root moves freely: translate and rotate it in poses)"
-        )
-        root, root_rest = floating.child, _origin(floating)
-    free = {a: (-180.0, 180.0) for a in "xyz"} if floating is not None else {}  # a floating base turns
+    root, root_rest, free = _root(robot, roots[0], children, notes)
     joints = [_Joint(identifier(root), -1, root, root_rest[:3, 3].copy(), root_rest[:3, :3].copy(), free)]
     link_joint = {root: 0}
     link_rest = {root: root_rest}
@@ -471,6 +462,19 @@ def _skeleton(robot, notes: list[str]) -> tuple[list[_Joint], dict[str, int], di
                 )
             )
     return joints, link_joint, link_rest
+
+
+def _root(robot, root: str, children: dict[str, list], notes: list[str]):
+    """(the spec's root link, its rest transform, its dof): the URDF's root, or below an empty
+    one the child of its floating joint, free to turn (`_floating_base`)."""
+    floating = _floating_base(robot, root, children)
+    if floating is None:
+        return root, np.eye(4), {}
+    notes.append(
+        f"URDF joint '{floating.name}' is floating from link '{root}', which holds nothing: link "
+        f"'{floating.child}' is the spec's root (a rigc root moves freely: translate and rotate it in poses)"
+    )
+    return floating.child, _origin(floating), {a: (-180.0, 180.0) for a in "xyz"}
 
 
 def _floating_base(robot, root: str, children: dict[str, list]):
