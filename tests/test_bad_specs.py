@@ -244,3 +244,21 @@ def test_a_line_break_in_a_name_is_escaped_in_its_diagnostic(tmp_path):
     assert res.returncode == 2
     (line,) = res.stderr.strip().splitlines()
     assert "part 'a\\nb: error'" in line
+
+
+def test_frame_and_facing_directions_of_any_finite_length_are_directions(tmp_path):
+    """[1e308, 0, 0] overflowed its own length and passed as a zero vector (then "part is 0
+    across"); [1e-13, 0, 0] was "a zero vector". Both are directions: the same rig as [1, 0, 0]."""
+    base = "rigc: 1\nname: d\nskeleton:\n  - {name: root, tail: [0, 1, 0], frame: {x: X, y: Y}}\nparts:\n  - {bone: root, box: {size: [0.1, 0.2, 0.3]}}\n"
+    outs = []
+    for x, y in (
+        ("[1, 0, 0]", "[0, 1, 0]"),
+        ("[1e308, 0, 0]", "[0, 1e308, 0]"),
+        ("[1e-13, 0, 0]", "[0, 3e-200, 0]"),
+    ):
+        spec = tmp_path / f"d{len(outs)}.yaml"
+        spec.write_text(base.replace("X", x).replace("Y", y))
+        res = run_rigc("compile", spec, "-o", tmp_path / f"d{len(outs)}.usda")
+        assert res.returncode == 0, res.stderr
+        outs.append((tmp_path / f"d{len(outs)}.usda").read_bytes())
+    assert outs[0] == outs[1] == outs[2]

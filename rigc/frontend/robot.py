@@ -24,8 +24,17 @@ def _is_vec3(v: Any) -> bool:
 
 
 def _unit(v: Vec3) -> Vec3 | None:
+    """The direction of v, None for a zero (or non-finite) vector. Components past 1e150 or
+    below 1e-150 are scaled first: their squares overflowed to inf or vanished ([1e308, 0, 0]
+    became a zero vector that passed the orthogonality test; [1e-13, 0, 0] was "a zero
+    vector"). Other vectors take the plain formula, so their bits are what they were."""
+    big = max(abs(v[0]), abs(v[1]), abs(v[2]))
+    if big == 0 or not math.isfinite(big):
+        return None
+    if not 1e-150 < big < 1e150:
+        v = (v[0] / big, v[1] / big, v[2] / big)
     n = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
-    return None if n <= 1e-12 else (v[0] / n, v[1] / n, v[2] / n)
+    return (v[0] / n, v[1] / n, v[2] / n)
 
 
 def joint_slides(dof: Any) -> tuple[Limit | None, Limit | None, Limit | None]:
