@@ -332,3 +332,18 @@ def test_a_limb_meeting_two_ancestors_parts_at_one_place_still_blends(tmp_path):
     assert c.band_width[arm] == pytest.approx(0.1)
     joints, weights = c.influences.joints, c.influences.weights
     assert ((joints == arm) & (weights > 0.01) & (weights < 0.99)).any(axis=1).sum() > 50
+
+
+def test_a_capsule_whose_side_is_not_plain_strips_keeps_its_shape_and_compiles(tmp_path):
+    """400 segments: the hull split one side quad across a vertex off its rings, the extra rows
+    made it not manifold and the union failed (exit 70). Now that part keeps its tessellation."""
+    spec = tmp_path / "fine.yaml"
+    spec.write_text(
+        "rigc: 1\nname: fine\nskinning: smooth\nskeleton:\n  - {name: a, tail: [0, 0.3, 0]}\n"
+        "  - {name: b, parent: a, at: [0, 0.3, 0], tail: [0, 0.3, 0], dof: {x: [-10, 10]}}\n"
+        "parts:\n  - {bone: a, capsule: {radius: 0.05}, segments: 400}\n"
+        "  - {bone: b, capsule: {radius: 0.05}, segments: 400}\n"
+    )
+    res = run_rigc("compile", spec, "-o", tmp_path / "fine.usda")
+    assert res.returncode == 0, res.stderr
+    assert "vertices blend" in res.stderr

@@ -295,7 +295,7 @@ def _laddered(solid, heights: tuple[float, ...]):
     |b|) and the ladder is built as one (levels, 2, ring, 3) array, not a stack per strip: the
     same points and triangles, 0.6 -> 0.35 ms a shape before manifold3d builds it (about 0.9 ms
     more, which stays)."""
-    from manifold3d import Manifold, Mesh64
+    from manifold3d import Error, Manifold, Mesh64
 
     # in double precision throughout: the end rings must stay bit-equal to those of the rigid
     # shape, or a neighbour meeting them flush (a chain of equal capsules) leaves slivers
@@ -343,7 +343,11 @@ def _laddered(solid, heights: tuple[float, ...]):
     if np.einsum("ij,ij->i", normal, outward).mean() < 0:
         tris = tris[:, [0, 2, 1]]
     faces = np.concatenate([f[~side], tris])
-    return Manifold(Mesh64(vert_properties=points, tri_verts=faces.astype(np.uint64)))
+    laddered = Manifold(Mesh64(vert_properties=points, tri_verts=faces.astype(np.uint64)))
+    # A side that is not the plain ring-to-ring strips (a 400-segment capsule's hull split one
+    # quad across a vertex off the rings) makes the ladder not manifold: keep the shape as
+    # built then (its band blends over fewer rows) rather than fail the union.
+    return laddered if laddered.status() == Error.NoError else solid
 
 
 def build_part_solids(rig: Rig, skel: Skeleton) -> list:
