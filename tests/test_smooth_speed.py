@@ -435,7 +435,12 @@ def test_laddered_builds_what_stacks_per_strip_built(monkeypatch):
             built.append((vert_properties, tri_verts))
 
     monkeypatch.setattr(manifold3d, "Mesh64", Mesh)
-    monkeypatch.setattr(manifold3d, "Manifold", lambda mesh: None)
+
+    class Built:  # what manifold3d would build of it: accepted (its status is checked)
+        def status(self):
+            return manifold3d.Error.NoError
+
+    monkeypatch.setattr(manifold3d, "Manifold", lambda mesh: Built())
     assert len(shapes) > 10
     for solid, heights in shapes:
         built.clear()
