@@ -18,7 +18,6 @@ back towards its own seam, which no example has).
 
 from __future__ import annotations
 
-import contextlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,8 +25,6 @@ import numpy as np
 from rigc.geometry.seams import Seams
 
 _BLOCK = 1 << 22  # distance-table entries per block of the brute force
-_BLAS_THREADED = 1 << 18  # m n k past which OpenBLAS splits a dgemm over threads (65536 x its
-# GEMM_MULTITHREAD_THRESHOLD, 4)
 _VERTEX_KEY = np.int64(1 << 32)  # (field, vertex) packed in one int64: vertex ids < 2^32
 
 
@@ -168,17 +165,10 @@ def seam_fields(
     cand_all, queries, bounds = _box_cut(pts, by_bone, seams.pairs.reshape(-1)[slot], r, seed_of)
     dist = np.empty(len(queries))
     nearest = np.empty(len(queries), dtype=np.int64)
-    with contextlib.ExitStack() as blas:
-        one_thread = False
-        for k in np.flatnonzero(np.diff(bounds) > 0).tolist():
-            seeds, centred = seed_of[k][1], seed_of[k][4]
-            lo, hi = bounds[k], bounds[k + 1]
-            if not one_thread and min(hi - lo, _BLOCK // len(seeds)) * len(seeds) * 3 > _BLAS_THREADED:
-                from threadpoolctl import threadpool_limits
-
-                blas.enter_context(threadpool_limits(limits=1, user_api="blas"))
-                one_thread = True
-            dist[lo:hi], nearest[lo:hi] = nearest_seed(queries[lo:hi], seeds, centred)
+    for k in np.flatnonzero(np.diff(bounds) > 0).tolist():
+        seeds, centred = seed_of[k][1], seed_of[k][4]
+        lo, hi = bounds[k], bounds[k + 1]
+        dist[lo:hi], nearest[lo:hi] = nearest_seed(queries[lo:hi], seeds, centred)
     # the entries nearer than their side's reach, every side at once
     count = np.diff(bounds)
     keep = dist < np.repeat(r, count)
