@@ -10,6 +10,7 @@ import dataclasses
 import functools
 import re
 import shutil
+import time
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -230,6 +231,7 @@ def test_a_mismatch_says_what_moved_in_the_terminal_junit_and_report(tmp_path, c
     golden, _ = read_png(GOLDEN / "biped" / "walk-front.png")
     assert np.array_equal(diff, np.clip(np.abs(actual.astype(int) - golden.astype(int)) * 10, 0, 255))
     # the report is reproducible too: no time in it (it differed on every run, and with TZ)
+    time.sleep(1.1)  # a stamp to the second would differ now
     run_cli(capsys, "check", spec, "--golden", GOLDEN / "biped", "--report", tmp_path / "again")
     assert (tmp_path / "again" / "index.html").read_bytes() == (report / "index.html").read_bytes()
 
