@@ -95,7 +95,7 @@ def compile_rig(rig: Rig) -> CompiledRig:
         *rig.warnings,
         *_union_warnings(rig, union, binding.present, binding.touching | ~unite),
         *_overlap_warnings(rig, union, binding.seam_vertex),
-        *_far_from_origin_warnings(rig, union.points),
+        *_far_from_origin_warnings(rig, skel, union.points),
     )
     if smooth_rig:
         mesh = (union.points, union.faces, union.face_part)
@@ -140,16 +140,28 @@ FLOAT32_REACH = 1e37  # model units or metres: beyond this (float32's 3.4e38, wi
 FLOAT32_SMALLEST = 1e-30  # metres: a rig smaller than this is below float32's normal range in glTF
 
 
+def _reach(rig: Rig, skel: Skeleton, points: np.ndarray) -> tuple[float, Pose | None, float]:
+    """(the farthest coordinate of the mesh or a joint from the origin, at rest or moved by a
+    pose's translate; that pose, None for rest; the mesh's size): model units."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        lo, hi = column_bounds(points)
+        size = float(np.sqrt(((hi.astype(np.float64) - lo) ** 2).sum()))
+        rest = float(
+            max(np.abs(lo).max(), np.abs(hi).max(), np.abs(skel.heads).max(), np.abs(skel.tails).max())
+        )
+        moved = [(rest + max(abs(v) for v in p.translate), p) for p in rig.poses if any(p.translate)]
+    far, pose = max([(rest, None), *moved], key=lambda item: item[0])
+    return far, pose, size
+
+
 def _refuse_beyond_float32(rig: Rig, skel: Skeleton, points: np.ndarray) -> None:
     """A rig whose outputs cannot hold it: a pose's translate (or a joint) beyond float32's range
     wrote inf into .usda, .glb and .obj with exit 0, and `meters_per_unit` 1e308 broke the glTF
     writer (1e-50 made every glTF position 0). An error, at the pose or the root joint."""
-    with np.errstate(over="ignore", invalid="ignore"):
-        rest = float(max(np.abs(points).max(initial=0.0), np.abs(skel.heads).max(), np.abs(skel.tails).max()))
-        size = float(np.sqrt(((points.max(axis=0) - points.min(axis=0)).astype(np.float64) ** 2).sum()))
-        moved = [(rest + max(abs(v) for v in p.translate), p) for p in rig.poses if any(p.translate)]
-        far, pose = max([(rest, None), *moved], key=lambda item: item[0])
-        metres, mpu = far * rig.meters_per_unit, rig.meters_per_unit
+    far, pose, size = _reach(rig, skel, points)
+    mpu = rig.meters_per_unit
+    with np.errstate(over="ignore"):
+        metres = far * mpu
     line, column = (pose.line, 1) if pose is not None else (rig.joints[0].line, rig.joints[0].column)
     where = f" in pose '{pose.name}'" if pose is not None else ""
     if not far <= FLOAT32_REACH:
@@ -169,16 +181,12 @@ def _refuse_beyond_float32(rig: Rig, skel: Skeleton, points: np.ndarray) -> None
 FLOAT32_KEEPS = 1e-4  # of the rig's size: the float32 spacing past which a warning says so
 
 
-def _far_from_origin_warnings(rig: Rig, points: np.ndarray) -> list[Diagnostic]:
+def _far_from_origin_warnings(rig: Rig, skel: Skeleton, points: np.ndarray) -> list[Diagnostic]:
     """The rig, at rest or moved by a pose's translate, so far from the origin that float32
     (every output's points, USD's and glTF's translations) keeps its vertices only to more than
     FLOAT32_KEEPS of its size: a 1.1 m rig at 1.7 km came out 1e-4 to 7e-4 of its size off in
     every client, while rigc's own float64 posing was exact. One warning, the worst place."""
-    lo, hi = column_bounds(points)
-    size = float(np.sqrt(((hi.astype(np.float64) - lo) ** 2).sum()))
-    rest = float(max(np.abs(lo).max(initial=0.0), np.abs(hi).max(initial=0.0)))
-    moved = [(rest + max(abs(v) for v in pose.translate), pose) for pose in rig.poses if any(pose.translate)]
-    far, pose = max([(rest, None), *moved], key=lambda item: item[0])
+    far, pose, size = _reach(rig, skel, points)
     spacing = float(np.spacing(np.float32(far)))
     if size <= 0 or spacing <= FLOAT32_KEEPS * size:
         return []

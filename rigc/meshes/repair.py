@@ -99,8 +99,8 @@ def close_small_loops(faces: np.ndarray) -> tuple[np.ndarray, int]:
         return faces, 0
     starts, ends = boundary[:, 0].tolist(), boundary[:, 1].tolist()
     following = dict(zip(starts, ends, strict=True))
-    if len(following) < len(starts) or len(set(ends)) < len(ends):
-        return faces, _loop_count(following)  # a vertex on two loops: not a simple loop
+    if len(following) < len(starts) or set(ends) != set(following):
+        return faces, _loop_count(following)  # a vertex on two loops, or a chain: not simple loops
     patches, left_open, seen = [], 0, set()
     for first in starts:
         if first in seen:
