@@ -36,7 +36,9 @@ def matmul(a, b) -> np.ndarray:
     kernel fuses multiply-adds, its Sandybridge one does not), so bind transforms and placed
     tessellations, hence unions, differed in their last bits between machines: 47 of 91 outputs
     of the examples and test rigs under OPENBLAS_CORETYPE=Sandybridge. k is 3 or 4 here (k
-    passes); measured no slower than `@` on rigc's stacks of small matrices."""
+    passes). Slower than `@` (measured: 600 4x4 products 236 vs 101 us, a (100k, 3) by 3-vector
+    product 0.29 vs 0.11 ms), which is nothing beside a compile; large tables go elsewhere
+    (rigc.geometry.fields forms its own in reused buffers)."""
     a = np.asarray(a, dtype=np.float64)
     b = np.asarray(b, dtype=np.float64)
     if a.ndim == 1:
